@@ -1,0 +1,146 @@
+#pragma once
+// Engine: the DEM time integrator for a box periodic in x and z, bounded in y by a fixed bottom
+// wall (y = 0) and an optional massive top wall free in y. It owns the particles (SoA, sorted by
+// cell at each rebuild), the Verlet neighbour list with its tangential-spring history, and
+// advances everything with symplectic Euler (v += F/m dt, then x += v dt).
+//
+// Neighbour search: a cell grid of size >= 2 r_max + skin, rebuilt when any particle has moved
+// more than skin/2 since the last build (so no contact is ever missed). The list is FULL (each
+// pair appears under both particles) and each particle sums only its own forces: no write
+// conflicts, no atomics, and the result is bitwise independent of the thread count (the pair
+// kernel is exactly antisymmetric, see contact_kernels.hpp). Spring history is carried across
+// rebuilds, reorderings and periodic wraps (it is keyed by the pair, not by the image).
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <vector>
+
+#include "segmix/dem/contact_kernels.hpp"
+#include "segmix/dem/particles.hpp"
+
+namespace segmix::dem {
+
+/// Raised when the integration goes unstable (NaN, overlap beyond the limit, a particle through
+/// a wall). The message says which particle and why.
+class InstabilityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct EngineParams {
+  ContactLaw law;             // contact law (manuscript defaults)
+  double dt = 1.25e-4 / 40;   // s, time step; default t_c/40
+  double gravity = 9.8;       // m/s^2, acts along -y; default 9.8
+  double length = 0.035;      // m, periodic box length in x (l); default 0.035
+  double width = 0.035;       // m, periodic box width in z (w); default 0.035
+  double skin = 3e-4;         // m, Verlet skin > 0; default 0.3 mm
+  bool bottom_wall = true;    // flat frictional plane at y = 0; default on
+  bool top_wall = true;       // massive plane free in y; default on
+  int threads = 1;            // -, OpenMP threads >= 1; default 1
+  double max_overlap = 0.2;   // -, instability limit on delta / min(r_i, r_j); default 0.2
+  long check_interval = 500;  // steps between instability checks; default 500
+};
+
+/// The top wall: a flat frictional plane of mass M, free in y, translating at ux in x.
+struct TopWall {
+  double y = 0.0;      // m, position
+  double vy = 0.0;     // m/s, vertical velocity
+  double ux = 0.0;     // m/s, imposed streamwise velocity
+  double mass = 0.0;   // kg, M = P l w / g
+  double force = 0.0;  // N, y-force of the particles on the wall at the last evaluation
+};
+
+/// Streamwise stabilising force F_x = A_i (gdot y - u_x), A_i = k_A P(y) d_i^2/(gdot d_bar),
+/// P(y) = P_top + rho_B g (h - y) (MODEL.md section 6).
+struct Stabiliser {
+  bool active = false;      // applied only while shearing
+  double gain = 0.0;        // -, k_A
+  double shear_rate = 0.0;  // 1/s, gdot
+  double d_bar = 0.0;       // m
+  double p_top = 0.0;       // Pa, overburden P
+  double rho_B_g = 0.0;     // Pa/m, rho_B g
+  double height = 0.0;      // m, h
+};
+
+/// Neighbour list (CSR) with one tangential spring per entry.
+struct NeighbourList {
+  std::vector<std::int64_t> offset;    // size N+1
+  std::vector<std::int32_t> neighbour; // j of each entry
+  std::vector<Vec3> spring;            // m, tangential spring beta of entry (i, j)
+};
+
+class Engine {
+ public:
+  Engine(EngineParams params, Particles particles, TopWall wall = {});
+
+  const EngineParams& params() const noexcept { return params_; }
+  Particles& particles() noexcept { return p_; }
+  const Particles& particles() const noexcept { return p_; }
+  TopWall& top_wall() noexcept { return wall_; }
+  const TopWall& top_wall() const noexcept { return wall_; }
+  Stabiliser& stabiliser() noexcept { return stab_; }
+  const NeighbourList& neighbours() const noexcept { return list_; }
+  NeighbourList& neighbours() noexcept { return list_; }
+
+  double time() const noexcept { return time_; }
+  void set_time(double t) noexcept { time_ = t; }
+  std::int64_t steps() const noexcept { return steps_; }
+  void set_steps(std::int64_t s) noexcept { steps_ = s; }
+  std::int64_t rebuilds() const noexcept { return rebuilds_; }
+  void set_rebuilds(std::int64_t r) noexcept { rebuilds_ = r; }
+  void set_threads(int threads);
+
+  /// Advance n steps.
+  void run(std::int64_t n);
+  /// One symplectic Euler step: forces at (x, v), then v, then x; wrap; rebuild if needed.
+  void step();
+  /// Rebuild the neighbour list (and reorder particles by cell), carrying spring history.
+  void rebuild();
+  /// Check for NaN, excessive overlap, particles through walls; throw InstabilityError.
+  void check_stability() const;
+
+  /// Minimum-image displacement in x (or z), exactly antisymmetric.
+  double wrap_dx(double d) const noexcept {
+    if (d > half_l_) return d - params_.length;
+    if (d < -half_l_) return d + params_.length;
+    return d;
+  }
+  double wrap_dz(double d) const noexcept {
+    if (d > half_w_) return d - params_.width;
+    if (d < -half_w_) return d + params_.width;
+    return d;
+  }
+
+  /// Total translational kinetic energy (J), summed in index order.
+  double kinetic_energy() const;
+  /// Bytes held by the particle arrays and the neighbour list (capacity).
+  std::size_t memory_bytes() const;
+
+ private:
+  void compute_forces();
+  void integrate();
+
+  EngineParams params_;
+  ContactCoefficients coef_;
+  Particles p_;
+  TopWall wall_;
+  Stabiliser stab_;
+  NeighbourList list_;
+  double half_l_ = 0.0;
+  double half_w_ = 0.0;
+  double time_ = 0.0;
+  std::int64_t steps_ = 0;
+  std::int64_t rebuilds_ = 0;
+  bool need_rebuild_ = true;
+
+  // scratch buffers reused by rebuild() (no allocation in the time loop once grown)
+  std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_neigh_, tmp_count_;
+  std::vector<double> scratch_d_;
+  std::vector<std::int32_t> scratch_i_;
+  NeighbourList old_list_;
+  std::size_t capacity_ = 48;
+};
+
+}  // namespace segmix::dem

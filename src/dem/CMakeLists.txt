@@ -1,0 +1,24 @@
+# segmix_dem: the companion discrete-element module (issue 3): contact kernels, the engine
+# (SoA particles, cell lists + Verlet skin, contact history, symplectic Euler), the shear cell
+# (fill, settle, shear, measurements) and its I/O (HDF5, VTP snapshots, checkpoints).
+option(SEGMIX_DEM_NATIVE "Compile the DEM hot loops for the build machine (-march=native)" OFF)
+
+add_library(segmix_dem
+  particles.cpp
+  engine.cpp
+)
+add_library(segmix::dem ALIAS segmix_dem)
+target_include_directories(segmix_dem PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(segmix_dem
+  PUBLIC segmix_core OpenMP::OpenMP_CXX
+  PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
+# The contact loop is the hot spot: -O3 lets GCC unroll and schedule it; no fast-math (the
+# bitwise thread-count independence and restart equality rely on strict IEEE arithmetic).
+target_compile_options(segmix_dem PRIVATE $<$<CONFIG:Release>:-O3>
+                       $<$<BOOL:${SEGMIX_DEM_NATIVE}>:-march=native>)
+
+install(TARGETS segmix_dem EXPORT segmixTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,438 @@
+#include "segmix/dem/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace segmix::dem {
+
+Engine::Engine(EngineParams params, Particles particles, TopWall wall)
+    : params_(params), coef_(make_coefficients(params.law)), p_(std::move(particles)),
+      wall_(wall), half_l_(0.5 * params.length), half_w_(0.5 * params.width) {
+  if (!(params_.dt > 0.0)) throw std::invalid_argument("dem::Engine: dt must be > 0");
+  if (!(params_.skin > 0.0)) throw std::invalid_argument("dem::Engine: skin must be > 0");
+  if (params_.threads < 1) params_.threads = 1;
+}
+
+void Engine::set_threads(int threads) { params_.threads = std::max(1, threads); }
+
+void Engine::run(std::int64_t n) {
+  for (std::int64_t k = 0; k < n; ++k) step();
+}
+
+void Engine::step() {
+  if (need_rebuild_) rebuild();
+  compute_forces();
+  integrate();
+  time_ += params_.dt;
+  ++steps_;
+  if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
+}
+
+// ---- forces ----------------------------------------------------------------------------------
+
+void Engine::compute_forces() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const ContactCoefficients c = coef_;
+  const double dt = params_.dt;
+  const double g = params_.gravity;
+  const bool bottom = params_.bottom_wall;
+  const bool top = params_.top_wall;
+  const double y_top = wall_.y;
+  const Vec3 v_top{wall_.ux, wall_.vy, 0.0};
+  const Stabiliser st = stab_;
+  const double stab_scale = st.active ? st.gain / (st.shear_rate * st.d_bar) : 0.0;
+  const double p_ref = st.p_top + st.rho_B_g * st.height;
+
+  const double* __restrict X = p_.x.data();
+  const double* __restrict Y = p_.y.data();
+  const double* __restrict Z = p_.z.data();
+  const double* __restrict VX = p_.vx.data();
+  const double* __restrict VY = p_.vy.data();
+  const double* __restrict VZ = p_.vz.data();
+  const double* __restrict WX = p_.wx.data();
+  const double* __restrict WY = p_.wy.data();
+  const double* __restrict WZ = p_.wz.data();
+  const double* __restrict R = p_.radius.data();
+  const double* __restrict M = p_.mass.data();
+  double* __restrict FX = p_.fx.data();
+  double* __restrict FY = p_.fy.data();
+  double* __restrict FZ = p_.fz.data();
+  double* __restrict TX = p_.tx.data();
+  double* __restrict TY = p_.ty.data();
+  double* __restrict TZ = p_.tz.data();
+  double* __restrict TOPF = p_.top_force.data();
+  double* __restrict BOTF = p_.bottom_force.data();
+  const std::int64_t* __restrict OFF = list_.offset.data();
+  const std::int32_t* __restrict NB = list_.neighbour.data();
+  Vec3* __restrict SP = list_.spring.data();
+
+#pragma omp parallel for num_threads(params_.threads) schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double xi = X[i], yi = Y[i], zi = Z[i];
+    const double ri = R[i], mi = M[i];
+    const Vec3 vi{VX[i], VY[i], VZ[i]};
+    const Vec3 wi{WX[i], WY[i], WZ[i]};
+    Vec3 f{0.0, -mi * g, 0.0};
+    Vec3 t{0.0, 0.0, 0.0};
+    for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
+      const std::int32_t j = NB[k];
+      const double dx = wrap_dx(xi - X[j]);
+      const double dy = yi - Y[j];
+      const double dz = wrap_dz(zi - Z[j]);
+      const double rs = ri + R[j];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 >= rs * rs) {
+        SP[k] = Vec3{};
+        continue;
+      }
+      const double d = std::sqrt(d2);
+      const double inv_d = 1.0 / d;
+      const Vec3 nrm{dx * inv_d, dy * inv_d, dz * inv_d};
+      const Vec3 vj{VX[j], VY[j], VZ[j]};
+      const Vec3 wj{WX[j], WY[j], WZ[j]};
+      const Vec3 vrel = contact_velocity(vi, wi, ri, vj, wj, R[j], nrm);
+      const double meff = effective_mass(mi, M[j]);
+      const ContactForce cf = contact_force(c, rs - d, nrm, vrel, meff, dt, SP[k]);
+      f += cf.force;
+      t += contact_torque(ri, nrm, cf.tangential);
+    }
+    // Walls: flat frictional planes, same law with m_eff = m_i, r_wall = 0.
+    double fb = 0.0;
+    if (bottom) {
+      const double delta = ri - yi;
+      if (delta > 0.0) {
+        const Vec3 nrm{0.0, 1.0, 0.0};
+        const Vec3 vrel = contact_velocity(vi, wi, ri, Vec3{}, Vec3{}, 0.0, nrm);
+        Vec3 s{p_.sbx[i], p_.sby[i], p_.sbz[i]};
+        const ContactForce cf = contact_force(c, delta, nrm, vrel, mi, dt, s);
+        p_.sbx[i] = s.x;
+        p_.sby[i] = s.y;
+        p_.sbz[i] = s.z;
+        f += cf.force;
+        t += contact_torque(ri, nrm, cf.tangential);
+        fb = -cf.force.y;
+      } else if (p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0) {
+        p_.sbx[i] = p_.sby[i] = p_.sbz[i] = 0.0;
+      }
+    }
+    BOTF[i] = fb;
+    double ft = 0.0;
+    if (top) {
+      const double delta = ri - (y_top - yi);
+      if (delta > 0.0) {
+        const Vec3 nrm{0.0, -1.0, 0.0};
+        const Vec3 vrel = contact_velocity(vi, wi, ri, v_top, Vec3{}, 0.0, nrm);
+        Vec3 s{p_.stx[i], p_.sty[i], p_.stz[i]};
+        const ContactForce cf = contact_force(c, delta, nrm, vrel, mi, dt, s);
+        p_.stx[i] = s.x;
+        p_.sty[i] = s.y;
+        p_.stz[i] = s.z;
+        f += cf.force;
+        t += contact_torque(ri, nrm, cf.tangential);
+        ft = -cf.force.y;
+      } else if (p_.stx[i] != 0.0 || p_.sty[i] != 0.0 || p_.stz[i] != 0.0) {
+        p_.stx[i] = p_.sty[i] = p_.stz[i] = 0.0;
+      }
+    }
+    TOPF[i] = ft;
+    if (st.active) {
+      // A_i = k_A P(y) d_i^2 / (gdot d_bar) with d_i = 2 r_i.
+      const double A = stab_scale * (p_ref - st.rho_B_g * yi) * (4.0 * ri * ri);
+      f.x += stabilising_force(A, st.shear_rate, yi, vi.x);
+    }
+    FX[i] = f.x;
+    FY[i] = f.y;
+    FZ[i] = f.z;
+    TX[i] = t.x;
+    TY[i] = t.y;
+    TZ[i] = t.z;
+  }
+  // Deterministic (index-order) sum of the particles' push on the top wall.
+  if (top) {
+    double s = 0.0;
+    for (std::int64_t i = 0; i < n; ++i) s += TOPF[i];
+    wall_.force = s;
+  }
+}
+
+// ---- integration -----------------------------------------------------------------------------
+
+void Engine::integrate() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const double dt = params_.dt;
+  const double l = params_.length, w = params_.width;
+  const double lim2 = 0.25 * params_.skin * params_.skin;
+  double* __restrict X = p_.x.data();
+  double* __restrict Y = p_.y.data();
+  double* __restrict Z = p_.z.data();
+  double* __restrict VX = p_.vx.data();
+  double* __restrict VY = p_.vy.data();
+  double* __restrict VZ = p_.vz.data();
+  double* __restrict WX = p_.wx.data();
+  double* __restrict WY = p_.wy.data();
+  double* __restrict WZ = p_.wz.data();
+  const double* __restrict FX = p_.fx.data();
+  const double* __restrict FY = p_.fy.data();
+  const double* __restrict FZ = p_.fz.data();
+  const double* __restrict TX = p_.tx.data();
+  const double* __restrict TY = p_.ty.data();
+  const double* __restrict TZ = p_.tz.data();
+  const double* __restrict IM = p_.inv_mass.data();
+  const double* __restrict II = p_.inv_inertia.data();
+  const double* __restrict XR = p_.x_ref.data();
+  const double* __restrict YR = p_.y_ref.data();
+  const double* __restrict ZR = p_.z_ref.data();
+  std::int32_t* __restrict IX = p_.image_x.data();
+  std::int32_t* __restrict IZ = p_.image_z.data();
+  int moved = 0;
+
+#pragma omp parallel for num_threads(params_.threads) schedule(static) reduction(| : moved)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double a = IM[i] * dt;
+    VX[i] += FX[i] * a;
+    VY[i] += FY[i] * a;
+    VZ[i] += FZ[i] * a;
+    const double b = II[i] * dt;
+    WX[i] += TX[i] * b;
+    WY[i] += TY[i] * b;
+    WZ[i] += TZ[i] * b;
+    double x = X[i] + VX[i] * dt;
+    double z = Z[i] + VZ[i] * dt;
+    Y[i] += VY[i] * dt;
+    if (x >= l) {
+      x -= l;
+      ++IX[i];
+    } else if (x < 0.0) {
+      x += l;
+      --IX[i];
+    }
+    if (z >= w) {
+      z -= w;
+      ++IZ[i];
+    } else if (z < 0.0) {
+      z += w;
+      --IZ[i];
+    }
+    X[i] = x;
+    Z[i] = z;
+    const double ddx = wrap_dx(x - XR[i]);
+    const double ddy = Y[i] - YR[i];
+    const double ddz = wrap_dz(z - ZR[i]);
+    moved |= (ddx * ddx + ddy * ddy + ddz * ddz > lim2) ? 1 : 0;
+  }
+  if (params_.top_wall && wall_.mass > 0.0) {
+    const double fy = wall_.force - wall_.mass * params_.gravity;
+    wall_.vy += fy / wall_.mass * dt;
+    wall_.y += wall_.vy * dt;
+  }
+  if (moved) need_rebuild_ = true;
+}
+
+// ---- neighbour list --------------------------------------------------------------------------
+
+void Engine::rebuild() {
+  const std::size_t n = p_.size();
+  need_rebuild_ = false;
+  ++rebuilds_;
+  if (n == 0) {
+    list_.offset.assign(1, 0);
+    return;
+  }
+  const double rmax = *std::max_element(p_.radius.begin(), p_.radius.end());
+  const double skin = params_.skin;
+  const double cs = 2.0 * rmax + skin;
+  const int nx = static_cast<int>(std::floor(params_.length / cs));
+  const int nz = static_cast<int>(std::floor(params_.width / cs));
+  if (nx < 3 || nz < 3) {
+    std::ostringstream m;
+    m << "dem: the periodic box (" << params_.length << " x " << params_.width
+      << " m) must be at least 3 cells of 2 r_max + skin = " << cs << " m in x and z";
+    throw std::invalid_argument(m.str());
+  }
+  const double csx = params_.length / nx, csz = params_.width / nz;
+  const auto [ymin_it, ymax_it] = std::minmax_element(p_.y.begin(), p_.y.end());
+  const double ymin = *ymin_it;
+  const int ny = std::max(1, static_cast<int>(std::floor((*ymax_it - ymin) / cs)) + 1);
+  const int ncell = nx * ny * nz;
+
+  // Counting sort of the particles by cell (x fastest... cell = (iy * nz + iz) * nx + ix).
+  cell_of_.resize(n);
+  cell_start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int ix = std::min(nx - 1, std::max(0, static_cast<int>(p_.x[i] / csx)));
+    const int iz = std::min(nz - 1, std::max(0, static_cast<int>(p_.z[i] / csz)));
+    const int iy = std::min(ny - 1, std::max(0, static_cast<int>((p_.y[i] - ymin) / cs)));
+    const int cell = (iy * nz + iz) * nx + ix;
+    cell_of_[i] = cell;
+    ++cell_start_[cell + 1];
+  }
+  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  order_.resize(n);
+  {
+    // stable placement: scratch_i_ used as the running cursor per cell
+    scratch_i_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order_[scratch_i_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
+  }
+  // Reorder the particles by cell; the old list keeps old indices, order_ maps new -> old.
+  p_.permute(order_, scratch_d_, scratch_i_);
+  for (std::size_t k = 0; k < n; ++k) cell_of_[k] = 0;  // recomputed below in new order
+  for (std::size_t i = 0; i < n; ++i) {
+    const int ix = std::min(nx - 1, std::max(0, static_cast<int>(p_.x[i] / csx)));
+    const int iz = std::min(nz - 1, std::max(0, static_cast<int>(p_.z[i] / csz)));
+    const int iy = std::min(ny - 1, std::max(0, static_cast<int>((p_.y[i] - ymin) / cs)));
+    cell_of_[i] = (iy * nz + iz) * nx + ix;
+  }
+  std::swap(old_list_, list_);
+  const bool have_old = old_list_.offset.size() == n + 1;
+
+  // Candidate pairs: every j != i in the 27 surrounding cells closer than r_i + r_j + skin.
+  bool overflow = true;
+  while (overflow) {
+    overflow = false;
+    tmp_neigh_.resize(n * capacity_);
+    tmp_count_.assign(n, 0);
+    const std::size_t cap = capacity_;
+    int over = 0;
+#pragma omp parallel for num_threads(params_.threads) schedule(static) reduction(| : over)
+    for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n); ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const int cell = cell_of_[i];
+      const int ix = cell % nx;
+      const int iz = (cell / nx) % nz;
+      const int iy = cell / (nx * nz);
+      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+      std::int32_t cnt = 0;
+      for (int oy = -1; oy <= 1; ++oy) {
+        const int jy = iy + oy;
+        if (jy < 0 || jy >= ny) continue;
+        for (int oz = -1; oz <= 1; ++oz) {
+          const int jz = (iz + oz + nz) % nz;
+          for (int ox = -1; ox <= 1; ++ox) {
+            const int jx = (ix + ox + nx) % nx;
+            const int c2 = (jy * nz + jz) * nx + jx;
+            for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
+              const std::size_t j = static_cast<std::size_t>(jj);
+              if (j == i) continue;
+              const double dx = wrap_dx(xi - p_.x[j]);
+              const double dy = yi - p_.y[j];
+              const double dz = wrap_dz(zi - p_.z[j]);
+              const double cut = ri + p_.radius[j] + skin;
+              if (dx * dx + dy * dy + dz * dz < cut * cut) {
+                if (static_cast<std::size_t>(cnt) < cap) tmp_neigh_[i * cap + cnt] = jj;
+                ++cnt;
+              }
+            }
+          }
+        }
+      }
+      tmp_count_[i] = cnt;
+      if (static_cast<std::size_t>(cnt) > cap) over = 1;
+    }
+    if (over) {
+      capacity_ *= 2;
+      overflow = true;
+    }
+  }
+  // Cell-sorted order above placed particles of one cell contiguously: recompute the cell
+  // ranges in the new order (needed only for the next pass, done).
+  list_.offset.resize(n + 1);
+  list_.offset[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) list_.offset[i + 1] = list_.offset[i] + tmp_count_[i];
+  const std::size_t total = static_cast<std::size_t>(list_.offset[n]);
+  list_.neighbour.resize(total);
+  list_.spring.resize(total);
+  const std::size_t cap = capacity_;
+#pragma omp parallel for num_threads(params_.threads) schedule(static)
+  for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n); ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const std::int64_t base = list_.offset[i];
+    const std::int32_t oi = order_[i];
+    for (std::int32_t k = 0; k < tmp_count_[i]; ++k) {
+      const std::int32_t j = tmp_neigh_[i * cap + k];
+      list_.neighbour[base + k] = j;
+      Vec3 s{};
+      if (have_old) {
+        // carry the spring of the same pair from the old list (old indices)
+        const std::int32_t oj = order_[j];
+        for (std::int64_t q = old_list_.offset[oi]; q < old_list_.offset[oi + 1]; ++q) {
+          if (old_list_.neighbour[q] == oj) {
+            s = old_list_.spring[q];
+            break;
+          }
+        }
+      }
+      list_.spring[base + k] = s;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.x_ref[i] = p_.x[i];
+    p_.y_ref[i] = p_.y[i];
+    p_.z_ref[i] = p_.z[i];
+  }
+}
+
+// ---- diagnostics -----------------------------------------------------------------------------
+
+void Engine::check_stability() const {
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool finite = std::isfinite(p_.x[i]) && std::isfinite(p_.y[i]) &&
+                        std::isfinite(p_.z[i]) && std::isfinite(p_.vx[i]) &&
+                        std::isfinite(p_.vy[i]) && std::isfinite(p_.vz[i]);
+    std::ostringstream m;
+    if (!finite) {
+      m << "dem: particle " << p_.id[i] << " has a non-finite position or velocity at t = "
+        << time_ << " s";
+      throw InstabilityError(m.str());
+    }
+    if ((params_.bottom_wall && p_.y[i] < 0.0) || (params_.top_wall && p_.y[i] > wall_.y)) {
+      m << "dem: particle " << p_.id[i] << " passed through a wall (y = " << p_.y[i]
+        << " m, top wall at " << wall_.y << " m) at t = " << time_ << " s";
+      throw InstabilityError(m.str());
+    }
+    for (std::int64_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(list_.neighbour[k]);
+      const double dx = wrap_dx(p_.x[i] - p_.x[j]);
+      const double dy = p_.y[i] - p_.y[j];
+      const double dz = wrap_dz(p_.z[i] - p_.z[j]);
+      const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double rmin = std::min(p_.radius[i], p_.radius[j]);
+      if (delta > params_.max_overlap * rmin) {
+        m << "dem: overlap of particles " << p_.id[i] << " and " << p_.id[j] << " is "
+          << delta / rmin << " of the smaller radius (limit " << params_.max_overlap
+          << ") at t = " << time_ << " s";
+        throw InstabilityError(m.str());
+      }
+    }
+  }
+}
+
+double Engine::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    e += 0.5 * p_.mass[i] *
+         (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  return e;
+}
+
+std::size_t Engine::memory_bytes() const {
+  std::size_t b = 0;
+  auto& pp = const_cast<Particles&>(p_);
+  pp.for_each_array([&](std::vector<double>& a) { b += a.capacity() * sizeof(double); },
+                    [&](std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
+  b += list_.offset.capacity() * sizeof(std::int64_t) +
+       list_.neighbour.capacity() * sizeof(std::int32_t) + list_.spring.capacity() * sizeof(Vec3);
+  b += old_list_.offset.capacity() * sizeof(std::int64_t) +
+       old_list_.neighbour.capacity() * sizeof(std::int32_t) +
+       old_list_.spring.capacity() * sizeof(Vec3);
+  b += (tmp_neigh_.capacity() + tmp_count_.capacity() + cell_of_.capacity() +
+        cell_start_.capacity() + order_.capacity() + scratch_i_.capacity()) *
+           sizeof(std::int32_t) +
+       scratch_d_.capacity() * sizeof(double);
+  return b;
+}
+
+}  // namespace segmix::dem

@@ -1,0 +1,9 @@
+# DEM tests with textbook answers (issue 3, item 9). Small systems: the DEM share of CTest stays
+# well under five minutes on two cores.
+add_executable(segmix_dem_tests
+  test_contact_kernels.cpp
+  test_collisions.cpp
+)
+target_link_libraries(segmix_dem_tests PRIVATE segmix_dem GTest::gtest_main segmix_warnings)
+target_compile_definitions(segmix_dem_tests PRIVATE SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(segmix_dem_tests PROPERTIES LABELS "dem" DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,249 @@
+// Textbook checks of the engine (MODEL.md section 6) with the manuscript's law
+// (t_c = 1.25e-4 s, e = 0.8, mu = 0.4, dt = t_c/40):
+//  - head-on collision of two unequal spheres: restitution e and duration t_c (2 %), because
+//    k_n uses the pair's m_eff;
+//  - sphere-wall collision: the same;
+//  - oblique impact in the sliding regime: tangential impulse = mu x normal impulse;
+//  - sphere sliding on the wall: rolls at 5/7 of its initial speed (solid sphere, I = 2/5 m r^2);
+//  - a contact across the periodic x or z boundary equals the same contact inside the box;
+//  - linear momentum is conserved to round-off in a wall-free periodic box;
+//  - the trajectory is bitwise independent of the thread count.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "segmix/dem/engine.hpp"
+
+using namespace segmix::dem;
+
+namespace {
+
+EngineParams free_space(double box = 0.05) {
+  EngineParams p;
+  p.gravity = 0.0;
+  p.length = box;
+  p.width = box;
+  p.bottom_wall = false;
+  p.top_wall = false;
+  p.check_interval = 0;
+  return p;
+}
+
+double overlap(const Engine& e) {
+  const Particles& p = e.particles();
+  const double dx = e.wrap_dx(p.x[0] - p.x[1]);
+  const double dy = p.y[0] - p.y[1];
+  const double dz = e.wrap_dz(p.z[0] - p.z[1]);
+  return p.radius[0] + p.radius[1] - std::sqrt(dx * dx + dy * dy + dz * dz);
+}
+
+/// Contact duration from the overlap history: the zero crossings of delta(t) are located by
+/// linear interpolation between steps (counting steps alone would resolve only t_c/40).
+struct ContactClock {
+  double t_in = -1.0, t_out = -1.0, prev_delta = 0.0, prev_t = 0.0;
+  bool done() const { return t_out >= 0.0; }
+  void sample(double t, double delta) {
+    if (t_in < 0.0 && delta > 0.0 && prev_t > 0.0)
+      t_in = prev_t + (t - prev_t) * (-prev_delta) / (delta - prev_delta);
+    else if (t_in >= 0.0 && t_out < 0.0 && delta <= 0.0)
+      t_out = prev_t + (t - prev_t) * prev_delta / (prev_delta - delta);
+    prev_delta = delta;
+    prev_t = t;
+  }
+  double duration() const { return t_out - t_in; }
+};
+
+std::size_t index_of(const Particles& p, int ident) {
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.id[k] == ident) return k;
+  return p.size();
+}
+
+}  // namespace
+
+TEST(DemCollision, HeadOnUnequalSpheresGiveRestitutionAndContactTime) {
+  // Different sizes AND densities: m_eff differs from either mass, t_c and e must not.
+  for (const double v0 : {0.05, 0.5}) {
+    Particles p;
+    p.add(0.020, 0.020, 0.025, 1.0e-3, 2500.0, 0, 0);
+    p.add(0.0232, 0.020, 0.025, 2.0e-3, 7500.0, 1, 1);
+    p.vx[0] = v0;
+    p.vx[1] = -v0;
+    Engine e(free_space(), std::move(p));
+    ContactClock clock;
+    for (int s = 0; s < 4000 && !clock.done(); ++s) {
+      e.step();
+      clock.sample(e.time(), overlap(e));
+    }
+    ASSERT_TRUE(clock.done());
+    const Particles& q = e.particles();
+    const std::size_t a = index_of(q, 0), b = index_of(q, 1);
+    const double restitution = (q.vx[b] - q.vx[a]) / (2.0 * v0);
+    EXPECT_NEAR(restitution, 0.8, 0.8 * 0.02) << "v0 = " << v0;
+    EXPECT_NEAR(clock.duration(), 1.25e-4, 0.02 * 1.25e-4) << "v0 = " << v0;
+  }
+}
+
+TEST(DemCollision, SphereWallGivesRestitutionAndContactTime) {
+  EngineParams prm = free_space();
+  prm.bottom_wall = true;
+  Particles p;
+  p.add(0.02, 1.05e-3, 0.02, 1.0e-3, 2500.0, 0, 0);
+  p.vy[0] = -0.3;
+  Engine e(prm, std::move(p));
+  ContactClock clock;
+  for (int s = 0; s < 4000 && !clock.done(); ++s) {
+    e.step();
+    clock.sample(e.time(), e.particles().radius[0] - e.particles().y[0]);
+  }
+  ASSERT_TRUE(clock.done());
+  EXPECT_NEAR(e.particles().vy[0] / 0.3, 0.8, 0.8 * 0.02);
+  EXPECT_NEAR(clock.duration(), 1.25e-4, 0.02 * 1.25e-4);
+}
+
+TEST(DemCollision, ObliqueSlidingImpactImpulseRatioIsMu) {
+  // v_t / v_n = 5 is far beyond the sticking limit (7/2) mu (1 + e) = 2.5: sliding throughout.
+  EngineParams prm = free_space();
+  prm.bottom_wall = true;
+  Particles p;
+  p.add(0.02, 1.01e-3, 0.02, 1.0e-3, 2500.0, 0, 0);
+  const double vn = 0.2, vt = 1.0;
+  p.vy[0] = -vn;
+  p.vx[0] = vt;
+  Engine e(prm, std::move(p));
+  bool touched = false;
+  for (int s = 0; s < 4000; ++s) {
+    e.step();
+    const bool in_contact = e.particles().y[0] < e.particles().radius[0];
+    if (in_contact) touched = true;
+    else if (touched) break;
+  }
+  ASSERT_TRUE(touched);
+  const double jn = e.particles().vy[0] + vn;  // per unit mass
+  const double jt = vt - e.particles().vx[0];
+  EXPECT_NEAR(jt / jn, 0.4, 0.4 * 0.02);
+  // Angular impulse: I dw = r J_t, so w r = (5/2) J_t / m.
+  EXPECT_NEAR(-e.particles().wz[0] * 1.0e-3, 2.5 * jt, 1e-6 * jt);
+}
+
+TEST(DemCollision, SlidingSphereEndsRollingAtFiveSeventhsOfItsSpeed) {
+  EngineParams prm = free_space();
+  prm.gravity = 9.8;
+  prm.bottom_wall = true;
+  const double r = 1.5e-3, rho = 2500.0, v0 = 0.1;
+  const double m = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double kn = make_coefficients(prm.law).kn_per_mass * m;
+  Particles p;
+  p.add(0.02, r - m * prm.gravity / kn, 0.02, r, rho, 0, 0);  // resting overlap
+  p.vx[0] = v0;
+  Engine e(prm, std::move(p));
+  // Sliding lasts 2 v0 / (7 mu g) = 7.3 ms; run 40 ms for the spring transient to die out.
+  e.run(static_cast<std::int64_t>(0.04 / e.params().dt));
+  const Particles& q = e.particles();
+  EXPECT_NEAR(q.vx[0], 5.0 / 7.0 * v0, 0.005 * v0);
+  EXPECT_NEAR(-q.wz[0] * r, q.vx[0], 0.005 * v0);  // rolling without slip
+}
+
+TEST(DemCollision, ContactAcrossPeriodicBoundaryEqualsContactInside) {
+  auto run_pair = [](double x0, double z0, double shift_x, double shift_z) {
+    EngineParams prm = free_space(0.03);
+    Particles p;
+    const double l = prm.length;
+    auto wrap = [l](double v) { return v < 0 ? v + l : (v >= l ? v - l : v); };
+    p.add(wrap(x0 + shift_x), 0.01, wrap(z0 + shift_z), 1.0e-3, 2500.0, 0, 0);
+    p.add(wrap(x0 + shift_x + 1.9e-3), 0.0102, wrap(z0 + shift_z + 0.7e-3), 1.2e-3, 2500.0, 1, 1);
+    p.vx[0] = 0.1;
+    p.wz[1] = 30.0;
+    Engine e(prm, std::move(p));
+    e.run(20);
+    const Particles& q = e.particles();
+    const std::size_t a = index_of(q, 0);
+    return std::array<double, 4>{q.fx[a], q.fy[a], q.fz[a], q.tz[a]};
+  };
+  const auto inside = run_pair(0.012, 0.012, 0.0, 0.0);
+  const auto across_x = run_pair(0.012, 0.012, 0.03 - 0.012 - 1.0e-3, 0.0);
+  const auto across_z = run_pair(0.012, 0.012, 0.0, 0.03 - 0.012 - 0.4e-3);
+  ASSERT_GT(std::fabs(inside[0]), 0.0);
+  for (int k = 0; k < 4; ++k) {
+    const double scale = std::fabs(inside[0]) + std::fabs(inside[1]) + 1e-30;
+    EXPECT_NEAR(across_x[k], inside[k], 1e-9 * scale) << k;
+    EXPECT_NEAR(across_z[k], inside[k], 1e-9 * scale) << k;
+  }
+}
+
+namespace {
+Particles random_gas(int n, double box, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Particles p;
+  int placed = 0;
+  while (placed < n) {
+    const double r = 0.8e-3 + 0.4e-3 * u(rng);
+    const double x = box * u(rng), y = 0.002 + 0.016 * u(rng), z = box * u(rng);
+    bool ok = true;
+    for (std::size_t k = 0; k < p.size() && ok; ++k) {
+      double dx = std::fabs(x - p.x[k]), dz = std::fabs(z - p.z[k]);
+      dx = std::min(dx, box - dx);
+      dz = std::min(dz, box - dz);
+      const double dy = y - p.y[k];
+      ok = dx * dx + dy * dy + dz * dz > std::pow(r + p.radius[k], 2);
+    }
+    if (!ok) continue;
+    p.add(x, y, z, r, placed % 2 ? 2500.0 : 6000.0, placed % 2, placed);
+    p.vx[placed] = 0.5 * (u(rng) - 0.5);
+    p.vy[placed] = 0.5 * (u(rng) - 0.5);
+    p.vz[placed] = 0.5 * (u(rng) - 0.5);
+    p.wx[placed] = 100.0 * (u(rng) - 0.5);
+    ++placed;
+  }
+  return p;
+}
+}  // namespace
+
+TEST(DemCollision, MomentumIsConservedInAClosedPeriodicBox) {
+  Engine e(free_space(0.015), random_gas(300, 0.015, 7));
+  auto momentum = [&] {
+    const Particles& p = e.particles();
+    std::array<long double, 3> s{0, 0, 0};
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      s[0] += p.mass[k] * p.vx[k];
+      s[1] += p.mass[k] * p.vy[k];
+      s[2] += p.mass[k] * p.vz[k];
+    }
+    return s;
+  };
+  auto scale = [&] {
+    const Particles& p = e.particles();
+    double s = 0;
+    for (std::size_t k = 0; k < p.size(); ++k) s += p.mass[k] * std::fabs(p.vx[k]);
+    return s;
+  }();
+  const auto before = momentum();
+  e.run(4000);
+  const auto after = momentum();
+  EXPECT_GT(e.rebuilds(), 1);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(static_cast<double>(after[k]), static_cast<double>(before[k]), 1e-12 * scale);
+}
+
+TEST(DemCollision, TrajectoryIsBitwiseIndependentOfThreadCount) {
+  EngineParams prm = free_space(0.015);
+  prm.gravity = 9.8;
+  prm.bottom_wall = true;
+  Engine one(prm, random_gas(300, 0.015, 11));
+  prm.threads = 2;
+  Engine two(prm, random_gas(300, 0.015, 11));
+  one.run(3000);
+  two.run(3000);
+  const Particles& a = one.particles();
+  const Particles& b = two.particles();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a.id[k], b.id[k]);
+    EXPECT_EQ(a.x[k], b.x[k]);
+    EXPECT_EQ(a.y[k], b.y[k]);
+    EXPECT_EQ(a.vz[k], b.vz[k]);
+    EXPECT_EQ(a.wx[k], b.wx[k]);
+  }
+}
