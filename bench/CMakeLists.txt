@@ -1,0 +1,7 @@
+# segmix-bench: the continuum solver's speed goals (issue 2, item 10), as benchmarks.
+add_executable(segmix-bench segmix_bench.cpp)
+target_link_libraries(segmix-bench PRIVATE segmix_core benchmark::benchmark segmix_warnings)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
+  add_subdirectory(dem)
+endif()

@@ -1,0 +1,46 @@
+#pragma once
+// SegregationField: the depth profile S(y) of the segregation coefficient for one case, and its
+// exact integral over an interval (needed by the exponentially fitted face flux and by E2).
+//
+//   mean  mode: S(y) = K / sqrt(P_bar),     P_bar = P_top + rho_B g h / 2   (constant)
+//   local mode: S(y) = K / sqrt(P(y)),      P(y)  = P_top + rho_B g (h - y)
+//   cutoff:     S = 0 where the pressure used exceeds P_crit (whole bed in mean mode, the deep
+//               layer y < y_c with P(y_c) = P_crit in local mode).
+//
+//   integral_a^b P(y)^(-1/2) dy = (2 / (rho_B g)) (sqrt(P(a)) - sqrt(P(b)))   (P linear in y)
+
+#include <optional>
+
+namespace segmix::physics {
+
+enum class PressureMode { Mean, Local };
+
+struct SegregationFieldParams {
+  double K = 0.0;       // m Pa^(1/2), prefactor of S = K / sqrt(P) (size/density correlation)
+  double P_top = 0.0;   // Pa, overburden at the top wall, >= 0
+  double rho_B = 0.0;   // kg/m^3, bulk density, > 0
+  double g = 9.8;       // m/s^2, gravity, > 0
+  double h = 0.0;       // m, bed height, > 0
+  PressureMode mode = PressureMode::Mean;
+  std::optional<double> P_crit;  // Pa; nullopt = no cutoff
+};
+
+class SegregationField {
+ public:
+  explicit SegregationField(const SegregationFieldParams& p);
+
+  /// S(y) in m. In local mode with P_top = 0, S(h) is infinite (integrable singularity).
+  double S(double y) const;
+  /// integral_a^b S(y') dy' in m^2, exact (closed form), for 0 <= a <= b <= h.
+  double integral(double a, double b) const;
+  /// Pressure used by S at height y (P_bar in mean mode, P(y) in local mode), Pa.
+  double pressure_used(double y) const;
+  /// Height below which the cutoff sets S = 0 (0 when nothing is cut, h when all is cut).
+  double cutoff_height() const;
+  const SegregationFieldParams& params() const { return p_; }
+
+ private:
+  SegregationFieldParams p_;
+};
+
+}  // namespace segmix::physics

@@ -1,0 +1,52 @@
+# segmix_core: physics closures, case handling, I/O and the 1D continuum numerics.
+add_library(segmix_core
+  physics/closures.cpp
+  physics/segregation_field.cpp
+  physics/exact_solutions.cpp
+  config/case_reader.cpp
+  config/case.cpp
+  io/atomic_output.cpp
+  io/hdf5_writer.cpp
+  io/profile_csv.cpp
+  io/json_summary.cpp
+  numerics/segregation_diffusion_1d.cpp
+  numerics/steady_newton.cpp
+  numerics/cvode_bdf.cpp
+  numerics/continuum_1d.cpp
+)
+add_library(segmix::core ALIAS segmix_core)
+target_include_directories(segmix_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(segmix_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(segmix_core
+  PUBLIC fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+         SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsolband_shared
+         SUNDIALS::sunmatrixband_shared
+  PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
+
+# The DEM module (src/dem) defines segmix_dem.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
+  add_subdirectory(dem)
+else()
+  add_library(segmix_dem INTERFACE)
+endif()
+
+# segmix_cli: the subcommands; the executable only dispatches to them.
+add_library(segmix_cli
+  cli/common.cpp
+  cli/cmd_steady.cpp
+  cli/cmd_run.cpp
+  cli/cmd_dem.cpp
+)
+add_library(segmix::cli ALIAS segmix_cli)
+target_link_libraries(segmix_cli PUBLIC segmix_core segmix_dem CLI11::CLI11
+                      PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
+
+add_executable(segmix app/main.cpp)
+target_link_libraries(segmix PRIVATE segmix_cli $<BUILD_INTERFACE:segmix_warnings>)
+
+install(TARGETS segmix_core segmix_cli EXPORT segmixTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS segmix RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,115 @@
+// segmix steady: the steady depth profile of the rising species.
+//
+//   0 = d/dy[ S(y) gdot c (1 - c) - D dc/dy ],   zero flux at y = 0, h,   (1/h) int c dy = c0,
+// solved directly by Newton (numerics/steady_newton.hpp). Compared in the summary with the
+// manuscript's analytic solution E1 at the mid-height pressure (yR_f_analytic).
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "segmix/cli/common.hpp"
+#include "segmix/io/atomic_output.hpp"
+#include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/json_summary.hpp"
+#include "segmix/io/profile_csv.hpp"
+#include "segmix/numerics/continuum_1d.hpp"
+#include "segmix/physics/closures.hpp"
+
+namespace segmix::cli {
+
+namespace {
+
+struct SteadyOptions {
+  CommonOptions common;
+  std::optional<std::filesystem::path> csv;
+};
+
+void write_steady_h5(const std::filesystem::path& path, const config::Case& c,
+                     const numerics::SteadyOutcome& s, double yR_analytic) {
+  io::AtomicOutput out(path);
+  {
+    io::H5Writer h5(out.temporary_path());
+    h5.write("/grid/y", s.grid.centers());
+    h5.write("/c", s.c);
+    h5.attribute("/", "case", c.resolved_toml);
+    h5.attribute("/", "kind", std::string("steady"));
+    h5.attribute("/", "yR_f", s.yR);
+    h5.attribute("/", "yR_f_analytic", yR_analytic);
+    h5.attribute("/", "mean_c", c.initial.c0);
+    h5.attribute("/", "lithostatic_Pa", c.lithostatic());
+    h5.attribute("/", "overburden_Pa", c.overburden());
+    h5.attribute("/grid/y", "units", std::string("m"));
+  }
+  out.publish();
+}
+
+void print_summary(const config::Case& c, const numerics::SteadyOutcome& s, double yR_analytic) {
+  const double P_bar = physics::mid_height_pressure(c.overburden(), c.rho_B(), c.flow.gravity,
+                                                    c.flow.height);
+  fmt::print("segmix steady: {}\n", c.source);
+  fmt::print("  mixture            {} (d_bar = {:.4g} m, rho_bar = {:.4g} kg/m^3, phi = {})\n",
+             config::to_string(c.mixture.kind), c.mixture.d_bar(), c.mixture.rho_bar(),
+             c.mixture.phi);
+  fmt::print("  overburden P       {:.6g} Pa = {:.4g} rho_B g h  (rho_B g h = {:.6g} Pa)\n",
+             c.overburden(), c.overburden() / c.lithostatic(), c.lithostatic());
+  fmt::print("  pressure mode      {}{}\n", config::to_string(c.model.pressure),
+             c.p_crit() ? fmt::format(", cutoff P_crit = {:.6g} Pa", *c.p_crit()) : "");
+  fmt::print("  S(P_bar)           {:.6g} m at P_bar = {:.6g} Pa;  D = {:.6g} m^2/s\n",
+             numerics::segregation_field_of(c).S(0.5 * c.flow.height), P_bar, c.diffusivity());
+  fmt::print("  cells              {} (Newton iterations {}, residual {:.2g})\n", s.grid.cells,
+             s.newton_iterations, s.residual);
+  fmt::print("  yR_f               {:.6f}   (E1 at P_bar: {:.6f})\n", s.yR, yR_analytic);
+  fmt::print("  profile            y/h      c\n");
+  const std::size_t rows = 11;
+  for (std::size_t k = 0; k < rows; ++k) {
+    const std::size_t i = std::min(s.grid.cells - 1, k * (s.grid.cells - 1) / (rows - 1));
+    fmt::print("                     {:6.3f}   {:.6f}\n", s.grid.center(i) / c.flow.height,
+               s.c[i]);
+  }
+}
+
+int run_steady(const SteadyOptions& opts) {
+  const auto c = load_case(opts.common);
+  if (c.numerics.dimension != 1) {
+    throw config::InputError(c.source, "numerics.dimension",
+                             "segmix steady solves the 1D (depth-wise) problem; set it to 1");
+  }
+  if (opts.csv) io::check_output_path(*opts.csv, "--csv");
+  numerics::SteadyOutcome s;
+  try {
+    s = numerics::solve_steady_case(c);
+  } catch (const std::runtime_error& e) {
+    throw NumericalFailure(e.what());
+  }
+  const double yR_analytic = numerics::analytic_mean_pressure_yR(c);
+  if (opts.common.h5_output) write_steady_h5(*opts.common.h5_output, c, s, yR_analytic);
+  if (opts.csv) io::write_profile_csv(*opts.csv, s.grid.centers(), s.c);
+  if (opts.common.json) {
+    auto j = io::case_summary(c);
+    j["yR_f"] = s.yR;
+    j["yR_f_analytic"] = yR_analytic;
+    j["newton_iterations"] = s.newton_iterations;
+    j["residual"] = s.residual;
+    j["y"] = io::to_json_array(s.grid.centers());
+    j["c"] = io::to_json_array(s.c);
+    std::cout << j.dump() << '\n';
+  } else {
+    print_summary(c, s, yR_analytic);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_steady(CLI::App& app, int& exit_status) {
+  auto opts = std::make_shared<SteadyOptions>();
+  auto* sub = app.add_subcommand("steady", "Steady depth profile of the rising species (Newton "
+                                           "solve of the finite-volume system)");
+  add_common_options(*sub, opts->common);
+  sub->add_option("--csv", opts->csv, "Also write the profile as CSV (y,c)")->type_name("FILE.csv");
+  sub->callback([opts, &exit_status] { exit_status = guarded([&] { return run_steady(*opts); }); });
+}
+
+}  // namespace segmix::cli

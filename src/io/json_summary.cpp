@@ -1,0 +1,22 @@
+#include "segmix/io/json_summary.hpp"
+
+namespace segmix::io {
+
+nlohmann::json case_summary(const config::Case& c) {
+  nlohmann::json j;
+  j["source"] = c.source;
+  j["mixture"] = std::string(config::to_string(c.mixture.kind));
+  j["cells"] = c.numerics.cells;
+  j["mean_c"] = c.initial.c0;
+  j["pressure"] = std::string(config::to_string(c.model.pressure));
+  j["overburden"] = c.overburden();
+  j["overburden_lithostatic"] = c.overburden() / c.lithostatic();
+  j["p_crit"] = c.p_crit() ? nlohmann::json(*c.p_crit()) : nlohmann::json(nullptr);
+  j["rho_B"] = c.rho_B();
+  j["lithostatic"] = c.lithostatic();
+  j["D"] = c.diffusivity();
+  j["case"] = nlohmann::json::parse(c.resolved_json);
+  return j;
+}
+
+}  // namespace segmix::io

@@ -1,0 +1,128 @@
+#include "segmix/numerics/continuum_1d.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "segmix/io/profile_csv.hpp"
+#include "segmix/physics/closures.hpp"
+#include "segmix/physics/exact_solutions.hpp"
+
+namespace segmix::numerics {
+
+Grid1D grid_of(const config::Case& c) {
+  return Grid1D{static_cast<std::size_t>(c.numerics.cells), c.flow.height};
+}
+
+physics::SegregationField segregation_field_of(const config::Case& c) {
+  return physics::SegregationField(c.segregation_field_params());
+}
+
+SegregationDiffusion1D operator_of(const config::Case& c) {
+  return SegregationDiffusion1D(grid_of(c), segregation_field_of(c), c.flow.shear_rate,
+                                c.diffusivity());
+}
+
+std::vector<double> initial_profile(const config::Case& c, const Grid1D& grid) {
+  switch (c.initial.kind) {
+    case config::InitialKind::Mixed: return uniform_profile(grid, c.initial.c0);
+    case config::InitialKind::RisingTop: return rising_top_profile(grid, c.initial.c0);
+    case config::InitialKind::RisingBottom: return rising_bottom_profile(grid, c.initial.c0);
+    case config::InitialKind::Profile: {
+      const auto p = io::read_profile_csv(c.initial.file);
+      std::vector<double> v(grid.cells);
+      for (std::size_t i = 0; i < grid.cells; ++i) v[i] = io::interpolate(p, grid.center(i));
+      return v;
+    }
+  }
+  throw std::logic_error("unhandled initial.kind");
+}
+
+double analytic_mean_pressure_yR(const config::Case& c) {
+  auto params = c.segregation_field_params();
+  params.mode = physics::PressureMode::Mean;
+  const physics::SegregationField field(params);
+  const double S = field.S(0.5 * c.flow.height);
+  const double c0 = c.initial.c0;
+  if (!(S > 0.0) || c0 <= 0.0 || c0 >= 1.0) return 0.0;  // no segregation, or one species only
+  const double lam = physics::segregation_lambda(c.model.C_D, c.mixture.d_bar(), S, c.flow.height);
+  return exact::SteadyConstantS(lam, c0).segregation_index();
+}
+
+SteadyOutcome solve_steady_case(const config::Case& c) {
+  const auto op = operator_of(c);
+  SteadyOutcome out;
+  out.grid = op.grid();
+  const double c0 = c.initial.c0;
+  if (c0 <= 0.0 || c0 >= 1.0) {  // one species only: the uniform state is the steady state
+    out.c.assign(out.grid.cells, c0);
+  } else {
+    auto r = solve_steady(op, c0);
+    if (!r.converged) {
+      throw std::runtime_error(fmt::format(
+          "steady Newton solve did not converge in {} iterations (residual {:.3g})", r.iterations,
+          r.residual));
+    }
+    out.c = std::move(r.c);
+    out.newton_iterations = r.iterations;
+    out.residual = r.residual;
+  }
+  out.yR = c0 > 0.0 ? segregation_index(out.grid, out.c) : 0.0;
+  return out;
+}
+
+std::optional<double> steady_time(std::span<const double> times, std::span<const double> yR) {
+  if (yR.empty()) return std::nullopt;
+  const double final_value = yR.back();
+  const double tol = std::max(0.01 * std::fabs(final_value), 1e-4);
+  std::size_t first = yR.size() - 1;
+  for (std::size_t i = yR.size(); i-- > 0;) {
+    if (std::fabs(yR[i] - final_value) > tol) break;
+    first = i;
+  }
+  return times[first];
+}
+
+TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer) {
+  const auto op = operator_of(c);
+  TransientOutcome out;
+  out.grid = op.grid();
+  std::vector<double> state = initial_profile(c, out.grid);
+  const double mass0 = total_amount(out.grid, state);
+
+  auto record = [&](double t) {
+    out.times.push_back(t);
+    out.c.push_back(state);
+    out.yR.push_back(mass0 > 0.0 ? segregation_index(out.grid, state) : 0.0);
+    if (mass0 > 0.0) {
+      out.mass_drift =
+          std::max(out.mass_drift, std::fabs(total_amount(out.grid, state) - mass0) / mass0);
+    }
+    if (observer) observer(t, state);
+  };
+  record(0.0);
+
+  CvodeOptions opts;
+  opts.rtol = c.numerics.rtol;
+  opts.atol = c.numerics.atol;
+  CvodeBdf integrator(op, state, 0.0, opts);
+  const double dt = c.run.output_interval, t_end = c.run.t_end;
+  const auto n_out = static_cast<long>(std::ceil(t_end / dt - 1e-9));
+  for (long k = 1; k <= n_out; ++k) {
+    const double tout = std::min(t_end, static_cast<double>(k) * dt);
+    try {
+      integrator.advance_to(tout, state);
+    } catch (const IntegrationFailure& e) {
+      out.failure = e.what();
+      break;
+    }
+    record(tout);
+  }
+  out.stats = integrator.stats();
+  out.t_steady = steady_time(out.times, out.yR);
+  return out;
+}
+
+}  // namespace segmix::numerics

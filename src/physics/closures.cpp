@@ -1,0 +1,62 @@
+#include "segmix/physics/closures.hpp"
+
+#include <cmath>
+
+namespace segmix::physics {
+
+double size_segregation_prefactor(double d_S, double d_L, double rho_bar, double g) {
+  const double d_bar = 0.5 * (d_S + d_L);
+  return kSizeSegregationPrefactor * d_S * std::log(d_L / d_S) * std::sqrt(rho_bar * g * d_bar);
+}
+
+double density_segregation_prefactor(double d_bar, double rho_L, double rho_H, double g) {
+  const double rho_bar = 0.5 * (rho_L + rho_H);
+  return kDensitySegregationPrefactor * d_bar * std::log(rho_H / rho_L) *
+         std::sqrt(rho_bar * g * d_bar);
+}
+
+double segregation_coefficient_size(double d_S, double d_L, double rho_bar, double g, double P) {
+  return size_segregation_prefactor(d_S, d_L, rho_bar, g) / std::sqrt(P);
+}
+
+double segregation_coefficient_density(double d_bar, double rho_L, double rho_H, double g,
+                                       double P) {
+  return density_segregation_prefactor(d_bar, rho_L, rho_H, g) / std::sqrt(P);
+}
+
+double diffusion_coefficient(double C_D, double shear_rate, double d_bar) {
+  return C_D * shear_rate * d_bar * d_bar;
+}
+
+double bulk_density(double phi, double rho_bar) { return phi * rho_bar; }
+
+double lithostatic_pressure(double rho_B, double g, double h) { return rho_B * g * h; }
+
+double local_pressure(double P_top, double rho_B, double g, double h, double y) {
+  return P_top + rho_B * g * (h - y);
+}
+
+double mid_height_pressure(double P_top, double rho_B, double g, double h) {
+  return P_top + 0.5 * rho_B * g * h;
+}
+
+double segregation_lambda(double C_D, double d_bar, double S, double h) {
+  return C_D * d_bar * d_bar / (S * h);
+}
+
+double bernoulli(double x) {
+  // Near 0, x/(e^x - 1) = 1 - x/2 + x^2/12 - x^4/720: the series avoids 0/0. The cut at 1e-3
+  // keeps the truncation error (x^6/30240 ~ 3e-23) far below round-off.
+  if (std::fabs(x) < 1e-3) {
+    const double x2 = x * x;
+    return 1.0 - 0.5 * x + x2 / 12.0 - x2 * x2 / 720.0;
+  }
+  // For x > 0 write B(x) = x e^-x / (1 - e^-x): no overflow for large x, B -> 0 smoothly.
+  if (x > 0.0) {
+    const double e = std::exp(-x);
+    return x * e / -std::expm1(-x);
+  }
+  return x / std::expm1(x);  // x < 0: B(x) = |x| / (1 - e^x) grows like |x|; no overflow
+}
+
+}  // namespace segmix::physics

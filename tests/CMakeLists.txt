@@ -1,0 +1,25 @@
+include(GoogleTest)
+
+# Unit and convergence tests of the continuum core (physics, config, numerics, io).
+add_executable(segmix_unit_tests
+  unit/test_closures.cpp
+  unit/test_case_reader.cpp
+  unit/test_exact_solutions.cpp
+  unit/test_fv1d.cpp
+  unit/test_convergence.cpp
+  unit/test_transient.cpp
+)
+target_link_libraries(segmix_unit_tests PRIVATE segmix_core GTest::gtest_main segmix_warnings)
+gtest_discover_tests(segmix_unit_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
+
+# End-to-end tests of the segmix executable: bad input, output files, shipped cases.
+add_executable(segmix_cli_tests cli/test_cli.cpp cli/test_cases.cpp)
+target_link_libraries(segmix_cli_tests PRIVATE segmix_core GTest::gtest_main segmix_warnings)
+target_compile_definitions(segmix_cli_tests PRIVATE
+  SEGMIX_EXE="$<TARGET_FILE:segmix>" SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(segmix_cli_tests segmix)
+gtest_discover_tests(segmix_cli_tests PROPERTIES LABELS "cli" DISCOVERY_TIMEOUT 60)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
+  add_subdirectory(dem)
+endif()

@@ -1,0 +1,77 @@
+// Case files: typed access, defaults recorded in the resolved case, --set overrides, and the
+// rejection of unknown keys, wrong types and non-physical values with messages naming the key.
+
+#include <gtest/gtest.h>
+
+#include "segmix/config/case.hpp"
+#include "support.hpp"
+
+using namespace segmix;
+
+namespace {
+std::string message_of(std::vector<std::string> overrides) {
+  try {
+    test_support::make_case(std::move(overrides));
+  } catch (const config::InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST(CaseReader, DefaultCaseDerivedQuantities) {
+  const auto c = test_support::make_case({});
+  EXPECT_EQ(c.mixture.kind, config::MixtureKind::Size);
+  EXPECT_DOUBLE_EQ(c.mixture.d_bar(), 0.003);
+  EXPECT_DOUBLE_EQ(c.rho_B(), 1500.0);
+  EXPECT_NEAR(c.lithostatic(), 367.5, 1e-12);
+  EXPECT_NEAR(c.overburden(), 367.5, 1e-12);
+  EXPECT_FALSE(c.p_crit().has_value());
+  EXPECT_NEAR(c.diffusivity(), 1.89e-6, 1e-20);
+}
+
+TEST(CaseReader, OverridesApplyAndAreTyped) {
+  const auto c = test_support::make_case({"flow.overburden_lithostatic=10", "model.pressure=local",
+                                     "model.p_crit_lithostatic=20", "numerics.cells=64"});
+  EXPECT_NEAR(c.overburden(), 3675.0, 1e-9);
+  EXPECT_EQ(c.model.pressure, config::PressureMode::Local);
+  EXPECT_NEAR(*c.p_crit(), 7350.0, 1e-9);
+  EXPECT_EQ(c.numerics.cells, 64);
+}
+
+TEST(CaseReader, ResolvedCaseRecordsDefaults) {
+  const auto c = test_support::make_case({});
+  EXPECT_NE(c.resolved_toml.find("C_D = 0.042"), std::string::npos);
+  EXPECT_NE(c.resolved_toml.find("rtol"), std::string::npos);
+  EXPECT_NE(c.resolved_json.find("\"shear_rate\""), std::string::npos);
+}
+
+TEST(CaseReader, RejectsWithKeyAndReason) {
+  EXPECT_EQ(message_of({"flow.shear_rat=5"}),
+            "<built-in default case>: flow.shear_rat (from --set): unknown key");
+  EXPECT_EQ(message_of({"flow.shear_rate=\"fast\""}),
+            "<built-in default case>: flow.shear_rate (from --set): expected a number, got a "
+            "string \"fast\"");
+  EXPECT_EQ(message_of({"mixture.d_L=0.001"}),
+            "<built-in default case>: mixture.d_L (from --set): = 0.001 must exceed mixture.d_S = "
+            "0.002");
+  EXPECT_EQ(message_of({"numerics.cells=2"}),
+            "<built-in default case>: numerics.cells (from --set): must be at least 3, got 2");
+  EXPECT_EQ(message_of({"model.pressure=median"}),
+            "<built-in default case>: model.pressure (from --set): \"median\" is not one of "
+            "\"mean\" or \"local\"");
+  EXPECT_EQ(message_of({"flow.overburden=100"}),
+            "<built-in default case>: flow.overburden: give exactly one of flow.overburden (Pa) "
+            "and flow.overburden_lithostatic (multiples of rho_B g h), not both");
+  EXPECT_EQ(message_of({"bogus"}), "--set: bogus: expected SECTION.KEY=VALUE");
+}
+
+TEST(CaseReader, MalformedTomlNamesLine) {
+  try {
+    config::CaseReader::from_string("[flow]\nshear_rate = = 5\n", "x.toml");
+    FAIL() << "no error";
+  } catch (const config::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("x.toml: malformed TOML at line 2"), std::string::npos)
+        << e.what();
+  }
+}

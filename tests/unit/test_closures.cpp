@@ -1,0 +1,84 @@
+// Closures of MODEL.md section 2 against hand-computed values (python3, math module, recorded
+// in the comments), and the exact integral of S(y) used by the face Peclet numbers.
+//   S_size    = 0.26  d_S ln(d_L/d_S) sqrt(rho_bar g d_bar / P)
+//   S_density = 0.081 d_bar ln(rho_H/rho_L) sqrt(rho_bar g d_bar / P)
+//   D = C_D gdot d_bar^2,  P(y) = P_top + rho_B g (h - y),  rho_B = phi rho_bar
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "segmix/physics/closures.hpp"
+#include "segmix/physics/exact_solutions.hpp"
+#include "segmix/physics/segregation_field.hpp"
+
+using namespace segmix::physics;
+
+TEST(Closures, SizeSegregationCoefficientMatchesHandValue) {
+  // d = 2/4 mm, rho = 2500, g = 9.8, P = 551.25 Pa (the default case's P_bar): 1.3161281344e-4 m
+  EXPECT_NEAR(segregation_coefficient_size(0.002, 0.004, 2500.0, 9.8, 551.25),
+              1.3161281344077998e-4, 1e-17);
+}
+
+TEST(Closures, DensitySegregationCoefficientMatchesHandValue) {
+  // d = 3 mm, rho_L/rho_H = 500/4500 (ratio 9, rho_bar 2500), P = 551.25 Pa: 1.949620533e-4 m
+  EXPECT_NEAR(segregation_coefficient_density(0.003, 500.0, 4500.0, 9.8, 551.25),
+              1.949620533157119e-4, 1e-17);
+}
+
+TEST(Closures, SegregationScalesAsInverseSquareRootOfPressure) {
+  const double s1 = segregation_coefficient_size(0.002, 0.004, 2500.0, 9.8, 100.0);
+  const double s4 = segregation_coefficient_size(0.002, 0.004, 2500.0, 9.8, 400.0);
+  EXPECT_NEAR(s1 / s4, 2.0, 1e-14);
+}
+
+TEST(Closures, DiffusionBulkDensityAndPressures) {
+  EXPECT_NEAR(diffusion_coefficient(0.042, 5.0, 0.003), 1.89e-6, 1e-20);  // 0.042*5*9e-6
+  EXPECT_DOUBLE_EQ(bulk_density(0.6, 2500.0), 1500.0);
+  EXPECT_NEAR(lithostatic_pressure(1500.0, 9.8, 0.025), 367.5, 1e-12);
+  EXPECT_NEAR(local_pressure(367.5, 1500.0, 9.8, 0.025, 0.0), 735.0, 1e-12);
+  EXPECT_NEAR(local_pressure(367.5, 1500.0, 9.8, 0.025, 0.025), 367.5, 1e-12);
+  EXPECT_NEAR(mid_height_pressure(367.5, 1500.0, 9.8, 0.025), 551.25, 1e-12);
+  // lam = C_D d_bar^2 / (S h) = 0.042 * 9e-6 / (1.3161281344e-4 * 0.025) = 0.114883...
+  EXPECT_NEAR(segregation_lambda(0.042, 0.003, 1.3161281344077998e-4, 0.025),
+              0.042 * 9e-6 / (1.3161281344077998e-4 * 0.025), 1e-15);
+}
+
+TEST(Closures, BernoulliFunction) {
+  EXPECT_DOUBLE_EQ(bernoulli(0.0), 1.0);
+  EXPECT_NEAR(bernoulli(1.0), 0.5819767068693265, 1e-15);   // 1/(e-1)
+  EXPECT_NEAR(bernoulli(-1.0), 1.5819767068693265, 1e-15);  // B(-x) = B(x) + x
+  // Continuity across the series cut at |x| = 1e-3.
+  EXPECT_NEAR(bernoulli(0.999e-3), bernoulli(1.001e-3), 1.1e-6);
+  for (double x : {1e-8, 1e-4, 0.3, 5.0, 40.0}) EXPECT_NEAR(bernoulli(-x) - bernoulli(x), x, 1e-13 * (1 + x));
+  EXPECT_NEAR(bernoulli(800.0), 0.0, 1e-300);  // 800 e^-800: underflows to 0, no NaN
+  EXPECT_FALSE(std::isnan(bernoulli(800.0)));
+  EXPECT_NEAR(bernoulli(-800.0), 800.0, 1e-10);
+}
+
+TEST(SegregationField, LocalIntegralMatchesQuadrature) {
+  SegregationFieldParams p{1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, std::nullopt};
+  const SegregationField f(p);
+  const double exact = f.integral(0.003, 0.021);
+  const double quad = segmix::exact::gauss_legendre([&](double y) { return f.S(y); }, 0.003,
+                                                    0.021, 64);
+  EXPECT_NEAR(exact, quad, 1e-15 * std::fabs(quad) + 1e-18);
+}
+
+TEST(SegregationField, CutoffRemovesTheDeepLayerInLocalMode) {
+  // P_top = 367.5, rho_B g h = 367.5, P_crit = 1.5 * 367.5: P(y_c) = P_crit at y_c = h/2.
+  SegregationFieldParams p{1.0e-3, 367.5, 1500.0, 9.8, 0.025, PressureMode::Local, 551.25};
+  const SegregationField f(p);
+  EXPECT_NEAR(f.cutoff_height(), 0.0125, 1e-15);
+  EXPECT_EQ(f.S(0.01), 0.0);
+  EXPECT_GT(f.S(0.015), 0.0);
+  EXPECT_EQ(f.integral(0.0, 0.0125), 0.0);
+  EXPECT_NEAR(f.integral(0.0, 0.02), f.integral(0.0125, 0.02), 1e-18);
+}
+
+TEST(SegregationField, MeanModeCutoffIsAllOrNothing) {
+  SegregationFieldParams p{1.0e-3, 367.5, 1500.0, 9.8, 0.025, PressureMode::Mean, 500.0};
+  EXPECT_EQ(SegregationField(p).integral(0.0, 0.025), 0.0);  // P_bar = 551.25 > 500
+  p.P_crit = 600.0;
+  EXPECT_NEAR(SegregationField(p).integral(0.0, 0.025), 0.025 * 1e-3 / std::sqrt(551.25), 1e-18);
+}
