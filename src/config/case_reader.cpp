@@ -114,6 +114,16 @@ struct CaseReader::Impl {
     }
     parsed["v"].node()->visit([&](const auto& v) { sec->insert_or_assign(name, v); });
     overridden.insert(key);
+    // Keys that are alternatives of each other (the same quantity in Pa or in multiples of
+    // rho_B g h): an override of one replaces the file's other, so --set flow.overburden=100
+    // works on a case written with flow.overburden_lithostatic. Two overrides still clash.
+    static const std::pair<std::string_view, std::string_view> kAlternatives[] = {
+        {"overburden", "overburden_lithostatic"}, {"p_crit", "p_crit_lithostatic"}};
+    for (auto [first, second] : kAlternatives) {
+      const std::string_view other = name == first ? second : name == second ? first : "";
+      const std::string other_key = section + "." + std::string(other);
+      if (!other.empty() && !overridden.count(other_key)) sec->erase(other);
+    }
   }
 };
 

@@ -142,34 +142,34 @@ double SteadyVariableS::segregation_index() const {
 // ---- E3 -------------------------------------------------------------------------------------
 
 TransientConstantS::TransientConstantS(double lam, double c0)
-    : lam_(lam), c0_(c0), m_(1.0 / (2.0 * lam)), a_((1.0 - 2.0 * c0) / (2.0 * lam)) {
-  // beta = (e^{-a} - cosh m) / sinh m, rewritten with e^{-2m} so nothing overflows.
-  const double e2m = std::exp(-2.0 * m_);
-  beta_scaled_ = (2.0 * std::exp(-a_ - m_) - 1.0 - e2m) / (1.0 - e2m);
-}
+    : lam_(lam), c0_(c0), m_(1.0 / (2.0 * lam)), a_((1.0 - 2.0 * c0) / (2.0 * lam)) {}
 
 double TransientConstantS::c(double yt, double tt) const {
   if (tt <= 0.0) return c0_;
-  using ld = long double;  // the series cancels to ~e^{-m} at early times: keep extra digits
+  // Everything is scaled by e^{-m} and rewritten so that no two large terms cancel:
+  //  * beta = (e^{-a} - cosh m)/sinh m gives 1 + beta = 2 (e^{-a-m} - e^{-2m}) / (1 - e^{-2m})
+  //    and 1 - beta = 2 (1 - e^{-a-m}) / (1 - e^{-2m}), so with e_+ = e^{m(y-1)},
+  //    e_- = e^{-m(y+1)}:  Theta e^{-m}   = [e_+ (1 + beta) + e_- (1 - beta)] / 2,
+  //                        Theta_y e^{-m} = m [e_+ (1 + beta) - e_- (1 - beta)] / 2;
+  //  * cosh m + beta sinh m = e^{-a} turns b_n into
+  //    b_n e^{-m} = 2 n pi (e^{-m} - s_n e^{-a-m}) [1/(a^2 + n^2 pi^2) - 1/(m^2 + n^2 pi^2)].
+  // (Cancellation in the textbook form costs ~e^{m} in relative accuracy: 1e-5 at lam = 0.02.)
+  using ld = long double;
   const ld pi = std::numbers::pi_v<long double>;
-  const ld m = m_, a = a_, beta = beta_scaled_, lam = lam_, y = yt;
-  // Theta scaled by e^{-m}: cosh(m y) e^{-m} = (e^{m(y-1)} + e^{-m(y+1)})/2, likewise sinh.
-  const ld ep = std::exp(m * (y - 1)), em = std::exp(-m * (y + 1));
-  const ld ch = 0.5L * (ep + em), sh = 0.5L * (ep - em);
-  ld theta = ch + beta * sh;
-  ld theta_y = m * sh + beta * m * ch;
-  const ld e_m = std::exp(-m), e_am = std::exp(-a - m), e_2m = std::exp(-2 * m);
-  const ld cosh_s = 0.5L * (1 + e_2m), sinh_s = 0.5L * (1 - e_2m);  // cosh m e^{-m}, sinh m e^{-m}
+  const ld m = m_, a = a_, lam = lam_, y = yt;
+  const ld e2m = std::exp(-2 * m), eam = std::exp(-a - m), em1 = std::exp(-m);
+  const ld one_plus_beta = 2 * (eam - e2m) / (1 - e2m);
+  const ld one_minus_beta = 2 * (1 - eam) / (1 - e2m);
+  const ld ep = std::exp(m * (y - 1)), en = std::exp(-m * (y + 1));
+  ld theta = 0.5L * (ep * one_plus_beta + en * one_minus_beta);
+  ld theta_y = 0.5L * m * (ep * one_plus_beta - en * one_minus_beta);
   // Enough terms that exp(-lam n^2 pi^2 tt) < 1e-22 at the last one.
   const long n_max = std::min<long>(
       200000, 10 + static_cast<long>(std::sqrt(51.0 / (lam_ * std::numbers::pi * std::numbers::pi * tt))));
   const ld decay0 = std::exp(-tt / (4 * lam));
   for (long n = 1; n <= n_max; ++n) {
     const ld npi = n * pi, s = (n % 2 == 0) ? 1 : -1;
-    const ld Ie = npi * (e_m - s * e_am) / (a * a + npi * npi);
-    const ld Ic = npi * (e_m - s * cosh_s) / (m * m + npi * npi);
-    const ld Is = -npi * s * sinh_s / (m * m + npi * npi);
-    const ld bn = 2 * (Ie - Ic - beta * Is);
+    const ld bn = 2 * npi * (em1 - s * eam) * (1 / (a * a + npi * npi) - 1 / (m * m + npi * npi));
     const ld E = decay0 * std::exp(-lam * npi * npi * tt);
     theta += bn * std::sin(npi * y) * E;
     theta_y += bn * npi * std::cos(npi * y) * E;

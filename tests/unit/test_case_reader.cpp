@@ -39,6 +39,12 @@ TEST(CaseReader, OverridesApplyAndAreTyped) {
   EXPECT_EQ(c.numerics.cells, 64);
 }
 
+TEST(CaseReader, OverrideReplacesTheAlternativeKeyOfTheFile) {
+  const auto c = test_support::make_case({"flow.overburden=100"});  // file: overburden_lithostatic
+  EXPECT_DOUBLE_EQ(c.overburden(), 100.0);
+  EXPECT_FALSE(c.flow.overburden_lithostatic.has_value());
+}
+
 TEST(CaseReader, ResolvedCaseRecordsDefaults) {
   const auto c = test_support::make_case({});
   EXPECT_NE(c.resolved_toml.find("C_D = 0.042"), std::string::npos);
@@ -60,9 +66,10 @@ TEST(CaseReader, RejectsWithKeyAndReason) {
   EXPECT_EQ(message_of({"model.pressure=median"}),
             "<built-in default case>: model.pressure (from --set): \"median\" is not one of "
             "\"mean\" or \"local\"");
-  EXPECT_EQ(message_of({"flow.overburden=100"}),
-            "<built-in default case>: flow.overburden: give exactly one of flow.overburden (Pa) "
-            "and flow.overburden_lithostatic (multiples of rho_B g h), not both");
+  EXPECT_EQ(message_of({"flow.overburden=100", "flow.overburden_lithostatic=2"}),
+            "<built-in default case>: flow.overburden (from --set): give exactly one of "
+            "flow.overburden (Pa) and flow.overburden_lithostatic (multiples of rho_B g h), not "
+            "both");
   EXPECT_EQ(message_of({"bogus"}), "--set: bogus: expected SECTION.KEY=VALUE");
 }
 

@@ -57,40 +57,62 @@ Study steady_study(std::vector<std::string> overrides) {
 TEST(SteadyConvergence, E1MeanModeSecondOrder) {
   for (const char* P : {"flow.overburden_lithostatic=0.2", "flow.overburden_lithostatic=1",
                         "flow.overburden_lithostatic=10"}) {
+    for (const char* c0 : {"initial.c0=0.3", "initial.c0=0.7"}) {
+      const auto s = steady_study({P, c0, "model.pressure=mean"});
+      EXPECT_GT(s.order(), 1.9) << P << " " << c0 << ::testing::PrintToString(s.err);
+      EXPECT_LT(s.err.back(), 1e-4) << P;
+    }
+  }
+}
+
+TEST(SteadyConvergence, E1MeanModeEqualMixIsExactAtCellCentres) {
+  // Constant S: the fitted flux makes logit(c_{i+1}) - logit(c_i) = Pe exactly, so the discrete
+  // profile is E1 sampled at the centres up to the shift fixed by the discrete mass. For c0 = 1/2
+  // the logistic is antisymmetric about the mid-height, the midpoint sum equals the integral,
+  // and the shift is exact too: the error is round-off at every N (stronger than 2nd order).
+  for (const char* P : {"flow.overburden_lithostatic=0.2", "flow.overburden_lithostatic=10"}) {
     const auto s = steady_study({P, "model.pressure=mean"});
-    // Cross-check the E2 machinery against the closed-form E1 in mean mode.
+    for (double e : s.err) EXPECT_LT(e, 1e-13) << P;
+    // ... and E1 itself agrees with the E2 machinery in mean mode.
     const auto c = test_support::make_case({P});
     const double lam = physics::segregation_lambda(
         c.model.C_D, c.mixture.d_bar(), numerics::segregation_field_of(c).S(0.0), c.flow.height);
     const exact::SteadyConstantS e1(lam, 0.5);
     const exact::SteadyVariableS e2(exact_params(c));
-    for (double yt : {0.0, 0.3, 0.5, 0.9, 1.0}) EXPECT_NEAR(e1.c(yt), e2.c(yt * c.flow.height), 1e-12);
-    EXPECT_GT(s.order(), 1.9) << P;
-    EXPECT_LT(s.err.back(), 1e-4) << P;
+    for (double yt : {0.0, 0.3, 0.5, 0.9, 1.0}) {
+      EXPECT_NEAR(e1.c(yt), e2.c(yt * c.flow.height), 1e-12);
+    }
   }
-}
-
-TEST(SteadyConvergence, E1AtUnequalMeanConcentration) {
-  const auto s = steady_study({"initial.c0=0.3"});
-  EXPECT_GT(s.order(), 1.9);
 }
 
 TEST(SteadyConvergence, E2LocalModeSecondOrder) {
   for (const char* P : {"flow.overburden=0", "flow.overburden_lithostatic=1",
                         "flow.overburden_lithostatic=10"}) {
     const auto s = steady_study({P, "model.pressure=local"});
-    EXPECT_GT(s.order(), 1.9) << P;
+    EXPECT_GT(s.order(), 1.9) << P << ::testing::PrintToString(s.err);
   }
 }
 
 TEST(SteadyConvergence, E2LocalModeWithCutoffInsideTheBed) {
-  // P_top = rho_B g h, P(0) = 2 rho_B g h; P_crit = 1.45 rho_B g h cuts S below y = 0.55 h
-  // (a y_c that is not a cell face at any N of the study).
-  const auto c = test_support::make_case({"model.pressure=local", "model.p_crit_lithostatic=1.45"});
-  const physics::SegregationField f = numerics::segregation_field_of(c);
-  EXPECT_NEAR(f.cutoff_height() / c.flow.height, 0.55, 1e-12);
-  const auto s = steady_study({"model.pressure=local", "model.p_crit_lithostatic=1.45"});
-  EXPECT_GT(s.order(), 1.9);
+  // P_top = rho_B g h, P(0) = 2 rho_B g h. The cutoff makes S jump to 0 at y_c, so c has a kink
+  // there; the error constant then depends on where y_c falls inside its cell.
+  // (a) P_crit = 1.44 rho_B g h: y_c = 0.56 h, a cell face at every N = 25 * 2^k: the fitted
+  //     order over N = 25..400 must exceed 1.9.
+  // (b) P_crit = 1.45 rho_B g h: y_c = 0.55 h, mid-cell at N = 50 and a face beyond; fitted from
+  //     N = 50 on (N = 25 puts y_c at 3/4 of a cell, where the error constant happens to be small).
+  for (const char* pc : {"model.p_crit_lithostatic=1.44", "model.p_crit_lithostatic=1.45"}) {
+    const auto c = test_support::make_case({"model.pressure=local", pc});
+    const physics::SegregationField f = numerics::segregation_field_of(c);
+    EXPECT_GT(f.cutoff_height(), 0.5 * c.flow.height);
+    EXPECT_LT(f.cutoff_height(), 0.6 * c.flow.height);
+    const auto s = steady_study({"model.pressure=local", pc});
+    const bool face_aligned = std::string(pc).ends_with("1.44");
+    const std::ptrdiff_t first = face_aligned ? 0 : 1;
+    const std::vector<double> n(s.n.begin() + first, s.n.end());
+    const std::vector<double> e(s.err.begin() + first, s.err.end());
+    EXPECT_GT(test_support::fitted_order(n, e), 1.9) << pc << ::testing::PrintToString(s.err);
+    EXPECT_LT(s.err.back(), 1e-5) << pc;
+  }
 }
 
 TEST(SteadyConvergence, SegregationIndexMatchesManuscriptScale) {

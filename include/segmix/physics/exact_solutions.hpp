@@ -68,7 +68,7 @@ class TransientConstantS {
   double c(double yt, double tt) const;
 
  private:
-  double lam_, c0_, m_, a_, beta_scaled_;  // beta_scaled_ = beta (no scaling needed)
+  double lam_, c0_, m_, a_;  // m = 1/(2 lam), a = (1 - 2 c0)/(2 lam)
 };
 
 /// E4: pure diffusion (S = 0): the amplitude of cos(n pi y/h) decays as exp(-D (n pi/h)^2 t).
