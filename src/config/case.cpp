@@ -151,6 +151,10 @@ NumericsParams parse_numerics(CaseReader& r) {
     r.fail("numerics.rtol", fmt::format("must lie in (0, 0.1), got {}", format_value(n.rtol)));
   }
   n.atol = positive(r, "numerics.atol", r.get_double("numerics.atol", 1e-10));
+  n.max_steps = r.get_int("numerics.max_steps", 100000);
+  if (n.max_steps < 1) {
+    r.fail("numerics.max_steps", fmt::format("must be at least 1, got {}", n.max_steps));
+  }
   n.dimension = r.get_int("numerics.dimension", 1);
   if (n.dimension != 1 && n.dimension != 2) {
     r.fail("numerics.dimension", fmt::format("must be 1 or 2, got {}", n.dimension));

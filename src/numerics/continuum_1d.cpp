@@ -107,6 +107,7 @@ TransientOutcome run_transient_case(const config::Case& c, const OutputObserver&
   CvodeOptions opts;
   opts.rtol = c.numerics.rtol;
   opts.atol = c.numerics.atol;
+  opts.max_steps = c.numerics.max_steps;
   CvodeBdf integrator(op, state, 0.0, opts);
   const double dt = c.run.output_interval, t_end = c.run.t_end;
   const auto n_out = static_cast<long>(std::ceil(t_end / dt - 1e-9));

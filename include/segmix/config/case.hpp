@@ -67,6 +67,7 @@ struct NumericsParams {
   double atol = 1e-10;  // -, CVODE absolute tolerance on c, > 0; default 1e-10
   long dimension = 1;   // -, 1 (depth-wise) or 2 (x-y); default 1
   long cells_x = 0;     // -, streamwise cells for dimension 2 (>= 3 there)
+  long max_steps = 100000;  // -, CVODE internal steps allowed between two outputs; default 1e5
 };
 
 /// [initial]: initial condition of transient runs.

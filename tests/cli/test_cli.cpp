@@ -1,0 +1,262 @@
+// End-to-end checks of the segmix executable:
+//  * bad input (issue 2, item 8): one message naming the file, the key and the reason, exit
+//    status 2, and no output file created or left behind;
+//  * --json, -o (HDF5) and --csv outputs carry the documented fields and layouts;
+//  * a CVODE failure reports the time reached, exits 3, and leaves a valid HDF5 file with the
+//    rows computed so far;
+//  * docs/cli.md reproduces every subcommand's --help verbatim.
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <nlohmann/json.hpp>
+
+#include <regex>
+
+#include "cli_support.hpp"
+
+using namespace segmix::test_support;
+
+namespace {
+
+// A complete valid size case; each bad-input case edits one line of it.
+const std::string kValidSize = R"([mixture]
+kind = "size"
+d_S = 0.002
+d_L = 0.004
+rho = 2500.0
+phi = 0.6
+[flow]
+shear_rate = 5.0
+gravity = 9.8
+height = 0.025
+overburden_lithostatic = 1.0
+[numerics]
+cells = 50
+[initial]
+kind = "mixed"
+c0 = 0.5
+[run]
+t_end = 2.0
+output_interval = 0.5
+)";
+
+const std::string kValidDensity = R"([mixture]
+kind = "density"
+d = 0.003
+rho_L = 500.0
+rho_H = 4500.0
+[flow]
+shear_rate = 5.0
+height = 0.025
+overburden = 367.5
+)";
+
+std::string replace_line(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return text.replace(pos, from.size(), to);
+}
+
+struct BadInput {
+  const char* name;
+  std::string toml;
+  const char* key_and_reason;  // expected after "case.toml: "
+};
+
+std::vector<BadInput> bad_inputs() {
+  return {
+      {"unknown key", replace_line(kValidSize, "phi = 0.6", "phi = 0.6\nshape = \"round\""),
+       "mixture.shape: unknown key"},
+      {"unknown section", kValidSize + "[solver]\ntype = \"bdf\"\n", "solver.type: unknown key"},
+      {"missing key", replace_line(kValidSize, "height = 0.025\n", ""),
+       "flow.height: required key is missing"},
+      {"wrong type", replace_line(kValidSize, "cells = 50", "cells = \"fifty\""),
+       "numerics.cells: expected an integer, got a string \"fifty\""},
+      {"float for integer", replace_line(kValidSize, "cells = 50", "cells = 50.5"),
+       "numerics.cells: expected an integer, got a number 50.5"},
+      {"d_L <= d_S", replace_line(kValidSize, "d_L = 0.004", "d_L = 0.002"),
+       "mixture.d_L: = 0.002 must exceed mixture.d_S = 0.002"},
+      {"rho_H <= rho_L", replace_line(kValidDensity, "rho_H = 4500.0", "rho_H = 400.0"),
+       "mixture.rho_H: = 400 must exceed mixture.rho_L = 500"},
+      {"non-positive size", replace_line(kValidSize, "d_S = 0.002", "d_S = 0.0"),
+       "mixture.d_S: must be positive, got 0"},
+      {"non-positive diameter", replace_line(kValidDensity, "d = 0.003", "d = -0.003"),
+       "mixture.d: must be positive, got -0.003"},
+      {"non-positive density", replace_line(kValidSize, "rho = 2500.0", "rho = -2500.0"),
+       "mixture.rho: must be positive, got -2500"},
+      {"non-positive light density", replace_line(kValidDensity, "rho_L = 500.0", "rho_L = 0"),
+       "mixture.rho_L: must be positive, got 0"},
+      {"non-positive height", replace_line(kValidSize, "height = 0.025", "height = 0"),
+       "flow.height: must be positive, got 0"},
+      {"non-positive shear rate", replace_line(kValidSize, "shear_rate = 5.0", "shear_rate = -5"),
+       "flow.shear_rate: must be positive, got -5"},
+      {"negative pressure", replace_line(kValidDensity, "overburden = 367.5", "overburden = -1"),
+       "flow.overburden: must be >= 0, got -1"},
+      {"negative lithostatic pressure",
+       replace_line(kValidSize, "overburden_lithostatic = 1.0", "overburden_lithostatic = -2"),
+       "flow.overburden_lithostatic: must be >= 0, got -2"},
+      {"phi above 1", replace_line(kValidSize, "phi = 0.6", "phi = 1.2"),
+       "mixture.phi: must lie in (0, 1), got 1.2"},
+      {"phi zero", replace_line(kValidSize, "phi = 0.6", "phi = 0"),
+       "mixture.phi: must lie in (0, 1), got 0"},
+      {"c0 outside", replace_line(kValidSize, "c0 = 0.5", "c0 = 1.5"),
+       "initial.c0: must lie in [0, 1], got 1.5"},
+      {"too few cells", replace_line(kValidSize, "cells = 50", "cells = 2"),
+       "numerics.cells: must be at least 3, got 2"},
+      {"both overburden keys",
+       replace_line(kValidSize, "overburden_lithostatic = 1.0",
+                    "overburden_lithostatic = 1.0\noverburden = 100.0"),
+       "flow.overburden: give exactly one of flow.overburden (Pa) and flow.overburden_lithostatic "
+       "(multiples of rho_B g h), not both"},
+      {"no overburden", replace_line(kValidSize, "overburden_lithostatic = 1.0\n", ""),
+       "flow.overburden: required: give flow.overburden (Pa) or flow.overburden_lithostatic "
+       "(multiples of rho_B g h)"},
+      {"unknown choice", replace_line(kValidSize, "kind = \"mixed\"", "kind = \"stirred\""),
+       "initial.kind: \"stirred\" is not one of \"mixed\", \"rising_top\", \"rising_bottom\" or "
+       "\"profile\""},
+      {"malformed file", replace_line(kValidSize, "cells = 50", "cells = = 50"),
+       "malformed TOML at line 13, column 9"},
+  };
+}
+
+bool no_output_left(const std::filesystem::path& dir) {
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const auto name = e.path().filename().string();
+    if (name != "case.toml") {
+      ADD_FAILURE() << "left behind: " << name;
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(CliBadInput, EveryCaseGetsOneMessageExitTwoAndNoOutput) {
+  const auto dir = scratch_dir();
+  for (const auto& bad : bad_inputs()) {
+    write_file(dir / "case.toml", bad.toml);
+    for (const char* cmd : {"steady", "run"}) {
+      const auto r = run_segmix(std::string(cmd) + " case.toml -o out.h5 --json", dir);
+      EXPECT_EQ(r.status, 2) << bad.name << " (" << cmd << ")";
+      const std::string expected = std::string("segmix: error: case.toml: ") + bad.key_and_reason;
+      EXPECT_EQ(r.err.substr(0, expected.size()), expected) << bad.name << "\n" << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad.name << ": one line";
+      EXPECT_TRUE(r.out.empty()) << bad.name;
+      EXPECT_TRUE(no_output_left(dir)) << bad.name;
+    }
+  }
+}
+
+TEST(CliBadInput, MissingCaseFileAndBadOverrideAndBadOutputDirectory) {
+  const auto dir = scratch_dir();
+  auto r = run_segmix("steady nowhere.toml", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "segmix: error: nowhere.toml: no such case file (or not a regular file)\n");
+  r = run_segmix("steady --set flow.shear_rate=-1", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "segmix: error: <built-in default case>: flow.shear_rate (from --set): must be "
+                   "positive, got -1\n");
+  r = run_segmix("steady -o no/such/dir/out.h5", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "segmix: error: -o: no/such/dir/out.h5: directory no/such/dir does not exist\n");
+  r = run_segmix("steady --no-such-option", dir);
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(CliOutputs, SteadyJsonFields) {
+  const auto dir = scratch_dir();
+  const auto r = run_segmix("steady --json --set numerics.cells=100", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"yR_f", "mean_c", "cells", "pressure", "p_crit", "rho_B", "lithostatic",
+                        "y", "c", "yR_f_analytic"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["cells"], 100);
+  EXPECT_EQ(j["pressure"], "mean");
+  EXPECT_TRUE(j["p_crit"].is_null());
+  EXPECT_DOUBLE_EQ(j["rho_B"].get<double>(), 1500.0);
+  EXPECT_NEAR(j["lithostatic"].get<double>(), 367.5, 1e-9);
+  EXPECT_EQ(j["y"].size(), 100u);
+  EXPECT_EQ(j["c"].size(), 100u);
+  // mean mode, c0 = 1/2: the discrete steady state is E1 at the centres (test_convergence).
+  EXPECT_NEAR(j["yR_f"].get<double>(), j["yR_f_analytic"].get<double>(), 2e-4);
+}
+
+TEST(CliOutputs, SteadyHdf5AndCsv) {
+  const auto dir = scratch_dir();
+  const auto r = run_segmix("steady -o s.h5 --csv s.csv --set model.pressure=local", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const hid_t f = H5Fopen((dir / "s.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (const char* ds : {"/grid/y", "/c"}) EXPECT_GT(H5Lexists(f, ds, H5P_DEFAULT), 0) << ds;
+  EXPECT_GT(H5Aexists(f, "case"), 0);
+  H5Fclose(f);
+  const auto csv = slurp(dir / "s.csv");
+  EXPECT_EQ(csv.substr(0, 4), "y,c\n");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 201);  // header + 200 cells
+}
+
+TEST(CliOutputs, RunHdf5LayoutAndJson) {
+  const auto dir = scratch_dir();
+  const auto r = run_segmix("run -o r.h5 --json --set numerics.cells=40 --set run.t_end=5 "
+                            "--set run.output_interval=1 --set initial.kind=rising_bottom",
+                            dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["t"].size(), 6u);
+  EXPECT_EQ(j["yR"].size(), 6u);
+  EXPECT_NEAR(j["yR"][0].get<double>(), -1.0, 1e-12);  // fully segregated, upside down
+  EXPECT_LT(j["mass_drift"].get<double>(), 1e-12);
+  EXPECT_GT(j["cvode"]["steps"].get<long>(), 0);
+  EXPECT_GT(j["cvode"]["jac_evals"].get<long>(), 0);
+  const hid_t f = H5Fopen((dir / "r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t ds = H5Dopen2(f, "/c", H5P_DEFAULT);
+  const hid_t sp = H5Dget_space(ds);
+  hsize_t dims[2] = {0, 0};
+  EXPECT_EQ(H5Sget_simple_extent_ndims(sp), 2);
+  H5Sget_simple_extent_dims(sp, dims, nullptr);
+  EXPECT_EQ(dims[0], 6u);   // time
+  EXPECT_EQ(dims[1], 40u);  // cells
+  H5Sclose(sp);
+  H5Dclose(ds);
+  for (const char* d : {"/grid/y", "/time", "/yR"}) EXPECT_GT(H5Lexists(f, d, H5P_DEFAULT), 0);
+  H5Fclose(f);
+}
+
+TEST(CliOutputs, CvodeFailureKeepsValidPartialOutput) {
+  const auto dir = scratch_dir();
+  // 20 internal steps between outputs cannot resolve a sharp overturning start.
+  const auto r = run_segmix("run -o fail.h5 --set numerics.max_steps=20 --set run.t_end=50 "
+                            "--set initial.kind=rising_bottom --set run.output_interval=10",
+                            dir);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("CVODE failed at t = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.err;
+  const hid_t f = H5Fopen((dir / "fail.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << "the partial output must be a valid HDF5 file";
+  const hid_t ds = H5Dopen2(f, "/time", H5P_DEFAULT);
+  const hid_t sp = H5Dget_space(ds);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(sp, &n, nullptr);
+  EXPECT_GE(n, 1u);  // at least the initial row
+  EXPECT_LT(n, 6u);  // ... and not the whole run
+  H5Sclose(sp);
+  H5Dclose(ds);
+  H5Fclose(f);
+}
+
+TEST(CliDocs, CliReferenceMatchesHelp) {
+  const auto dir = scratch_dir();
+  const std::string doc = slurp(std::filesystem::path(SEGMIX_SOURCE_DIR) / "docs/cli.md");
+  for (const char* sub : {"", "steady ", "run ", "dem "}) {
+    const auto r = run_segmix(std::string(sub) + "--help", dir);
+    EXPECT_EQ(r.status, 0);
+    EXPECT_NE(doc.find(r.out), std::string::npos)
+        << "docs/cli.md is out of date for 'segmix " << sub
+        << "--help'; regenerate it with scripts/gen_cli_docs.sh";
+  }
+}
