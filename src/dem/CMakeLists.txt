@@ -6,6 +6,12 @@ option(SEGMIX_DEM_NATIVE "Compile the DEM hot loops for the build machine (-marc
 add_library(segmix_dem
   particles.cpp
   engine.cpp
+  params.cpp
+  measurements.cpp
+  shear_cell.cpp
+  checkpoint.cpp
+  output.cpp
+  run.cpp
 )
 add_library(segmix::dem ALIAS segmix_dem)
 target_include_directories(segmix_dem PUBLIC

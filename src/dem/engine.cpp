@@ -113,7 +113,7 @@ void Engine::compute_forces() {
         p_.sbz[i] = s.z;
         f += cf.force;
         t += contact_torque(ri, nrm, cf.tangential);
-        fb = -cf.force.y;
+        fb = cf.force.y;  // load carried by the bottom wall (upward on the particle)
       } else if (p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0) {
         p_.sbx[i] = p_.sby[i] = p_.sbz[i] = 0.0;
       }

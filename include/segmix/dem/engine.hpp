@@ -91,6 +91,8 @@ class Engine {
   std::int64_t rebuilds() const noexcept { return rebuilds_; }
   void set_rebuilds(std::int64_t r) noexcept { rebuilds_ = r; }
   void set_threads(int threads);
+  bool needs_rebuild() const noexcept { return need_rebuild_; }
+  void set_needs_rebuild(bool b) noexcept { need_rebuild_ = b; }
 
   /// Advance n steps.
   void run(std::int64_t n);

@@ -1,0 +1,56 @@
+#pragma once
+// Measurement kernels of the shear cell (issue 3, item 5), free functions on the particle state:
+//   - volume-based profiles: each sphere's volume is split exactly between horizontal bins
+//     (sphere-slab intersection), giving c(y) = V_rising / V_total and phi(y) = V / (l w dy);
+//   - mass-weighted streamwise velocity u_x(y) (by particle centre);
+//   - vertical normal stress sigma_yy(y) by the plane-crossing (Irving-Kirkwood) rule: the sum
+//     of the y-forces of all contacts whose branch vector crosses the plane y, over l w
+//     (the kinetic part, of order rho u'^2, is three orders smaller here and left out);
+//   - yR (MODEL.md section 4) from a c(y) profile;
+//   - MSD_z from unwrapped z, and D_z = slope / 2 of a straight-line fit of MSD_z(t).
+
+#include <span>
+#include <vector>
+
+#include "segmix/dem/engine.hpp"
+
+namespace segmix::dem {
+
+/// Volume (m^3) of the part of a sphere (centre height yc, radius r) between y = a and y = b.
+double sphere_slab_volume(double r, double yc, double a, double b);
+
+/// Uniform bins of width `width` from y = 0.
+struct Bins {
+  double width = 0.0;  // m
+  int count = 0;       // -
+  double centre(int b) const { return (b + 0.5) * width; }
+};
+
+/// Add each particle's volume, split between bins, to vol_total and (rising species) to
+/// vol_rising. Spans have bins.count entries.
+void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,
+                        std::span<double> vol_total);
+
+/// Add mass and streamwise momentum by particle centre.
+void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double> mass,
+                         std::span<double> momentum_x);
+
+/// Add the plane-crossing contact force (N) through each bin centre plane to `force_y`
+/// (divide by l w for the pressure). Springs are not modified.
+void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double> force_y);
+
+/// yR = (yR_bar - h/2)/(h/4), yR_bar = sum y c / sum c over bins with centre < h whose total
+/// volume is positive (c = vol_rising / vol_total).
+double segregation_index(const Bins& bins, std::span<const double> vol_rising,
+                         std::span<const double> vol_total, double h);
+
+/// Mean squared z displacement (m^2) since z_origin, from unwrapped z, after removing the
+/// mean displacement (a rigid drift of the bed is not diffusion).
+double msd_z(const Particles& p, double width);
+
+/// Least-squares slope of y(t) over t0 <= t <= t1, halved: D = MSD slope / 2 (m^2/s).
+/// NaN when fewer than 3 samples lie in the window.
+double fit_diffusivity(std::span<const double> t, std::span<const double> msd, double t0,
+                       double t1);
+
+}  // namespace segmix::dem

@@ -1,0 +1,70 @@
+#pragma once
+// DemParams: the [dem] section of a case (what only the DEM needs), and the shear-cell
+// geometry resolved from the shared continuum sections. Every field has its unit and default.
+//
+// Shared keys the DEM reads from the continuum sections (config::Case):
+//   mixture.*          species: size (d_S, d_L, rho) or density (d, rho_L, rho_H); phi
+//   flow.length/width  periodic box l, w (default 0.035 m each when absent)
+//   flow.height        target bed height h (sets the particle count at phi)
+//   flow.overburden or flow.overburden_lithostatic   P (must be > 0: top-wall mass P l w / g)
+//   flow.shear_rate, flow.gravity
+//   initial.kind       mixed | rising_top | rising_bottom (profile is rejected); initial.c0 is
+//                      the rising species' volume fraction
+//   run.t_end          sheared time after settling; run.output_interval profile interval
+
+#include <cstdint>
+#include <string>
+
+#include "segmix/config/case.hpp"
+#include "segmix/config/case_reader.hpp"
+#include "segmix/dem/contact_kernels.hpp"
+
+namespace segmix::dem {
+
+/// Default stabilising gain k_A (dimensionless, MODEL.md section 6). Chosen by measurement
+/// (docs/dem.md "Choice of the stabilising gain"): it keeps the time-averaged u_x(y) within 5 %
+/// of gdot y over the interior of the standard cell.
+inline constexpr double kDefaultStabilisingGain = 1.0;
+
+struct DemParams {
+  std::uint64_t seed = 1;              // -, RNG seed of the fill (reproducible); default 1
+  double polydispersity = -1.0;        // -, half-width of the uniform diameter spread; default
+                                       //    0.1 for size, 0.2 for density mixtures (see below)
+  double gain = kDefaultStabilisingGain;  // -, stabilising gain k_A >= 0; default above
+  int threads = 0;                     // -, OpenMP threads; 0 = all cores; default 0
+  ContactLaw law;                      // collision_time (s), restitution (-), friction (-)
+  double timestep_fraction = 40.0;     // -, dt = t_c / timestep_fraction; default 40
+  double skin = 0.1;                   // -, Verlet skin in units of d_bar; default 0.1
+  double bin_width = 0.0;              // m, profile bin width; 0 = d_bar/2; default 0
+  double sample_interval = 0.01;       // s, interval of MSD/yR/profile samples; default 0.01
+  double checkpoint_interval = 0.5;    // s of simulated time between checkpoints; default 0.5
+  std::string checkpoint;              // path; "" = "<-o>.ckpt" when -o is given, else none
+  double snapshot_interval = 0.0;      // s between VTP snapshots; 0 = none; default 0
+  std::string snapshot_prefix;         // path prefix of snapshots; default "<-o stem>_snap"
+  double fill_fraction = 0.3;          // -, solid fraction of the random insertion; default 0.3
+  double settle_tolerance = 1e-6;      // -, settled when KE per particle < tol * m g d_bar
+  double settle_max_time = 3.0;        // s, settling longer than this is an error; default 3
+  double max_overlap = 0.2;            // -, instability when delta > this * smaller radius
+  double fit_start = 0.1;              // s after shear start, D_z fit window; default 0.1
+  double fit_end = 3.0;                // s after shear start, D_z fit window; default 3
+
+  /// The effective polydispersity for a mixture kind (default 0.1 size, 0.2 density).
+  double effective_polydispersity(config::MixtureKind k) const {
+    if (polydispersity >= 0.0) return polydispersity;
+    return k == config::MixtureKind::Size ? 0.1 : 0.2;
+  }
+};
+
+/// Read and validate the [dem] section (keys "dem.*"). Does not call finish().
+DemParams parse_dem_params(config::CaseReader& reader);
+
+/// Check the shared keys the DEM needs (P > 0, initial.kind not "profile", box large enough);
+/// throws InputError through `reader.fail`.
+void validate_for_dem(const config::Case& c, const DemParams& d, config::CaseReader& reader);
+
+/// l and w of the periodic box (flow.length / flow.width, default 0.035 m).
+inline constexpr double kDefaultBoxSide = 0.035;
+double box_length(const config::Case& c);
+double box_width(const config::Case& c);
+
+}  // namespace segmix::dem

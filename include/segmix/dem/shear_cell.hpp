@@ -1,0 +1,130 @@
+#pragma once
+// ShearCell: the manuscript's planar shear cell (MODEL.md sections 1 and 6) on top of the
+// engine: bidisperse particles from a seed, random insertion, settling under gravity and the
+// top wall's weight, then shear with the top wall moving at gdot h and the stabilising force,
+// with the measurements of issue 3 item 5 sampled on a fixed step schedule (so a restarted run
+// samples at exactly the same steps as an uninterrupted one).
+//
+//   Box: periodic in x (l) and z (w); bottom wall fixed at y = 0; top wall of mass
+//   M = P l w / g, free in y, translating at U = gdot h_s in x, where h_s is the wall height
+//   when shear starts. Stabilising force F_x = k_A P(y) d_i^2/(gdot d_bar) (gdot y - u_x) with
+//   P(y) = P + rho_B g (h_s - y), rho_B the bed's measured bulk density at shear start.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "segmix/config/case.hpp"
+#include "segmix/dem/engine.hpp"
+#include "segmix/dem/measurements.hpp"
+#include "segmix/dem/params.hpp"
+
+namespace segmix::dem {
+
+enum class Phase : std::int32_t { Settling = 0, Shearing = 1, Done = 2 };
+
+/// Generate the particles (species, sizes, densities) and place them at random without
+/// overlap in the box 0 <= y <= fill height (returned), in the arrangement of initial.kind.
+Particles fill_box(const config::Case& c, const DemParams& d, double& fill_height);
+
+/// Everything measured, kept in memory (small) so that a checkpoint carries it whole.
+struct Measurements {
+  Bins bins;
+  // time series, one entry per sample (t = sheared time, s)
+  std::vector<double> t, yR, wall_y, wall_pressure, bottom_pressure, phi, kinetic_energy, msd;
+  // profiles: one row of bins.count per output interval, averaged over its samples
+  std::vector<double> profile_t, c, ux, pressure, phi_y;
+  // accumulators of the current output window
+  std::vector<double> w_vol_rising, w_vol_total, w_mass, w_mom, w_force;
+  std::int64_t w_samples = 0;
+  // accumulators of the time-averaged velocity profile (samples with t >= fit_start)
+  std::vector<double> dev_mass, dev_mom;
+  std::int64_t dev_samples = 0;
+  // settling record
+  double settle_time = 0.0;             // s
+  double settled_bottom_pressure = 0.0;  // Pa, bottom-wall force / (l w) when settled
+  double settled_height = 0.0;          // m, top-wall height when settled
+};
+
+/// Summary numbers of a run (the --json object).
+struct Summary {
+  std::size_t particles = 0;
+  std::int64_t steps = 0;         // all steps (settling + shear)
+  std::int64_t shear_steps = 0;   // steps of the sheared phase
+  double D_z = 0.0, C_D = 0.0;    // m^2/s, -
+  double yR_final = 0.0;          // -
+  double phi = 0.0;               // -, mean over the sheared phase
+  double rho_B = 0.0;             // kg/m^3, phi * rho_bar (measured)
+  double height = 0.0;            // m, mean top-wall height while shearing
+  double velocity_profile_max_dev = 0.0;        // -, max |u - gdot y| / (gdot h), interior
+  double velocity_profile_max_dev_local = 0.0;  // -, max |u - gdot y| / (gdot y), interior
+  double top_wall_pressure_mean = 0.0;          // Pa
+  double bottom_pressure_mean = 0.0;            // Pa
+  double settle_time = 0.0;                     // s
+  double settled_bottom_pressure = 0.0;         // Pa
+  double settled_expected_bottom_pressure = 0.0;  // Pa, P + rho_B g h at settling
+};
+
+class ShearCell {
+ public:
+  /// Fill the box and set up the engine (no step taken). Throws InputError-free
+  /// std::invalid_argument only for internal misuse; case validation happens before.
+  ShearCell(const config::Case& c, const DemParams& d);
+
+  Engine& engine() noexcept { return engine_; }
+  const Engine& engine() const noexcept { return engine_; }
+  const Measurements& measurements() const noexcept { return meas_; }
+  Measurements& measurements() noexcept { return meas_; }
+  Phase phase() const noexcept { return phase_; }
+
+  /// One time step plus the phase logic and the sampling schedule.
+  void step();
+  bool done() const noexcept { return phase_ == Phase::Done; }
+
+  /// Sheared time (s), 0 while settling.
+  double sheared_time() const;
+  /// Total steps the run will take from now on (estimate while settling).
+  double progress_fraction() const;
+  std::int64_t shear_steps_total() const noexcept { return shear_steps_total_; }
+  std::int64_t shear_start_step() const noexcept { return shear_start_step_; }
+
+  Summary summary() const;
+
+  // ---- state for checkpoints (restored exactly) ----
+  struct State {
+    std::int32_t phase = 0;
+    std::int64_t shear_start_step = -1;
+    double h_shear = 0.0;
+    double rho_B = 0.0;
+    double fill_height = 0.0;
+  };
+  State state() const;
+  void restore(const State& s);
+
+ private:
+  void check_settled();
+  void start_shear();
+  void sample();
+  void flush_window();
+  void recompute_totals();
+  double area() const { return length_ * width_; }
+
+  config::Case case_;
+  DemParams dem_;
+  double length_, width_;
+  double fill_height_ = 0.0;
+  Engine engine_;
+  Measurements meas_;
+  Phase phase_ = Phase::Settling;
+  std::int64_t shear_start_step_ = -1;
+  std::int64_t shear_steps_total_ = 0;
+  std::int64_t sample_every_ = 1, output_every_ = 1, settle_check_every_ = 1;
+  double h_shear_ = 0.0;
+  double rho_B_ = 0.0;
+  double particle_volume_ = 0.0, particle_mass_ = 0.0;
+};
+
+/// Engine parameters for a case (dt = t_c / timestep_fraction, skin = skin * d_bar, ...).
+EngineParams engine_params(const config::Case& c, const DemParams& d);
+
+}  // namespace segmix::dem

@@ -1,0 +1,155 @@
+// segmix dem: the companion discrete-element shear cell (issue 3; docs/dem.md).
+//
+//   segmix dem [CASE.toml] [--set K=V]... [-o FILE.h5] [--json] [--threads N]
+//              [--checkpoint FILE] [--restart FILE] [--quiet]
+//
+// The case's shared sections (mixture, flow, initial, run) are parsed by config::parse_case
+// exactly as for the continuum solver; the [dem] section by dem::parse_dem_params on a second
+// reader of the same text, which then rejects unknown [dem] keys. Exit statuses as for every
+// subcommand (common.hpp); an interrupted run (SIGINT/SIGTERM) exits with 128 + signal after
+// writing its checkpoint.
+#include <fmt/format.h>
+
+#include <array>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "segmix/cli/common.hpp"
+#include "segmix/config/case.hpp"
+#include "segmix/dem/run.hpp"
+#include "segmix/io/atomic_output.hpp"
+
+namespace segmix::cli {
+
+namespace {
+
+struct DemOptions {
+  CommonOptions common;
+  std::optional<std::filesystem::path> restart;
+  std::optional<std::filesystem::path> checkpoint;
+  int threads = 0;
+  bool quiet = false;
+};
+
+// Sections parse_case() owns; the second pass over the case reads only [dem].
+constexpr std::array<std::string_view, 6> kSharedSections{"mixture", "flow",    "model",
+                                                          "numerics", "initial", "run"};
+
+int run_dem(const DemOptions& o) {
+  dem::CaseOrigin origin;
+  if (o.restart) {
+    if (o.common.case_path)
+      throw config::InputError("--restart", "", "give either CASE or --restart, not both (the "
+                                                "checkpoint carries its case)");
+    origin = dem::read_checkpoint_origin(*o.restart);
+    origin.overrides.insert(origin.overrides.end(), o.common.overrides.begin(),
+                            o.common.overrides.end());
+  } else if (o.common.case_path) {
+    std::ifstream in(*o.common.case_path);
+    if (!in) throw config::InputError(o.common.case_path->string(), "", "cannot open the case file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    origin.text = ss.str();
+    origin.source = o.common.case_path->string();
+    origin.overrides = o.common.overrides;
+  } else {
+    origin.text = std::string(config::default_case_toml());
+    origin.source = std::string(config::kDefaultCaseName);
+    origin.overrides = o.common.overrides;
+  }
+  auto reader = [&] {
+    return config::CaseReader::from_string(origin.text, origin.source, origin.overrides);
+  };
+  auto r1 = reader();
+  const config::Case c = config::parse_case(r1);
+  auto r2 = reader();
+  dem::DemParams d = dem::parse_dem_params(r2);
+  for (auto s : kSharedSections) r2.ignore_section(s);
+  r2.finish();
+  dem::validate_for_dem(c, d, r2);
+  if (o.threads < 0) throw config::InputError("--threads", "", "must be >= 0");
+  if (o.threads > 0) d.threads = o.threads;
+  if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
+
+  dem::RunOptions ro;
+  ro.output = o.common.h5_output;
+  ro.restart = o.restart;
+  if (o.checkpoint) ro.checkpoint = o.checkpoint;
+  else if (!d.checkpoint.empty()) ro.checkpoint = std::filesystem::path(d.checkpoint);
+  else if (o.restart) ro.checkpoint = o.restart;
+  else if (o.common.h5_output) ro.checkpoint = std::filesystem::path(o.common.h5_output->string() + ".ckpt");
+  if (ro.checkpoint) io::check_output_path(*ro.checkpoint, "--checkpoint");
+  if (d.snapshot_interval > 0.0) {
+    if (!d.snapshot_prefix.empty()) ro.snapshot_prefix = d.snapshot_prefix;
+    else if (o.common.h5_output)
+      ro.snapshot_prefix = (o.common.h5_output->parent_path() / o.common.h5_output->stem()).string() + "_snap";
+    else ro.snapshot_prefix = "segmix_dem_snap";
+  }
+  ro.progress = !o.quiet;
+  ro.resolved_case = r1.resolved_toml();
+  ro.resolved_dem = r2.resolved_toml();
+
+  dem::RunOutcome out;
+  try {
+    out = dem::run_shear_cell(c, d, origin, ro);
+  } catch (const dem::InstabilityError& e) {
+    throw NumericalFailure(fmt::format(
+        "{}{}", e.what(),
+        ro.checkpoint ? fmt::format(" (last valid checkpoint: {})", ro.checkpoint->string()) : ""));
+  }
+  const dem::Summary& s = out.summary;
+  if (o.common.json) {
+    nlohmann::json j;
+    j["command"] = "dem";
+    j["status"] = out.info.status;
+    j["particles"] = s.particles;
+    j["steps"] = s.steps;
+    j["shear_steps"] = s.shear_steps;
+    j["wall_s"] = out.info.wall_s;
+    j["shear_wall_s"] = out.info.shear_wall_s;
+    j["particle_steps_per_s"] = out.info.particle_steps_per_s;
+    j["threads"] = out.info.threads;
+    j["D_z"] = s.D_z;
+    j["C_D"] = s.C_D;
+    j["yR_final"] = s.yR_final;
+    j["phi"] = s.phi;
+    j["rho_B"] = s.rho_B;
+    j["height"] = s.height;
+    j["velocity_profile_max_dev"] = s.velocity_profile_max_dev;
+    j["velocity_profile_max_dev_local"] = s.velocity_profile_max_dev_local;
+    j["top_wall_pressure_mean"] = s.top_wall_pressure_mean;
+    j["overburden"] = c.overburden();
+    j["bottom_pressure_mean"] = s.bottom_pressure_mean;
+    j["settle_time"] = s.settle_time;
+    j["settled_bottom_pressure"] = s.settled_bottom_pressure;
+    j["settled_expected_bottom_pressure"] = s.settled_expected_bottom_pressure;
+    j["checkpoint"] = ro.checkpoint ? ro.checkpoint->string() : std::string();
+    std::cout << j.dump(2) << '\n';
+  }
+  return out.signal ? 128 + out.signal : 0;
+}
+
+}  // namespace
+
+void register_dem(CLI::App& app, int& exit_status) {
+  auto o = std::make_shared<DemOptions>();
+  auto* sub = app.add_subcommand(
+      "dem", "Discrete-element shear cell: settle, shear, measure c(y), yR, u_x, P, phi, D_z");
+  add_common_options(*sub, o->common);
+  sub->add_option("--restart", o->restart,
+                  "Continue the run saved in this checkpoint (its case and --set overrides are "
+                  "reused; further --set apply on top, e.g. a longer run.t_end)")
+      ->type_name("FILE");
+  sub->add_option("--checkpoint", o->checkpoint,
+                  "Write periodic checkpoints here (default: dem.checkpoint, else the --restart "
+                  "file, else FILE.h5.ckpt beside -o)")
+      ->type_name("FILE");
+  sub->add_option("--threads", o->threads, "OpenMP threads (default: dem.threads; 0 = all cores)");
+  sub->add_flag("--quiet", o->quiet, "No progress lines on stderr");
+  sub->callback([o, &exit_status] { exit_status = guarded([o] { return run_dem(*o); }); });
+}
+
+}  // namespace segmix::cli

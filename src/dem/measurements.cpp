@@ -1,0 +1,119 @@
+#include "segmix/dem/measurements.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace segmix::dem {
+
+double sphere_slab_volume(double r, double yc, double a, double b) {
+  // V = pi * integral_{s0}^{s1} (r^2 - s^2) ds, s measured from the centre, clipped to [-r, r].
+  const double s0 = std::max(a - yc, -r);
+  const double s1 = std::min(b - yc, r);
+  if (s1 <= s0) return 0.0;
+  auto F = [r](double s) { return r * r * s - s * s * s / 3.0; };
+  return std::numbers::pi * (F(s1) - F(s0));
+}
+
+void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,
+                        std::span<double> vol_total) {
+  const double w = bins.width;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.radius[i], yc = p.y[i];
+    const int b0 = std::max(0, static_cast<int>(std::floor((yc - r) / w)));
+    const int b1 = std::min(bins.count - 1, static_cast<int>(std::floor((yc + r) / w)));
+    for (int b = b0; b <= b1; ++b) {
+      const double v = sphere_slab_volume(r, yc, b * w, (b + 1) * w);
+      vol_total[b] += v;
+      if (p.species[i] == 1) vol_rising[b] += v;
+    }
+  }
+}
+
+void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double> mass,
+                         std::span<double> momentum_x) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int b = static_cast<int>(std::floor(p.y[i] / bins.width));
+    if (b < 0 || b >= bins.count) continue;
+    mass[b] += p.mass[i];
+    momentum_x[b] += p.mass[i] * p.vx[i];
+  }
+}
+
+void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double> force_y) {
+  const Particles& p = e.particles();
+  const NeighbourList& nl = e.neighbours();
+  const ContactCoefficients c = make_coefficients(e.params().law);
+  const double dt = e.params().dt;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::int64_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
+      if (p.y[j] >= p.y[i]) continue;  // each pair once: i is the upper particle
+      const double dx = e.wrap_dx(p.x[i] - p.x[j]);
+      const double dy = p.y[i] - p.y[j];
+      const double dz = e.wrap_dz(p.z[i] - p.z[j]);
+      const double rs = p.radius[i] + p.radius[j];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 >= rs * rs) continue;
+      const double d = std::sqrt(d2);
+      const Vec3 n{dx / d, dy / d, dz / d};
+      const Vec3 vrel = contact_velocity({p.vx[i], p.vy[i], p.vz[i]}, {p.wx[i], p.wy[i], p.wz[i]},
+                                         p.radius[i], {p.vx[j], p.vy[j], p.vz[j]},
+                                         {p.wx[j], p.wy[j], p.wz[j]}, p.radius[j], n);
+      Vec3 s = nl.spring[k];
+      const ContactForce f =
+          contact_force(c, rs - d, n, vrel, effective_mass(p.mass[i], p.mass[j]), dt, s);
+      // planes with y_j < y_b < y_i carry f.y (force on the upper particle from the lower)
+      const int b0 = std::max(0, static_cast<int>(std::ceil(p.y[j] / bins.width - 0.5)));
+      const int b1 = std::min(bins.count - 1, static_cast<int>(std::floor(p.y[i] / bins.width - 0.5)));
+      for (int b = b0; b <= b1; ++b) force_y[b] += f.force.y;
+    }
+  }
+}
+
+double segregation_index(const Bins& bins, std::span<const double> vol_rising,
+                         std::span<const double> vol_total, double h) {
+  double num = 0.0, den = 0.0;
+  for (int b = 0; b < bins.count; ++b) {
+    if (bins.centre(b) >= h || !(vol_total[b] > 0.0)) continue;
+    const double c = vol_rising[b] / vol_total[b];
+    num += bins.centre(b) * c;
+    den += c;
+  }
+  if (!(den > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  return (num / den - 0.5 * h) / (0.25 * h);
+}
+
+double msd_z(const Particles& p, double width) {
+  const std::size_t n = p.size();
+  if (n == 0) return 0.0;
+  double mean = 0.0;
+  for (std::size_t i = 0; i < n; ++i) mean += p.z[i] + p.image_z[i] * width - p.z_origin[i];
+  mean /= static_cast<double>(n);
+  double s = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = p.z[i] + p.image_z[i] * width - p.z_origin[i] - mean;
+    s += d * d;
+  }
+  return s / static_cast<double>(n);
+}
+
+double fit_diffusivity(std::span<const double> t, std::span<const double> msd, double t0,
+                       double t1) {
+  double st = 0, sm = 0, stt = 0, stm = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] < t0 - 1e-12 || t[k] > t1 + 1e-12) continue;
+    st += t[k];
+    sm += msd[k];
+    stt += t[k] * t[k];
+    stm += t[k] * msd[k];
+    ++n;
+  }
+  if (n < 3) return std::numeric_limits<double>::quiet_NaN();
+  const double slope = (n * stm - st * sm) / (n * stt - st * st);
+  return 0.5 * slope;
+}
+
+}  // namespace segmix::dem

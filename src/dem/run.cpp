@@ -1,0 +1,186 @@
+#include "segmix/dem/run.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+
+#include "segmix/io/atomic_output.hpp"
+
+namespace segmix::dem {
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
+
+/// Installs SIGINT/SIGTERM handlers for the lifetime of the run, restoring the old ones.
+class SignalGuard {
+ public:
+  SignalGuard() {
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string hms(double s) {
+  if (!(s >= 0.0) || s > 1e7) return "?";
+  const long t = static_cast<long>(s + 0.5);
+  if (t >= 3600) return fmt::format("{}h{:02d}m", t / 3600, static_cast<int>(t % 3600 / 60));
+  if (t >= 60) return fmt::format("{}m{:02d}s", t / 60, static_cast<int>(t % 60));
+  return fmt::format("{}s", t);
+}
+
+void publish_results(const std::filesystem::path& path, const ShearCell& cell, RunInfo info) {
+  io::AtomicOutput out(path);
+  write_results_h5(out.temporary_path(), cell, cell.summary(), info);
+  out.publish();
+}
+
+}  // namespace
+
+RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseOrigin& origin,
+                          const RunOptions& opts) {
+  const auto t_start = Clock::now();
+  ShearCell cell(c, d);
+  if (opts.restart) {
+    restore_checkpoint(*opts.restart, cell);
+    if (opts.progress)
+      std::fprintf(stderr, "segmix dem: restarted from %s at step %lld (sheared t = %.4g s)\n",
+                   opts.restart->c_str(), static_cast<long long>(cell.engine().steps()),
+                   cell.sheared_time());
+  }
+  Engine& e = cell.engine();
+  const double dt = e.params().dt;
+  const std::int64_t ckpt_every =
+      std::max<std::int64_t>(1, std::llround(d.checkpoint_interval / dt));
+  const std::int64_t snap_every =
+      d.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(d.snapshot_interval / dt))
+                                : 0;
+  const std::size_t n = e.particles().size();
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  const double progress_every = tty ? 0.5 : 30.0;
+
+  RunOutcome outcome;
+  outcome.info.threads = e.params().threads;
+  outcome.info.resolved_case = opts.resolved_case;
+  outcome.info.resolved_dem = opts.resolved_dem;
+
+  SignalGuard guard;
+  double shear_wall = 0.0;
+  std::int64_t shear_steps_here = 0;
+  auto last_progress = Clock::now();
+  std::int64_t steps_at_progress = e.steps();
+  auto snapshot = [&] {
+    const std::int64_t s = e.steps() - cell.shear_start_step();
+    const auto path = fmt::format("{}_{:06d}.vtp", opts.snapshot_prefix, s / snap_every);
+    write_snapshot_vtp(path, e.particles(), cell.sheared_time());
+  };
+  try {
+    bool was_settling = cell.phase() == Phase::Settling;
+    while (!cell.done()) {
+      // Blocks of steps between the rare events keep the clock reads out of the hot path.
+      const auto t0 = Clock::now();
+      const bool shearing = cell.phase() == Phase::Shearing;
+      std::int64_t k = 0;
+      for (; k < 64 && !cell.done(); ++k) {
+        cell.step();
+        if (e.steps() % ckpt_every == 0 && opts.checkpoint) write_checkpoint(*opts.checkpoint, cell, origin);
+        if (snap_every && cell.phase() != Phase::Settling && !opts.snapshot_prefix.empty() &&
+            (e.steps() - cell.shear_start_step()) % snap_every == 0)
+          snapshot();
+        if (g_signal) break;
+        if (was_settling && cell.phase() != Phase::Settling) {
+          was_settling = false;
+          if (opts.progress)
+            std::fprintf(stderr, "%ssegmix dem: settled after %.3g s (%lld steps); shearing\n",
+                         tty ? "\r\033[K" : "", cell.measurements().settle_time,
+                         static_cast<long long>(e.steps()));
+          if (snap_every && !opts.snapshot_prefix.empty()) snapshot();
+          ++k;
+          break;
+        }
+      }
+      if (shearing) {
+        shear_wall += seconds_since(t0);
+        shear_steps_here += k;
+      }
+      if (g_signal) break;
+      if (opts.progress && seconds_since(last_progress) >= progress_every) {
+        const double el = seconds_since(last_progress);
+        const double rate = static_cast<double>(e.steps() - steps_at_progress) / el;
+        last_progress = Clock::now();
+        steps_at_progress = e.steps();
+        const char* phase = cell.phase() == Phase::Settling ? "settling" : "shearing";
+        const double remaining =
+            cell.phase() == Phase::Settling
+                ? -1.0
+                : static_cast<double>(cell.shear_steps_total() -
+                                      (e.steps() - cell.shear_start_step())) / rate;
+        const std::string line = fmt::format(
+            "segmix dem: {} t = {:.4g} s{}  {:.0f} steps/s ({:.3g} M particle-steps/s)  ETA {}",
+            phase, cell.phase() == Phase::Settling ? e.time() : cell.sheared_time(),
+            cell.phase() == Phase::Settling ? "" : fmt::format(" / {:.4g} s", c.run.t_end), rate,
+            rate * static_cast<double>(n) * 1e-6, remaining < 0 ? std::string("-") : hms(remaining));
+        if (tty) std::fprintf(stderr, "\r\033[K%s", line.c_str());
+        else std::fprintf(stderr, "%s\n", line.c_str());
+      }
+    }
+  } catch (const InstabilityError& err) {
+    if (opts.progress && tty) std::fprintf(stderr, "\n");
+    outcome.info.status = std::string("failed: ") + err.what();
+    outcome.info.wall_s = seconds_since(t_start);
+    if (opts.output) publish_results(*opts.output, cell, outcome.info);
+    throw;
+  }
+  if (opts.progress && tty) std::fprintf(stderr, "\r\033[K");
+  outcome.info.wall_s = seconds_since(t_start);
+  outcome.info.shear_wall_s = shear_wall;
+  outcome.info.particle_steps_per_s =
+      shear_wall > 0.0 ? static_cast<double>(shear_steps_here) * static_cast<double>(n) / shear_wall
+                       : 0.0;
+  if (g_signal) {
+    outcome.signal = static_cast<int>(g_signal);
+    if (opts.checkpoint) {
+      write_checkpoint(*opts.checkpoint, cell, origin);
+      std::fprintf(stderr, "segmix dem: signal %d: checkpoint written to %s at step %lld; "
+                           "continue with --restart\n",
+                   outcome.signal, opts.checkpoint->c_str(), static_cast<long long>(e.steps()));
+    } else {
+      std::fprintf(stderr, "segmix dem: signal %d: stopped at step %lld (no checkpoint file "
+                           "configured)\n",
+                   outcome.signal, static_cast<long long>(e.steps()));
+    }
+    outcome.info.status = fmt::format("interrupted by signal {}", outcome.signal);
+    outcome.summary = cell.summary();
+    return outcome;
+  }
+  if (opts.checkpoint) write_checkpoint(*opts.checkpoint, cell, origin);
+  outcome.summary = cell.summary();
+  if (opts.output) publish_results(*opts.output, cell, outcome.info);
+  return outcome;
+}
+
+}  // namespace segmix::dem

@@ -1,0 +1,398 @@
+#include "segmix/dem/shear_cell.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+namespace segmix::dem {
+
+namespace {
+
+/// Uniform double in [0, 1) from a 64-bit engine (bit-exact on every platform, unlike
+/// std::uniform_real_distribution whose algorithm is implementation-defined).
+double u01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+struct Spec {
+  double radius;
+  double rho;
+  std::int32_t species;
+};
+
+std::int64_t steps_for(double seconds, double dt) {
+  return std::max<std::int64_t>(1, std::llround(seconds / dt));
+}
+
+}  // namespace
+
+EngineParams engine_params(const config::Case& c, const DemParams& d) {
+  EngineParams e;
+  e.law = d.law;
+  e.dt = d.law.collision_time / d.timestep_fraction;
+  e.gravity = c.flow.gravity;
+  e.length = box_length(c);
+  e.width = box_width(c);
+  e.skin = d.skin * c.mixture.d_bar();
+  e.bottom_wall = true;
+  e.top_wall = true;
+  e.threads = d.threads > 0 ? d.threads : omp_get_num_procs();
+  e.max_overlap = d.max_overlap;
+  return e;
+}
+
+Particles fill_box(const config::Case& c, const DemParams& d, double& fill_height) {
+  const auto& m = c.mixture;
+  const double l = box_length(c), w = box_width(c), h = c.flow.height;
+  const double poly = d.effective_polydispersity(m.kind);
+  std::mt19937_64 rng(d.seed);
+
+  // Species: rising = large (size) or light (density), index 1; sinking index 0.
+  const bool size_mix = m.kind == config::MixtureKind::Size;
+  const double d_sink = size_mix ? m.d_S : m.d, d_rise = size_mix ? m.d_L : m.d;
+  const double rho_sink = size_mix ? m.rho : m.rho_H, rho_rise = size_mix ? m.rho : m.rho_L;
+  const double v_total = m.phi * l * w * h;
+  const double c0 = c.initial.c0;
+  std::vector<Spec> spec;
+  auto generate = [&](double d_nom, double rho, std::int32_t species, double target) {
+    double acc = 0.0;
+    while (true) {
+      const double dia = d_nom * (1.0 + poly * (2.0 * u01(rng) - 1.0));
+      const double v = std::numbers::pi / 6.0 * dia * dia * dia;
+      if (acc + 0.5 * v > target) break;
+      acc += v;
+      spec.push_back({0.5 * dia, rho, species});
+    }
+  };
+  generate(d_sink, rho_sink, 0, (1.0 - c0) * v_total);
+  generate(d_rise, rho_rise, 1, c0 * v_total);
+
+  // Insertion order: by region (arrangement), largest first inside a region.
+  const auto kind = c.initial.kind;
+  auto region_of = [&](const Spec& s) -> int {
+    if (kind == config::InitialKind::RisingTop) return s.species == 1 ? 1 : 0;
+    if (kind == config::InitialKind::RisingBottom) return s.species == 1 ? 0 : 1;
+    return 0;
+  };
+  std::vector<std::size_t> order(spec.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (region_of(spec[a]) != region_of(spec[b])) return region_of(spec[a]) < region_of(spec[b]);
+    return spec[a].radius > spec[b].radius;
+  });
+  double vol_region0 = 0.0, vol_all = 0.0;
+  for (const auto& s : spec) {
+    const double v = 4.0 / 3.0 * std::numbers::pi * s.radius * s.radius * s.radius;
+    vol_all += v;
+    if (region_of(s) == 0) vol_region0 += v;
+  }
+  const bool layered = kind != config::InitialKind::Mixed;
+  const double r_max = std::max_element(spec.begin(), spec.end(), [](auto& a, auto& b) {
+                         return a.radius < b.radius;
+                       })->radius;
+
+  double H = h * m.phi / d.fill_fraction;
+  for (int attempt = 0; attempt < 12; ++attempt, H *= 1.15) {
+    const double split = layered ? H * vol_region0 / vol_all : H;
+    // hash grid of cell 2 r_max for overlap tests
+    const double cs = 2.0 * r_max;
+    const int nx = std::max(1, static_cast<int>(l / cs)), nz = std::max(1, static_cast<int>(w / cs));
+    const int ny = static_cast<int>(H / cs) + 1;
+    std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nx) * ny * nz);
+    auto cell_index = [&](double x, double y, double z) {
+      const int ix = std::min(nx - 1, static_cast<int>(x / l * nx));
+      const int iz = std::min(nz - 1, static_cast<int>(z / w * nz));
+      const int iy = std::min(ny - 1, std::max(0, static_cast<int>(y / cs)));
+      return std::array<int, 3>{ix, iy, iz};
+    };
+    std::vector<double> px, py, pz;
+    px.reserve(spec.size());
+    py.reserve(spec.size());
+    pz.reserve(spec.size());
+    bool ok_all = true;
+    for (std::size_t q = 0; q < order.size() && ok_all; ++q) {
+      const Spec& s = spec[order[q]];
+      const double y_lo = (layered && region_of(s) == 1) ? split : 0.0;
+      const double y_hi = (layered && region_of(s) == 0) ? split : H;
+      if (y_hi - y_lo < 2.0 * s.radius) {
+        ok_all = false;
+        break;
+      }
+      bool placed = false;
+      for (int t = 0; t < 20000 && !placed; ++t) {
+        const double x = l * u01(rng), z = w * u01(rng);
+        const double y = y_lo + s.radius + (y_hi - y_lo - 2.0 * s.radius) * u01(rng);
+        const auto cidx = cell_index(x, y, z);
+        bool free = true;
+        for (int oy = -1; oy <= 1 && free; ++oy) {
+          const int jy = cidx[1] + oy;
+          if (jy < 0 || jy >= ny) continue;
+          for (int oz = -1; oz <= 1 && free; ++oz) {
+            const int jz = (cidx[2] + oz + nz) % nz;
+            for (int ox = -1; ox <= 1 && free; ++ox) {
+              const int jx = (cidx[0] + ox + nx) % nx;
+              for (const std::int32_t k : grid[(static_cast<std::size_t>(jy) * nz + jz) * nx + jx]) {
+                double dx = std::fabs(x - px[k]), dz = std::fabs(z - pz[k]);
+                dx = std::min(dx, l - dx);
+                dz = std::min(dz, w - dz);
+                const double dy = y - py[k];
+                const double rs = s.radius + spec[order[k]].radius;
+                if (dx * dx + dy * dy + dz * dz < rs * rs) {
+                  free = false;
+                  break;
+                }
+              }
+            }
+          }
+        }
+        if (!free) continue;
+        grid[(static_cast<std::size_t>(cidx[1]) * nz + cidx[2]) * nx + cidx[0]].push_back(
+            static_cast<std::int32_t>(px.size()));
+        px.push_back(x);
+        py.push_back(y);
+        pz.push_back(z);
+        placed = true;
+      }
+      if (!placed) ok_all = false;
+    }
+    if (!ok_all) continue;  // retry taller
+    Particles p;
+    for (std::size_t q = 0; q < order.size(); ++q) {
+      const Spec& s = spec[order[q]];
+      p.add(px[q], py[q], pz[q], s.radius, s.rho, s.species, static_cast<std::int32_t>(q));
+    }
+    fill_height = H;
+    return p;
+  }
+  throw std::runtime_error("dem: random insertion failed; lower dem.fill_fraction");
+}
+
+ShearCell::ShearCell(const config::Case& c, const DemParams& d)
+    : case_(c), dem_(d), length_(box_length(c)), width_(box_width(c)),
+      engine_(engine_params(c, d), fill_box(c, d, fill_height_)) {
+  const double dt = engine_.params().dt;
+  TopWall& wall = engine_.top_wall();
+  wall.y = fill_height_;
+  wall.mass = c.overburden() * area() / c.flow.gravity;
+  wall.vy = 0.0;
+  wall.ux = 0.0;
+  recompute_totals();
+  shear_steps_total_ = steps_for(c.run.t_end, dt);
+  sample_every_ = steps_for(d.sample_interval, dt);
+  output_every_ = std::max(sample_every_, steps_for(c.run.output_interval, dt));
+  settle_check_every_ = steps_for(0.01, dt);
+  const double bw = d.bin_width > 0.0 ? d.bin_width : 0.5 * c.mixture.d_bar();
+  meas_.bins.width = bw;
+  meas_.bins.count = static_cast<int>(std::ceil(1.15 * c.flow.height / bw));
+  const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
+  for (auto* v : {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom,
+                  &meas_.w_force, &meas_.dev_mass, &meas_.dev_mom})
+    v->assign(nb, 0.0);
+}
+
+double ShearCell::sheared_time() const {
+  if (shear_start_step_ < 0) return 0.0;
+  return static_cast<double>(engine_.steps() - shear_start_step_) * engine_.params().dt;
+}
+
+double ShearCell::progress_fraction() const {
+  if (phase_ == Phase::Done) return 1.0;
+  if (shear_start_step_ < 0) return 0.0;
+  return static_cast<double>(engine_.steps() - shear_start_step_) /
+         static_cast<double>(shear_steps_total_);
+}
+
+void ShearCell::step() {
+  if (phase_ == Phase::Done) return;
+  engine_.step();
+  if (phase_ == Phase::Settling) {
+    if (engine_.steps() % settle_check_every_ == 0) check_settled();
+    return;
+  }
+  const std::int64_t s = engine_.steps() - shear_start_step_;
+  if (s % sample_every_ == 0 || s == shear_steps_total_) sample();
+  if (s % output_every_ == 0 || s == shear_steps_total_) flush_window();
+  if (s >= shear_steps_total_) phase_ = Phase::Done;
+}
+
+void ShearCell::check_settled() {
+  const double t = engine_.time();
+  const Particles& p = engine_.particles();
+  const TopWall& wall = engine_.top_wall();
+  const double n = static_cast<double>(p.size());
+  const double ke = engine_.kinetic_energy() + 0.5 * wall.mass * wall.vy * wall.vy;
+  const double scale = (particle_mass_ / n) * case_.flow.gravity * case_.mixture.d_bar();
+  if (t >= 0.05 && ke / n < dem_.settle_tolerance * scale) {
+    meas_.settle_time = t;
+    double fb = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) fb += p.bottom_force[i];
+    meas_.settled_bottom_pressure = fb / area();
+    meas_.settled_height = wall.y;
+    start_shear();
+    return;
+  }
+  if (t > dem_.settle_max_time) {
+    std::ostringstream m;
+    m << "dem: the bed did not settle within dem.settle_max_time = " << dem_.settle_max_time
+      << " s (kinetic energy per particle " << ke / n / scale
+      << " m g d_bar, tolerance dem.settle_tolerance = " << dem_.settle_tolerance << ")";
+    throw InstabilityError(m.str());
+  }
+}
+
+void ShearCell::start_shear() {
+  phase_ = Phase::Shearing;
+  shear_start_step_ = engine_.steps();
+  TopWall& wall = engine_.top_wall();
+  h_shear_ = wall.y;
+  rho_B_ = particle_mass_ / (area() * h_shear_);
+  const double gdot = case_.flow.shear_rate;
+  wall.ux = gdot * h_shear_;
+  Particles& p = engine_.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    // start from the imposed simple shear: u = gdot y, spin = vorticity / 2 = -gdot/2 about z
+    p.vx[i] = gdot * p.y[i];
+    p.wz[i] = -0.5 * gdot;
+    p.z_origin[i] = p.z[i] + p.image_z[i] * width_;
+  }
+  Stabiliser& st = engine_.stabiliser();
+  st.active = dem_.gain > 0.0;
+  st.gain = dem_.gain;
+  st.shear_rate = gdot;
+  st.d_bar = case_.mixture.d_bar();
+  st.p_top = case_.overburden();
+  st.rho_B_g = rho_B_ * case_.flow.gravity;
+  st.height = h_shear_;
+  sample();  // t = 0
+}
+
+void ShearCell::sample() {
+  const Particles& p = engine_.particles();
+  const TopWall& wall = engine_.top_wall();
+  const double t = sheared_time();
+  const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
+  std::vector<double> vr(nb, 0.0), vt(nb, 0.0), ms(nb, 0.0), mo(nb, 0.0), fy(nb, 0.0);
+  accumulate_volumes(p, meas_.bins, vr, vt);
+  accumulate_velocity(p, meas_.bins, ms, mo);
+  accumulate_plane_forces(engine_, meas_.bins, fy);
+  double fb = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) fb += p.bottom_force[i];
+  meas_.t.push_back(t);
+  meas_.yR.push_back(segregation_index(meas_.bins, vr, vt, wall.y));
+  meas_.wall_y.push_back(wall.y);
+  meas_.wall_pressure.push_back(wall.force / area());
+  meas_.bottom_pressure.push_back(fb / area());
+  meas_.phi.push_back(particle_volume_ / (area() * wall.y));
+  meas_.kinetic_energy.push_back(engine_.kinetic_energy());
+  meas_.msd.push_back(msd_z(p, width_));
+  for (std::size_t b = 0; b < nb; ++b) {
+    meas_.w_vol_rising[b] += vr[b];
+    meas_.w_vol_total[b] += vt[b];
+    meas_.w_mass[b] += ms[b];
+    meas_.w_mom[b] += mo[b];
+    meas_.w_force[b] += fy[b];
+  }
+  ++meas_.w_samples;
+  if (t >= dem_.fit_start - 1e-12) {
+    for (std::size_t b = 0; b < nb; ++b) {
+      meas_.dev_mass[b] += ms[b];
+      meas_.dev_mom[b] += mo[b];
+    }
+    ++meas_.dev_samples;
+  }
+}
+
+void ShearCell::flush_window() {
+  if (meas_.w_samples == 0) return;
+  const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
+  const double ns = static_cast<double>(meas_.w_samples);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  meas_.profile_t.push_back(sheared_time());
+  for (std::size_t b = 0; b < nb; ++b) {
+    const double vt = meas_.w_vol_total[b];
+    meas_.c.push_back(vt > 0.0 ? meas_.w_vol_rising[b] / vt : nan);
+    meas_.ux.push_back(meas_.w_mass[b] > 0.0 ? meas_.w_mom[b] / meas_.w_mass[b] : nan);
+    meas_.pressure.push_back(meas_.w_force[b] / ns / area());
+    meas_.phi_y.push_back(vt / ns / (area() * meas_.bins.width));
+  }
+  for (auto* v : {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom,
+                  &meas_.w_force})
+    std::fill(v->begin(), v->end(), 0.0);
+  meas_.w_samples = 0;
+}
+
+Summary ShearCell::summary() const {
+  Summary s;
+  const Particles& p = engine_.particles();
+  s.particles = p.size();
+  s.steps = engine_.steps();
+  s.shear_steps = shear_start_step_ >= 0 ? engine_.steps() - shear_start_step_ : 0;
+  s.settle_time = meas_.settle_time;
+  s.settled_bottom_pressure = meas_.settled_bottom_pressure;
+  s.settled_expected_bottom_pressure =
+      case_.overburden() + particle_mass_ * case_.flow.gravity / area();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double gdot = case_.flow.shear_rate, dbar = case_.mixture.d_bar();
+  s.D_z = fit_diffusivity(meas_.t, meas_.msd, dem_.fit_start, dem_.fit_end);
+  s.C_D = s.D_z / (gdot * dbar * dbar);
+  s.yR_final = meas_.yR.empty() ? nan : meas_.yR.back();
+  auto mean_of = [&](const std::vector<double>& v) {
+    if (v.empty()) return nan;
+    double a = 0.0;
+    for (double x : v) a += x;
+    return a / static_cast<double>(v.size());
+  };
+  s.phi = mean_of(meas_.phi);
+  s.height = mean_of(meas_.wall_y);
+  s.rho_B = particle_mass_ / (area() * s.height);
+  s.top_wall_pressure_mean = mean_of(meas_.wall_pressure);
+  s.bottom_pressure_mean = mean_of(meas_.bottom_pressure);
+  // velocity-profile deviation over the interior (bins at least d_bar from either wall)
+  double dev = meas_.dev_samples > 0 ? 0.0 : nan, dev_local = dev;
+  const double h = h_shear_;
+  for (int b = 0; b < meas_.bins.count && meas_.dev_samples > 0; ++b) {
+    const double y = meas_.bins.centre(b);
+    if (y < dbar || y > h - dbar || !(meas_.dev_mass[b] > 0.0)) continue;
+    const double u = meas_.dev_mom[b] / meas_.dev_mass[b];
+    dev = std::max(dev, std::fabs(u - gdot * y) / (gdot * h));
+    dev_local = std::max(dev_local, std::fabs(u - gdot * y) / (gdot * y));
+  }
+  s.velocity_profile_max_dev = dev;
+  s.velocity_profile_max_dev_local = dev_local;
+  return s;
+}
+
+void ShearCell::recompute_totals() {
+  // Summed in identity order, so the totals do not depend on the cell sorting (a restored
+  // run computes bitwise the same numbers).
+  const Particles& p = engine_.particles();
+  std::vector<std::int32_t> by_id(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) by_id[static_cast<std::size_t>(p.id[i])] = static_cast<std::int32_t>(i);
+  particle_volume_ = 0.0;
+  particle_mass_ = 0.0;
+  for (const std::int32_t i : by_id) {
+    particle_volume_ += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
+    particle_mass_ += p.mass[i];
+  }
+}
+
+ShearCell::State ShearCell::state() const {
+  return {static_cast<std::int32_t>(phase_), shear_start_step_, h_shear_, rho_B_, fill_height_};
+}
+
+void ShearCell::restore(const State& s) {
+  phase_ = static_cast<Phase>(s.phase);
+  shear_start_step_ = s.shear_start_step;
+  h_shear_ = s.h_shear;
+  rho_B_ = s.rho_B;
+  fill_height_ = s.fill_height;
+  recompute_totals();
+  // A restart with a longer run.t_end continues shearing a finished run.
+  if (phase_ == Phase::Done && engine_.steps() - shear_start_step_ < shear_steps_total_)
+    phase_ = Phase::Shearing;
+}
+
+}  // namespace segmix::dem
