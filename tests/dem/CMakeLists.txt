@@ -4,6 +4,7 @@ add_executable(segmix_dem_tests
   test_contact_kernels.cpp
   test_collisions.cpp
   test_shear_cell.cpp
+  test_restart.cpp
 )
 target_link_libraries(segmix_dem_tests PRIVATE segmix_dem GTest::gtest_main segmix_warnings)
 target_compile_definitions(segmix_dem_tests PRIVATE SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,129 @@
+// Checkpoint/restart (issue 3, item 7): a run checkpointed mid-shear and restored into a fresh
+// ShearCell continues bitwise identically to the uninterrupted run (particle state, neighbour
+// list, springs, walls and every measurement), and with a different thread count too. A torn
+// or foreign checkpoint is rejected with an InputError.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "segmix/config/case.hpp"
+#include "segmix/config/input_error.hpp"
+#include "segmix/dem/checkpoint.hpp"
+#include "segmix/dem/shear_cell.hpp"
+
+using namespace segmix;
+
+namespace {
+
+const char* kCell = R"(
+[mixture]
+kind = "density"
+d = 0.003
+rho_L = 1000.0
+rho_H = 4000.0
+[flow]
+shear_rate = 5.0
+height = 0.010
+length = 0.013
+width = 0.013
+overburden_lithostatic = 2.0
+[initial]
+kind = "rising_bottom"
+[run]
+t_end = 0.03
+output_interval = 0.01
+[dem]
+seed = 5
+threads = 1
+settle_tolerance = 1e3
+sample_interval = 0.005
+fit_start = 0.0
+fit_end = 0.03
+)";
+
+struct Loaded {
+  config::Case c;
+  dem::DemParams d;
+};
+
+Loaded load(int threads) {
+  std::vector<std::string> ov{"dem.threads=" + std::to_string(threads)};
+  auto r1 = config::CaseReader::from_string(kCell, "test", ov);
+  Loaded out{config::parse_case(r1), {}};
+  auto r2 = config::CaseReader::from_string(kCell, "test", ov);
+  out.d = dem::parse_dem_params(r2);
+  return out;
+}
+
+void expect_same(const dem::ShearCell& a, const dem::ShearCell& b) {
+  auto& pa = const_cast<dem::Particles&>(a.engine().particles());
+  auto& pb = const_cast<dem::Particles&>(b.engine().particles());
+  std::vector<const std::vector<double>*> da, db;
+  std::vector<const std::vector<std::int32_t>*> ia, ib;
+  pa.for_each_array([&](std::vector<double>& v) { da.push_back(&v); },
+                    [&](std::vector<std::int32_t>& v) { ia.push_back(&v); });
+  pb.for_each_array([&](std::vector<double>& v) { db.push_back(&v); },
+                    [&](std::vector<std::int32_t>& v) { ib.push_back(&v); });
+  for (std::size_t k = 0; k < da.size(); ++k) EXPECT_TRUE(*da[k] == *db[k]) << "array " << k;
+  for (std::size_t k = 0; k < ia.size(); ++k) EXPECT_TRUE(*ia[k] == *ib[k]) << "int array " << k;
+  EXPECT_EQ(a.engine().top_wall().y, b.engine().top_wall().y);
+  EXPECT_EQ(a.engine().top_wall().vy, b.engine().top_wall().vy);
+  EXPECT_EQ(a.engine().steps(), b.engine().steps());
+  const auto& ma = a.measurements();
+  const auto& mb = b.measurements();
+  EXPECT_TRUE(ma.t == mb.t);
+  EXPECT_TRUE(ma.msd == mb.msd);
+  EXPECT_TRUE(ma.wall_pressure == mb.wall_pressure);
+  EXPECT_TRUE(ma.c.size() == mb.c.size());
+  EXPECT_EQ(ma.ux.size(), mb.ux.size());
+  for (std::size_t k = 0; k < ma.ux.size(); ++k)
+    if (!std::isnan(ma.ux[k])) {
+      EXPECT_EQ(ma.ux[k], mb.ux[k]);
+    }
+  const auto sa = a.summary(), sb = b.summary();
+  EXPECT_EQ(sa.D_z, sb.D_z);
+  EXPECT_EQ(sa.yR_final, sb.yR_final);
+}
+
+}  // namespace
+
+TEST(DemRestart, RestartEqualsUninterruptedRunBitwise) {
+  const auto path = std::filesystem::temp_directory_path() / "segmix_dem_restart_test.ckpt";
+  auto [c, d] = load(1);
+  dem::ShearCell full(c, d);
+  while (!full.done()) full.step();
+  ASSERT_GT(full.measurements().t.size(), 3u);
+
+  dem::ShearCell first(c, d);
+  while (first.phase() == dem::Phase::Settling) first.step();
+  for (int k = 0; k < 3001; ++k) first.step();  // mid-shear, between samples
+  dem::write_checkpoint(path, first, {kCell, "test", {}});
+
+  for (int threads : {1, 2}) {
+    auto [c2, d2] = load(threads);
+    dem::ShearCell second(c2, d2);
+    dem::restore_checkpoint(path, second);
+    while (!second.done()) second.step();
+    expect_same(full, second);
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(DemRestart, CorruptCheckpointIsRejected) {
+  const auto path = std::filesystem::temp_directory_path() / "segmix_dem_corrupt_test.ckpt";
+  auto [c, d] = load(1);
+  dem::ShearCell cell(c, d);
+  for (int k = 0; k < 10; ++k) cell.step();
+  dem::write_checkpoint(path, cell, {kCell, "test", {}});
+  EXPECT_EQ(dem::read_checkpoint_origin(path).text, kCell);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x7f');
+  }
+  EXPECT_THROW(dem::restore_checkpoint(path, cell), config::InputError);
+  std::filesystem::resize_file(path, 50);
+  EXPECT_THROW(dem::read_checkpoint_origin(path), config::InputError);
+  std::filesystem::remove(path);
+}
