@@ -76,7 +76,7 @@ SteadyOutcome solve_steady_case(const config::Case& c) {
 std::optional<double> steady_time(std::span<const double> times, std::span<const double> yR) {
   if (yR.empty()) return std::nullopt;
   const double final_value = yR.back();
-  const double tol = std::max(0.01 * std::fabs(final_value), 1e-4);
+  const double tol = std::max(0.01 * std::fabs(final_value), 1e-3);
   std::size_t first = yR.size() - 1;
   for (std::size_t i = yR.size(); i-- > 0;) {
     if (std::fabs(yR[i] - final_value) > tol) break;

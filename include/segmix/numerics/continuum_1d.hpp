@@ -57,8 +57,8 @@ using OutputObserver = std::function<void(double, std::span<const double>)>;
 /// run.output_interval. A CVODE failure is returned in `failure`, not thrown.
 TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer = {});
 
-/// First output time after which yR stays within 1 % of its final value (absolute floor 1e-4
-/// so that a mixed end state, yR_f ~ 0, still has a defined settling time).
+/// First output time after which yR stays within 1 % of its final value (absolute floor 1e-3,
+/// 0.1 % of the metric's full scale, so that a mixed end state, yR_f ~ 0, has a settling time).
 std::optional<double> steady_time(std::span<const double> times, std::span<const double> yR);
 
 }  // namespace segmix::numerics
