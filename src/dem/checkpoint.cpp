@@ -216,6 +216,7 @@ void restore_checkpoint(const std::filesystem::path& path, ShearCell& cell) {
   r.get_vec(nl.offset);
   r.get_vec(nl.neighbour);
   r.get_vec(nl.spring);
+  e.rebuild_reverse_index();
   cell.restore(r.get<ShearCell::State>());
   Measurements& m = cell.measurements();
   m.bins = r.get<Bins>();

@@ -24,28 +24,21 @@ void Engine::run(std::int64_t n) {
 
 void Engine::step() {
   if (need_rebuild_) rebuild();
-  compute_forces();
-  integrate();
+  if (list_.rev_offset.size() != p_.size() + 1 || list_.rev_entry.size() != list_.neighbour.size())
+    rebuild_reverse_index();
+  pair_pass();
+  gather_and_integrate();
   time_ += params_.dt;
   ++steps_;
   if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
 }
 
-// ---- forces ----------------------------------------------------------------------------------
+// ---- forces and integration ----------------------------------------------------------------
 
-void Engine::compute_forces() {
+void Engine::pair_pass() {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
-  const double g = params_.gravity;
-  const bool bottom = params_.bottom_wall;
-  const bool top = params_.top_wall;
-  const double y_top = wall_.y;
-  const Vec3 v_top{wall_.ux, wall_.vy, 0.0};
-  const Stabiliser st = stab_;
-  const double stab_scale = st.active ? st.gain / (st.shear_rate * st.d_bar) : 0.0;
-  const double p_ref = st.p_top + st.rho_B_g * st.height;
-
   const double* __restrict X = p_.x.data();
   const double* __restrict Y = p_.y.data();
   const double* __restrict Z = p_.z.data();
@@ -57,26 +50,15 @@ void Engine::compute_forces() {
   const double* __restrict WZ = p_.wz.data();
   const double* __restrict R = p_.radius.data();
   const double* __restrict M = p_.mass.data();
-  double* __restrict FX = p_.fx.data();
-  double* __restrict FY = p_.fy.data();
-  double* __restrict FZ = p_.fz.data();
-  double* __restrict TX = p_.tx.data();
-  double* __restrict TY = p_.ty.data();
-  double* __restrict TZ = p_.tz.data();
-  double* __restrict TOPF = p_.top_force.data();
-  double* __restrict BOTF = p_.bottom_force.data();
   const std::int64_t* __restrict OFF = list_.offset.data();
   const std::int32_t* __restrict NB = list_.neighbour.data();
   Vec3* __restrict SP = list_.spring.data();
+  PairForce* __restrict PF = list_.pair.data();
 
 #pragma omp parallel for num_threads(params_.threads) schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     const double xi = X[i], yi = Y[i], zi = Z[i];
     const double ri = R[i], mi = M[i];
-    const Vec3 vi{VX[i], VY[i], VZ[i]};
-    const Vec3 wi{WX[i], WY[i], WZ[i]};
-    Vec3 f{0.0, -mi * g, 0.0};
-    Vec3 t{0.0, 0.0, 0.0};
     for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
       const std::int32_t j = NB[k];
       const double dx = wrap_dx(xi - X[j]);
@@ -85,20 +67,89 @@ void Engine::compute_forces() {
       const double rs = ri + R[j];
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (d2 >= rs * rs) {
-        SP[k] = Vec3{};
+        PF[k] = PairForce{};
+        if (SP[k].x != 0.0 || SP[k].y != 0.0 || SP[k].z != 0.0) SP[k] = Vec3{};
         continue;
       }
       const double d = std::sqrt(d2);
       const double inv_d = 1.0 / d;
       const Vec3 nrm{dx * inv_d, dy * inv_d, dz * inv_d};
-      const Vec3 vj{VX[j], VY[j], VZ[j]};
-      const Vec3 wj{WX[j], WY[j], WZ[j]};
-      const Vec3 vrel = contact_velocity(vi, wi, ri, vj, wj, R[j], nrm);
+      const Vec3 vrel = contact_velocity({VX[i], VY[i], VZ[i]}, {WX[i], WY[i], WZ[i]}, ri,
+                                         {VX[j], VY[j], VZ[j]}, {WX[j], WY[j], WZ[j]}, R[j], nrm);
       const double meff = effective_mass(mi, M[j]);
       const ContactForce cf = contact_force(c, rs - d, nrm, vrel, meff, dt, SP[k]);
-      f += cf.force;
-      t += contact_torque(ri, nrm, cf.tangential);
+      PF[k] = PairForce{cf.force, cross(nrm, cf.tangential)};
     }
+  }
+}
+
+void Engine::gather_and_integrate() {
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  const ContactCoefficients c = coef_;
+  const double dt = params_.dt;
+  const double g = params_.gravity;
+  const double l = params_.length, w = params_.width;
+  const double lim2 = 0.25 * params_.skin * params_.skin;
+  const bool bottom = params_.bottom_wall;
+  const bool top = params_.top_wall;
+  const double y_top = wall_.y;
+  const Vec3 v_top{wall_.ux, wall_.vy, 0.0};
+  const Stabiliser st = stab_;
+  const double stab_scale = st.active ? st.gain / (st.shear_rate * st.d_bar) : 0.0;
+  const double p_ref = st.p_top + st.rho_B_g * st.height;
+
+  double* __restrict X = p_.x.data();
+  double* __restrict Y = p_.y.data();
+  double* __restrict Z = p_.z.data();
+  double* __restrict VX = p_.vx.data();
+  double* __restrict VY = p_.vy.data();
+  double* __restrict VZ = p_.vz.data();
+  double* __restrict WX = p_.wx.data();
+  double* __restrict WY = p_.wy.data();
+  double* __restrict WZ = p_.wz.data();
+  double* __restrict FX = p_.fx.data();
+  double* __restrict FY = p_.fy.data();
+  double* __restrict FZ = p_.fz.data();
+  double* __restrict TX = p_.tx.data();
+  double* __restrict TY = p_.ty.data();
+  double* __restrict TZ = p_.tz.data();
+  const double* __restrict R = p_.radius.data();
+  const double* __restrict M = p_.mass.data();
+  const double* __restrict IM = p_.inv_mass.data();
+  const double* __restrict II = p_.inv_inertia.data();
+  const double* __restrict XR = p_.x_ref.data();
+  const double* __restrict YR = p_.y_ref.data();
+  const double* __restrict ZR = p_.z_ref.data();
+  std::int32_t* __restrict IX = p_.image_x.data();
+  std::int32_t* __restrict IZ = p_.image_z.data();
+  double* __restrict TOPF = p_.top_force.data();
+  double* __restrict BOTF = p_.bottom_force.data();
+  const std::int64_t* __restrict OFF = list_.offset.data();
+  const std::int64_t* __restrict ROFF = list_.rev_offset.data();
+  const std::int64_t* __restrict RENT = list_.rev_entry.data();
+  const PairForce* __restrict PF = list_.pair.data();
+  int moved = 0;
+
+#pragma omp parallel for num_threads(params_.threads) schedule(static) reduction(| : moved)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double ri = R[i], mi = M[i];
+    const double yi = Y[i];
+    Vec3 f{0.0, 0.0, 0.0};
+    Vec3 arm{0.0, 0.0, 0.0};  // sum of n x F_t with i's orientation; torque = -r_i arm
+    for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
+      f += PF[k].force;
+      arm += PF[k].arm;
+    }
+    for (std::int64_t q = ROFF[i]; q < ROFF[i + 1]; ++q) {
+      // i is the j of entry k: force -F, and n x F_t is unchanged under n -> -n, F_t -> -F_t
+      const PairForce& pf = PF[RENT[q]];
+      f -= pf.force;
+      arm += pf.arm;
+    }
+    Vec3 t = (-ri) * arm;
+    f.y -= mi * g;
+    const Vec3 vi{VX[i], VY[i], VZ[i]};
+    const Vec3 wi{WX[i], WY[i], WZ[i]};
     // Walls: flat frictional planes, same law with m_eff = m_i, r_wall = 0.
     double fb = 0.0;
     if (bottom) {
@@ -132,7 +183,7 @@ void Engine::compute_forces() {
         p_.stz[i] = s.z;
         f += cf.force;
         t += contact_torque(ri, nrm, cf.tangential);
-        ft = -cf.force.y;
+        ft = -cf.force.y;  // push of the particle on the top wall (upward)
       } else if (p_.stx[i] != 0.0 || p_.sty[i] != 0.0 || p_.stz[i] != 0.0) {
         p_.stx[i] = p_.sty[i] = p_.stz[i] = 0.0;
       }
@@ -149,59 +200,19 @@ void Engine::compute_forces() {
     TX[i] = t.x;
     TY[i] = t.y;
     TZ[i] = t.z;
-  }
-  // Deterministic (index-order) sum of the particles' push on the top wall.
-  if (top) {
-    double s = 0.0;
-    for (std::int64_t i = 0; i < n; ++i) s += TOPF[i];
-    wall_.force = s;
-  }
-}
-
-// ---- integration -----------------------------------------------------------------------------
-
-void Engine::integrate() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  const double dt = params_.dt;
-  const double l = params_.length, w = params_.width;
-  const double lim2 = 0.25 * params_.skin * params_.skin;
-  double* __restrict X = p_.x.data();
-  double* __restrict Y = p_.y.data();
-  double* __restrict Z = p_.z.data();
-  double* __restrict VX = p_.vx.data();
-  double* __restrict VY = p_.vy.data();
-  double* __restrict VZ = p_.vz.data();
-  double* __restrict WX = p_.wx.data();
-  double* __restrict WY = p_.wy.data();
-  double* __restrict WZ = p_.wz.data();
-  const double* __restrict FX = p_.fx.data();
-  const double* __restrict FY = p_.fy.data();
-  const double* __restrict FZ = p_.fz.data();
-  const double* __restrict TX = p_.tx.data();
-  const double* __restrict TY = p_.ty.data();
-  const double* __restrict TZ = p_.tz.data();
-  const double* __restrict IM = p_.inv_mass.data();
-  const double* __restrict II = p_.inv_inertia.data();
-  const double* __restrict XR = p_.x_ref.data();
-  const double* __restrict YR = p_.y_ref.data();
-  const double* __restrict ZR = p_.z_ref.data();
-  std::int32_t* __restrict IX = p_.image_x.data();
-  std::int32_t* __restrict IZ = p_.image_z.data();
-  int moved = 0;
-
-#pragma omp parallel for num_threads(params_.threads) schedule(static) reduction(| : moved)
-  for (std::int64_t i = 0; i < n; ++i) {
+    // Symplectic Euler: v(n+1) = v(n) + F(x(n), v(n)) dt / m, x(n+1) = x(n) + v(n+1) dt.
     const double a = IM[i] * dt;
-    VX[i] += FX[i] * a;
-    VY[i] += FY[i] * a;
-    VZ[i] += FZ[i] * a;
+    const double vx = vi.x + f.x * a, vy = vi.y + f.y * a, vz = vi.z + f.z * a;
+    VX[i] = vx;
+    VY[i] = vy;
+    VZ[i] = vz;
     const double b = II[i] * dt;
-    WX[i] += TX[i] * b;
-    WY[i] += TY[i] * b;
-    WZ[i] += TZ[i] * b;
-    double x = X[i] + VX[i] * dt;
-    double z = Z[i] + VZ[i] * dt;
-    Y[i] += VY[i] * dt;
+    WX[i] = wi.x + t.x * b;
+    WY[i] = wi.y + t.y * b;
+    WZ[i] = wi.z + t.z * b;
+    double x = X[i] + vx * dt;
+    double z = Z[i] + vz * dt;
+    const double y = yi + vy * dt;
     if (x >= l) {
       x -= l;
       ++IX[i];
@@ -217,18 +228,38 @@ void Engine::integrate() {
       --IZ[i];
     }
     X[i] = x;
+    Y[i] = y;
     Z[i] = z;
     const double ddx = wrap_dx(x - XR[i]);
-    const double ddy = Y[i] - YR[i];
+    const double ddy = y - YR[i];
     const double ddz = wrap_dz(z - ZR[i]);
     moved |= (ddx * ddx + ddy * ddy + ddz * ddz > lim2) ? 1 : 0;
   }
-  if (params_.top_wall && wall_.mass > 0.0) {
-    const double fy = wall_.force - wall_.mass * params_.gravity;
-    wall_.vy += fy / wall_.mass * dt;
-    wall_.y += wall_.vy * dt;
+  // The top wall: its weight against the particles' push (index-order sum: deterministic).
+  if (top) {
+    double s = 0.0;
+    for (std::int64_t i = 0; i < n; ++i) s += TOPF[i];
+    wall_.force = s;
+    if (wall_.mass > 0.0) {
+      const double fy = wall_.force - wall_.mass * params_.gravity;
+      wall_.vy += fy / wall_.mass * dt;
+      wall_.y += wall_.vy * dt;
+    }
   }
   if (moved) need_rebuild_ = true;
+}
+
+void Engine::rebuild_reverse_index() {
+  const std::size_t n = p_.size();
+  const std::size_t m = list_.neighbour.size();
+  list_.rev_offset.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) ++list_.rev_offset[static_cast<std::size_t>(list_.neighbour[k]) + 1];
+  for (std::size_t j = 0; j < n; ++j) list_.rev_offset[j + 1] += list_.rev_offset[j];
+  list_.rev_entry.resize(m);
+  scratch_rev_.assign(list_.rev_offset.begin(), list_.rev_offset.end() - 1);
+  for (std::size_t k = 0; k < m; ++k)
+    list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] = static_cast<std::int64_t>(k);
+  list_.pair.resize(m);
 }
 
 // ---- neighbour list --------------------------------------------------------------------------
@@ -315,7 +346,7 @@ void Engine::rebuild() {
             const int c2 = (jy * nz + jz) * nx + jx;
             for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
               const std::size_t j = static_cast<std::size_t>(jj);
-              if (j == i) continue;
+              if (j <= i) continue;  // half list: each pair under its lower index
               const double dx = wrap_dx(xi - p_.x[j]);
               const double dy = yi - p_.y[j];
               const double dz = wrap_dz(zi - p_.z[j]);
@@ -355,12 +386,22 @@ void Engine::rebuild() {
       list_.neighbour[base + k] = j;
       Vec3 s{};
       if (have_old) {
-        // carry the spring of the same pair from the old list (old indices)
+        // Carry the spring of the same pair from the old list (old indices). The pair was
+        // stored under the lower OLD index: under oi with the same orientation, or under oj
+        // with n reversed (spring negated).
         const std::int32_t oj = order_[j];
+        bool found = false;
         for (std::int64_t q = old_list_.offset[oi]; q < old_list_.offset[oi + 1]; ++q) {
           if (old_list_.neighbour[q] == oj) {
             s = old_list_.spring[q];
+            found = true;
             break;
+          }
+        }
+        for (std::int64_t q = old_list_.offset[oj]; q < old_list_.offset[oj + 1] && !found; ++q) {
+          if (old_list_.neighbour[q] == oi) {
+            s = -old_list_.spring[q];
+            found = true;
           }
         }
       }
@@ -372,6 +413,7 @@ void Engine::rebuild() {
     p_.y_ref[i] = p_.y[i];
     p_.z_ref[i] = p_.z[i];
   }
+  rebuild_reverse_index();
 }
 
 // ---- diagnostics -----------------------------------------------------------------------------
@@ -425,6 +467,9 @@ std::size_t Engine::memory_bytes() const {
                     [&](std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
   b += list_.offset.capacity() * sizeof(std::int64_t) +
        list_.neighbour.capacity() * sizeof(std::int32_t) + list_.spring.capacity() * sizeof(Vec3);
+  b += list_.rev_offset.capacity() * sizeof(std::int64_t) +
+       list_.rev_entry.capacity() * sizeof(std::int64_t) +
+       list_.pair.capacity() * sizeof(PairForce) + scratch_rev_.capacity() * sizeof(std::int64_t);
   b += old_list_.offset.capacity() * sizeof(std::int64_t) +
        old_list_.neighbour.capacity() * sizeof(std::int32_t) +
        old_list_.spring.capacity() * sizeof(Vec3);

@@ -49,7 +49,6 @@ void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::int64_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
-      if (p.y[j] >= p.y[i]) continue;  // each pair once: i is the upper particle
       const double dx = e.wrap_dx(p.x[i] - p.x[j]);
       const double dy = p.y[i] - p.y[j];
       const double dz = e.wrap_dz(p.z[i] - p.z[j]);
@@ -64,10 +63,13 @@ void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double
       Vec3 s = nl.spring[k];
       const ContactForce f =
           contact_force(c, rs - d, n, vrel, effective_mass(p.mass[i], p.mass[j]), dt, s);
-      // planes with y_j < y_b < y_i carry f.y (force on the upper particle from the lower)
-      const int b0 = std::max(0, static_cast<int>(std::ceil(p.y[j] / bins.width - 0.5)));
-      const int b1 = std::min(bins.count - 1, static_cast<int>(std::floor(p.y[i] / bins.width - 0.5)));
-      for (int b = b0; b <= b1; ++b) force_y[b] += f.force.y;
+      // planes between the two centres carry the y-force on the upper particle from the lower
+      const bool i_upper = p.y[i] > p.y[j];
+      const double y_lo = i_upper ? p.y[j] : p.y[i], y_hi = i_upper ? p.y[i] : p.y[j];
+      const double fy = i_upper ? f.force.y : -f.force.y;
+      const int b0 = std::max(0, static_cast<int>(std::ceil(y_lo / bins.width - 0.5)));
+      const int b1 = std::min(bins.count - 1, static_cast<int>(std::floor(y_hi / bins.width - 0.5)));
+      for (int b = b0; b <= b1; ++b) force_y[b] += fy;
     }
   }
 }

@@ -5,11 +5,14 @@
 // advances everything with symplectic Euler (v += F/m dt, then x += v dt).
 //
 // Neighbour search: a cell grid of size >= 2 r_max + skin, rebuilt when any particle has moved
-// more than skin/2 since the last build (so no contact is ever missed). The list is FULL (each
-// pair appears under both particles) and each particle sums only its own forces: no write
-// conflicts, no atomics, and the result is bitwise independent of the thread count (the pair
-// kernel is exactly antisymmetric, see contact_kernels.hpp). Spring history is carried across
-// rebuilds, reorderings and periodic wraps (it is keyed by the pair, not by the image).
+// more than skin/2 since the last build (so no contact is ever missed). The list is a HALF list
+// (each pair once, under its lower index). A step is two parallel passes with no write
+// conflicts: (A) every pair is evaluated once and its force stored in its entry; (B) every
+// particle gathers its entries and the reverse entries that name it, in a fixed order, adds
+// walls, gravity and the stabilising force, and is integrated. The summation order depends
+// only on the list, never on the thread count: results are bitwise identical for any number
+// of threads. Spring history is carried across rebuilds, reorderings and periodic wraps (it
+// is keyed by the pair, not by the image).
 
 #include <cstddef>
 #include <cstdint>
@@ -64,11 +67,23 @@ struct Stabiliser {
   double height = 0.0;      // m, h
 };
 
-/// Neighbour list (CSR) with one tangential spring per entry.
+/// Force of one pair evaluation, kept per list entry for the gather pass.
+struct PairForce {
+  Vec3 force;  // N, on i (j receives the negative)
+  Vec3 arm;    // N, n x F_t: the torque on i is -r_i arm, on j -r_j arm
+};
+
+/// Half neighbour list (CSR): particle i lists the j > i within r_i + r_j + skin, each entry
+/// with its tangential spring (oriented with n from j to i). The reverse index lists, for
+/// each j, the entries that name it, in entry order.
 struct NeighbourList {
-  std::vector<std::int64_t> offset;    // size N+1
-  std::vector<std::int32_t> neighbour; // j of each entry
-  std::vector<Vec3> spring;            // m, tangential spring beta of entry (i, j)
+  std::vector<std::int64_t> offset;     // size N+1
+  std::vector<std::int32_t> neighbour;  // j of each entry
+  std::vector<Vec3> spring;             // m, tangential spring beta of entry (i, j)
+  // derived from the above (rebuilt by Engine::rebuild_reverse_index), not state:
+  std::vector<std::int64_t> rev_offset;  // size N+1
+  std::vector<std::int64_t> rev_entry;   // entries k with neighbour[k] == j, by j
+  std::vector<PairForce> pair;           // per entry, the pair force of the current step
 };
 
 class Engine {
@@ -121,8 +136,14 @@ class Engine {
   std::size_t memory_bytes() const;
 
  private:
-  void compute_forces();
-  void integrate();
+  void pair_pass();
+  void gather_and_integrate();
+
+ public:
+  /// Recompute the reverse index from offset/neighbour (after a restore).
+  void rebuild_reverse_index();
+
+ private:
 
   EngineParams params_;
   ContactCoefficients coef_;
@@ -141,6 +162,7 @@ class Engine {
   std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_neigh_, tmp_count_;
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;
+  std::vector<std::int64_t> scratch_rev_;
   NeighbourList old_list_;
   std::size_t capacity_ = 48;
 };

@@ -1,0 +1,174 @@
+// segmix-dem-bench: throughput of the DEM engine on the manuscript's standard shear cell
+// (issue 3, item 10). Not a timed test: run it by hand on a quiet machine.
+//
+//   Standard cell: size mixture d = 2/4 mm (+-10 %), rho = 2500 kg/m^3, l = w = 35 mm,
+//   h = 25 mm (about 2,430 particles), P = rho_B g h, gdot = 5 1/s, the manuscript's contact
+//   law, dt = t_c/40. The large cell (l = 280 mm, about 19,400 particles) is the settled
+//   standard cell tiled 8 times along x (exactly periodic, so a valid settled state).
+//
+//   segmix-dem-bench [--state FILE] [--steps N] [--threads LIST] [--cells small,large]
+//
+// Sheared state: the standard cell is filled, settled and sheared for 0.05 s (once; with
+// --state the result is cached in FILE as a checkpoint). Each measurement then copies the
+// engine, warms up 200 steps and times N steps of the sheared phase (stabilising force on).
+// Output: one JSON object per measurement on stdout (particles, threads, steps, wall_s,
+// particle_steps_per_s, per_core, memory_bytes_per_particle, rebuilds).
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "segmix/config/case.hpp"
+#include "segmix/dem/checkpoint.hpp"
+#include "segmix/dem/shear_cell.hpp"
+
+using namespace segmix;
+
+namespace {
+
+const char* kStandardCell = R"(
+[mixture]
+kind = "size"
+d_S = 0.002
+d_L = 0.004
+rho = 2500.0
+phi = 0.6
+[flow]
+shear_rate = 5.0
+height = 0.025
+length = 0.035
+width = 0.035
+overburden_lithostatic = 1.0
+[initial]
+kind = "mixed"
+[run]
+t_end = 0.05
+output_interval = 0.05
+[dem]
+seed = 1
+)";
+
+std::vector<int> parse_list(const std::string& s) {
+  std::vector<int> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) v.push_back(std::stoi(item));
+  return v;
+}
+
+dem::Engine tiled(const dem::Engine& e, int tiles) {
+  dem::EngineParams prm = e.params();
+  const double l = prm.length;
+  prm.length = l * tiles;
+  const dem::Particles& src = e.particles();
+  dem::Particles p;
+  for (int t = 0; t < tiles; ++t) {
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      const std::size_t k = p.size();
+      p.add(src.x[i] + t * l, src.y[i], src.z[i], src.radius[i],
+            src.mass[i] / (4.0 / 3.0 * 3.141592653589793 * std::pow(src.radius[i], 3)),
+            src.species[i], static_cast<std::int32_t>(k));
+      p.vx[k] = src.vx[i];
+      p.vy[k] = src.vy[i];
+      p.vz[k] = src.vz[i];
+      p.wx[k] = src.wx[i];
+      p.wy[k] = src.wy[i];
+      p.wz[k] = src.wz[i];
+    }
+  }
+  dem::TopWall wall = e.top_wall();
+  wall.mass *= tiles;
+  dem::Engine out(prm, std::move(p), wall);
+  out.stabiliser() = const_cast<dem::Engine&>(e).stabiliser();
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string state;
+  long steps = 0;
+  std::vector<int> threads{1, 2};
+  std::vector<std::string> cells{"small", "large"};
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto next = [&]() -> std::string {
+      if (a + 1 >= argc) {
+        std::fprintf(stderr, "missing value after %s\n", arg.c_str());
+        std::exit(1);
+      }
+      return argv[++a];
+    };
+    if (arg == "--state") state = next();
+    else if (arg == "--steps") steps = std::stol(next());
+    else if (arg == "--threads") threads = parse_list(next());
+    else if (arg == "--cells") {
+      cells.clear();
+      std::stringstream ss(next());
+      std::string item;
+      while (std::getline(ss, item, ',')) cells.push_back(item);
+    } else {
+      std::fprintf(stderr, "usage: segmix-dem-bench [--state FILE] [--steps N] [--threads 1,2] "
+                           "[--cells small,large]\n");
+      return 1;
+    }
+  }
+  auto r1 = config::CaseReader::from_string(kStandardCell, "standard cell");
+  const config::Case c = config::parse_case(r1);
+  auto r2 = config::CaseReader::from_string(kStandardCell, "standard cell");
+  dem::DemParams d = dem::parse_dem_params(r2);
+  dem::ShearCell cell(c, d);
+  if (!state.empty() && std::filesystem::exists(state)) {
+    dem::restore_checkpoint(state, cell);
+    std::fprintf(stderr, "restored the sheared state from %s\n", state.c_str());
+  } else {
+    std::fprintf(stderr, "filling, settling and shearing the standard cell (%zu particles)...\n",
+                 cell.engine().particles().size());
+    while (!cell.done()) cell.step();
+    if (!state.empty()) dem::write_checkpoint(state, cell, {kStandardCell, "standard cell", {}});
+  }
+  for (const auto& which : cells) {
+    const int tiles = which == "large" ? 8 : 1;
+    for (int nt : threads) {
+      dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles);
+      e.set_threads(nt);
+      e.run(200);
+      const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : 600);
+      const auto r0 = e.rebuilds();
+      const auto t0 = std::chrono::steady_clock::now();
+      e.run(n_steps);
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double n = static_cast<double>(e.particles().size());
+      const double rate = n * static_cast<double>(n_steps) / wall;
+      std::printf("{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"steps\": %ld, "
+                  "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
+                  "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
+                  "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f}\n",
+                  which.c_str(), e.particles().size(), nt, n_steps, wall, rate, rate / nt,
+                  static_cast<double>(e.memory_bytes()) / n,
+                  static_cast<long long>(e.rebuilds() - r0),
+                  [&] {
+                    const auto& p = e.particles();
+                    const auto& nl = e.neighbours();
+                    long cnt = 0;
+                    for (std::size_t i = 0; i < p.size(); ++i)
+                      for (auto k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+                        const std::size_t j = nl.neighbour[k];
+                        const double dx = e.wrap_dx(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j],
+                                     dz = e.wrap_dz(p.z[i] - p.z[j]);
+                        if (dx * dx + dy * dy + dz * dz < std::pow(p.radius[i] + p.radius[j], 2)) ++cnt;
+                      }
+                    return static_cast<double>(cnt) / n;
+                  }(),
+                  static_cast<double>(e.neighbours().neighbour.size()) / n);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
