@@ -1,0 +1,171 @@
+// End-to-end tests of `segmix dem` (issue 3, items 7 and 11) on a tiny cell (~100 particles):
+//  - bad input: one clear message naming the key, exit status 2, no output file;
+//  - a short run writes the HDF5 file and a --json summary with the required keys;
+//  - a run stopped at t1 (its final checkpoint) and continued with --restart to t2 gives
+//    exactly the summary of an uninterrupted run to t2;
+//  - SIGTERM writes a checkpoint and exits with 128 + 15;
+//  - an unstable run (overlap limit exceeded) exits 3 with a clear message.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kTiny = R"(# tiny DEM cell for the CLI tests
+[mixture]
+kind = "density"
+d = 0.003
+rho_L = 1000.0
+rho_H = 4000.0
+[flow]
+shear_rate = 5.0
+height = 0.010
+length = 0.013
+width = 0.013
+overburden_lithostatic = 2.0
+[initial]
+kind = "rising_top"
+[run]
+t_end = 0.03
+output_interval = 0.01
+[dem]
+threads = 1
+settle_tolerance = 1e3
+sample_interval = 0.005
+fit_start = 0.0
+fit_end = 0.03
+)";
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+fs::path dir() {
+  static const fs::path d = [] {
+    auto p = fs::temp_directory_path() / ("segmix_dem_cli_" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    std::ofstream(p / "tiny.toml") << kTiny;
+    return p;
+  }();
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Result run(const std::string& args) {
+  const auto out = dir() / "stdout.txt", err = dir() / "stderr.txt";
+  const std::string cmd = std::string(SEGMIX_EXE) + " dem " + args + " >" + out.string() +
+                          " 2>" + err.string();
+  const int raw = std::system(cmd.c_str());
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+}
+
+std::string tiny() { return (dir() / "tiny.toml").string(); }
+
+}  // namespace
+
+TEST(DemCli, UnknownDemKeyIsRejected) {
+  const auto h5 = dir() / "bad.h5";
+  const Result r = run(tiny() + " --set dem.bogus=1 -o " + h5.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("dem.bogus"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(h5));
+}
+
+TEST(DemCli, BadValuesAreRejectedWithTheKey) {
+  for (const std::string& set :
+       {std::string("dem.gain=-1"), std::string("dem.restitution=1.5"),
+        std::string("flow.overburden_lithostatic=0"), std::string("flow.length=0.005"),
+        std::string("initial.kind=profile"), std::string("dem.fit_end=0.0")}) {
+    const Result r = run(tiny() + " --set " + set);
+    EXPECT_EQ(r.status, 2) << set << ": " << r.err;
+    // (initial.kind = "profile" is refused by the case parser first: initial.file missing)
+    const std::string key =
+        set.starts_with("initial.") ? std::string("initial.") : set.substr(0, set.find('='));
+    EXPECT_NE(r.err.find(key), std::string::npos) << set << ": " << r.err;
+  }
+}
+
+TEST(DemCli, RunWritesResultsAndJsonSummary) {
+  const auto h5 = dir() / "run.h5";
+  const Result r = run(tiny() + " --json --quiet -o " + h5.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"particles", "steps", "wall_s", "particle_steps_per_s", "threads", "D_z",
+                          "C_D", "yR_final", "phi", "velocity_profile_max_dev",
+                          "top_wall_pressure_mean"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_GT(j["particles"].get<double>(), 50);
+  EXPECT_GT(j["phi"].get<double>(), 0.4);
+  EXPECT_TRUE(fs::exists(h5));
+  EXPECT_TRUE(fs::exists(h5.string() + ".ckpt"));
+}
+
+TEST(DemCli, RestartContinuesExactlyAsAnUninterruptedRun) {
+  const auto a = dir() / "a.h5", b = dir() / "b.h5", c = dir() / "c.h5";
+  const Result full = run(tiny() + " --json --quiet -o " + a.string());
+  ASSERT_EQ(full.status, 0) << full.err;
+  const Result first = run(tiny() + " --json --quiet --set run.t_end=0.015 -o " + b.string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  const Result second = run("--restart " + b.string() + ".ckpt --set run.t_end=0.03 --json --quiet -o " +
+                            c.string());
+  ASSERT_EQ(second.status, 0) << second.err;
+  const auto ja = nlohmann::json::parse(full.out), jc = nlohmann::json::parse(second.out);
+  for (const char* key : {"steps", "D_z", "yR_final", "phi", "top_wall_pressure_mean",
+                          "velocity_profile_max_dev", "bottom_pressure_mean"})
+    EXPECT_EQ(ja[key], jc[key]) << key;
+}
+
+TEST(DemCli, SigtermWritesACheckpointAndExitsCleanly) {
+  const auto h5 = dir() / "sig.h5";
+  const auto err = dir() / "sig_err.txt";
+  const std::string exe = SEGMIX_EXE, case_path = tiny(), out = h5.string();
+  std::vector<std::string> args{exe, "dem", case_path, "--quiet", "--set", "run.t_end=100",
+                                "-o", out};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ::kill(pid, SIGTERM);  // the child we started, by its pid
+  int raw = 0;
+  ::waitpid(pid, &raw, 0);
+  EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 128 + SIGTERM) << slurp(err);
+  EXPECT_TRUE(fs::exists(h5.string() + ".ckpt"));
+  EXPECT_NE(slurp(err).find("checkpoint written"), std::string::npos) << slurp(err);
+  EXPECT_FALSE(fs::exists(h5));  // an interrupted run publishes no results file
+}
+
+TEST(DemCli, UnstableRunStopsWithAClearMessage) {
+  const Result r = run(tiny() + " --quiet --set dem.max_overlap=1e-4");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("overlap"), std::string::npos) << r.err;
+}
