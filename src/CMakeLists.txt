@@ -12,6 +12,7 @@ add_library(segmix_core
   numerics/segregation_diffusion_1d.cpp
   numerics/steady_newton.cpp
   numerics/cvode_bdf.cpp
+  numerics/detail/fast_serial_kernels.cpp
   numerics/continuum_1d.cpp
 )
 add_library(segmix::core ALIAS segmix_core)

@@ -17,6 +17,8 @@ std::string_view to_string(InitialKind k) {
     case InitialKind::RisingTop: return "rising_top";
     case InitialKind::RisingBottom: return "rising_bottom";
     case InitialKind::Profile: return "profile";
+    case InitialKind::Patch: return "patch";
+    case InitialKind::LateralHalf: return "lateral_half";
   }
   return "?";
 }
@@ -67,8 +69,8 @@ double non_negative(CaseReader& r, std::string_view key, double v) {
 
 constexpr std::array<std::string_view, 2> kMixtureKinds{"size", "density"};
 constexpr std::array<std::string_view, 2> kPressureModes{"mean", "local"};
-constexpr std::array<std::string_view, 4> kInitialKinds{"mixed", "rising_top", "rising_bottom",
-                                                        "profile"};
+constexpr std::array<std::string_view, 6> kInitialKinds{"mixed",   "rising_top", "rising_bottom",
+                                                        "profile", "patch",      "lateral_half"};
 
 MixtureParams parse_mixture(CaseReader& r) {
   MixtureParams m;
@@ -146,11 +148,11 @@ NumericsParams parse_numerics(CaseReader& r) {
   NumericsParams n;
   n.cells = r.get_int("numerics.cells", 200);
   if (n.cells < 3) r.fail("numerics.cells", fmt::format("must be at least 3, got {}", n.cells));
-  n.rtol = r.get_double("numerics.rtol", 1e-8);
+  n.rtol = r.get_double("numerics.rtol", 1e-6);
   if (!(n.rtol > 0.0 && n.rtol < 0.1)) {
     r.fail("numerics.rtol", fmt::format("must lie in (0, 0.1), got {}", format_value(n.rtol)));
   }
-  n.atol = positive(r, "numerics.atol", r.get_double("numerics.atol", 1e-10));
+  n.atol = positive(r, "numerics.atol", r.get_double("numerics.atol", 1e-9));
   n.max_steps = r.get_int("numerics.max_steps", 100000);
   if (n.max_steps < 1) {
     r.fail("numerics.max_steps", fmt::format("must be at least 1, got {}", n.max_steps));
@@ -195,6 +197,91 @@ RunParams parse_run(CaseReader& r) {
   return p;
 }
 
+
+// The keys of the 2D solver (numerics.dimension = 2): numerics.x_boundary, numerics.limiter,
+// [velocity], the patch / lateral_half initial kinds. With dimension 1 each of them is an error,
+// and nothing is read (so the resolved 1D case does not change).
+void parse_2d(CaseReader& r, Case& c) {
+  namespace n2 = numerics2d;
+  const bool two_d = c.numerics.dimension == 2;
+  const bool kind_2d =
+      c.initial.kind == InitialKind::Patch || c.initial.kind == InitialKind::LateralHalf;
+  if (!two_d) {
+    for (auto k : {"numerics.x_boundary", "numerics.limiter", "velocity.kind", "velocity.speed",
+                   "velocity.file", "initial.patch_x", "initial.patch_y", "initial.patch_width",
+                   "initial.patch_height", "initial.patch_c"}) {
+      if (r.has(k)) r.fail(k, "is only used with numerics.dimension = 2");
+    }
+    if (kind_2d) r.fail("initial.kind", "patch and lateral_half need numerics.dimension = 2");
+    return;
+  }
+  if (!r.has("numerics.cells_x")) r.fail("numerics.cells_x", "required with numerics.dimension = 2");
+  if (!c.flow.length) r.fail("flow.length", "required with numerics.dimension = 2 (the x period, m)");
+  if (c.initial.kind == InitialKind::Profile) {
+    r.fail("initial.kind", "\"profile\" (a y-profile) is 1D only; in 2D use mixed, rising_top, "
+                           "rising_bottom, patch or lateral_half");
+  }
+  auto& nm = c.numerics;
+  nm.x_boundary = static_cast<n2::XBoundary>(r.get_choice("numerics.x_boundary", n2::kXBoundaryNames, "periodic"));
+  nm.limiter = static_cast<n2::Limiter>(r.get_choice("numerics.limiter", n2::kLimiterNames, "van_leer"));
+
+  auto& v = c.velocity;
+  v.kind = static_cast<n2::VelocityKind>(r.get_choice("velocity.kind", n2::kVelocityKindNames, "simple_shear"));
+  const bool has_speed = v.kind == n2::VelocityKind::Uniform || v.kind == n2::VelocityKind::Cellular;
+  if (has_speed) {
+    v.speed = r.require_double("velocity.speed");
+    if (!std::isfinite(v.speed)) r.fail("velocity.speed", "must be finite");
+  } else if (r.has("velocity.speed")) {
+    r.fail("velocity.speed", "is only used with velocity.kind = \"uniform\" or \"cellular\"");
+  }
+  if (v.kind == n2::VelocityKind::File) {
+    const auto file = r.require_string("velocity.file");
+    v.file = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
+                                                       : r.base_directory() / file;
+    const auto ext = v.file.extension();
+    if (ext != ".h5" && ext != ".hdf5" && ext != ".csv") {
+      r.fail("velocity.file", "must be an HDF5 (.h5, .hdf5) or CSV (.csv) file");
+    }
+  } else if (r.has("velocity.file")) {
+    r.fail("velocity.file", "is only used with velocity.kind = \"file\"");
+  }
+  if (nm.x_boundary == n2::XBoundary::Walled &&
+      (v.kind == n2::VelocityKind::SimpleShear || v.kind == n2::VelocityKind::Uniform)) {
+    r.fail("numerics.x_boundary", fmt::format("= \"walled\" would block the flow of velocity.kind = "
+                                              "\"{}\" through x = 0 and x = l; use \"periodic\", or "
+                                              "velocity.kind = \"none\", \"cellular\" or \"file\"",
+                                              n2::to_string(v.kind)));
+  }
+
+  auto& in = c.initial;
+  const double l = *c.flow.length, h = c.flow.height;
+  if (in.kind == InitialKind::Patch) {
+    in.patch_width = positive(r, "initial.patch_width", r.require_double("initial.patch_width"));
+    in.patch_height = positive(r, "initial.patch_height", r.require_double("initial.patch_height"));
+    in.patch_x = r.get_double("initial.patch_x", 0.5 * l);
+    in.patch_y = r.get_double("initial.patch_y", 0.5 * h);
+    in.patch_c = r.get_double("initial.patch_c", 1.0);
+    if (!(in.patch_c >= 0.0 && in.patch_c <= 1.0)) {
+      r.fail("initial.patch_c", fmt::format("must lie in [0, 1], got {}", format_value(in.patch_c)));
+    }
+    if (!(in.patch_x - 0.5 * in.patch_width >= 0.0 && in.patch_x + 0.5 * in.patch_width <= l)) {
+      r.fail("initial.patch_x", fmt::format("the patch [{}, {}] must lie inside 0 <= x <= flow.length = {}",
+                                            format_value(in.patch_x - 0.5 * in.patch_width),
+                                            format_value(in.patch_x + 0.5 * in.patch_width), format_value(l)));
+    }
+    if (!(in.patch_y - 0.5 * in.patch_height >= 0.0 && in.patch_y + 0.5 * in.patch_height <= h)) {
+      r.fail("initial.patch_y", fmt::format("the patch [{}, {}] must lie inside 0 <= y <= flow.height = {}",
+                                            format_value(in.patch_y - 0.5 * in.patch_height),
+                                            format_value(in.patch_y + 0.5 * in.patch_height), format_value(h)));
+    }
+  } else {
+    for (auto k : {"initial.patch_x", "initial.patch_y", "initial.patch_width",
+                   "initial.patch_height", "initial.patch_c"}) {
+      if (r.has(k)) r.fail(k, "is only used with initial.kind = \"patch\"");
+    }
+  }
+}
+
 }  // namespace
 
 Case parse_case(CaseReader& reader) {
@@ -206,6 +293,7 @@ Case parse_case(CaseReader& reader) {
   c.numerics = parse_numerics(reader);
   c.initial = parse_initial(reader);
   c.run = parse_run(reader);
+  parse_2d(reader, c);
   reader.ignore_section("dem");
   reader.finish();
   c.resolved_toml = reader.resolved_toml();
@@ -234,8 +322,8 @@ pressure = "mean"
 
 [numerics]
 cells = 200
-rtol = 1e-8
-atol = 1e-10
+rtol = 1e-6
+atol = 1e-9
 
 [initial]
 kind = "mixed"

@@ -8,6 +8,8 @@
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <algorithm>
+
+#include "detail/fast_serial_kernels.hpp"
 #include <vector>
 
 namespace segmix::numerics {
@@ -88,6 +90,7 @@ CvodeBdf::CvodeBdf(const TridiagonalOperator& op, std::span<const double> c0, do
   check_flag(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
   m.ctx.reset(ctx);
   m.y.reset(N_VNew_Serial(n, ctx));
+  if (m.y && options.optimized_vector_ops) detail::install_fast_serial_ops(m.y.get());
   std::copy(c0.begin(), c0.end(), N_VGetArrayPointer(m.y.get()));
   m.mem.reset(CVodeCreate(CV_BDF, ctx));
   if (!m.y || !m.mem) throw IntegrationFailure("CVODE: allocation failed", t0);
@@ -99,7 +102,9 @@ CvodeBdf::CvodeBdf(const TridiagonalOperator& op, std::span<const double> c0, do
   check_flag(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   if (options.max_step > 0) check_flag(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");
   m.A.reset(SUNBandMatrix(n, 1, 1, ctx));
-  m.LS.reset(SUNLinSol_Band(m.y.get(), m.A.get(), ctx));
+  m.LS.reset(options.linear_solver == LinearSolverKind::Thomas
+                 ? detail::make_tridiagonal_solver(m.y.get(), ctx)
+                 : SUNLinSol_Band(m.y.get(), m.A.get(), ctx));
   check_flag(CVodeSetLinearSolver(mem, m.LS.get(), m.A.get()), "CVodeSetLinearSolver");
   if (options.analytic_jacobian) check_flag(CVodeSetJacFn(mem, &Impl::jac), "CVodeSetJacFn");
   m.t = t0;

@@ -116,3 +116,27 @@ TEST(FiniteVolume1D, SteadyTimeIsFirstTimeWithinOnePercent) {
   const std::vector<double> yR{0.0, 0.5, 0.7, 0.795, 0.801, 0.8};
   EXPECT_DOUBLE_EQ(*numerics::steady_time(t, yR), 3.0);  // 0.795 is within 0.008 of 0.8
 }
+
+TEST(CvodeAdapter, OptimisedKernelsAndThomasSolverMatchSundialsOwn) {
+  // Same integration with segmix's kernels + Thomas solver and with SUNDIALS' serial vector ops
+  // + band LU: identical algorithm, so the trajectories agree to round-off amplified by the
+  // step-size control (far below the tolerances), and the step counts are the same.
+  const auto c = test_support::make_case({"initial.kind=rising_bottom", "numerics.cells=100"});
+  const auto op = numerics::operator_of(c);
+  auto run = [&](bool fast) {
+    numerics::CvodeOptions o;
+    o.optimized_vector_ops = fast;
+    o.linear_solver = fast ? numerics::LinearSolverKind::Thomas
+                           : numerics::LinearSolverKind::SundialsBand;
+    auto y = numerics::rising_bottom_profile(op.grid(), 0.5);
+    numerics::CvodeBdf cv(op, y, 0.0, o);
+    cv.advance_to(20.0, y);
+    return std::make_pair(y, cv.stats().steps);
+  };
+  const auto [fast, fast_steps] = run(true);
+  const auto [ref, ref_steps] = run(false);
+  double diff = 0.0;
+  for (std::size_t i = 0; i < fast.size(); ++i) diff = std::max(diff, std::fabs(fast[i] - ref[i]));
+  EXPECT_LT(diff, 1e-9);
+  EXPECT_NEAR(static_cast<double>(fast_steps), static_cast<double>(ref_steps), 3.0);
+}

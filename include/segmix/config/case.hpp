@@ -10,13 +10,14 @@
 #include <string_view>
 
 #include "segmix/config/case_reader.hpp"
+#include "segmix/numerics2d/choices.hpp"
 #include "segmix/physics/segregation_field.hpp"
 
 namespace segmix::config {
 
 enum class MixtureKind { Size, Density };
 using physics::PressureMode;
-enum class InitialKind { Mixed, RisingTop, RisingBottom, Profile };
+enum class InitialKind { Mixed, RisingTop, RisingBottom, Profile, Patch, LateralHalf };  // last two: 2D
 
 std::string_view to_string(MixtureKind k);
 std::string_view to_string(PressureMode m);
@@ -63,11 +64,21 @@ struct ModelParams {
 /// [numerics]: discretisation and tolerances.
 struct NumericsParams {
   long cells = 200;     // -, cells over the height, >= 3; default 200
-  double rtol = 1e-8;   // -, CVODE relative tolerance, in (0, 0.1); default 1e-8
-  double atol = 1e-10;  // -, CVODE absolute tolerance on c, > 0; default 1e-10
+  double rtol = 1e-6;   // -, CVODE relative tolerance, in (0, 0.1); default 1e-6
+  double atol = 1e-9;   // -, CVODE absolute tolerance on c, > 0; default 1e-9
   long dimension = 1;   // -, 1 (depth-wise) or 2 (x-y); default 1
   long cells_x = 0;     // -, streamwise cells for dimension 2 (>= 3 there)
   long max_steps = 100000;  // -, CVODE internal steps allowed between two outputs; default 1e5
+  // dimension 2 only (errors otherwise):
+  numerics2d::XBoundary x_boundary = numerics2d::XBoundary::Periodic;  // "periodic" | "walled"
+  numerics2d::Limiter limiter = numerics2d::Limiter::VanLeer;  // "van_leer"|"koren"|"minmod"|"upwind"
+};
+
+/// [velocity] (dimension 2 only): the prescribed steady velocity (numerics2d/velocity_field.hpp).
+struct VelocityParams {
+  numerics2d::VelocityKind kind = numerics2d::VelocityKind::SimpleShear;  // default: u = (gdot y, 0)
+  double speed = 0.0;           // m/s, U of "uniform" (u = U) and "cellular" (max |u|); required there
+  std::filesystem::path file;   // "file": .h5 (/u, optional /v, [ny, nx]) or .csv (ny rows of nx u)
 };
 
 /// [initial]: initial condition of transient runs.
@@ -75,6 +86,13 @@ struct InitialParams {
   InitialKind kind = InitialKind::Mixed;  // "mixed"|"rising_top"|"rising_bottom"|"profile"
   double c0 = 0.5;                        // -, mean concentration of the rising species, [0, 1]
   std::filesystem::path file;             // CSV "y,c" profile for kind = "profile"
+  // 2D kinds. "patch": c = patch_c in the rectangle, c0 elsewhere (cell averages, exact mass);
+  // "lateral_half": c = 1 for x < c0 l, 0 beyond (mean c0).
+  double patch_x = 0.0;       // m, patch centre; default l/2
+  double patch_y = 0.0;       // m, patch centre; default h/2
+  double patch_width = 0.0;   // m, along x, > 0, patch inside [0, l] (required for "patch")
+  double patch_height = 0.0;  // m, along y, > 0, patch inside [0, h] (required for "patch")
+  double patch_c = 1.0;       // -, concentration in the patch, [0, 1]; default 1
 };
 
 /// [run]: transient run control.
@@ -92,6 +110,7 @@ struct Case {
   NumericsParams numerics;
   InitialParams initial;
   RunParams run;
+  VelocityParams velocity;  // dimension 2 only
   std::string resolved_toml;  // the fully resolved case, stored with every output
   std::string resolved_json;
 

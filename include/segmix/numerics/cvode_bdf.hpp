@@ -12,12 +12,20 @@
 
 namespace segmix::numerics {
 
+/// Which direct solver factors I - gamma J. Both are exact for a tridiagonal J; `thomas` is ours
+/// (O(N), optimised), `sundials_band` is SUNDIALS' band LU (kept as a cross-check).
+enum class LinearSolverKind { Thomas, SundialsBand };
+
 struct CvodeOptions {
   double rtol = 1e-8;         // -, relative tolerance
   double atol = 1e-10;        // -, absolute tolerance on c
   long max_steps = 1000000;   // -, internal steps allowed between two outputs
   double max_step = 0.0;      // s, 0 = unlimited
   bool analytic_jacobian = true;  // false: CVODE's difference-quotient band Jacobian
+  LinearSolverKind linear_solver = LinearSolverKind::Thomas;
+  /// Replace NVECTOR_SERIAL's hot operations by segmix's optimised kernels (the Debian build of
+  /// SUNDIALS is unoptimised; detail/fast_serial_kernels.hpp). false = SUNDIALS' own.
+  bool optimized_vector_ops = true;
 };
 
 struct CvodeStats {
