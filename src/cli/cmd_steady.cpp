@@ -46,8 +46,8 @@ void write_steady_h5(const std::filesystem::path& path, const config::Case& c,
 }
 
 void print_summary(const config::Case& c, const numerics::SteadyOutcome& s, double yR_analytic) {
-  const double P_bar = physics::mid_height_pressure(c.overburden(), c.rho_B(), c.flow.gravity,
-                                                    c.flow.height);
+  const double P_bar =
+      physics::mid_height_pressure(c.overburden(), c.rho_B(), c.flow.gravity, c.flow.height);
   fmt::print("segmix steady: {}\n", c.source);
   fmt::print("  mixture            {} (d_bar = {:.4g} m, rho_bar = {:.4g} kg/m^3, phi = {})\n",
              config::to_string(c.mixture.kind), c.mixture.d_bar(), c.mixture.rho_bar(),
@@ -65,8 +65,7 @@ void print_summary(const config::Case& c, const numerics::SteadyOutcome& s, doub
   const std::size_t rows = 11;
   for (std::size_t k = 0; k < rows; ++k) {
     const std::size_t i = std::min(s.grid.cells - 1, k * (s.grid.cells - 1) / (rows - 1));
-    fmt::print("                     {:6.3f}   {:.6f}\n", s.grid.center(i) / c.flow.height,
-               s.c[i]);
+    fmt::print("                     {:6.3f}   {:.6f}\n", s.grid.center(i) / c.flow.height, s.c[i]);
   }
 }
 
@@ -105,8 +104,9 @@ int run_steady(const SteadyOptions& opts) {
 
 void register_steady(CLI::App& app, int& exit_status) {
   auto opts = std::make_shared<SteadyOptions>();
-  auto* sub = app.add_subcommand("steady", "Steady depth profile of the rising species (Newton "
-                                           "solve of the finite-volume system)");
+  auto* sub = app.add_subcommand("steady",
+                                 "Steady depth profile of the rising species (Newton "
+                                 "solve of the finite-volume system)");
   add_common_options(*sub, opts->common);
   sub->add_option("--csv", opts->csv, "Also write the profile as CSV (y,c)")->type_name("FILE.csv");
   sub->callback([opts, &exit_status] { exit_status = guarded([&] { return run_steady(*opts); }); });

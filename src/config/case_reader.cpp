@@ -2,11 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <charconv>
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace segmix::config {
 
@@ -33,13 +33,20 @@ std::pair<std::string, std::string> split_key(std::string_view key) {
 
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    default: return "a date or time";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    default:
+      return "a date or time";
   }
 }
 
@@ -141,8 +148,8 @@ CaseReader CaseReader::from_string(std::string_view toml_text, std::string sourc
     impl->table = toml::parse(toml_text, impl->source);
   } catch (const toml::parse_error& e) {
     throw InputError(impl->source, "",
-                     fmt::format("malformed TOML at line {}, column {}: {}",
-                                 e.source().begin.line, e.source().begin.column, e.description()));
+                     fmt::format("malformed TOML at line {}, column {}: {}", e.source().begin.line,
+                                 e.source().begin.column, e.description()));
   }
   for (const auto& o : overrides) impl->apply_override(o);
   return CaseReader(std::move(impl));
@@ -161,8 +168,8 @@ CaseReader CaseReader::from_file(const std::filesystem::path& path,
     impl->table = toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
     throw InputError(impl->source, "",
-                     fmt::format("malformed TOML at line {}, column {}: {}",
-                                 e.source().begin.line, e.source().begin.column, e.description()));
+                     fmt::format("malformed TOML at line {}, column {}: {}", e.source().begin.line,
+                                 e.source().begin.column, e.description()));
   }
   for (const auto& o : overrides) impl->apply_override(o);
   return CaseReader(std::move(impl));

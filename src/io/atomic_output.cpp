@@ -44,8 +44,8 @@ void AtomicOutput::publish() {
   std::error_code ec;
   std::filesystem::rename(temporary_, target_, ec);
   if (ec) {
-    throw std::runtime_error(
-        fmt::format("cannot move {} to {}: {}", temporary_.string(), target_.string(), ec.message()));
+    throw std::runtime_error(fmt::format("cannot move {} to {}: {}", temporary_.string(),
+                                         target_.string(), ec.message()));
   }
   published_ = true;
 }

@@ -40,11 +40,11 @@ H5GrowingDataset::H5GrowingDataset(H5Handle dataset, std::vector<hsize_t> row_sh
     : dataset_(std::move(dataset)), row_shape_(std::move(row_shape)) {}
 
 void H5GrowingDataset::append(std::span<const double> row) {
-  const hsize_t row_size = std::accumulate(row_shape_.begin(), row_shape_.end(), hsize_t{1},
-                                           std::multiplies<>());
+  const hsize_t row_size =
+      std::accumulate(row_shape_.begin(), row_shape_.end(), hsize_t{1}, std::multiplies<>());
   if (row.size() != row_size) {
-    throw std::logic_error(fmt::format("HDF5 append: row of {} values, expected {}", row.size(),
-                                       row_size));
+    throw std::logic_error(
+        fmt::format("HDF5 append: row of {} values, expected {}", row.size(), row_size));
   }
   std::vector<hsize_t> dims{rows_ + 1};
   dims.insert(dims.end(), row_shape_.begin(), row_shape_.end());
@@ -75,10 +75,10 @@ void H5Writer::ensure_parent_groups(const std::string& path) {
        pos = path.find('/', pos + 1)) {
     const std::string group = path.substr(0, pos);
     if (H5Lexists(file_.get(), group.c_str(), H5P_DEFAULT) > 0) continue;
-    H5Handle g(check_id(H5Gcreate2(file_.get(), group.c_str(), H5P_DEFAULT, H5P_DEFAULT,
-                                   H5P_DEFAULT),
-                        "H5Gcreate2", group),
-               H5Gclose);
+    H5Handle g(
+        check_id(H5Gcreate2(file_.get(), group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                 "H5Gcreate2", group),
+        H5Gclose);
   }
 }
 

@@ -27,9 +27,12 @@ SegregationDiffusion1D operator_of(const config::Case& c) {
 
 std::vector<double> initial_profile(const config::Case& c, const Grid1D& grid) {
   switch (c.initial.kind) {
-    case config::InitialKind::Mixed: return uniform_profile(grid, c.initial.c0);
-    case config::InitialKind::RisingTop: return rising_top_profile(grid, c.initial.c0);
-    case config::InitialKind::RisingBottom: return rising_bottom_profile(grid, c.initial.c0);
+    case config::InitialKind::Mixed:
+      return uniform_profile(grid, c.initial.c0);
+    case config::InitialKind::RisingTop:
+      return rising_top_profile(grid, c.initial.c0);
+    case config::InitialKind::RisingBottom:
+      return rising_bottom_profile(grid, c.initial.c0);
     case config::InitialKind::Profile: {
       const auto p = io::read_profile_csv(c.initial.file);
       std::vector<double> v(grid.cells);
@@ -61,9 +64,9 @@ SteadyOutcome solve_steady_case(const config::Case& c) {
   } else {
     auto r = solve_steady(op, c0);
     if (!r.converged) {
-      throw std::runtime_error(fmt::format(
-          "steady Newton solve did not converge in {} iterations (residual {:.3g})", r.iterations,
-          r.residual));
+      throw std::runtime_error(
+          fmt::format("steady Newton solve did not converge in {} iterations (residual {:.3g})",
+                      r.iterations, r.residual));
     }
     out.c = std::move(r.c);
     out.newton_iterations = r.iterations;

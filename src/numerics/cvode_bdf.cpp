@@ -9,8 +9,8 @@
 
 #include <algorithm>
 
-#include "detail/fast_serial_kernels.hpp"
 #include <vector>
+#include "detail/fast_serial_kernels.hpp"
 
 namespace segmix::numerics {
 
@@ -120,8 +120,8 @@ void CvodeBdf::advance_to(double tout, std::span<double> c_out) {
     CVodeGetCurrentTime(m.mem.get(), &t_reached);
     m.t = t_reached;
     throw IntegrationFailure(
-        fmt::format("CVODE failed at t = {:.6g} s on the way to {:.6g} s: {} ({})", t_reached,
-                    tout, CVodeGetReturnFlagName(flag), m.last_error),
+        fmt::format("CVODE failed at t = {:.6g} s on the way to {:.6g} s: {} ({})", t_reached, tout,
+                    CVodeGetReturnFlagName(flag), m.last_error),
         t_reached);
   }
   m.t = t_reached;

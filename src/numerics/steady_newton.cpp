@@ -69,7 +69,8 @@ SteadyResult solve_steady(const SegregationDiffusion1D& op, double c0,
     }
     const double theta = (-s.mass - sp) / sq;
     double step = 0.0;
-    for (std::size_t i = 0; i < n; ++i) step = std::max(step, std::fabs(d[i] = p[i] + theta * q[i]));
+    for (std::size_t i = 0; i < n; ++i)
+      step = std::max(step, std::fabs(d[i] = p[i] + theta * q[i]));
 
     if (step < options.tol) {  // the full step is at round-off level: take it and stop
       for (std::size_t i = 0; i < n; ++i) s.u[i] += d[i];

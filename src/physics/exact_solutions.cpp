@@ -165,7 +165,8 @@ double TransientConstantS::c(double yt, double tt) const {
   ld theta_y = 0.5L * m * (ep * one_plus_beta - en * one_minus_beta);
   // Enough terms that exp(-lam n^2 pi^2 tt) < 1e-22 at the last one.
   const long n_max = std::min<long>(
-      200000, 10 + static_cast<long>(std::sqrt(51.0 / (lam_ * std::numbers::pi * std::numbers::pi * tt))));
+      200000,
+      10 + static_cast<long>(std::sqrt(51.0 / (lam_ * std::numbers::pi * std::numbers::pi * tt))));
   const ld decay0 = std::exp(-tt / (4 * lam));
   for (long n = 1; n <= n_max; ++n) {
     const ld npi = n * pi, s = (n % 2 == 0) ? 1 : -1;

@@ -40,8 +40,8 @@ TEST_P(ShippedCase, ReproducesExpectedSummaryAndPhysics) {
   const std::string command = expected["command"];
   const double tol = expected["tolerance_abs"];
 
-  const auto r = run_segmix(command + " '" + (cases / (name + ".toml")).string() + "' --json",
-                            scratch_dir());
+  const auto r =
+      run_segmix(command + " '" + (cases / (name + ".toml")).string() + "' --json", scratch_dir());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto got = nlohmann::json::parse(r.out);
   for (const auto& [key, value] : expected["summary"].items()) {
@@ -54,8 +54,8 @@ TEST_P(ShippedCase, ReproducesExpectedSummaryAndPhysics) {
     EXPECT_NEAR(got["yR_f"].get<double>(), got["yR_f_analytic"].get<double>(), 1e-4);
   } else {
     EXPECT_LT(got["mass_drift"].get<double>(), 1e-12);
-    const auto steady = run_segmix(
-        "steady '" + (cases / (name + ".toml")).string() + "' --json", scratch_dir());
+    const auto steady =
+        run_segmix("steady '" + (cases / (name + ".toml")).string() + "' --json", scratch_dir());
     ASSERT_EQ(steady.status, 0) << steady.err;
     const double yR_f = nlohmann::json::parse(steady.out)["yR_f"];
     // Approach to the common steady state: within 1e-3 after 50 s (slowest mode e-folds in

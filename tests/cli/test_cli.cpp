@@ -156,8 +156,9 @@ TEST(CliBadInput, MissingCaseFileAndBadOverrideAndBadOutputDirectory) {
   EXPECT_EQ(r.err, "segmix: error: nowhere.toml: no such case file (or not a regular file)\n");
   r = run_segmix("steady --set flow.shear_rate=-1", dir);
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "segmix: error: <built-in default case>: flow.shear_rate (from --set): must be "
-                   "positive, got -1\n");
+  EXPECT_EQ(r.err,
+            "segmix: error: <built-in default case>: flow.shear_rate (from --set): must be "
+            "positive, got -1\n");
   r = run_segmix("steady -o no/such/dir/out.h5", dir);
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "segmix: error: -o: no/such/dir/out.h5: directory no/such/dir does not exist\n");
@@ -201,9 +202,10 @@ TEST(CliOutputs, SteadyHdf5AndCsv) {
 
 TEST(CliOutputs, RunHdf5LayoutAndJson) {
   const auto dir = scratch_dir();
-  const auto r = run_segmix("run -o r.h5 --json --set numerics.cells=40 --set run.t_end=5 "
-                            "--set run.output_interval=1 --set initial.kind=rising_bottom",
-                            dir);
+  const auto r = run_segmix(
+      "run -o r.h5 --json --set numerics.cells=40 --set run.t_end=5 "
+      "--set run.output_interval=1 --set initial.kind=rising_bottom",
+      dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["t"].size(), 6u);
@@ -230,9 +232,10 @@ TEST(CliOutputs, RunHdf5LayoutAndJson) {
 TEST(CliOutputs, CvodeFailureKeepsValidPartialOutput) {
   const auto dir = scratch_dir();
   // 20 internal steps between outputs cannot resolve a sharp overturning start.
-  const auto r = run_segmix("run -o fail.h5 --set numerics.max_steps=20 --set run.t_end=50 "
-                            "--set initial.kind=rising_bottom --set run.output_interval=10",
-                            dir);
+  const auto r = run_segmix(
+      "run -o fail.h5 --set numerics.max_steps=20 --set run.t_end=50 "
+      "--set initial.kind=rising_bottom --set run.output_interval=10",
+      dir);
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_NE(r.err.find("CVODE failed at t = "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.err;

@@ -21,7 +21,8 @@ inline config::Case make_case(std::vector<std::string> overrides) {
 inline double max_error(const numerics::Grid1D& grid, std::span<const double> c,
                         const std::function<double(double)>& exact) {
   double e = 0.0;
-  for (std::size_t i = 0; i < grid.cells; ++i) e = std::max(e, std::fabs(c[i] - exact(grid.center(i))));
+  for (std::size_t i = 0; i < grid.cells; ++i)
+    e = std::max(e, std::fabs(c[i] - exact(grid.center(i))));
   return e;
 }
 

@@ -32,7 +32,7 @@ TEST(CaseReader, DefaultCaseDerivedQuantities) {
 
 TEST(CaseReader, OverridesApplyAndAreTyped) {
   const auto c = test_support::make_case({"flow.overburden_lithostatic=10", "model.pressure=local",
-                                     "model.p_crit_lithostatic=20", "numerics.cells=64"});
+                                          "model.p_crit_lithostatic=20", "numerics.cells=64"});
   EXPECT_NEAR(c.overburden(), 3675.0, 1e-9);
   EXPECT_EQ(c.model.pressure, config::PressureMode::Local);
   EXPECT_NEAR(*c.p_crit(), 7350.0, 1e-9);

@@ -50,7 +50,8 @@ TEST(Closures, BernoulliFunction) {
   EXPECT_NEAR(bernoulli(-1.0), 1.5819767068693265, 1e-15);  // B(-x) = B(x) + x
   // Continuity across the series cut at |x| = 1e-3.
   EXPECT_NEAR(bernoulli(0.999e-3), bernoulli(1.001e-3), 1.1e-6);
-  for (double x : {1e-8, 1e-4, 0.3, 5.0, 40.0}) EXPECT_NEAR(bernoulli(-x) - bernoulli(x), x, 1e-13 * (1 + x));
+  for (double x : {1e-8, 1e-4, 0.3, 5.0, 40.0})
+    EXPECT_NEAR(bernoulli(-x) - bernoulli(x), x, 1e-13 * (1 + x));
   EXPECT_NEAR(bernoulli(800.0), 0.0, 1e-300);  // 800 e^-800: underflows to 0, no NaN
   EXPECT_FALSE(std::isnan(bernoulli(800.0)));
   EXPECT_NEAR(bernoulli(-800.0), 800.0, 1e-10);
@@ -60,8 +61,8 @@ TEST(SegregationField, LocalIntegralMatchesQuadrature) {
   SegregationFieldParams p{1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, std::nullopt};
   const SegregationField f(p);
   const double exact = f.integral(0.003, 0.021);
-  const double quad = segmix::exact::gauss_legendre([&](double y) { return f.S(y); }, 0.003,
-                                                    0.021, 64);
+  const double quad =
+      segmix::exact::gauss_legendre([&](double y) { return f.S(y); }, 0.003, 0.021, 64);
   EXPECT_NEAR(exact, quad, 1e-15 * std::fabs(quad) + 1e-18);
 }
 

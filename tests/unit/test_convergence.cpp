@@ -86,8 +86,8 @@ TEST(SteadyConvergence, E1MeanModeEqualMixIsExactAtCellCentres) {
 }
 
 TEST(SteadyConvergence, E2LocalModeSecondOrder) {
-  for (const char* P : {"flow.overburden=0", "flow.overburden_lithostatic=1",
-                        "flow.overburden_lithostatic=10"}) {
+  for (const char* P :
+       {"flow.overburden=0", "flow.overburden_lithostatic=1", "flow.overburden_lithostatic=10"}) {
     const auto s = steady_study({P, "model.pressure=local"});
     EXPECT_GT(s.order(), 1.9) << P << ::testing::PrintToString(s.err);
   }
@@ -118,7 +118,8 @@ TEST(SteadyConvergence, E2LocalModeWithCutoffInsideTheBed) {
 TEST(SteadyConvergence, SegregationIndexMatchesManuscriptScale) {
   // MODEL.md section 4 sanity numbers: yR_f ~ 0.84 at P = rho_B g h, ~ 0.49 at 10 rho_B g h.
   const auto c1 = test_support::make_case({"numerics.cells=400"});
-  const auto c10 = test_support::make_case({"numerics.cells=400", "flow.overburden_lithostatic=10"});
+  const auto c10 =
+      test_support::make_case({"numerics.cells=400", "flow.overburden_lithostatic=10"});
   const double e1 = numerics::analytic_mean_pressure_yR(c1);
   const double e10 = numerics::analytic_mean_pressure_yR(c10);
   EXPECT_NEAR(e1, 0.84, 0.01);

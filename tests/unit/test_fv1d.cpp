@@ -19,7 +19,7 @@ namespace {
 // A local-pressure case with a cutoff inside the bed, so every kind of face appears.
 config::Case varied_case(long cells) {
   return test_support::make_case({"model.pressure=local", "model.p_crit_lithostatic=1.6",
-                             "numerics.cells=" + std::to_string(cells)});
+                                  "numerics.cells=" + std::to_string(cells)});
 }
 }  // namespace
 
@@ -67,7 +67,7 @@ TEST(FiniteVolume1D, RightHandSideSumsToZero) {
 TEST(FiniteVolume1D, MassConservedToRoundOffOver50Seconds) {
   // rising_bottom: the unstable order, so the whole bed overturns during the run.
   const auto c = test_support::make_case({"initial.kind=rising_bottom", "numerics.cells=200",
-                                     "run.t_end=50", "run.output_interval=1"});
+                                          "run.t_end=50", "run.output_interval=1"});
   const auto r = numerics::run_transient_case(c);
   ASSERT_FALSE(r.failure.has_value());
   EXPECT_LT(r.mass_drift, 1e-12);
@@ -80,8 +80,8 @@ TEST(FiniteVolume1D, SharpSegregatedStartStaysInBounds) {
   // integration tolerance atol = 1e-10 may appear.
   for (const char* start : {"initial.kind=rising_bottom", "initial.kind=rising_top"}) {
     const auto c = test_support::make_case({start, "flow.overburden=0", "numerics.cells=100",
-                                       "model.pressure=local", "run.t_end=20",
-                                       "run.output_interval=0.05"});
+                                            "model.pressure=local", "run.t_end=20",
+                                            "run.output_interval=0.05"});
     const auto r = numerics::run_transient_case(c);
     ASSERT_FALSE(r.failure.has_value());
     double lo = 1.0, hi = 0.0;
@@ -97,8 +97,8 @@ TEST(FiniteVolume1D, SharpSegregatedStartStaysInBounds) {
 TEST(FiniteVolume1D, NewtonSteadyStateEqualsLongTimeIntegration) {
   for (const char* mode : {"model.pressure=mean", "model.pressure=local"}) {
     auto c = test_support::make_case({mode, "numerics.cells=120", "model.p_crit_lithostatic=1.7",
-                                 "run.t_end=2000", "run.output_interval=2000",
-                                 "numerics.rtol=1e-10", "numerics.atol=1e-13"});
+                                      "run.t_end=2000", "run.output_interval=2000",
+                                      "numerics.rtol=1e-10", "numerics.atol=1e-13"});
     const auto steady = numerics::solve_steady_case(c);
     const auto r = numerics::run_transient_case(c);
     ASSERT_FALSE(r.failure.has_value());
@@ -126,8 +126,8 @@ TEST(CvodeAdapter, OptimisedKernelsAndThomasSolverMatchSundialsOwn) {
   auto run = [&](bool fast) {
     numerics::CvodeOptions o;
     o.optimized_vector_ops = fast;
-    o.linear_solver = fast ? numerics::LinearSolverKind::Thomas
-                           : numerics::LinearSolverKind::SundialsBand;
+    o.linear_solver =
+        fast ? numerics::LinearSolverKind::Thomas : numerics::LinearSolverKind::SundialsBand;
     auto y = numerics::rising_bottom_profile(op.grid(), 0.5);
     numerics::CvodeBdf cv(op, y, 0.0, o);
     cv.advance_to(20.0, y);

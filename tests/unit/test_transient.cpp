@@ -20,7 +20,7 @@ namespace {
 
 // Constant S = 1 in mean mode: P_bar = P_top + rho_B g h / 2 = 0.5 + 0.5 = 1, K = 1.
 numerics::SegregationDiffusion1D unit_operator(std::size_t cells, double lam) {
-  physics::SegregationFieldParams p{1.0, 0.5, 1.0, 1.0, 1.0, physics::PressureMode::Mean,
+  physics::SegregationFieldParams p{1.0,         0.5, 1.0, 1.0, 1.0, physics::PressureMode::Mean,
                                     std::nullopt};
   return numerics::SegregationDiffusion1D(numerics::Grid1D{cells, 1.0},
                                           physics::SegregationField(p), 1.0, lam);
@@ -73,7 +73,8 @@ TEST(TransientConvergence, E3Lambda005SecondOrderInSpace) {
     for (std::size_t k = 0; k < times.size(); ++k) err[k].push_back(e[k]);
   }
   for (std::size_t k = 0; k < times.size(); ++k) {
-    EXPECT_GT(test_support::fitted_order(n, err[k]), 1.9) << "t = " << times[k] << ::testing::PrintToString(err[k]);
+    EXPECT_GT(test_support::fitted_order(n, err[k]), 1.9)
+        << "t = " << times[k] << ::testing::PrintToString(err[k]);
     // MODEL.md quotes ~5e-5 for "a 200-cell second-order scheme"; this flux gives 1.0e-4 at
     // t = 1 in the max norm (reported in the notes; the order, the real check, is 2.0).
     EXPECT_LT(err[k].back(), 1.5e-4) << "t = " << times[k];
@@ -90,7 +91,8 @@ TEST(TransientConvergence, E3SmallerLambdaAndUnequalMix) {
     for (std::size_t k = 0; k < times.size(); ++k) err[k].push_back(e[k]);
   }
   for (std::size_t k = 0; k < times.size(); ++k) {
-    EXPECT_GT(test_support::fitted_order(n, err[k]), 1.9) << "t = " << times[k] << ::testing::PrintToString(err[k]);
+    EXPECT_GT(test_support::fitted_order(n, err[k]), 1.9)
+        << "t = " << times[k] << ::testing::PrintToString(err[k]);
   }
 }
 
@@ -99,15 +101,16 @@ TEST(TransientConvergence, E4PureDiffusionDecayRate) {
   std::vector<double> n, err;
   for (long cells : {25, 50, 100, 200}) {
     const auto c = test_support::make_case({"model.p_crit=1", "flow.shear_rate=25",
-                                       "numerics.cells=" + std::to_string(cells),
-                                       "numerics.rtol=1e-11", "numerics.atol=1e-14"});
+                                            "numerics.cells=" + std::to_string(cells),
+                                            "numerics.rtol=1e-11", "numerics.atol=1e-14"});
     const auto op = numerics::operator_of(c);
     const auto& g = op.grid();
     const double h = g.height, a = 0.1, t = 5.0;
     std::vector<double> state(g.cells);
     // Exact cell averages of cos(pi y/h), so the initial mode is exactly the discrete datum.
     for (std::size_t i = 0; i < g.cells; ++i) {
-      state[i] = 0.5 + a * (std::sin(std::numbers::pi * g.face(i + 1) / h) -
+      state[i] = 0.5 + a *
+                           (std::sin(std::numbers::pi * g.face(i + 1) / h) -
                             std::sin(std::numbers::pi * g.face(i) / h)) /
                            (std::numbers::pi * g.dy() / h);
     }

@@ -27,9 +27,9 @@ class NumericalFailure : public std::runtime_error {
 
 struct CommonOptions {
   std::optional<std::filesystem::path> case_path;  // positional CASE.toml; empty = built-in case
-  std::vector<std::string> overrides;               // --set SECTION.KEY=VALUE, in order
-  bool json = false;                                // --json: one JSON object on stdout
-  std::optional<std::filesystem::path> h5_output;   // -o FILE.h5
+  std::vector<std::string> overrides;              // --set SECTION.KEY=VALUE, in order
+  bool json = false;                               // --json: one JSON object on stdout
+  std::optional<std::filesystem::path> h5_output;  // -o FILE.h5
 };
 
 /// Declare CASE, --set, --json and -o on `sub` (help text lives here, once).

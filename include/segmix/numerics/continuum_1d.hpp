@@ -41,13 +41,13 @@ SteadyOutcome solve_steady_case(const config::Case& c);
 
 struct TransientOutcome {
   Grid1D grid;
-  std::vector<double> times;              // s, output times (t = 0 first)
-  std::vector<std::vector<double>> c;     // profiles at `times`
-  std::vector<double> yR;                 // yR at `times`
-  double mass_drift = 0.0;                // max |M(t) - M(0)| / M(0)
-  std::optional<double> t_steady;         // s, see steady_time()
+  std::vector<double> times;           // s, output times (t = 0 first)
+  std::vector<std::vector<double>> c;  // profiles at `times`
+  std::vector<double> yR;              // yR at `times`
+  double mass_drift = 0.0;             // max |M(t) - M(0)| / M(0)
+  std::optional<double> t_steady;      // s, see steady_time()
   CvodeStats stats;
-  std::optional<std::string> failure;     // set when CVODE failed; the data up to then is kept
+  std::optional<std::string> failure;  // set when CVODE failed; the data up to then is kept
 };
 
 /// Called after each output time with (t, c); lets the CLI stream rows to disk as they come.

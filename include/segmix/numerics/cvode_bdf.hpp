@@ -17,10 +17,10 @@ namespace segmix::numerics {
 enum class LinearSolverKind { Thomas, SundialsBand };
 
 struct CvodeOptions {
-  double rtol = 1e-8;         // -, relative tolerance
-  double atol = 1e-10;        // -, absolute tolerance on c
-  long max_steps = 1000000;   // -, internal steps allowed between two outputs
-  double max_step = 0.0;      // s, 0 = unlimited
+  double rtol = 1e-8;             // -, relative tolerance
+  double atol = 1e-10;            // -, absolute tolerance on c
+  long max_steps = 1000000;       // -, internal steps allowed between two outputs
+  double max_step = 0.0;          // s, 0 = unlimited
   bool analytic_jacobian = true;  // false: CVODE's difference-quotient band Jacobian
   LinearSolverKind linear_solver = LinearSolverKind::Thomas;
   /// Replace NVECTOR_SERIAL's hot operations by segmix's optimised kernels (the Debian build of
@@ -30,14 +30,14 @@ struct CvodeOptions {
 
 struct CvodeStats {
   long steps = 0;
-  long rhs_evals = 0;        // f evaluations by the integrator
-  long jac_evals = 0;        // Jacobian evaluations
-  long lin_setups = 0;       // LU factorisations
-  long nonlin_iters = 0;     // Newton iterations
+  long rhs_evals = 0;     // f evaluations by the integrator
+  long jac_evals = 0;     // Jacobian evaluations
+  long lin_setups = 0;    // LU factorisations
+  long nonlin_iters = 0;  // Newton iterations
   long nonlin_conv_fails = 0;
   long err_test_fails = 0;
   int last_order = 0;
-  double last_step = 0.0;    // s
+  double last_step = 0.0;  // s
 };
 
 /// Thrown when CVODE cannot continue; `time_reached` is the last time it integrated to.

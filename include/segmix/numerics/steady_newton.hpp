@@ -27,9 +27,9 @@ struct NewtonOptions {
 };
 
 struct SteadyResult {
-  std::vector<double> c;     // steady cell values
-  int iterations = 0;        // Newton iterations taken
-  double residual = 0.0;     // max over faces of |F| / (a + b) at the solution (a concentration)
+  std::vector<double> c;  // steady cell values
+  int iterations = 0;     // Newton iterations taken
+  double residual = 0.0;  // max over faces of |F| / (a + b) at the solution (a concentration)
   bool converged = false;
 };
 

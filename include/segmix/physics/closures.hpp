@@ -34,7 +34,8 @@ double density_segregation_prefactor(double d_bar, double rho_L, double rho_H, d
 double segregation_coefficient_size(double d_S, double d_L, double rho_bar, double g, double P);
 
 /// S_density(P) in m (manuscript eq. 6). P > 0 in Pa.
-double segregation_coefficient_density(double d_bar, double rho_L, double rho_H, double g, double P);
+double segregation_coefficient_density(double d_bar, double rho_L, double rho_H, double g,
+                                       double P);
 
 /// D = C_D gdot d_bar^2 in m^2/s.
 double diffusion_coefficient(double C_D, double shear_rate, double d_bar);

@@ -32,13 +32,13 @@ class SteadyConstantS {
 ///   logit c(y) = Phi(y) - ln A,  Phi(y) = (1/(C_D d_bar^2)) integral_0^y S dy',
 /// ln A from the mean c0 by a bracketed scalar root-find (bisection to round-off).
 struct VariableSParams {
-  double K;        // m Pa^(1/2)
-  double P_top;    // Pa
-  double rho_B;    // kg/m^3
-  double g;        // m/s^2
-  double h;        // m
-  double C_D;      // -
-  double d_bar;    // m
+  double K;                      // m Pa^(1/2)
+  double P_top;                  // Pa
+  double rho_B;                  // kg/m^3
+  double g;                      // m/s^2
+  double h;                      // m
+  double C_D;                    // -
+  double d_bar;                  // m
   bool local = true;             // false: S constant at the mid-height pressure
   std::optional<double> P_crit;  // Pa
   double c0 = 0.5;               // -, mean concentration in (0, 1)
@@ -47,13 +47,13 @@ struct VariableSParams {
 class SteadyVariableS {
  public:
   explicit SteadyVariableS(const VariableSParams& p);
-  double c(double y) const;            // y in m
-  double phi(double y) const;          // Phi(y), dimensionless
+  double c(double y) const;    // y in m
+  double phi(double y) const;  // Phi(y), dimensionless
   double log_A() const { return log_A_; }
   double segregation_index() const;
 
  private:
-  double mass(double log_A) const;     // integral_0^h c dy / h for a trial ln A
+  double mass(double log_A) const;  // integral_0^h c dy / h for a trial ln A
   VariableSParams p_;
   double y_cut_ = 0.0;  // S = 0 below y_cut_
   double log_A_ = 0.0;

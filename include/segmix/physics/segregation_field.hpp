@@ -16,11 +16,11 @@ namespace segmix::physics {
 enum class PressureMode { Mean, Local };
 
 struct SegregationFieldParams {
-  double K = 0.0;       // m Pa^(1/2), prefactor of S = K / sqrt(P) (size/density correlation)
-  double P_top = 0.0;   // Pa, overburden at the top wall, >= 0
-  double rho_B = 0.0;   // kg/m^3, bulk density, > 0
-  double g = 9.8;       // m/s^2, gravity, > 0
-  double h = 0.0;       // m, bed height, > 0
+  double K = 0.0;      // m Pa^(1/2), prefactor of S = K / sqrt(P) (size/density correlation)
+  double P_top = 0.0;  // Pa, overburden at the top wall, >= 0
+  double rho_B = 0.0;  // kg/m^3, bulk density, > 0
+  double g = 9.8;      // m/s^2, gravity, > 0
+  double h = 0.0;      // m, bed height, > 0
   PressureMode mode = PressureMode::Mean;
   std::optional<double> P_crit;  // Pa; nullopt = no cutoff
 };
