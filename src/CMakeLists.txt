@@ -33,6 +33,9 @@ else()
   add_library(segmix_dem INTERFACE)
 endif()
 
+# The 2D solver (src/numerics2d) defines segmix_2d.
+add_subdirectory(numerics2d)
+
 # segmix_cli: the subcommands; the executable only dispatches to them.
 add_library(segmix_cli
   cli/common.cpp
@@ -41,7 +44,7 @@ add_library(segmix_cli
   cli/cmd_dem.cpp
 )
 add_library(segmix::cli ALIAS segmix_cli)
-target_link_libraries(segmix_cli PUBLIC segmix_core segmix_dem CLI11::CLI11
+target_link_libraries(segmix_cli PUBLIC segmix_core segmix_dem segmix_2d CLI11::CLI11
                       PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
 
 add_executable(segmix app/main.cpp)

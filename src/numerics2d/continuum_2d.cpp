@@ -1,0 +1,245 @@
+#include "segmix/numerics2d/continuum_2d.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "segmix/config/input_error.hpp"
+#include "segmix/io/hdf5_writer.hpp"
+#include "segmix/numerics/continuum_1d.hpp"
+
+namespace segmix::numerics2d {
+
+Grid2D grid_of(const config::Case& c) {
+  return Grid2D{c.numerics.cells_x, c.numerics.cells, c.flow.length.value_or(0.0), c.flow.height,
+                c.numerics.x_boundary};
+}
+
+Transport2DParams transport_params_of(const config::Case& c) {
+  return {c.flow.shear_rate, c.diffusivity(), c.numerics.limiter};
+}
+
+namespace {
+
+[[noreturn]] void bad_file(const config::Case& c, const std::string& reason) {
+  throw config::InputError(c.source, "velocity.file",
+                           fmt::format("{}: {}", c.velocity.file.string(), reason));
+}
+
+// CSV: ny rows (bottom row j = 0 first) of nx comma-separated u values; '#' lines are comments.
+std::vector<double> read_csv_cells(const config::Case& c, const Grid2D& g) {
+  std::ifstream in(c.velocity.file);
+  if (!in) bad_file(c, "cannot be opened");
+  std::vector<double> u;
+  std::string line;
+  long rows = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string cell;
+    long cols = 0;
+    while (std::getline(ss, cell, ',')) {
+      try {
+        std::size_t used = 0;
+        u.push_back(std::stod(cell, &used));
+      } catch (const std::exception&) {
+        bad_file(c, fmt::format("row {}: '{}' is not a number", rows + 1, cell));
+      }
+      ++cols;
+    }
+    if (cols != g.nx) {
+      bad_file(c, fmt::format("row {} has {} values, the grid has numerics.cells_x = {}", rows + 1,
+                              cols, g.nx));
+    }
+    ++rows;
+  }
+  if (rows != g.ny) {
+    bad_file(c, fmt::format("has {} rows, the grid has numerics.cells = {}", rows, g.ny));
+  }
+  return u;
+}
+
+// HDF5: 2D double datasets /u and optionally /v of shape [ny, nx].
+std::vector<double> read_h5_cells(const config::Case& c, const Grid2D& g, hid_t file,
+                                  const char* name, bool required) {
+  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) {
+    if (required) bad_file(c, fmt::format("has no dataset {}", name));
+    return {};
+  }
+  io::H5Handle ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  io::H5Handle space(H5Dget_space(ds.get()), H5Sclose);
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank != 2) bad_file(c, fmt::format("{} has rank {}, expected 2 ([ny, nx])", name, rank));
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  if (dims[0] != static_cast<hsize_t>(g.ny) || dims[1] != static_cast<hsize_t>(g.nx)) {
+    bad_file(c, fmt::format("{} has shape [{}, {}], the grid is [numerics.cells, "
+                            "numerics.cells_x] = [{}, {}]",
+                            name, dims[0], dims[1], g.ny, g.nx));
+  }
+  std::vector<double> v(g.cells());
+  if (H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) {
+    bad_file(c, fmt::format("{} could not be read as doubles", name));
+  }
+  return v;
+}
+
+// Overlap of [a, b] with [lo, hi], as a fraction of b - a.
+double overlap(double a, double b, double lo, double hi) {
+  return std::max(0.0, std::min(b, hi) - std::max(a, lo)) / (b - a);
+}
+
+}  // namespace
+
+FaceVelocity velocity_of(const config::Case& c, const Grid2D& grid) {
+  if (c.velocity.kind != VelocityKind::File) {
+    return FaceVelocity::analytic(c.velocity.kind, c.flow.shear_rate, c.velocity.speed, grid);
+  }
+  const auto& path = c.velocity.file;
+  if (path.extension() == ".csv")
+    return FaceVelocity::from_cell_values(read_csv_cells(c, grid), {}, grid);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // our messages, not HDF5's stack dump
+  io::H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (file.get() < 0) bad_file(c, "cannot be opened as HDF5");
+  auto u = read_h5_cells(c, grid, file.get(), "/u", true);
+  auto v = read_h5_cells(c, grid, file.get(), "/v", false);
+  return FaceVelocity::from_cell_values(std::move(u), std::move(v), grid);
+}
+
+double initial_cell_value(const config::Case& c, const Grid2D& g, long i, long j) {
+  const double x0 = g.xf(i), x1 = g.xf(i + 1), y0 = g.yf(j), y1 = g.yf(j + 1);
+  const double h = g.height, l = g.length, c0 = c.initial.c0;
+  const auto& in = c.initial;
+  switch (in.kind) {
+    case config::InitialKind::Mixed:
+      return c0;
+    case config::InitialKind::RisingTop:
+      return overlap(y0, y1, (1.0 - c0) * h, h);
+    case config::InitialKind::RisingBottom:
+      return overlap(y0, y1, 0.0, c0 * h);
+    case config::InitialKind::LateralHalf:
+      return overlap(x0, x1, 0.0, c0 * l);
+    case config::InitialKind::Patch: {
+      const double f =
+          overlap(x0, x1, in.patch_x - 0.5 * in.patch_width, in.patch_x + 0.5 * in.patch_width) *
+          overlap(y0, y1, in.patch_y - 0.5 * in.patch_height, in.patch_y + 0.5 * in.patch_height);
+      return f * in.patch_c + (1.0 - f) * c0;
+    }
+    case config::InitialKind::Profile:
+      break;  // rejected by the parser in 2D
+  }
+  throw std::logic_error("initial.kind not available in 2D");
+}
+
+CvodePetscOptions cvode_options_of(const config::Case& c) {
+  CvodePetscOptions o;
+  o.rtol = c.numerics.rtol;
+  o.atol = c.numerics.atol;
+  o.max_steps = c.numerics.max_steps;
+  PetscBool set = PETSC_FALSE, pc = PETSC_TRUE;
+  petsc_check(PetscOptionsGetBool(nullptr, nullptr, "-segmix_pc", &pc, &set),
+              "PetscOptionsGetBool");
+  o.precondition = pc == PETSC_TRUE;
+  PetscInt maxl = o.krylov_dim;
+  petsc_check(PetscOptionsGetInt(nullptr, nullptr, "-segmix_maxl", &maxl, &set),
+              "PetscOptionsGetInt");
+  o.krylov_dim = static_cast<int>(maxl);
+  PetscReal eps = o.eps_lin;
+  petsc_check(PetscOptionsGetReal(nullptr, nullptr, "-segmix_eps_lin", &eps, &set),
+              "PetscOptionsGetReal");
+  o.eps_lin = eps;
+  return o;
+}
+
+namespace {
+
+struct GlobalMoments {
+  double sum_c, sum_yc, min_c, max_c;
+};
+
+GlobalMoments global_moments(const DistributedGrid& dg, Vec v) {
+  const PetscScalar* a = nullptr;
+  petsc_check(VecGetArrayRead(v, &a), "VecGetArrayRead");
+  const Moments m = moments(dg.grid(), a, dg.owned());
+  petsc_check(VecRestoreArrayRead(v, &a), "VecRestoreArrayRead");
+  double sums[2] = {m.sum_c, m.sum_yc}, gs[2];
+  MPI_Allreduce(sums, gs, 2, MPI_DOUBLE, MPI_SUM, dg.comm());
+  double lo = m.min_c, hi = m.max_c, glo, ghi;
+  MPI_Allreduce(&lo, &glo, 1, MPI_DOUBLE, MPI_MIN, dg.comm());
+  MPI_Allreduce(&hi, &ghi, 1, MPI_DOUBLE, MPI_MAX, dg.comm());
+  return {gs[0], gs[1], glo, ghi};
+}
+
+}  // namespace
+
+Transient2DOutcome run_transient_2d(const config::Case& c, MPI_Comm comm,
+                                    const FieldObserver2D& observer) {
+  ensure_petsc();
+  const Grid2D grid = grid_of(c);
+  const FaceVelocity velocity = velocity_of(c, grid);
+  DistributedGrid dg(comm, grid, Transport2D::kStencilWidth);
+  const Transport2D op(grid, numerics::segregation_field_of(c), velocity, transport_params_of(c),
+                       dg.owned());
+  PetscVec c0 = dg.create_global();
+  dg.fill(c0.get(), [&](long i, long j) { return initial_cell_value(c, grid, i, j); });
+
+  Transient2DOutcome out;
+  out.grid = grid;
+  out.ranks = dg.size();
+  const double cell_area = grid.dx() * grid.dy();
+  double mass0 = 0.0;
+  auto record = [&](double t, Vec v) {
+    const auto m = global_moments(dg, v);
+    const double mass = m.sum_c * cell_area;
+    if (out.times.empty()) {
+      mass0 = mass;
+      out.c_min = m.min_c;
+      out.c_max = m.max_c;
+    }
+    out.times.push_back(t);
+    out.mass.push_back(mass);
+    out.yR.push_back(segregation_index(m.sum_c, m.sum_yc, grid.height));
+    if (mass0 > 0.0) out.mass_drift = std::max(out.mass_drift, std::fabs(mass - mass0) / mass0);
+    out.c_min = std::min(out.c_min, m.min_c);
+    out.c_max = std::max(out.c_max, m.max_c);
+    if (observer) {
+      const auto field = dg.gather_to_zero(v);
+      if (dg.rank() == 0) observer(t, field, out.yR.back(), mass);
+    }
+  };
+  record(0.0, c0.get());
+
+  MPI_Barrier(comm);
+  const double t_start = MPI_Wtime();
+  CvodePetsc integrator(op, dg, c0.get(), 0.0, cvode_options_of(c));
+  const double dt = c.run.output_interval, t_end = c.run.t_end;
+  const auto n_out = static_cast<long>(std::ceil(t_end / dt - 1e-9));
+  for (long k = 1; k <= n_out; ++k) {
+    const double tout = std::min(t_end, static_cast<double>(k) * dt);
+    try {
+      integrator.advance_to(tout);
+    } catch (const numerics::IntegrationFailure& e) {
+      out.failure = e.what();
+      break;
+    }
+    record(tout, integrator.state());
+  }
+  const double wall = MPI_Wtime() - t_start;
+  MPI_Allreduce(&wall, &out.wall_time, 1, MPI_DOUBLE, MPI_MAX, comm);
+  out.stats = integrator.stats();
+  out.c_final = dg.gather_to_zero(integrator.state());
+
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // Linux: kB
+  MPI_Allreduce(&rss_mb, &out.max_rss_mb, 1, MPI_DOUBLE, MPI_MAX, comm);
+  MPI_Allreduce(&rss_mb, &out.sum_rss_mb, 1, MPI_DOUBLE, MPI_SUM, comm);
+  return out;
+}
+
+}  // namespace segmix::numerics2d

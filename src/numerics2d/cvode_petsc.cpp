@@ -1,0 +1,258 @@
+#include "segmix/numerics2d/cvode_petsc.hpp"
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <fmt/format.h>
+#include <nvector/nvector_petsc.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+
+#include <vector>
+
+namespace segmix::numerics2d {
+
+namespace {
+
+struct ContextDeleter {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector v) const { N_VDestroy(v); }  // N_VMake_Petsc: the Vec is not freed
+};
+struct SolverDeleter {
+  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+// -log_view events, registered once per process.
+struct Events {
+  PetscLogEvent rhs = 0, jac = 0, psolve = 0;
+  Events() {
+    PetscClassId id = 0;
+    PetscClassIdRegister("segmix", &id);
+    PetscLogEventRegister("SegmixRHS", id, &rhs);
+    PetscLogEventRegister("SegmixPrecSetup", id, &jac);
+    PetscLogEventRegister("SegmixPrecSolve", id, &psolve);
+  }
+};
+const Events& events() {
+  static const Events e;
+  return e;
+}
+
+}  // namespace
+
+struct CvodePetsc::Impl {
+  const Transport2D& op;
+  const DistributedGrid& grid;
+  MPI_Comm comm;  // SUNContext_Create keeps a pointer to it
+  PetscVec state, local;
+  PetscMat J, P;
+  PetscKSP ksp;
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter> y;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter> LS;
+  std::unique_ptr<void, CvodeDeleter> mem;
+  std::vector<MatStencil> cols;
+  std::vector<PetscScalar> vals;
+  double t = 0.0;
+  std::string last_error;
+
+  Impl(const Transport2D& o, const DistributedGrid& g) : op(o), grid(g), comm(g.comm()) {}
+
+  // Ghosted copy of a global vector in `local`; returns its read-only array.
+  const PetscScalar* ghosted(Vec global) {
+    petsc_check(DMGlobalToLocalBegin(grid.dm(), global, INSERT_VALUES, local.get()),
+                "DMGlobalToLocalBegin");
+    petsc_check(DMGlobalToLocalEnd(grid.dm(), global, INSERT_VALUES, local.get()),
+                "DMGlobalToLocalEnd");
+    const PetscScalar* a = nullptr;
+    petsc_check(VecGetArrayRead(local.get(), &a), "VecGetArrayRead");
+    return a;
+  }
+  void release(const PetscScalar* a) {
+    petsc_check(VecRestoreArrayRead(local.get(), &a), "VecRestoreArrayRead");
+  }
+
+  // SUNDIALS callbacks: a thrown exception must not cross the C frames; report failure as an
+  // unrecoverable return value and keep the message.
+  static int rhs(sunrealtype, N_Vector yv, N_Vector ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      PetscLogEventBegin(events().rhs, 0, 0, 0, 0);
+      const PetscScalar* c = self->ghosted(N_VGetVector_Petsc(yv));
+      PetscScalar* f = nullptr;
+      Vec fv = N_VGetVector_Petsc(ydot);
+      petsc_check(VecGetArray(fv, &f), "VecGetArray");
+      self->op.rhs(c, self->grid.ghosted(), f);
+      petsc_check(VecRestoreArray(fv, &f), "VecRestoreArray");
+      self->release(c);
+      PetscLogEventEnd(events().rhs, 0, 0, 0, 0);
+      return 0;
+    } catch (const std::exception& e) {
+      self->last_error = e.what();
+      return -1;
+    }
+  }
+
+  static int psetup(sunrealtype, N_Vector yv, N_Vector, sunbooleantype jok, sunbooleantype* jcur,
+                    sunrealtype gamma, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      PetscLogEventBegin(events().jac, 0, 0, 0, 0);
+      if (!jok) {
+        const PetscScalar* c = self->ghosted(N_VGetVector_Petsc(yv));
+        Mat J = self->J.get();
+        self->op.jacobian(
+            c, self->grid.ghosted(), [&](long i, long j, std::span<const StencilEntry> e) {
+              MatStencil row{};
+              row.i = static_cast<PetscInt>(i);
+              row.j = static_cast<PetscInt>(j);
+              self->cols.resize(e.size());
+              self->vals.resize(e.size());
+              for (std::size_t k = 0; k < e.size(); ++k) {
+                self->cols[k] = MatStencil{};
+                self->cols[k].i = static_cast<PetscInt>(e[k].i);
+                self->cols[k].j = static_cast<PetscInt>(e[k].j);
+                self->vals[k] = e[k].value;
+              }
+              petsc_check(MatSetValuesStencil(J, 1, &row, static_cast<PetscInt>(e.size()),
+                                              self->cols.data(), self->vals.data(), INSERT_VALUES),
+                          "MatSetValuesStencil");
+            });
+        self->release(c);
+        petsc_check(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+        petsc_check(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+        *jcur = SUNTRUE;
+      } else {
+        *jcur = SUNFALSE;
+      }
+      // P = I - gamma J on J's pattern.
+      if (!self->P) {
+        petsc_check(MatDuplicate(self->J.get(), MAT_COPY_VALUES, self->P.out()), "MatDuplicate");
+      } else {
+        petsc_check(MatCopy(self->J.get(), self->P.get(), SAME_NONZERO_PATTERN), "MatCopy");
+      }
+      petsc_check(MatScale(self->P.get(), -gamma), "MatScale");
+      petsc_check(MatShift(self->P.get(), 1.0), "MatShift");
+      petsc_check(KSPSetOperators(self->ksp.get(), self->P.get(), self->P.get()),
+                  "KSPSetOperators");
+      petsc_check(KSPSetUp(self->ksp.get()), "KSPSetUp");
+      PetscLogEventEnd(events().jac, 0, 0, 0, 0);
+      return 0;
+    } catch (const std::exception& e) {
+      self->last_error = e.what();
+      return -1;
+    }
+  }
+
+  static int psolve(sunrealtype, N_Vector, N_Vector, N_Vector r, N_Vector z, sunrealtype,
+                    sunrealtype, int, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      PetscLogEventBegin(events().psolve, 0, 0, 0, 0);
+      petsc_check(KSPSolve(self->ksp.get(), N_VGetVector_Petsc(r), N_VGetVector_Petsc(z)),
+                  "KSPSolve");
+      PetscLogEventEnd(events().psolve, 0, 0, 0, 0);
+      return 0;
+    } catch (const std::exception& e) {
+      self->last_error = e.what();
+      return -1;
+    }
+  }
+
+  static void on_error(int, const char*, const char* function, char* msg, void* user) {
+    static_cast<Impl*>(user)->last_error = fmt::format("{}: {}", function, msg);
+  }
+};
+
+static void check_flag(int flag, const char* call) {
+  if (flag < 0) {
+    throw numerics::IntegrationFailure(fmt::format("CVODE: {} failed (flag {})", call, flag), 0);
+  }
+}
+
+CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c0, double t0,
+                       const CvodePetscOptions& options)
+    : impl_(std::make_unique<Impl>(op, grid)) {
+  auto& m = *impl_;
+  (void)events();
+  m.state = grid.create_global();
+  m.local = grid.create_local();
+  petsc_check(VecCopy(c0, m.state.get()), "VecCopy");
+
+  SUNContext ctx = nullptr;
+  check_flag(SUNContext_Create(&m.comm, &ctx), "SUNContext_Create");
+  m.ctx.reset(ctx);
+  m.y.reset(N_VMake_Petsc(m.state.get(), ctx));
+  m.mem.reset(CVodeCreate(CV_BDF, ctx));
+  if (!m.y || !m.mem) throw numerics::IntegrationFailure("CVODE: allocation failed", t0);
+  void* mem = m.mem.get();
+  check_flag(CVodeInit(mem, &Impl::rhs, t0, m.y.get()), "CVodeInit");
+  check_flag(CVodeSetUserData(mem, &m), "CVodeSetUserData");
+  check_flag(CVodeSetErrHandlerFn(mem, &Impl::on_error, &m), "CVodeSetErrHandlerFn");
+  check_flag(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
+  check_flag(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+  // Advection puts eigenvalues near the imaginary axis, where BDF orders 3-5 are not stable:
+  // let CVODE detect it and lower the order.
+  check_flag(CVodeSetStabLimDet(mem, SUNTRUE), "CVodeSetStabLimDet");
+
+  m.LS.reset(SUNLinSol_SPGMR(m.y.get(), options.precondition ? SUN_PREC_LEFT : SUN_PREC_NONE,
+                             options.krylov_dim, ctx));
+  if (!m.LS) throw numerics::IntegrationFailure("SUNLinSol_SPGMR failed", t0);
+  check_flag(SUNLinSol_SPGMRSetGSType(m.LS.get(), SUN_MODIFIED_GS), "SUNLinSol_SPGMRSetGSType");
+  check_flag(CVodeSetLinearSolver(mem, m.LS.get(), nullptr), "CVodeSetLinearSolver");
+  check_flag(CVodeSetEpsLin(mem, options.eps_lin), "CVodeSetEpsLin");
+  if (options.precondition) {
+    petsc_check(DMCreateMatrix(grid.matrix_dm(), m.J.out()), "DMCreateMatrix");
+    petsc_check(KSPCreate(grid.comm(), m.ksp.out()), "KSPCreate");
+    petsc_check(KSPSetType(m.ksp.get(), KSPPREONLY), "KSPSetType");
+    petsc_check(KSPSetFromOptions(m.ksp.get()), "KSPSetFromOptions");
+    check_flag(CVodeSetPreconditioner(mem, &Impl::psetup, &Impl::psolve), "CVodeSetPreconditioner");
+  }
+  m.t = t0;
+}
+
+CvodePetsc::~CvodePetsc() = default;
+
+void CvodePetsc::advance_to(double tout) {
+  auto& m = *impl_;
+  sunrealtype t_reached = m.t;
+  const int flag = CVode(m.mem.get(), tout, m.y.get(), &t_reached, CV_NORMAL);
+  if (flag < 0) {
+    CVodeGetCurrentTime(m.mem.get(), &t_reached);
+    m.t = t_reached;
+    throw numerics::IntegrationFailure(
+        fmt::format("CVODE failed at t = {:.6g} s on the way to {:.6g} s: {} ({})", t_reached, tout,
+                    CVodeGetReturnFlagName(flag), m.last_error),
+        t_reached);
+  }
+  m.t = t_reached;
+}
+
+Vec CvodePetsc::state() const { return impl_->state.get(); }
+double CvodePetsc::time() const { return impl_->t; }
+
+CvodePetscStats CvodePetsc::stats() const {
+  void* mem = impl_->mem.get();
+  CvodePetscStats s;
+  CVodeGetNumSteps(mem, &s.steps);
+  CVodeGetNumRhsEvals(mem, &s.rhs_evals);
+  CVodeGetNumLinRhsEvals(mem, &s.lin_rhs_evals);
+  CVodeGetNumNonlinSolvIters(mem, &s.nonlin_iters);
+  CVodeGetNumNonlinSolvConvFails(mem, &s.nonlin_conv_fails);
+  CVodeGetNumErrTestFails(mem, &s.err_test_fails);
+  CVodeGetNumLinIters(mem, &s.lin_iters);
+  CVodeGetNumLinConvFails(mem, &s.lin_conv_fails);
+  CVodeGetNumPrecEvals(mem, &s.prec_evals);
+  CVodeGetNumPrecSolves(mem, &s.prec_solves);
+  CVodeGetLastOrder(mem, &s.last_order);
+  sunrealtype h = 0;
+  CVodeGetLastStep(mem, &h);
+  s.last_step = h;
+  return s;
+}
+
+}  // namespace segmix::numerics2d

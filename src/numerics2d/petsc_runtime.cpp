@@ -1,0 +1,155 @@
+#include "segmix/numerics2d/petsc_runtime.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+
+namespace segmix::numerics2d {
+
+void petsc_check(PetscErrorCode ierr, const char* call) {
+  if (ierr == 0) return;
+  const char* text = nullptr;
+  PetscErrorMessage(ierr, &text, nullptr);
+  throw PetscFailure(fmt::format("PETSc: {} failed (error {}: {})", call, static_cast<int>(ierr),
+                                 text ? text : "?"));
+}
+
+namespace {
+
+void finalize_petsc() {
+  PetscBool finalized = PETSC_FALSE;
+  PetscFinalized(&finalized);
+  if (!finalized) PetscFinalize();
+}
+
+}  // namespace
+
+void ensure_petsc(std::span<const std::string> options) {
+  PetscBool up = PETSC_FALSE;
+  petsc_check(PetscInitialized(&up), "PetscInitialized");
+  if (up) {
+    std::string joined;
+    for (const auto& o : options) joined += o + " ";
+    if (!joined.empty())
+      petsc_check(PetscOptionsInsertString(nullptr, joined.c_str()), "PetscOptionsInsertString");
+    return;
+  }
+  // PetscInitialize keeps argv: it must outlive PETSc, hence static storage.
+  static std::vector<std::string> args;
+  static std::vector<char*> argv;
+  args.assign(1, "segmix");
+  args.insert(args.end(), options.begin(), options.end());
+  argv.clear();
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int argc = static_cast<int>(args.size());
+  char** p = argv.data();
+  petsc_check(PetscInitialize(&argc, &p, nullptr, nullptr), "PetscInitialize");
+  std::atexit(finalize_petsc);
+}
+
+DistributedGrid::DistributedGrid(MPI_Comm comm, const Grid2D& grid, long stencil_width)
+    : grid_(grid), comm_(comm) {
+  MPI_Comm_rank(comm, &rank_);
+  MPI_Comm_size(comm, &size_);
+  const DMBoundaryType bx =
+      grid.x_boundary == XBoundary::Periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
+  auto make = [&](PetscDM& dm, PetscInt width, const PetscInt* lx, const PetscInt* ly) {
+    petsc_check(DMDACreate2d(comm, bx, DM_BOUNDARY_NONE, DMDA_STENCIL_STAR,
+                             static_cast<PetscInt>(grid.nx), static_cast<PetscInt>(grid.ny),
+                             PETSC_DECIDE, PETSC_DECIDE, 1, width, lx, ly, dm.out()),
+                "DMDACreate2d");
+    if (!lx) petsc_check(DMSetFromOptions(dm.get()), "DMSetFromOptions");
+    petsc_check(DMSetUp(dm.get()), "DMSetUp");
+  };
+  make(dm_, static_cast<PetscInt>(stencil_width), nullptr, nullptr);
+  PetscInt M = 0, N = 0, px = 0, py = 0;
+  petsc_check(DMDAGetInfo(dm_.get(), nullptr, &M, &N, nullptr, &px, &py, nullptr, nullptr, nullptr,
+                          nullptr, nullptr, nullptr, nullptr),
+              "DMDAGetInfo");
+  if (M != grid.nx || N != grid.ny) {  // e.g. -da_grid_x or -da_refine on the command line
+    throw PetscFailure(
+        fmt::format("PETSc options resized the grid to {} x {}; the case sets "
+                    "numerics.cells_x = {}, numerics.cells = {}",
+                    M, N, grid.nx, grid.ny));
+  }
+  const PetscInt *lx = nullptr, *ly = nullptr;
+  petsc_check(DMDAGetOwnershipRanges(dm_.get(), &lx, &ly, nullptr), "DMDAGetOwnershipRanges");
+  // Copy: the ranges belong to dm_ and the second DMDA must not alias them.
+  std::vector<PetscInt> lxv(lx, lx + px), lyv(ly, ly + py);
+  make(matrix_dm_, 1, lxv.data(), lyv.data());
+
+  PetscInt xs, ys, xm, ym, gxs, gys, gxm, gym;
+  petsc_check(DMDAGetCorners(dm_.get(), &xs, &ys, nullptr, &xm, &ym, nullptr), "DMDAGetCorners");
+  petsc_check(DMDAGetGhostCorners(dm_.get(), &gxs, &gys, nullptr, &gxm, &gym, nullptr),
+              "DMDAGetGhostCorners");
+  owned_ = {xs, ys, xm, ym};
+  ghosted_ = {gxs, gys, gxm, gym};
+  petsc_check(DMDACreateNaturalVector(dm_.get(), natural_.out()), "DMDACreateNaturalVector");
+  petsc_check(VecScatterCreateToZero(natural_.get(), to_zero_.out(), zero_.out()),
+              "VecScatterCreateToZero");
+}
+
+PetscVec DistributedGrid::create_global() const {
+  PetscVec v;
+  petsc_check(DMCreateGlobalVector(dm_.get(), v.out()), "DMCreateGlobalVector");
+  return v;
+}
+
+PetscVec DistributedGrid::create_local() const {
+  PetscVec v;
+  petsc_check(DMCreateLocalVector(dm_.get(), v.out()), "DMCreateLocalVector");
+  return v;
+}
+
+void DistributedGrid::fill(Vec global, const std::function<double(long, long)>& value) const {
+  PetscScalar* a = nullptr;
+  petsc_check(VecGetArray(global, &a), "VecGetArray");
+  for (long j = owned_.ys; j < owned_.ys + owned_.ym; ++j) {
+    for (long i = owned_.xs; i < owned_.xs + owned_.xm; ++i) a[owned_.offset(i, j)] = value(i, j);
+  }
+  petsc_check(VecRestoreArray(global, &a), "VecRestoreArray");
+}
+
+std::vector<double> DistributedGrid::gather_to_zero(Vec global) const {
+  petsc_check(DMDAGlobalToNaturalBegin(dm_.get(), global, INSERT_VALUES, natural_.get()),
+              "DMDAGlobalToNaturalBegin");
+  petsc_check(DMDAGlobalToNaturalEnd(dm_.get(), global, INSERT_VALUES, natural_.get()),
+              "DMDAGlobalToNaturalEnd");
+  petsc_check(
+      VecScatterBegin(to_zero_.get(), natural_.get(), zero_.get(), INSERT_VALUES, SCATTER_FORWARD),
+      "VecScatterBegin");
+  petsc_check(
+      VecScatterEnd(to_zero_.get(), natural_.get(), zero_.get(), INSERT_VALUES, SCATTER_FORWARD),
+      "VecScatterEnd");
+  std::vector<double> out;
+  if (rank_ == 0) {
+    const PetscScalar* a = nullptr;
+    petsc_check(VecGetArrayRead(zero_.get(), &a), "VecGetArrayRead");
+    out.assign(a, a + grid_.cells());
+    petsc_check(VecRestoreArrayRead(zero_.get(), &a), "VecRestoreArrayRead");
+  }
+  return out;
+}
+
+void DistributedGrid::scatter_from_zero(std::span<const double> natural, Vec global) const {
+  if (rank_ == 0) {
+    if (natural.size() != grid_.cells()) throw std::invalid_argument("scatter_from_zero: size");
+    PetscScalar* a = nullptr;
+    petsc_check(VecGetArray(zero_.get(), &a), "VecGetArray");
+    std::copy(natural.begin(), natural.end(), a);
+    petsc_check(VecRestoreArray(zero_.get(), &a), "VecRestoreArray");
+  }
+  petsc_check(
+      VecScatterBegin(to_zero_.get(), zero_.get(), natural_.get(), INSERT_VALUES, SCATTER_REVERSE),
+      "VecScatterBegin");
+  petsc_check(
+      VecScatterEnd(to_zero_.get(), zero_.get(), natural_.get(), INSERT_VALUES, SCATTER_REVERSE),
+      "VecScatterEnd");
+  petsc_check(DMDANaturalToGlobalBegin(dm_.get(), natural_.get(), INSERT_VALUES, global),
+              "DMDANaturalToGlobalBegin");
+  petsc_check(DMDANaturalToGlobalEnd(dm_.get(), natural_.get(), INSERT_VALUES, global),
+              "DMDANaturalToGlobalEnd");
+}
+
+}  // namespace segmix::numerics2d
