@@ -60,7 +60,13 @@ void print_summary(const config::Case& c, const numerics::SteadyOutcome& s, doub
              numerics::segregation_field_of(c).S(0.5 * c.flow.height), P_bar, c.diffusivity());
   fmt::print("  cells              {} (Newton iterations {}, residual {:.2g})\n", s.grid.cells,
              s.newton_iterations, s.residual);
-  fmt::print("  yR_f               {:.6f}   (E1 at P_bar: {:.6f})\n", s.yR, yR_analytic);
+  const double S_mid = numerics::segregation_field_of(c).S(0.5 * c.flow.height);
+  if (S_mid > 0.0) {
+    fmt::print("  lambda             {:.4g}  (C_D d_bar^2 / (S h) at P_bar)\n",
+               physics::segregation_lambda(c.model.C_D, c.mixture.d_bar(), S_mid, c.flow.height));
+  }
+  fmt::print("  yR_f               {:.6f}   (E1 at P_bar: {:.6f}; 0 = mixed, 1 = segregated)\n",
+             s.yR, yR_analytic);
   fmt::print("  profile            y/h      c\n");
   const std::size_t rows = 11;
   for (std::size_t k = 0; k < rows; ++k) {

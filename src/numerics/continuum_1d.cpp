@@ -39,8 +39,12 @@ std::vector<double> initial_profile(const config::Case& c, const Grid1D& grid) {
       for (std::size_t i = 0; i < grid.cells; ++i) v[i] = io::interpolate(p, grid.center(i));
       return v;
     }
+    default:
+      break;
   }
-  throw std::logic_error("unhandled initial.kind");
+  throw config::InputError(c.source, "initial.kind",
+                           fmt::format("\"{}\" is a 2D initial condition (numerics.dimension = 2)",
+                                       config::to_string(c.initial.kind)));
 }
 
 double analytic_mean_pressure_yR(const config::Case& c) {
