@@ -15,6 +15,7 @@
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
+#include "segmix/numerics2d/run_command.hpp"
 
 namespace segmix::cli {
 
@@ -55,11 +56,18 @@ class TransientH5 {
   io::H5GrowingDataset time_, c_, yR_;
 };
 
-int run_transient(const CommonOptions& opts) {
+int run_transient(const CommonOptions& opts, const std::vector<std::string>& extras) {
   const auto c = load_case(opts);
-  if (c.numerics.dimension != 1) {
-    throw config::InputError(c.source, "numerics.dimension",
-                             "2D runs are not available in this build (1D only)");
+  if (c.numerics.dimension == 2) {  // numerics2d/run_command.hpp; extras go to PETSc
+    const auto failure = numerics2d::run_2d_command(c, {opts.json, opts.h5_output, extras});
+    if (failure) throw NumericalFailure(*failure + "; the output rows so far are kept");
+    return 0;
+  }
+  if (!extras.empty()) {
+    throw config::InputError("command line", "",
+                             fmt::format("unexpected argument '{}' (PETSc options are only "
+                                         "accepted with numerics.dimension = 2)",
+                                         extras.front()));
   }
   const auto grid = numerics::grid_of(c);
   std::optional<TransientH5> h5;
@@ -117,7 +125,12 @@ void register_run(CLI::App& app, int& exit_status) {
   auto* sub = app.add_subcommand(
       "run", "Transient from [initial] (mixed, rising_top, rising_bottom or a profile) to run.t_end");
   add_common_options(*sub, *opts);
-  sub->callback([opts, &exit_status] { exit_status = guarded([&] { return run_transient(*opts); }); });
+  // Arguments CLI11 does not know (PETSc's -ksp_type gmres, -log_view, ...) are kept for
+  // PETSc: give them after CASE.
+  sub->allow_extras();
+  sub->callback([opts, sub, &exit_status] {
+    exit_status = guarded([&] { return run_transient(*opts, sub->remaining()); });
+  });
 }
 
 }  // namespace segmix::cli

@@ -8,6 +8,7 @@ add_library(segmix_2d
   cvode_petsc.cpp
   continuum_2d.cpp
   output_2d.cpp
+  run_command.cpp
 )
 add_library(segmix::numerics2d ALIAS segmix_2d)
 target_link_libraries(segmix_2d

@@ -153,8 +153,18 @@ struct CvodePetsc::Impl {
     auto* self = static_cast<Impl*>(user);
     try {
       PetscLogEventBegin(events().psolve, 0, 0, 0, 0);
-      petsc_check(KSPSolve(self->ksp.get(), N_VGetVector_Petsc(r), N_VGetVector_Petsc(z)),
-                  "KSPSolve");
+      Vec rv = N_VGetVector_Petsc(r), zv = N_VGetVector_Petsc(z);
+      petsc_check(KSPSolve(self->ksp.get(), rv, zv), "KSPSolve");
+      // Keep the preconditioner conservative: 1^T z = 1^T r. (I - gamma J) has unit column sums
+      // (the fluxes cancel in pairs), so the Newton corrections of the unpreconditioned Krylov
+      // space keep sum(c); ILU's inverse does not, by O(drop) amounts that showed as 1e-11
+      // relative mass drift. The uniform shift makes the map P^-1 + (1/N) 1 (1^T - 1^T P^-1):
+      // still fixed and linear, as SPGMR requires.
+      PetscScalar sr = 0, sz = 0;
+      petsc_check(VecSum(rv, &sr), "VecSum");
+      petsc_check(VecSum(zv, &sz), "VecSum");
+      petsc_check(VecShift(zv, (sr - sz) / static_cast<double>(self->grid.grid().cells())),
+                  "VecShift");
       PetscLogEventEnd(events().psolve, 0, 0, 0, 0);
       return 0;
     } catch (const std::exception& e) {

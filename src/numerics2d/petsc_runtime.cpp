@@ -54,15 +54,16 @@ DistributedGrid::DistributedGrid(MPI_Comm comm, const Grid2D& grid, long stencil
   MPI_Comm_size(comm, &size_);
   const DMBoundaryType bx =
       grid.x_boundary == XBoundary::Periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
-  auto make = [&](PetscDM& dm, PetscInt width, const PetscInt* lx, const PetscInt* ly) {
-    petsc_check(DMDACreate2d(comm, bx, DM_BOUNDARY_NONE, DMDA_STENCIL_STAR,
-                             static_cast<PetscInt>(grid.nx), static_cast<PetscInt>(grid.ny),
-                             PETSC_DECIDE, PETSC_DECIDE, 1, width, lx, ly, dm.out()),
-                "DMDACreate2d");
+  auto make = [&](PetscDM& dm, PetscInt width, PetscInt m, PetscInt n, const PetscInt* lx,
+                  const PetscInt* ly) {
+    petsc_check(
+        DMDACreate2d(comm, bx, DM_BOUNDARY_NONE, DMDA_STENCIL_STAR, static_cast<PetscInt>(grid.nx),
+                     static_cast<PetscInt>(grid.ny), m, n, 1, width, lx, ly, dm.out()),
+        "DMDACreate2d");
     if (!lx) petsc_check(DMSetFromOptions(dm.get()), "DMSetFromOptions");
     petsc_check(DMSetUp(dm.get()), "DMSetUp");
   };
-  make(dm_, static_cast<PetscInt>(stencil_width), nullptr, nullptr);
+  make(dm_, static_cast<PetscInt>(stencil_width), PETSC_DECIDE, PETSC_DECIDE, nullptr, nullptr);
   PetscInt M = 0, N = 0, px = 0, py = 0;
   petsc_check(DMDAGetInfo(dm_.get(), nullptr, &M, &N, nullptr, &px, &py, nullptr, nullptr, nullptr,
                           nullptr, nullptr, nullptr, nullptr),
@@ -77,7 +78,7 @@ DistributedGrid::DistributedGrid(MPI_Comm comm, const Grid2D& grid, long stencil
   petsc_check(DMDAGetOwnershipRanges(dm_.get(), &lx, &ly, nullptr), "DMDAGetOwnershipRanges");
   // Copy: the ranges belong to dm_ and the second DMDA must not alias them.
   std::vector<PetscInt> lxv(lx, lx + px), lyv(ly, ly + py);
-  make(matrix_dm_, 1, lxv.data(), lyv.data());
+  make(matrix_dm_, 1, px, py, lxv.data(), lyv.data());
 
   PetscInt xs, ys, xm, ym, gxs, gys, gxm, gym;
   petsc_check(DMDAGetCorners(dm_.get(), &xs, &ys, nullptr, &xm, &ym, nullptr), "DMDAGetCorners");

@@ -1,0 +1,30 @@
+#pragma once
+// `segmix run CASE.toml` for numerics.dimension = 2: the 2D transient of continuum_2d.hpp on
+// MPI_COMM_WORLD, with PETSc options from the command line, HDF5 + XDMF output gathered on
+// rank 0 and the text or --json summary printed by rank 0 only.
+//
+//   dc/dt + div(u c) + d/dy[S(y) gdot c (1 - c)] = div(D grad c), zero flux at y = 0, h,
+//   x periodic or walled, u from [velocity], c(x, y, 0) from [initial].
+//
+// Run in parallel with `mpirun -n N segmix run CASE.toml [-ksp_type ... -pc_type ... -log_view]`.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "segmix/config/case.hpp"
+
+namespace segmix::numerics2d {
+
+struct Run2DCommand {
+  bool json = false;                               // --json: one JSON object on stdout
+  std::optional<std::filesystem::path> h5_output;  // -o FILE.h5 (FILE.xmf is written beside it)
+  std::vector<std::string> petsc_options;          // e.g. {"-pc_type", "jacobi", "-log_view"}
+};
+
+/// Run the case; returns the CVODE failure message (the output so far is kept), if any.
+/// Throws config::InputError for bad input (e.g. a velocity file of the wrong shape).
+std::optional<std::string> run_2d_command(const config::Case& c, const Run2DCommand& cmd);
+
+}  // namespace segmix::numerics2d

@@ -1,0 +1,93 @@
+#include "segmix/numerics2d/run_command.hpp"
+
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "segmix/io/json_summary.hpp"
+#include "segmix/numerics2d/continuum_2d.hpp"
+#include "segmix/numerics2d/output_2d.hpp"
+#include "segmix/numerics2d/petsc_runtime.hpp"
+
+namespace segmix::numerics2d {
+
+std::optional<std::string> run_2d_command(const config::Case& c, const Run2DCommand& cmd) {
+  ensure_petsc(cmd.petsc_options);
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  const Grid2D grid = grid_of(c);
+  std::optional<Transient2DFiles> files;
+  if (cmd.h5_output && rank == 0) files.emplace(*cmd.h5_output, c, grid);
+  FieldObserver2D observer;
+  if (cmd.h5_output) {
+    observer = [&](double t, std::span<const double> field, double yR, double mass) {
+      files->append(t, field, yR, mass);
+    };
+  }
+  const auto r = run_transient_2d(c, comm, observer);
+  if (files) files->finish(r);
+  if (rank != 0) return r.failure;
+
+  const auto& s = r.stats;
+  const auto opts = cvode_options_of(c);
+  if (cmd.json) {
+    auto j = io::case_summary(c);
+    j["dimension"] = 2;
+    j["cells_x"] = grid.nx;
+    j["x_boundary"] = std::string(to_string(grid.x_boundary));
+    j["velocity"] = std::string(to_string(c.velocity.kind));
+    j["limiter"] = std::string(to_string(c.numerics.limiter));
+    j["initial"] = std::string(config::to_string(c.initial.kind));
+    j["t"] = r.times;
+    j["yR"] = r.yR;
+    j["yR_final"] = r.yR.back();
+    j["mass_drift"] = r.mass_drift;
+    j["c_min"] = r.c_min;
+    j["c_max"] = r.c_max;
+    j["status"] = r.failure ? "failed" : "complete";
+    j["ranks"] = r.ranks;
+    j["wall_time"] = r.wall_time;
+    j["max_rss_mb"] = r.max_rss_mb;
+    j["sum_rss_mb"] = r.sum_rss_mb;
+    j["preconditioned"] = opts.precondition;
+    j["cvode"] = {{"steps", s.steps},
+                  {"rhs_evals", s.rhs_evals},
+                  {"lin_rhs_evals", s.lin_rhs_evals},
+                  {"nonlin_iters", s.nonlin_iters},
+                  {"nonlin_conv_fails", s.nonlin_conv_fails},
+                  {"err_test_fails", s.err_test_fails},
+                  {"lin_iters", s.lin_iters},
+                  {"lin_conv_fails", s.lin_conv_fails},
+                  {"prec_evals", s.prec_evals},
+                  {"prec_solves", s.prec_solves},
+                  {"last_order", s.last_order}};
+    std::cout << j.dump() << std::endl;
+  } else {
+    fmt::print("segmix run (2D): {} ({} start, {} x {} cells, x {}, velocity {}, {} rank{})\n",
+               c.source, config::to_string(c.initial.kind), grid.nx, grid.ny,
+               to_string(grid.x_boundary), to_string(c.velocity.kind), r.ranks,
+               r.ranks == 1 ? "" : "s");
+    fmt::print("  {:>10}  {:>10}\n", "t [s]", "yR");
+    const std::size_t stride = std::max<std::size_t>(1, r.times.size() / 10);
+    for (std::size_t k = 0; k < r.times.size(); k += stride) {
+      fmt::print("  {:10.4g}  {:10.6f}\n", r.times[k], r.yR[k]);
+    }
+    fmt::print("  yR(t_end) = {:.6f}, mass drift = {:.2e}, c in [{:.6g}, {:.6g}]\n", r.yR.back(),
+               r.mass_drift, r.c_min, r.c_max);
+    fmt::print(
+        "  CVODE: {} steps, {} RHS evaluations, {} Newton and {} Krylov iterations, {} "
+        "preconditioner setups, {} solves{}\n",
+        s.steps, s.rhs_evals, s.nonlin_iters, s.lin_iters, s.prec_evals, s.prec_solves,
+        opts.precondition ? "" : " (unpreconditioned)");
+    fmt::print("  wall time {:.3f} s, peak memory {:.1f} MB per rank (max), {:.1f} MB in all\n",
+               r.wall_time, r.max_rss_mb, r.sum_rss_mb);
+    if (cmd.h5_output) {
+      fmt::print("  wrote {} and {}\n", cmd.h5_output->string(),
+                 Transient2DFiles::xdmf_path(*cmd.h5_output).string());
+    }
+  }
+  return r.failure;
+}
+
+}  // namespace segmix::numerics2d
