@@ -1,7 +1,7 @@
 // segmix dem: the companion discrete-element shear cell (issue 3; docs/dem.md).
 //
 //   segmix dem [CASE.toml] [--set K=V]... [-o FILE.h5] [--json] [--threads N]
-//              [--checkpoint FILE] [--restart FILE] [--quiet]
+//              [--checkpoint FILE] [--restart FILE] [--quiet] [--dry-run]
 //
 // The case's shared sections (mixture, flow, initial, run) are parsed by config::parse_case
 // exactly as for the continuum solver; the [dem] section by dem::parse_dem_params on a second
@@ -32,6 +32,7 @@ struct DemOptions {
   std::optional<std::filesystem::path> checkpoint;
   int threads = 0;
   bool quiet = false;
+  bool dry_run = false;
 };
 
 // Sections parse_case() owns; the second pass over the case reads only [dem].
@@ -73,6 +74,29 @@ int run_dem(const DemOptions& o) {
   if (o.threads < 0) throw config::InputError("--threads", "", "must be >= 0");
   if (o.threads > 0) d.threads = o.threads;
   if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
+
+  if (o.dry_run) {
+    // Validate and fill the box only: the particle count and the run's size, no time step.
+    double fill_height = 0.0;
+    const dem::Particles p = dem::fill_box(c, d, fill_height);
+    const dem::EngineParams ep = dem::engine_params(c, d);
+    nlohmann::json j;
+    j["command"] = "dem";
+    j["dry_run"] = true;
+    j["particles"] = p.size();
+    std::size_t rising = 0;
+    for (auto s : p.species) rising += s == 1 ? 1 : 0;
+    j["rising_particles"] = rising;
+    j["dt"] = ep.dt;
+    j["shear_steps"] = std::llround(c.run.t_end / ep.dt);
+    j["fill_height"] = fill_height;
+    j["length"] = ep.length;
+    j["width"] = ep.width;
+    j["top_wall_mass"] = c.overburden() * ep.length * ep.width / c.flow.gravity;
+    j["overburden"] = c.overburden();
+    std::cout << j.dump(2) << '\n';
+    return 0;
+  }
 
   dem::RunOptions ro;
   ro.output = o.common.h5_output;
@@ -149,6 +173,9 @@ void register_dem(CLI::App& app, int& exit_status) {
       ->type_name("FILE");
   sub->add_option("--threads", o->threads, "OpenMP threads (default: dem.threads; 0 = all cores)");
   sub->add_flag("--quiet", o->quiet, "No progress lines on stderr");
+  sub->add_flag("--dry-run", o->dry_run,
+                "Validate the case and fill the box, print the particle count and run size as "
+                "JSON, and stop");
   sub->callback([o, &exit_status] { exit_status = guarded([o] { return run_dem(*o); }); });
 }
 

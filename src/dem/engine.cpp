@@ -189,10 +189,19 @@ void Engine::gather_and_integrate() {
       }
     }
     TOPF[i] = ft;
+    // Symplectic Euler: v(n+1) = v(n) + F(x(n), v(n)) dt / m, x(n+1) = x(n) + v(n+1) dt.
+    // The stabilising drag F_x = A (gdot y - u_x) is taken implicitly in u_x (u_x at n+1), so
+    // it is stable for any gain: A dt / m reaches 3 k_A at the manuscript's highest
+    // overburden and lowest shear rate, where the explicit update would diverge for k_A > 2/3.
+    const double a = IM[i] * dt;
+    double vx;
     if (st.active) {
       // A_i = k_A P(y) d_i^2 / (gdot d_bar) with d_i = 2 r_i.
       const double A = stab_scale * (p_ref - st.rho_B_g * yi) * (4.0 * ri * ri);
-      f.x += stabilising_force(A, st.shear_rate, yi, vi.x);
+      vx = (vi.x + (f.x + A * st.shear_rate * yi) * a) / (1.0 + A * a);
+      f.x += stabilising_force(A, st.shear_rate, yi, vx);
+    } else {
+      vx = vi.x + f.x * a;
     }
     FX[i] = f.x;
     FY[i] = f.y;
@@ -200,9 +209,7 @@ void Engine::gather_and_integrate() {
     TX[i] = t.x;
     TY[i] = t.y;
     TZ[i] = t.z;
-    // Symplectic Euler: v(n+1) = v(n) + F(x(n), v(n)) dt / m, x(n+1) = x(n) + v(n+1) dt.
-    const double a = IM[i] * dt;
-    const double vx = vi.x + f.x * a, vy = vi.y + f.y * a, vz = vi.z + f.z * a;
+    const double vy = vi.y + f.y * a, vz = vi.z + f.z * a;
     VX[i] = vx;
     VY[i] = vy;
     VZ[i] = vz;
