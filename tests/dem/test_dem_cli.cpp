@@ -169,3 +169,23 @@ TEST(DemCli, UnstableRunStopsWithAClearMessage) {
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_NE(r.err.find("overlap"), std::string::npos) << r.err;
 }
+
+// Every shipped DEM case validates and fills to its recorded particle count (the full runs take
+// minutes to hours: they are the validation issue's job, documented in docs/dem.md).
+TEST(DemCli, ShippedCasesFillToTheirExpectedSummary) {
+  const fs::path cases = fs::path(SEGMIX_SOURCE_DIR) / "cases" / "dem";
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(cases)) {
+    if (entry.path().extension() != ".toml") continue;
+    const fs::path expected = fs::path(entry.path()).replace_extension(".expected.json");
+    ASSERT_TRUE(fs::exists(expected)) << expected;
+    const Result r = run("'" + entry.path().string() + "' --dry-run");
+    ASSERT_EQ(r.status, 0) << entry.path() << ": " << r.err;
+    const auto got = nlohmann::json::parse(r.out);
+    const auto want = nlohmann::json::parse(slurp(expected));
+    for (const char* key : {"particles", "rising_particles", "shear_steps", "dt"})
+      EXPECT_EQ(got[key], want[key]) << entry.path() << " " << key;
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+}
