@@ -263,3 +263,26 @@ TEST(CliDocs, CliReferenceMatchesHelp) {
         << "--help'; regenerate it with scripts/gen_cli_docs.sh";
   }
 }
+
+TEST(CliInitialProfile, ProfileFileIsInterpolatedAndValidated) {
+  const auto dir = scratch_dir();
+  // A linear profile c = y/h: yR_bar = int y^2 / int y = 2h/3, so yR(0) = (2/3 - 1/2)/(1/4) = 2/3
+  // up to the midpoint rule of the cell values (O(1/N^2), N = 100 here).
+  write_file(dir / "p.csv", "y,c\n0,0\n0.025,1\n");
+  write_file(dir / "case.toml", kValidSize);
+  auto r = run_segmix(
+      "run case.toml --json --set initial.kind=profile --set initial.file=p.csv "
+      "--set numerics.cells=100 --set run.t_end=0.5",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["yR"][0].get<double>(), 2.0 / 3.0, 1e-3);
+  // Out-of-range values are rejected with the file and the line.
+  write_file(dir / "bad.csv", "y,c\n0,0\n0.01,1.5\n");
+  r = run_segmix("run case.toml --set initial.kind=profile --set initial.file=bad.csv", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("bad.csv: line 3: c = 1.5 must lie in [0, 1]"), std::string::npos) << r.err;
+  r = run_segmix("run case.toml --set initial.kind=profile", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("initial.file: required key is missing"), std::string::npos) << r.err;
+}
