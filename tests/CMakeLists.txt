@@ -23,3 +23,6 @@ gtest_discover_tests(segmix_cli_tests PROPERTIES LABELS "cli" DISCOVERY_TIMEOUT 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
   add_subdirectory(dem)
 endif()
+
+# The 2D solver's tests (label "2d"), including the 1-vs-2-rank agreement under mpirun.
+add_subdirectory(numerics2d)

@@ -59,6 +59,7 @@ struct CvodePetsc::Impl {
   std::vector<PetscScalar> vals;
   double t = 0.0;
   std::string last_error;
+  Forcing forcing;
 
   Impl(const Transport2D& o, const DistributedGrid& g) : op(o), grid(g), comm(g.comm()) {}
 
@@ -78,7 +79,7 @@ struct CvodePetsc::Impl {
 
   // SUNDIALS callbacks: a thrown exception must not cross the C frames; report failure as an
   // unrecoverable return value and keep the message.
-  static int rhs(sunrealtype, N_Vector yv, N_Vector ydot, void* user) {
+  static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user) {
     auto* self = static_cast<Impl*>(user);
     try {
       PetscLogEventBegin(events().rhs, 0, 0, 0, 0);
@@ -87,6 +88,7 @@ struct CvodePetsc::Impl {
       Vec fv = N_VGetVector_Petsc(ydot);
       petsc_check(VecGetArray(fv, &f), "VecGetArray");
       self->op.rhs(c, self->grid.ghosted(), f);
+      if (self->forcing) self->forcing(t, self->grid.owned(), f);
       petsc_check(VecRestoreArray(fv, &f), "VecRestoreArray");
       self->release(c);
       PetscLogEventEnd(events().rhs, 0, 0, 0, 0);
@@ -241,6 +243,8 @@ void CvodePetsc::advance_to(double tout) {
   }
   m.t = t_reached;
 }
+
+void CvodePetsc::set_forcing(Forcing g) { impl_->forcing = std::move(g); }
 
 Vec CvodePetsc::state() const { return impl_->state.get(); }
 double CvodePetsc::time() const { return impl_->t; }

@@ -11,6 +11,7 @@
 // (-ksp_type gmres) makes it nonlinear, which SPGMR does not support; choose -ksp_rtol small or
 // keep preonly.
 
+#include <functional>
 #include <memory>
 
 #include "segmix/numerics/cvode_bdf.hpp"  // IntegrationFailure
@@ -51,6 +52,11 @@ class CvodePetsc {
   ~CvodePetsc();
   CvodePetsc(const CvodePetsc&) = delete;
   CvodePetsc& operator=(const CvodePetsc&) = delete;
+
+  /// Extra term g(t) on the owned box, dc/dt = f(c) + g(t): manufactured-solution tests. The
+  /// callable adds g(t, x_i, y_j) to `f` (row-major over `owned`). Set before advance_to.
+  using Forcing = std::function<void(double t, const Box& owned, double* f)>;
+  void set_forcing(Forcing g);
 
   /// Integrate to tout (CV_NORMAL). Throws numerics::IntegrationFailure.
   void advance_to(double tout);

@@ -1,0 +1,17 @@
+# Tests of the 2D solver (label "2d"). One rank each, except segmix_2d_mpi_agreement which runs
+# under mpirun with 2 ranks and compares against a 1-rank solve inside the same job.
+add_executable(segmix_2d_tests
+  main_petsc.cpp
+  test_operator_2d.cpp
+  test_convergence_2d.cpp
+  test_driver_2d.cpp
+)
+target_link_libraries(segmix_2d_tests PRIVATE segmix_2d GTest::gtest segmix_warnings)
+gtest_discover_tests(segmix_2d_tests PROPERTIES LABELS "2d" DISCOVERY_TIMEOUT 60)
+
+add_executable(segmix_2d_mpi_tests main_petsc.cpp test_mpi_agreement.cpp)
+target_link_libraries(segmix_2d_mpi_tests PRIVATE segmix_2d GTest::gtest segmix_warnings)
+add_test(NAME segmix_2d_mpi_agreement
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
+                 $<TARGET_FILE:segmix_2d_mpi_tests>)
+set_tests_properties(segmix_2d_mpi_agreement PROPERTIES LABELS "2d;mpi" TIMEOUT 300 PROCESSORS 2)

@@ -1,0 +1,50 @@
+#pragma once
+// Helpers of the 2D tests: cases from the built-in default plus overrides, the ghosted array of
+// a distributed vector, norms over a box, and the fitted convergence order.
+
+#include <cmath>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "segmix/config/case.hpp"
+#include "segmix/numerics2d/petsc_runtime.hpp"
+
+namespace segmix::test2d {
+
+/// The built-in default case (size mixture, P = rho_B g h, gdot = 5) made 2D, plus overrides.
+inline config::Case make_case_2d(std::vector<std::string> overrides) {
+  std::vector<std::string> o{"numerics.dimension=2", "numerics.cells_x=8", "flow.length=0.1"};
+  o.insert(o.end(), overrides.begin(), overrides.end());
+  return config::load_case(std::nullopt, o);
+}
+
+/// The built-in default case (1D) plus overrides.
+inline config::Case make_case_1d(std::vector<std::string> overrides) {
+  return config::load_case(std::nullopt, overrides);
+}
+
+/// Ghosted local copy of a global vector (the array Transport2D::rhs reads).
+inline std::vector<double> ghosted_values(const numerics2d::DistributedGrid& dg, Vec global) {
+  auto local = dg.create_local();
+  numerics2d::petsc_check(DMGlobalToLocalBegin(dg.dm(), global, INSERT_VALUES, local.get()), "g2l");
+  numerics2d::petsc_check(DMGlobalToLocalEnd(dg.dm(), global, INSERT_VALUES, local.get()), "g2l");
+  const PetscScalar* a = nullptr;
+  VecGetArrayRead(local.get(), &a);
+  std::vector<double> v(a, a + dg.ghosted().size());
+  VecRestoreArrayRead(local.get(), &a);
+  return v;
+}
+
+/// Slope p of log(err) = log(C) - p log(N): the observed order.
+inline double fitted_order(std::span<const double> n, std::span<const double> err) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double k = static_cast<double>(n.size());
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const double x = std::log(n[i]), y = std::log(err[i]);
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+  }
+  return -(k * sxy - sx * sy) / (k * sxx - sx * sx);
+}
+
+}  // namespace segmix::test2d
