@@ -189,3 +189,26 @@ TEST(DemCli, ShippedCasesFillToTheirExpectedSummary) {
   }
   EXPECT_GE(checked, 4);
 }
+
+// Snapshots (item 6): VTK XML PolyData files ParaView opens, with radius, species, velocity;
+// progress (item 8): plain lines on stderr when it is not a terminal.
+TEST(DemCli, SnapshotsAndPlainProgressLines) {
+  const auto h5 = dir() / "snap.h5";
+  const Result r = run(tiny() + " --set dem.snapshot_interval=0.01 -o " + h5.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("segmix dem: settled after"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos);  // no terminal control codes in a file
+  int snaps = 0;
+  for (const auto& e : fs::directory_iterator(dir())) {
+    const std::string name = e.path().filename().string();
+    if (!name.starts_with("snap_snap_") || e.path().extension() != ".vtp") continue;
+    const std::string text = slurp(e.path());
+    EXPECT_NE(text.find("<VTKFile type=\"PolyData\""), std::string::npos);
+    EXPECT_NE(text.find("Name=\"radius\""), std::string::npos);
+    EXPECT_NE(text.find("Name=\"species\""), std::string::npos);
+    EXPECT_NE(text.find("Name=\"velocity\""), std::string::npos);
+    EXPECT_NE(text.find("</VTKFile>"), std::string::npos);
+    ++snaps;
+  }
+  EXPECT_EQ(snaps, 4);  // t = 0, 0.01, 0.02, 0.03
+}
