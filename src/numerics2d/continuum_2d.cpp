@@ -177,6 +177,20 @@ GlobalMoments global_moments(const DistributedGrid& dg, Vec v) {
 
 }  // namespace
 
+FieldSummary summarize_field(const Grid2D& grid, std::span<const double> c) {
+  FieldSummary f;
+  if (c.empty()) return f;
+  f.c_min = *std::min_element(c.begin(), c.end());
+  f.c_max = *std::max_element(c.begin(), c.end());
+  for (long j = 0; j < grid.ny; ++j) {
+    const auto row =
+        c.subspan(static_cast<std::size_t>(j * grid.nx), static_cast<std::size_t>(grid.nx));
+    const auto [lo, hi] = std::minmax_element(row.begin(), row.end());
+    f.x_contrast = std::max(f.x_contrast, *hi - *lo);
+  }
+  return f;
+}
+
 Transient2DOutcome run_transient_2d(const config::Case& c, MPI_Comm comm,
                                     const FieldObserver2D& observer) {
   ensure_petsc();

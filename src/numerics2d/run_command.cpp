@@ -45,6 +45,10 @@ std::optional<std::string> run_2d_command(const config::Case& c, const Run2DComm
     j["mass_drift"] = r.mass_drift;
     j["c_min"] = r.c_min;
     j["c_max"] = r.c_max;
+    const auto fin = summarize_field(grid, r.c_final);
+    j["c_min_final"] = fin.c_min;
+    j["c_max_final"] = fin.c_max;
+    j["x_contrast_final"] = fin.x_contrast;
     j["status"] = r.failure ? "failed" : "complete";
     j["ranks"] = r.ranks;
     j["wall_time"] = r.wall_time;

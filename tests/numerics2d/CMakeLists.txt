@@ -15,3 +15,12 @@ add_test(NAME segmix_2d_mpi_agreement
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --allow-run-as-root
                  $<TARGET_FILE:segmix_2d_mpi_tests>)
 set_tests_properties(segmix_2d_mpi_agreement PROPERTIES LABELS "2d;mpi" TIMEOUT 300 PROCESSORS 2)
+
+# The shipped 2D cases through the segmix executable, against cases/2d/*.expected.json.
+add_executable(segmix_2d_case_tests test_cases_2d.cpp)
+target_link_libraries(segmix_2d_case_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
+                      segmix_warnings)
+target_compile_definitions(segmix_2d_case_tests PRIVATE
+  SEGMIX_EXE="$<TARGET_FILE:segmix>" SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(segmix_2d_case_tests segmix)
+gtest_discover_tests(segmix_2d_case_tests PROPERTIES LABELS "2d;cases" DISCOVERY_TIMEOUT 60)

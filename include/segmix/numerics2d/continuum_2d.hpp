@@ -54,6 +54,13 @@ struct Transient2DOutcome {
   std::optional<std::string> failure;  // set when CVODE failed; the data up to then is kept
 };
 
+/// Field diagnostics of a gathered c [ny][nx] (rank 0).
+struct FieldSummary {
+  double c_min = 0.0, c_max = 0.0;  // extremes over the bed
+  double x_contrast = 0.0;  // max over rows j of (max_i c_ij - min_i c_ij): 0 when x-uniform
+};
+FieldSummary summarize_field(const Grid2D& grid, std::span<const double> c);
+
 /// Called on rank 0 after each output time with (t, c [ny][nx], yR, mass).
 using FieldObserver2D =
     std::function<void(double t, std::span<const double> c, double yR, double mass)>;
