@@ -41,6 +41,7 @@ add_library(segmix_cli
   cli/common.cpp
   cli/cmd_steady.cpp
   cli/cmd_run.cpp
+  cli/cmd_sweep.cpp
   cli/cmd_dem.cpp
 )
 add_library(segmix::cli ALIAS segmix_cli)

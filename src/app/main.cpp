@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   int exit_status = 0;
   segmix::cli::register_steady(app, exit_status);
   segmix::cli::register_run(app, exit_status);
+  segmix::cli::register_sweep(app, exit_status);
   segmix::cli::register_dem(app, exit_status);
   try {
     app.parse(argc, argv);

@@ -45,6 +45,7 @@ int guarded(const std::function<int()>& body);
 /// the exit status in `exit_status`.
 void register_steady(CLI::App& app, int& exit_status);
 void register_run(CLI::App& app, int& exit_status);
+void register_sweep(CLI::App& app, int& exit_status);
 void register_dem(CLI::App& app, int& exit_status);
 
 }  // namespace segmix::cli

@@ -1,0 +1,171 @@
+// segmix sweep: the steady segregation index over a range of one case key, e.g. yR_f against
+// the normalised overburden P / (rho_B g h) (the manuscript's Fig. 5 axes).
+//
+// For every value v of KEY: the case with KEY = v, the steady problem
+//   0 = d/dy[S(y) gdot c (1 - c) - D dc/dy],  zero flux at the walls,  mean c = c0,
+// solved by Newton (as `segmix steady`), and E1 at the mid-height pressure for comparison.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "segmix/cli/common.hpp"
+#include "segmix/io/atomic_output.hpp"
+#include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/json_summary.hpp"
+#include "segmix/numerics/continuum_1d.hpp"
+
+namespace segmix::cli {
+
+namespace {
+
+struct SweepOptions {
+  CommonOptions common;
+  std::string key;     // SECTION.KEY swept
+  std::string values;  // "v1,v2,..."
+  std::string range;   // "START:STOP:COUNT"
+  bool log = false;    // geometric spacing for --range
+  std::optional<std::filesystem::path> csv;
+};
+
+std::vector<double> parse_values(const SweepOptions& o) {
+  if (o.values.empty() == o.range.empty()) {
+    throw config::InputError("--values/--range", o.key, "give exactly one of --values and --range");
+  }
+  std::vector<double> v;
+  if (!o.values.empty()) {
+    std::stringstream ss(o.values);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      try {
+        std::size_t used = 0;
+        v.push_back(std::stod(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } catch (const std::exception&) {
+        throw config::InputError("--values", o.values, fmt::format("\"{}\" is not a number", item));
+      }
+    }
+    return v;
+  }
+  double start = 0, stop = 0;
+  long count = 0;
+  char c1 = 0, c2 = 0;
+  std::stringstream ss(o.range);
+  if (!(ss >> start >> c1 >> stop >> c2 >> count) || c1 != ':' || c2 != ':' || !ss.eof()) {
+    throw config::InputError("--range", o.range, "expected START:STOP:COUNT");
+  }
+  if (count < 2) throw config::InputError("--range", o.range, "COUNT must be at least 2");
+  if (o.log && !(start > 0 && stop > 0)) {
+    throw config::InputError("--range", o.range, "--log needs START and STOP > 0");
+  }
+  for (long i = 0; i < count; ++i) {
+    const double f = static_cast<double>(i) / static_cast<double>(count - 1);
+    v.push_back(o.log ? start * std::pow(stop / start, f) : start + f * (stop - start));
+  }
+  return v;
+}
+
+struct Row {
+  double value, yR_f, yR_f_analytic, overburden_lithostatic;
+};
+
+int run_sweep(const SweepOptions& o) {
+  if (o.key.find('.') == std::string::npos) {
+    throw config::InputError("--key", o.key, "expected SECTION.KEY");
+  }
+  const auto values = parse_values(o);
+  if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
+  if (o.csv) io::check_output_path(*o.csv, "--csv");
+  // Validate every case before solving any, so bad input fails at once and writes nothing.
+  std::vector<config::Case> cases;
+  for (double v : values) {
+    auto overrides = o.common.overrides;
+    overrides.push_back(fmt::format("{}={}", o.key, config::format_value(v)));
+    cases.push_back(config::load_case(o.common.case_path, overrides));
+  }
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    numerics::SteadyOutcome s;
+    try {
+      s = numerics::solve_steady_case(cases[i]);
+    } catch (const std::runtime_error& e) {
+      throw NumericalFailure(fmt::format("{} = {}: {}", o.key, values[i], e.what()));
+    }
+    rows.push_back({values[i], s.yR, numerics::analytic_mean_pressure_yR(cases[i]),
+                    cases[i].overburden() / cases[i].lithostatic()});
+  }
+
+  if (o.csv) {
+    io::AtomicOutput out(*o.csv);
+    {
+      std::ofstream f(out.temporary_path());
+      f << o.key << ",yR_f,yR_f_analytic,overburden_lithostatic\n";
+      for (const auto& r : rows) {
+        f << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", r.value, r.yR_f, r.yR_f_analytic,
+                         r.overburden_lithostatic);
+      }
+    }
+    out.publish();
+  }
+  auto column = [&](double Row::*m) {
+    std::vector<double> v;
+    for (const auto& r : rows) v.push_back(r.*m);
+    return v;
+  };
+  if (o.common.h5_output) {
+    io::AtomicOutput out(*o.common.h5_output);
+    {
+      io::H5Writer h5(out.temporary_path());
+      h5.write("/sweep/values", column(&Row::value));
+      h5.write("/sweep/yR_f", column(&Row::yR_f));
+      h5.write("/sweep/yR_f_analytic", column(&Row::yR_f_analytic));
+      h5.write("/sweep/overburden_lithostatic", column(&Row::overburden_lithostatic));
+      h5.attribute("/sweep/values", "key", o.key);
+      h5.attribute("/", "case", cases.front().resolved_toml);
+      h5.attribute("/", "kind", std::string("sweep"));
+    }
+    out.publish();
+  }
+  if (o.common.json) {
+    nlohmann::json j;
+    j["key"] = o.key;
+    j["values"] = column(&Row::value);
+    j["yR_f"] = column(&Row::yR_f);
+    j["yR_f_analytic"] = column(&Row::yR_f_analytic);
+    j["overburden_lithostatic"] = column(&Row::overburden_lithostatic);
+    j["case"] = nlohmann::json::parse(cases.front().resolved_json);
+    std::cout << j.dump() << '\n';
+  } else {
+    fmt::print("segmix sweep: {} over {} values of {}\n", cases.front().source, rows.size(), o.key);
+    fmt::print("  {:>14}  {:>10}  {:>10}  {:>14}\n", o.key, "yR_f", "E1(P_bar)", "P/(rho_B g h)");
+    for (const auto& r : rows) {
+      fmt::print("  {:14.6g}  {:10.6f}  {:10.6f}  {:14.6g}\n", r.value, r.yR_f, r.yR_f_analytic,
+                 r.overburden_lithostatic);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_sweep(CLI::App& app, int& exit_status) {
+  auto opts = std::make_shared<SweepOptions>();
+  auto* sub = app.add_subcommand(
+      "sweep", "Steady yR_f over a range of one case key (e.g. flow.overburden_lithostatic)");
+  add_common_options(*sub, opts->common);
+  sub->add_option("--key", opts->key, "The case key to sweep, SECTION.KEY")
+      ->required()
+      ->type_name("SECTION.KEY");
+  sub->add_option("--values", opts->values, "Comma-separated values of the key")
+      ->type_name("V1,V2,...");
+  sub->add_option("--range", opts->range, "COUNT values from START to STOP")
+      ->type_name("START:STOP:COUNT");
+  sub->add_flag("--log", opts->log, "Space the --range values geometrically");
+  sub->add_option("--csv", opts->csv, "Also write the table as CSV")->type_name("FILE.csv");
+  sub->callback([opts, &exit_status] { exit_status = guarded([&] { return run_sweep(*opts); }); });
+}
+
+}  // namespace segmix::cli
