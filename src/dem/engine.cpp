@@ -26,8 +26,15 @@ void Engine::step() {
   if (need_rebuild_) rebuild();
   if (list_.rev_offset.size() != p_.size() + 1 || list_.rev_entry.size() != list_.neighbour.size())
     rebuild_reverse_index();
-  pair_pass();
-  gather_and_integrate();
+  // One parallel region per step (one fork/join): pass A, its implicit barrier, pass B.
+  int moved = 0;
+#pragma omp parallel num_threads(params_.threads)
+  {
+    pair_pass();
+    gather_and_integrate(moved);
+  }
+  update_top_wall();
+  if (moved) need_rebuild_ = true;
   time_ += params_.dt;
   ++steps_;
   if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
@@ -55,7 +62,8 @@ void Engine::pair_pass() {
   Vec3* __restrict SP = list_.spring.data();
   PairForce* __restrict PF = list_.pair.data();
 
-#pragma omp parallel for num_threads(params_.threads) schedule(static)
+  // Orphaned work-sharing loop: called inside the parallel region of step().
+#pragma omp for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     const double xi = X[i], yi = Y[i], zi = Z[i];
     const double ri = R[i], mi = M[i];
@@ -83,7 +91,7 @@ void Engine::pair_pass() {
   }
 }
 
-void Engine::gather_and_integrate() {
+void Engine::gather_and_integrate(int& moved_shared) {
   const std::int64_t n = static_cast<std::int64_t>(p_.size());
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
@@ -130,7 +138,9 @@ void Engine::gather_and_integrate() {
   const PairForce* __restrict PF = list_.pair.data();
   int moved = 0;
 
-#pragma omp parallel for num_threads(params_.threads) schedule(static) reduction(| : moved)
+  // Orphaned work-sharing loop (inside step()'s parallel region); the region's end is the
+  // barrier before the serial top-wall update.
+#pragma omp for schedule(static) nowait
   for (std::int64_t i = 0; i < n; ++i) {
     const double ri = R[i], mi = M[i];
     const double yi = Y[i];
@@ -242,18 +252,25 @@ void Engine::gather_and_integrate() {
     const double ddz = wrap_dz(z - ZR[i]);
     moved |= (ddx * ddx + ddy * ddy + ddz * ddz > lim2) ? 1 : 0;
   }
-  // The top wall: its weight against the particles' push (index-order sum: deterministic).
-  if (top) {
-    double s = 0.0;
-    for (std::int64_t i = 0; i < n; ++i) s += TOPF[i];
-    wall_.force = s;
-    if (wall_.mass > 0.0) {
-      const double fy = wall_.force - wall_.mass * params_.gravity;
-      wall_.vy += fy / wall_.mass * dt;
-      wall_.y += wall_.vy * dt;
-    }
+  if (moved) {
+#pragma omp atomic update
+    moved_shared |= moved;
   }
-  if (moved) need_rebuild_ = true;
+}
+
+void Engine::update_top_wall() {
+  // The top wall: its weight against the particles' push (index-order sum: deterministic).
+  if (!params_.top_wall) return;
+  const std::size_t n = p_.size();
+  const double* __restrict TOPF = p_.top_force.data();
+  double s = 0.0;
+  for (std::size_t i = 0; i < n; ++i) s += TOPF[i];
+  wall_.force = s;
+  if (wall_.mass > 0.0) {
+    const double fy = wall_.force - wall_.mass * params_.gravity;
+    wall_.vy += fy / wall_.mass * params_.dt;
+    wall_.y += wall_.vy * params_.dt;
+  }
 }
 
 void Engine::rebuild_reverse_index() {

@@ -274,7 +274,13 @@ void ShearCell::sample() {
   const TopWall& wall = engine_.top_wall();
   const double t = sheared_time();
   const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
-  std::vector<double> vr(nb, 0.0), vt(nb, 0.0), ms(nb, 0.0), mo(nb, 0.0), fy(nb, 0.0);
+  // scratch rows reused between samples (no allocation in the time loop)
+  auto& vr = scratch_[0];
+  auto& vt = scratch_[1];
+  auto& ms = scratch_[2];
+  auto& mo = scratch_[3];
+  auto& fy = scratch_[4];
+  for (auto& v : scratch_) v.assign(nb, 0.0);
   accumulate_volumes(p, meas_.bins, vr, vt);
   accumulate_velocity(p, meas_.bins, ms, mo);
   accumulate_plane_forces(engine_, meas_.bins, fy);
@@ -359,6 +365,10 @@ Summary ShearCell::summary() const {
     const double u = meas_.dev_mom[b] / meas_.dev_mass[b];
     dev = std::max(dev, std::fabs(u - gdot * y) / (gdot * h));
     dev_local = std::max(dev_local, std::fabs(u - gdot * y) / (gdot * y));
+  }
+  for (int b = 0; b < meas_.bins.count; ++b) {
+    s.profile_y.push_back(meas_.bins.centre(b));
+    s.profile_ux.push_back(meas_.dev_mass[b] > 0.0 ? meas_.dev_mom[b] / meas_.dev_mass[b] : nan);
   }
   s.velocity_profile_max_dev = dev;
   s.velocity_profile_max_dev_local = dev_local;

@@ -136,8 +136,9 @@ class Engine {
   std::size_t memory_bytes() const;
 
  private:
-  void pair_pass();
-  void gather_and_integrate();
+  void pair_pass();                        // inside a parallel region
+  void gather_and_integrate(int& moved);   // inside a parallel region
+  void update_top_wall();
 
  public:
   /// Recompute the reverse index from offset/neighbour (after a restore).

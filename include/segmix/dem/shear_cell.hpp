@@ -10,6 +10,7 @@
 //   when shear starts. Stabilising force F_x = k_A P(y) d_i^2/(gdot d_bar) (gdot y - u_x) with
 //   P(y) = P + rho_B g (h_s - y), rho_B the bed's measured bulk density at shear start.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -63,6 +64,8 @@ struct Summary {
   double settle_time = 0.0;                     // s
   double settled_bottom_pressure = 0.0;         // Pa
   double settled_expected_bottom_pressure = 0.0;  // Pa, P + rho_B g h at settling
+  std::vector<double> profile_y;   // m, bin centres
+  std::vector<double> profile_ux;  // m/s, time-averaged u_x (t >= fit_start), NaN if empty
 };
 
 class ShearCell {
@@ -122,6 +125,7 @@ class ShearCell {
   double h_shear_ = 0.0;
   double rho_B_ = 0.0;
   double particle_volume_ = 0.0, particle_mass_ = 0.0;
+  std::array<std::vector<double>, 5> scratch_;
 };
 
 /// Engine parameters for a case (dt = t_c / timestep_fraction, skin = skin * d_bar, ...).
