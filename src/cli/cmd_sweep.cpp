@@ -81,12 +81,14 @@ int run_sweep(const SweepOptions& o) {
   if (o.csv) io::check_output_path(*o.csv, "--csv");
   // Validate every case before solving any, so bad input fails at once and writes nothing.
   std::vector<config::Case> cases;
+  cases.reserve(values.size());
   for (double v : values) {
     auto overrides = o.common.overrides;
     overrides.push_back(fmt::format("{}={}", o.key, config::format_value(v)));
     cases.push_back(config::load_case(o.common.case_path, overrides));
   }
   std::vector<Row> rows;
+  rows.reserve(cases.size());
   for (std::size_t i = 0; i < cases.size(); ++i) {
     numerics::SteadyOutcome s;
     try {
@@ -112,6 +114,7 @@ int run_sweep(const SweepOptions& o) {
   }
   auto column = [&](double Row::*m) {
     std::vector<double> v;
+    v.reserve(rows.size());
     for (const auto& r : rows) v.push_back(r.*m);
     return v;
   };

@@ -80,7 +80,8 @@ struct CaseReader::Impl {
   }
 
   void record(std::string_view key, const toml::node& value) {
-    auto [section, name] = split_key(key);
+    const auto [section, key_name] = split_key(key);
+    const std::string& name = key_name;  // a plain reference: lambdas may capture it (C++17)
     read_keys.insert(std::string(key));
     auto* sec = resolved.get_as<toml::table>(section);
     if (!sec) sec = resolved.insert_or_assign(section, toml::table{}).first->second.as_table();
@@ -101,7 +102,8 @@ struct CaseReader::Impl {
   void apply_override(const std::string& assignment) {
     const auto eq = assignment.find('=');
     const std::string key = assignment.substr(0, eq);
-    auto [section, name] = split_key(key);
+    const auto [section, key_name] = split_key(key);
+    const std::string& name = key_name;  // a plain reference: lambdas may capture it (C++17)
     if (eq == std::string::npos || section.empty() || name.empty() ||
         name.find('.') != std::string::npos) {
       throw InputError("--set", assignment, "expected SECTION.KEY=VALUE");

@@ -198,7 +198,8 @@ sunindextype tri_last_flag(SUNLinearSolver S) { return content(S).last_flag; }
 
 int tri_free(SUNLinearSolver S) {
   if (!S) return SUNLS_SUCCESS;
-  delete static_cast<TridiagonalContent*>(S->content);
+  // The C API stores our content as void*; ownership is ours from make_tridiagonal_solver.
+  delete static_cast<TridiagonalContent*>(S->content);  // NOLINT(cppcoreguidelines-owning-memory)
   S->content = nullptr;
   SUNLinSolFreeEmpty(S);
   return SUNLS_SUCCESS;
@@ -241,7 +242,8 @@ SUNLinearSolver make_tridiagonal_solver(N_Vector, SUNContext ctx) {
   S->ops->solve = tri_solve;
   S->ops->lastflag = tri_last_flag;
   S->ops->free = tri_free;
-  S->content = new TridiagonalContent();
+  S->content =
+      new TridiagonalContent();  // NOLINT(cppcoreguidelines-owning-memory): freed in tri_free
   return S;
 }
 
