@@ -24,7 +24,7 @@ namespace segmix::dem {
 /// Default stabilising gain k_A (dimensionless, MODEL.md section 6). Chosen by measurement
 /// (docs/dem.md "Choice of the stabilising gain"): it keeps the time-averaged u_x(y) within 5 %
 /// of gdot y over the interior of the standard cell.
-inline constexpr double kDefaultStabilisingGain = 1.0;
+inline constexpr double kDefaultStabilisingGain = 2.0;
 
 struct DemParams {
   std::uint64_t seed = 1;              // -, RNG seed of the fill (reproducible); default 1
