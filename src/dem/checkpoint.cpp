@@ -36,7 +36,7 @@ class Writer {
   template <class T>
   void put_vec(const std::vector<T>& v) {
     put<std::uint64_t>(v.size());
-    buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void put_str(const std::string& s) {
     put<std::uint64_t>(s.size());
@@ -64,7 +64,7 @@ class Reader {
     const auto n = get<std::uint64_t>();
     need(n * sizeof(T));
     v.resize(n);
-    std::memcpy(v.data(), buf_.data() + pos_, n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), buf_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
   }
   std::string get_str() {
