@@ -33,10 +33,9 @@ static void BM_Steady400(benchmark::State& state) {
 }
 BENCHMARK(BM_Steady400)->Unit(benchmark::kMicrosecond);
 
-static void BM_Transient400(benchmark::State& state) {
-  // The default case's tolerances (rtol 1e-6, atol 1e-9): yR within 5e-7 of a 1e-10 reference,
-  // far below the spatial error at this N.
-  const auto c = default_case_400();
+// One 0-50 s transient per iteration at the given tolerances; CVODE statistics as counters.
+static void transient_400(benchmark::State& state, std::vector<std::string> tolerances) {
+  const auto c = default_case_400(std::move(tolerances));
   numerics::CvodeStats stats;
   for (auto _ : state) {
     auto r = numerics::run_transient_case(c);
@@ -48,20 +47,16 @@ static void BM_Transient400(benchmark::State& state) {
   state.counters["jac_evals"] = static_cast<double>(stats.jac_evals);
   state.counters["lin_setups"] = static_cast<double>(stats.lin_setups);
 }
-BENCHMARK(BM_Transient400)->Unit(benchmark::kMillisecond);
 
-static void BM_Transient400_ScipyTolerances(benchmark::State& state) {
-  // scipy's solve_ivp defaults (rtol 1e-3, atol 1e-6): the like-for-like comparison with the
-  // ~48 ms scipy BDF reference, if that reference ran at its defaults (reported, not a goal).
-  const auto c = default_case_400({"numerics.rtol=1e-3", "numerics.atol=1e-6"});
-  numerics::CvodeStats stats;
-  for (auto _ : state) {
-    auto r = numerics::run_transient_case(c);
-    stats = r.stats;
-    benchmark::DoNotOptimize(r.yR.data());
-  }
-  state.counters["cvode_steps"] = static_cast<double>(stats.steps);
-}
-BENCHMARK(BM_Transient400_ScipyTolerances)->Unit(benchmark::kMillisecond);
+// The default case's tolerances (rtol 1e-6, atol 1e-9): yR within 5e-7 of a 1e-10 reference,
+// far below the spatial error at this N. This is the benchmark the goal applies to.
+BENCHMARK_CAPTURE(transient_400, default_tolerances, {})->Unit(benchmark::kMillisecond);
+// The previous default (rtol 1e-8, atol 1e-10), for the record.
+BENCHMARK_CAPTURE(transient_400, rtol_1e - 8, {"numerics.rtol=1e-8", "numerics.atol=1e-10"})
+    ->Unit(benchmark::kMillisecond);
+// scipy's solve_ivp defaults (rtol 1e-3, atol 1e-6): the like-for-like comparison with the
+// ~48 ms scipy BDF reference if that reference ran at its defaults (reported, not a goal).
+BENCHMARK_CAPTURE(transient_400, scipy_tolerances, {"numerics.rtol=1e-3", "numerics.atol=1e-6"})
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -3,15 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "segmix/physics/closures.hpp"
+
 namespace segmix::numerics {
 
 namespace {
-
-double logistic(double u) {
-  if (u >= 0.0) return 1.0 / (1.0 + std::exp(-u));
-  const double e = std::exp(u);
-  return e / (1.0 + e);
-}
 
 struct State {
   std::vector<double> u, c;
@@ -23,7 +19,7 @@ struct State {
 void evaluate(std::span<const double> peclet, double dy, double h, double c0, State& s) {
   const std::size_t n = s.u.size();
   double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) sum += (s.c[i] = logistic(s.u[i]));
+  for (std::size_t i = 0; i < n; ++i) sum += (s.c[i] = physics::logistic(s.u[i]));
   double norm = 0.0;
   for (std::size_t i = 0; i + 1 < n; ++i) {
     s.E[i] = peclet[i] + s.u[i] - s.u[i + 1];

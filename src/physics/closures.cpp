@@ -44,6 +44,12 @@ double segregation_lambda(double C_D, double d_bar, double S, double h) {
   return C_D * d_bar * d_bar / (S * h);
 }
 
+double logistic(double x) {
+  if (x >= 0.0) return 1.0 / (1.0 + std::exp(-x));
+  const double e = std::exp(x);  // x < 0: e^x / (1 + e^x) cannot overflow
+  return e / (1.0 + e);
+}
+
 double bernoulli(double x) {
   // Near 0, x/(e^x - 1) = 1 - x/2 + x^2/12 - x^4/720: the series avoids 0/0. The cut at 1e-3
   // keeps the truncation error (x^6/30240 ~ 3e-23) far below round-off.

@@ -3,18 +3,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+
 #include <numbers>
 #include <stdexcept>
+#include "segmix/physics/closures.hpp"
 
 namespace segmix::exact {
 
 namespace {
-
-double logistic(double x) {
-  if (x >= 0.0) return 1.0 / (1.0 + std::exp(-x));
-  const double e = std::exp(x);
-  return e / (1.0 + e);
-}
 
 // 16-point Gauss-Legendre nodes and weights on [-1, 1], computed once by Newton's method on the
 // Legendre recurrence (no table to mistype).
@@ -74,7 +70,7 @@ SteadyConstantS::SteadyConstantS(double lam, double c0) : lam_(lam) {
            (c0 / lam + std::log1p(-std::exp(-c0 / lam)));
 }
 
-double SteadyConstantS::c(double yt) const { return logistic(yt / lam_ - log_A_); }
+double SteadyConstantS::c(double yt) const { return physics::logistic(yt / lam_ - log_A_); }
 
 double SteadyConstantS::segregation_index() const {
   const double m1 = gauss_legendre([&](double y) { return y * c(y); }, 0.0, 1.0, 256);
@@ -117,10 +113,10 @@ double SteadyVariableS::phi(double y) const {
   return scale * p_.K * 2.0 / (p_.rho_B * p_.g) * (std::sqrt(P(y_cut_)) - std::sqrt(P(y)));
 }
 
-double SteadyVariableS::c(double y) const { return logistic(phi(y) - log_A_); }
+double SteadyVariableS::c(double y) const { return physics::logistic(phi(y) - log_A_); }
 
 double SteadyVariableS::mass(double log_A) const {
-  auto f = [&](double y) { return logistic(phi(y) - log_A); };
+  auto f = [&](double y) { return physics::logistic(phi(y) - log_A); };
   double m = 0.0;
   if (y_cut_ > 0.0) m += gauss_legendre(f, 0.0, y_cut_, 64);  // split at the kink
   if (y_cut_ < p_.h) m += gauss_legendre(f, y_cut_, p_.h, 256);

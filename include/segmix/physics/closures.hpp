@@ -55,6 +55,9 @@ double mid_height_pressure(double P_top, double rho_B, double g, double h);
 /// lam = C_D d_bar^2 / (S h): ratio of diffusive to segregation length scales (manuscript).
 double segregation_lambda(double C_D, double d_bar, double S, double h);
 
+/// Logistic function 1 / (1 + e^{-x}), evaluated without overflow for any x.
+double logistic(double x);
+
 /// Bernoulli function B(x) = x / (e^x - 1), B(0) = 1, evaluated without cancellation or overflow.
 /// Used by the exponentially fitted face flux (docs/numerics.md).
 double bernoulli(double x);

@@ -1,7 +1,7 @@
 #pragma once
 // Exact solutions of the 1D segregation-diffusion equation (MODEL.md section 3), used by the
 // tests and by the CLI's analytic comparison. Written from MODEL.md's formulas independently of
-// the solver's discretisation (they share no code with numerics/).
+// the solver's discretisation (they share no code with numerics/, only the pointwise logistic).
 //
 // Nondimensional form: yt = y/h, tt = t S gdot / h, lam = C_D d_bar^2 / (S h):
 //   c_t + d/dyt[c (1 - c)] = lam c_yt yt,   zero total flux at yt = 0, 1.
