@@ -52,7 +52,7 @@ static void transient_400(benchmark::State& state, std::vector<std::string> tole
 // far below the spatial error at this N. This is the benchmark the goal applies to.
 BENCHMARK_CAPTURE(transient_400, default_tolerances, {})->Unit(benchmark::kMillisecond);
 // The previous default (rtol 1e-8, atol 1e-10), for the record.
-BENCHMARK_CAPTURE(transient_400, rtol_1e - 8, {"numerics.rtol=1e-8", "numerics.atol=1e-10"})
+BENCHMARK_CAPTURE(transient_400, rtol_1e_minus_8, {"numerics.rtol=1e-8", "numerics.atol=1e-10"})
     ->Unit(benchmark::kMillisecond);
 // scipy's solve_ivp defaults (rtol 1e-3, atol 1e-6): the like-for-like comparison with the
 // ~48 ms scipy BDF reference if that reference ran at its defaults (reported, not a goal).
