@@ -247,3 +247,43 @@ TEST(DemCollision, TrajectoryIsBitwiseIndependentOfThreadCount) {
     EXPECT_EQ(a.wx[k], b.wx[k]);
   }
 }
+
+TEST(DemCollision, SpringHistorySurvivesRebuildsAndPeriodicWraps) {
+  // A column of three spheres on the bottom wall, translating at 0.5 m/s in x across the
+  // periodic boundary many times, the top one spinning: the pair springs load and slide.
+  // Forcing a neighbour-list rebuild (and cell re-sort) every 7 steps must not change the
+  // trajectory beyond round-off: the springs are carried across rebuilds and wraps.
+  auto run = [](bool force_rebuilds) {
+    EngineParams prm = free_space(0.012);
+    prm.gravity = 9.8;
+    prm.bottom_wall = true;
+    Particles p;
+    p.add(0.0100, 1.0e-3, 0.006, 1.0e-3, 2500.0, 0, 0);
+    p.add(0.0104, 2.95e-3, 0.006, 1.0e-3, 2500.0, 0, 1);
+    p.add(0.0101, 4.9e-3, 0.006, 1.0e-3, 2500.0, 0, 2);
+    for (std::size_t k = 0; k < 3; ++k) p.vx[k] = 0.5;
+    p.wz[2] = 200.0;
+    Engine e(prm, std::move(p));
+    double max_spring = 0.0;
+    for (int s = 0; s < 30000; ++s) {
+      if (force_rebuilds && s % 7 == 0) e.rebuild();
+      e.step();
+      for (const Vec3& sp : e.neighbours().spring) max_spring = std::max(max_spring, norm(sp));
+    }
+    const Particles& q = e.particles();
+    std::array<double, 9> out{};
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t i = index_of(q, k);
+      out[3 * k] = q.x[i] + q.image_x[i] * 0.012;
+      out[3 * k + 1] = q.y[i];
+      out[3 * k + 2] = q.wz[i];
+    }
+    return std::make_pair(out, max_spring);
+  };
+  const auto [plain, spring_plain] = run(false);
+  const auto [rebuilt, spring_rebuilt] = run(true);
+  EXPECT_GT(spring_plain, 1e-7);  // the springs did carry load
+  EXPECT_GT(plain[0], 0.012 * 3);  // crossed the periodic boundary several times
+  for (int k = 0; k < 9; ++k) EXPECT_NEAR(rebuilt[k], plain[k], 1e-9 * (std::fabs(plain[k]) + 1e-3)) << k;
+  EXPECT_NEAR(spring_rebuilt, spring_plain, 1e-9 * spring_plain);
+}
