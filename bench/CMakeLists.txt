@@ -5,3 +5,6 @@ target_link_libraries(segmix-bench PRIVATE segmix_core benchmark::benchmark segm
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
   add_subdirectory(dem)
 endif()
+
+# The 2D solver's benchmark (400 x 100, 1 and 2 ranks).
+add_subdirectory(numerics2d)

@@ -153,6 +153,14 @@ CvodePetscOptions cvode_options_of(const config::Case& c) {
   petsc_check(PetscOptionsGetReal(nullptr, nullptr, "-segmix_eps_lin", &eps, &set),
               "PetscOptionsGetReal");
   o.eps_lin = eps;
+  PetscBool cgs = o.classical_gs ? PETSC_TRUE : PETSC_FALSE;
+  petsc_check(PetscOptionsGetBool(nullptr, nullptr, "-segmix_classical_gs", &cgs, &set),
+              "PetscOptionsGetBool");
+  o.classical_gs = cgs == PETSC_TRUE;
+  PetscInt order = o.max_order;
+  petsc_check(PetscOptionsGetInt(nullptr, nullptr, "-segmix_maxord", &order, &set),
+              "PetscOptionsGetInt");
+  o.max_order = static_cast<int>(order);
   return o;
 }
 

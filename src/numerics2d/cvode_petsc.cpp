@@ -162,11 +162,20 @@ struct CvodePetsc::Impl {
       // space keep sum(c); ILU's inverse does not, by O(drop) amounts that showed as 1e-11
       // relative mass drift. The uniform shift makes the map P^-1 + (1/N) 1 (1^T - 1^T P^-1):
       // still fixed and linear, as SPGMR requires.
-      PetscScalar sr = 0, sz = 0;
-      petsc_check(VecSum(rv, &sr), "VecSum");
-      petsc_check(VecSum(zv, &sz), "VecSum");
-      petsc_check(VecShift(zv, (sr - sz) / static_cast<double>(self->grid.grid().cells())),
-                  "VecShift");
+      // Both sums in one reduction (each reduction is a synchronisation point in parallel).
+      double local[2] = {0.0, 0.0}, global[2] = {0.0, 0.0};
+      const PetscScalar *ra = nullptr, *za = nullptr;
+      PetscInt n = 0;
+      petsc_check(VecGetLocalSize(rv, &n), "VecGetLocalSize");
+      petsc_check(VecGetArrayRead(rv, &ra), "VecGetArrayRead");
+      petsc_check(VecGetArrayRead(zv, &za), "VecGetArrayRead");
+      for (PetscInt k = 0; k < n; ++k) local[0] += ra[k], local[1] += za[k];
+      petsc_check(VecRestoreArrayRead(zv, &za), "VecRestoreArrayRead");
+      petsc_check(VecRestoreArrayRead(rv, &ra), "VecRestoreArrayRead");
+      MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, self->comm);
+      petsc_check(
+          VecShift(zv, (global[0] - global[1]) / static_cast<double>(self->grid.grid().cells())),
+          "VecShift");
       PetscLogEventEnd(events().psolve, 0, 0, 0, 0);
       return 0;
     } catch (const std::exception& e) {
@@ -199,6 +208,7 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   check_flag(SUNContext_Create(&m.comm, &ctx), "SUNContext_Create");
   m.ctx.reset(ctx);
   m.y.reset(N_VMake_Petsc(m.state.get(), ctx));
+  if (m.y) check_flag(N_VEnableFusedOps_Petsc(m.y.get(), SUNTRUE), "N_VEnableFusedOps_Petsc");
   m.mem.reset(CVodeCreate(CV_BDF, ctx));
   if (!m.y || !m.mem) throw numerics::IntegrationFailure("CVODE: allocation failed", t0);
   void* mem = m.mem.get();
@@ -210,11 +220,18 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   // Advection puts eigenvalues near the imaginary axis, where BDF orders 3-5 are not stable:
   // let CVODE detect it and lower the order.
   check_flag(CVodeSetStabLimDet(mem, SUNTRUE), "CVodeSetStabLimDet");
+  check_flag(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
 
   m.LS.reset(SUNLinSol_SPGMR(m.y.get(), options.precondition ? SUN_PREC_LEFT : SUN_PREC_NONE,
                              options.krylov_dim, ctx));
   if (!m.LS) throw numerics::IntegrationFailure("SUNLinSol_SPGMR failed", t0);
-  check_flag(SUNLinSol_SPGMRSetGSType(m.LS.get(), SUN_MODIFIED_GS), "SUNLinSol_SPGMRSetGSType");
+  // Classical Gram-Schmidt uses NVECTOR_PETSC's fused dot products (VecMDot, enabled above on y
+  // and inherited by every clone): one reduction per Krylov iteration instead of one per basis
+  // vector. Modified Gram-Schmidt is the default: measured fewer CVODE steps (2747 vs 3448 at
+  // 200 x 50), the solves being short (about 2 Krylov iterations per Newton iteration).
+  check_flag(SUNLinSol_SPGMRSetGSType(m.LS.get(),
+                                      options.classical_gs ? SUN_CLASSICAL_GS : SUN_MODIFIED_GS),
+             "SUNLinSol_SPGMRSetGSType");
   check_flag(CVodeSetLinearSolver(mem, m.LS.get(), nullptr), "CVodeSetLinearSolver");
   check_flag(CVodeSetEpsLin(mem, options.eps_lin), "CVodeSetEpsLin");
   if (options.precondition) {

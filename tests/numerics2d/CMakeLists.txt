@@ -24,3 +24,13 @@ target_compile_definitions(segmix_2d_case_tests PRIVATE
   SEGMIX_EXE="$<TARGET_FILE:segmix>" SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(segmix_2d_case_tests segmix)
 gtest_discover_tests(segmix_2d_case_tests PROPERTIES LABELS "2d;cases" DISCOVERY_TIMEOUT 60)
+
+# segmix run on 2D cases through the executable (HDF5/XDMF output, mpirun -n 2, PETSc options,
+# velocity files).
+add_executable(segmix_2d_cli_tests test_cli_2d.cpp)
+target_link_libraries(segmix_2d_cli_tests PRIVATE segmix_core nlohmann_json::nlohmann_json
+                      GTest::gtest_main segmix_warnings)
+target_compile_definitions(segmix_2d_cli_tests PRIVATE
+  SEGMIX_EXE="$<TARGET_FILE:segmix>" MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(segmix_2d_cli_tests segmix)
+gtest_discover_tests(segmix_2d_cli_tests PROPERTIES LABELS "2d;cli" DISCOVERY_TIMEOUT 60)

@@ -74,4 +74,4 @@ TEST_P(Case2D, ReproducesExpectedSummaryAndPhysics) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, Case2D, ::testing::ValuesIn(cases_2d()),
-                         [](const auto& info) { return info.param; });
+                         [](const auto& p) { return p.param; });

@@ -21,12 +21,14 @@
 namespace segmix::numerics2d {
 
 struct CvodePetscOptions {
-  double rtol = 1e-8;        // -, relative tolerance
-  double atol = 1e-10;       // -, absolute tolerance on c
-  long max_steps = 100000;   // -, internal steps allowed between two outputs
-  bool precondition = true;  // -, false: SPGMR without preconditioner (for comparison)
-  int krylov_dim = 30;       // -, SPGMR maximum Krylov dimension (maxl)
-  double eps_lin = 0.05;     // -, CVODE's linear-to-nonlinear tolerance ratio (eplifac)
+  double rtol = 1e-8;         // -, relative tolerance
+  double atol = 1e-10;        // -, absolute tolerance on c
+  long max_steps = 100000;    // -, internal steps allowed between two outputs
+  bool precondition = true;   // -, false: SPGMR without preconditioner (for comparison)
+  int krylov_dim = 30;        // -, SPGMR maximum Krylov dimension (maxl)
+  double eps_lin = 0.05;      // -, CVODE's linear-to-nonlinear tolerance ratio (eplifac)
+  bool classical_gs = false;  // -, SPGMR Gram-Schmidt: classical (fused) or modified
+  int max_order = 5;          // -, highest BDF order, 1..5 (BDF1/2 are A-stable)
 };
 
 struct CvodePetscStats {

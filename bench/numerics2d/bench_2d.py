@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""Benchmark of the 2D solver (issue 4, item 7): a 400 x 100 grid, 0-10 s, on 1 and 2 MPI ranks,
+with the PETSc-preconditioned SPGMR and without a preconditioner.
+
+    dc/dt + div(u c) + d/dy[S gdot c (1 - c)] = div(D grad c),   u = (gdot y, 0)
+    (cases/2d/patch_low_overburden.toml: a sharp patch of large grains, sheared and segregating)
+
+Each configuration runs `segmix run CASE --json` (under mpirun for 2 ranks) and the summary's
+wall time (integration only, max over ranks), CVODE/Krylov counts and peak memory (getrusage max
+RSS, max and sum over ranks) are tabulated, with the speed-up S = T1/T2, the parallel efficiency
+S/2 and the preconditioning factor T(no PC)/T(PC). The machine's load average is printed too:
+timings on a shared machine are only meaningful next to it.
+
+Usage: bench/numerics2d/bench_2d.py [build/bin/segmix] [--ranks 1,2] [--extra "-pc_type ilu"]
+"""
+import argparse
+import json
+import os
+import pathlib
+import shutil
+import subprocess
+
+root = pathlib.Path(__file__).resolve().parent.parent.parent
+ap = argparse.ArgumentParser()
+ap.add_argument("exe", nargs="?", default=str(root / "build/bin/segmix"))
+ap.add_argument("--case", default=str(root / "cases/2d/patch_low_overburden.toml"))
+ap.add_argument("--nx", type=int, default=400)
+ap.add_argument("--ny", type=int, default=100)
+ap.add_argument("--t-end", type=float, default=10.0)
+ap.add_argument("--ranks", default="1,2")
+ap.add_argument("--pc", default="1,0", help="-segmix_pc values to run (1 = PETSc PC, 0 = none)")
+ap.add_argument("--extra", default="", help="more PETSc options for every run")
+args = ap.parse_args()
+
+mpirun = shutil.which("mpirun") or "mpirun"
+env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+results = {}
+for ranks in [int(r) for r in args.ranks.split(",")]:
+    for pc in [int(p) for p in args.pc.split(",")]:
+        cmd = [mpirun, "-n", str(ranks), "--oversubscribe", args.exe, "run", args.case,
+               "--set", f"numerics.cells_x={args.nx}", "--set", f"numerics.cells={args.ny}",
+               "--set", f"run.t_end={args.t_end}", "--json", "-segmix_pc", str(pc)]
+        cmd += args.extra.split()
+        load = os.getloadavg()[0]
+        out = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env).stdout
+        j = json.loads(out.strip().splitlines()[-1])
+        results[(ranks, pc)] = j
+        c = j["cvode"]
+        print(f"ranks={ranks} pc={pc}: wall {j['wall_time']:.2f} s, steps {c['steps']}, "
+              f"rhs {c['rhs_evals']}, newton {c['nonlin_iters']}, krylov {c['lin_iters']}, "
+              f"prec setups {c['prec_evals']}, prec solves {c['prec_solves']}, "
+              f"rss max {j['max_rss_mb']:.1f} MB sum {j['sum_rss_mb']:.1f} MB, "
+              f"yR_final {j['yR_final']:.8f}, mass drift {j['mass_drift']:.1e}, "
+              f"load average before {load:.2f}", flush=True)
+        print("   ", " ".join(cmd[:1] + ["-n", str(ranks)] + cmd[3:]), flush=True)
+
+for pc in [int(p) for p in args.pc.split(",")]:
+    if (1, pc) in results and (2, pc) in results:
+        s = results[(1, pc)]["wall_time"] / results[(2, pc)]["wall_time"]
+        print(f"pc={pc}: 2-rank speed-up {s:.2f}, parallel efficiency {s / 2:.2f}")
+for ranks in [int(r) for r in args.ranks.split(",")]:
+    if (ranks, 1) in results and (ranks, 0) in results:
+        a, b = results[(ranks, 1)], results[(ranks, 0)]
+        print(f"ranks={ranks}: unpreconditioned / preconditioned wall time "
+              f"{b['wall_time'] / a['wall_time']:.2f}, Krylov iterations "
+              f"{b['cvode']['lin_iters'] / a['cvode']['lin_iters']:.2f}")
