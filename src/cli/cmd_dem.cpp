@@ -5,7 +5,7 @@
 //
 // The case's shared sections (mixture, flow, initial, run) are parsed by config::parse_case
 // exactly as for the continuum solver; the [dem] section by dem::parse_dem_params on a second
-// reader of the same text, which then rejects unknown [dem] keys. Exit statuses as for every
+// reader over the [dem] table alone (and the dem.* overrides), which rejects unknown [dem] keys. Exit statuses as for every
 // subcommand (common.hpp); an interrupted run (SIGINT/SIGTERM) exits with 128 + signal after
 // writing its checkpoint.
 #include <fmt/format.h>
@@ -16,6 +16,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <toml++/toml.h>
+#include <utility>
 
 #include "segmix/cli/common.hpp"
 #include "segmix/config/case.hpp"
@@ -35,9 +37,17 @@ struct DemOptions {
   bool dry_run = false;
 };
 
-// Sections parse_case() owns; the second pass over the case reads only [dem].
-constexpr std::array<std::string_view, 6> kSharedSections{"mixture", "flow",    "model",
-                                                          "numerics", "initial", "run"};
+/// The [dem] table of a case alone, as TOML text, with the --set overrides that address it:
+/// the second pass reads only these, so it never has to know the continuum's sections.
+std::pair<std::string, std::vector<std::string>> dem_section(const dem::CaseOrigin& origin) {
+  std::ostringstream text;
+  const toml::table all = toml::parse(origin.text);  // already validated by the first pass
+  if (const auto* t = all["dem"].as_table()) text << "[dem]\n" << *t << '\n';
+  std::vector<std::string> overrides;
+  for (const auto& o : origin.overrides)
+    if (o.starts_with("dem.")) overrides.push_back(o);
+  return {text.str(), overrides};
+}
 
 int run_dem(const DemOptions& o) {
   dem::CaseOrigin origin;
@@ -66,11 +76,11 @@ int run_dem(const DemOptions& o) {
   };
   auto r1 = reader();
   const config::Case c = config::parse_case(r1);
-  auto r2 = reader();
+  const auto [dem_text, dem_overrides] = dem_section(origin);
+  auto r2 = config::CaseReader::from_string(dem_text, origin.source, dem_overrides);
   dem::DemParams d = dem::parse_dem_params(r2);
-  for (auto s : kSharedSections) r2.ignore_section(s);
   r2.finish();
-  dem::validate_for_dem(c, d, r2);
+  dem::validate_for_dem(c, d, r1);
   if (o.threads < 0) throw config::InputError("--threads", "", "must be >= 0");
   if (o.threads > 0) d.threads = o.threads;
   if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
