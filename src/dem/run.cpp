@@ -98,6 +98,27 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
     const auto path = fmt::format("{}_{:06d}.vtp", opts.snapshot_prefix, s / snap_every);
     write_snapshot_vtp(path, e.particles(), cell.sheared_time());
   };
+  // ParaView collection <prefix>.pvd of the snapshots so far (their times follow from the
+  // fixed schedule, so a restarted run lists the earlier ones too).
+  auto write_collection = [&] {
+    if (!snap_every || opts.snapshot_prefix.empty() || cell.shear_start_step() < 0) return;
+    const std::int64_t last = (e.steps() - cell.shear_start_step()) / snap_every;
+    io::AtomicOutput out(opts.snapshot_prefix + ".pvd");
+    {
+      std::FILE* f = std::fopen(out.temporary_path().c_str(), "w");
+      if (!f) return;
+      std::fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
+                      "<Collection>\n");
+      const std::string base = std::filesystem::path(opts.snapshot_prefix).filename().string();
+      for (std::int64_t k = 0; k <= last; ++k)
+        std::fprintf(f, "<DataSet timestep=\"%.9g\" file=\"%s_%06lld.vtp\"/>\n",
+                     static_cast<double>(k * snap_every) * dt, base.c_str(),
+                     static_cast<long long>(k));
+      std::fprintf(f, "</Collection>\n</VTKFile>\n");
+      std::fclose(f);
+    }
+    out.publish();
+  };
   try {
     bool was_settling = cell.phase() == Phase::Settling;
     while (!cell.done()) {
@@ -173,11 +194,13 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
                            "configured)\n",
                    outcome.signal, static_cast<long long>(e.steps()));
     }
+    write_collection();
     outcome.info.status = fmt::format("interrupted by signal {}", outcome.signal);
     outcome.summary = cell.summary();
     return outcome;
   }
   if (opts.checkpoint) write_checkpoint(*opts.checkpoint, cell, origin);
+  write_collection();
   outcome.summary = cell.summary();
   if (opts.output) publish_results(*opts.output, cell, outcome.info);
   return outcome;

@@ -179,7 +179,10 @@ TEST(DemCli, ShippedCasesFillToTheirExpectedSummary) {
     if (entry.path().extension() != ".toml") continue;
     const fs::path expected = fs::path(entry.path()).replace_extension(".expected.json");
     ASSERT_TRUE(fs::exists(expected)) << expected;
-    const Result r = run("'" + entry.path().string() + "' --dry-run");
+    std::string args = "'";  // built with += : GCC 12 warns falsely (-Wrestrict) on a + chain
+    args += entry.path().string();
+    args += "' --dry-run";
+    const Result r = run(args);
     ASSERT_EQ(r.status, 0) << entry.path() << ": " << r.err;
     const auto got = nlohmann::json::parse(r.out);
     const auto want = nlohmann::json::parse(slurp(expected));
@@ -211,4 +214,6 @@ TEST(DemCli, SnapshotsAndPlainProgressLines) {
     ++snaps;
   }
   EXPECT_EQ(snaps, 4);  // t = 0, 0.01, 0.02, 0.03
+  const std::string pvd = slurp(dir() / "snap_snap.pvd");
+  EXPECT_NE(pvd.find("file=\"snap_snap_000003.vtp\""), std::string::npos) << pvd;
 }
