@@ -30,6 +30,9 @@ ap.add_argument("--t-end", type=float, default=10.0)
 ap.add_argument("--ranks", default="1,2")
 ap.add_argument("--pc", default="1,0", help="-segmix_pc values to run (1 = PETSc PC, 0 = none)")
 ap.add_argument("--extra", default="", help="more PETSc options for every run")
+ap.add_argument("--mpirun-options", default="--bind-to none --mca mpi_yield_when_idle 1",
+                help="passed to mpirun; the default suits a shared machine (no pinning, waiting "
+                     "ranks yield the core instead of spinning)")
 args = ap.parse_args()
 
 mpirun = shutil.which("mpirun") or "mpirun"
@@ -37,7 +40,7 @@ env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIR
 results = {}
 for ranks in [int(r) for r in args.ranks.split(",")]:
     for pc in [int(p) for p in args.pc.split(",")]:
-        cmd = [mpirun, "-n", str(ranks), "--oversubscribe", args.exe, "run", args.case,
+        cmd = [mpirun, "-n", str(ranks)] + args.mpirun_options.split() + [args.exe, "run", args.case,
                "--set", f"numerics.cells_x={args.nx}", "--set", f"numerics.cells={args.ny}",
                "--set", f"run.t_end={args.t_end}", "--json", "-segmix_pc", str(pc)]
         cmd += args.extra.split()
@@ -52,7 +55,7 @@ for ranks in [int(r) for r in args.ranks.split(",")]:
               f"rss max {j['max_rss_mb']:.1f} MB sum {j['sum_rss_mb']:.1f} MB, "
               f"yR_final {j['yR_final']:.8f}, mass drift {j['mass_drift']:.1e}, "
               f"load average before {load:.2f}", flush=True)
-        print("   ", " ".join(cmd[:1] + ["-n", str(ranks)] + cmd[3:]), flush=True)
+        print("   ", " ".join(cmd), flush=True)
 
 for pc in [int(p) for p in args.pc.split(",")]:
     if (1, pc) in results and (2, pc) in results:

@@ -157,6 +157,10 @@ CvodePetscOptions cvode_options_of(const config::Case& c) {
   petsc_check(PetscOptionsGetBool(nullptr, nullptr, "-segmix_classical_gs", &cgs, &set),
               "PetscOptionsGetBool");
   o.classical_gs = cgs == PETSC_TRUE;
+  PetscBool sld = o.stability_limit_detection ? PETSC_TRUE : PETSC_FALSE;
+  petsc_check(PetscOptionsGetBool(nullptr, nullptr, "-segmix_stldet", &sld, &set),
+              "PetscOptionsGetBool");
+  o.stability_limit_detection = sld == PETSC_TRUE;
   PetscInt order = o.max_order;
   petsc_check(PetscOptionsGetInt(nullptr, nullptr, "-segmix_maxord", &order, &set),
               "PetscOptionsGetInt");

@@ -219,7 +219,8 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   check_flag(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   // Advection puts eigenvalues near the imaginary axis, where BDF orders 3-5 are not stable:
   // let CVODE detect it and lower the order.
-  check_flag(CVodeSetStabLimDet(mem, SUNTRUE), "CVodeSetStabLimDet");
+  check_flag(CVodeSetStabLimDet(mem, options.stability_limit_detection ? SUNTRUE : SUNFALSE),
+             "CVodeSetStabLimDet");
   check_flag(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
 
   m.LS.reset(SUNLinSol_SPGMR(m.y.get(), options.precondition ? SUN_PREC_LEFT : SUN_PREC_NONE,

@@ -28,7 +28,8 @@ struct CvodePetscOptions {
   int krylov_dim = 30;        // -, SPGMR maximum Krylov dimension (maxl)
   double eps_lin = 0.05;      // -, CVODE's linear-to-nonlinear tolerance ratio (eplifac)
   bool classical_gs = false;  // -, SPGMR Gram-Schmidt: classical (fused) or modified
-  int max_order = 5;          // -, highest BDF order, 1..5 (BDF1/2 are A-stable)
+  bool stability_limit_detection = true;  // -, CVODE's BDF stability limit detection
+  int max_order = 5;                      // -, highest BDF order, 1..5 (BDF1/2 are A-stable)
 };
 
 struct CvodePetscStats {
