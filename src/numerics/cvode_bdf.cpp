@@ -8,6 +8,7 @@
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <algorithm>
+#include <cstdlib>
 
 #include <vector>
 #include "detail/fast_serial_kernels.hpp"
@@ -119,9 +120,12 @@ void CvodeBdf::advance_to(double tout, std::span<double> c_out) {
   if (flag < 0) {
     CVodeGetCurrentTime(m.mem.get(), &t_reached);
     m.t = t_reached;
+    // CVodeGetReturnFlagName returns a malloc'ed string that the caller frees.
+    const std::unique_ptr<char, decltype(&std::free)> name(CVodeGetReturnFlagName(flag),
+                                                           &std::free);
     throw IntegrationFailure(
         fmt::format("CVODE failed at t = {:.6g} s on the way to {:.6g} s: {} ({})", t_reached, tout,
-                    CVodeGetReturnFlagName(flag), m.last_error),
+                    name ? name.get() : "?", m.last_error),
         t_reached);
   }
   m.t = t_reached;
