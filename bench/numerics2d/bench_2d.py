@@ -49,10 +49,13 @@ for ranks in [int(r) for r in args.ranks.split(",")]:
         j = json.loads(out.strip().splitlines()[-1])
         results[(ranks, pc)] = j
         c = j["cvode"]
+        # One work unit = one grid-wide right-hand side, J v product or preconditioner solve.
+        j["work_units"] = c["rhs_evals"] + c["lin_rhs_evals"] + c["prec_solves"]
         print(f"ranks={ranks} pc={pc}: wall {j['wall_time']:.2f} s, steps {c['steps']}, "
               f"rhs {c['rhs_evals']}, newton {c['nonlin_iters']}, krylov {c['lin_iters']}, "
               f"prec setups {c['prec_evals']}, prec solves {c['prec_solves']}, "
               f"rss max {j['max_rss_mb']:.1f} MB sum {j['sum_rss_mb']:.1f} MB, "
+              f"work units {j['work_units']} ({1e3 * j['wall_time'] / j['work_units']:.3f} ms each), "
               f"yR_final {j['yR_final']:.8f}, mass drift {j['mass_drift']:.1e}, "
               f"load average before {load:.2f}", flush=True)
         print("   ", " ".join(cmd), flush=True)
@@ -60,7 +63,10 @@ for ranks in [int(r) for r in args.ranks.split(",")]:
 for pc in [int(p) for p in args.pc.split(",")]:
     if (1, pc) in results and (2, pc) in results:
         s = results[(1, pc)]["wall_time"] / results[(2, pc)]["wall_time"]
-        print(f"pc={pc}: 2-rank speed-up {s:.2f}, parallel efficiency {s / 2:.2f}")
+        a, b = results[(1, pc)], results[(2, pc)]
+        su = (a["wall_time"] / a["work_units"]) / (b["wall_time"] / b["work_units"])
+        print(f"pc={pc}: 2-rank speed-up {s:.2f}, parallel efficiency {s / 2:.2f}; per work "
+              f"unit (the two runs take different step sequences) {su:.2f}, efficiency {su / 2:.2f}")
 for ranks in [int(r) for r in args.ranks.split(",")]:
     if (ranks, 1) in results and (ranks, 0) in results:
         a, b = results[(ranks, 1)], results[(ranks, 0)]
