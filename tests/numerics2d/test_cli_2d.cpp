@@ -4,6 +4,7 @@
 // * `mpirun -n 2 segmix run` writes the same fields as one rank, to solver tolerance;
 // * PETSc options after CASE reach PETSc (-ksp_type, -pc_type, -segmix_pc); in a 1D run they
 //   are bad input (exit 2);
+// * a CVODE failure exits with status 3 and publishes the rows so far (HDF5 and XDMF);
 // * velocity.kind = "file": a CSV or HDF5 file with u = gdot y_j in every cell gives the same
 //   run as the analytic simple shear; a file of the wrong shape is bad input naming the key.
 //   The equation: dc/dt + div(u c) + d/dy[S gdot c (1 - c)] = div(D grad c), zero-flux walls.
@@ -190,4 +191,19 @@ TEST(Cli2D, VelocityFromCsvAndHdf5FilesMatchesAnalyticShear) {
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("velocity.file"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("[20, 12]"), std::string::npos) << bad.err;
+}
+
+TEST(Cli2D, CvodeFailureKeepsTheRowsSoFarAndExits3) {
+  // numerics.max_steps = 5 cannot reach the first output time: CVODE stops with too much work.
+  const auto dir = scratch();
+  write_case(dir / "case.toml");
+  const auto r = run("run case.toml --set numerics.max_steps=5 -o part.h5", dir);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("CVODE failed"), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(dir / "part.h5"));
+  ASSERT_TRUE(fs::exists(dir / "part.xmf"));
+  EXPECT_EQ(read_dataset(dir / "part.h5", "/c").dims, (std::vector<hsize_t>{1, 12, 20}));
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().string().find(".partial-"), std::string::npos) << e.path();
+  }
 }
