@@ -36,7 +36,7 @@ double initial_cell_value(const config::Case& c, const Grid2D& grid, long i, lon
 ///   -segmix_pc <bool>     precondition SPGMR with the PETSc KSP/PC (default true)
 ///   -segmix_maxl <int>    SPGMR Krylov dimension (default 30)
 ///   -segmix_eps_lin <r>   CVODE linear solve tolerance factor (default 0.05)
-///   -segmix_maxord <int>  highest BDF order (default 5)
+///   -segmix_maxord <int>  highest BDF order (default 2, cvode_petsc.hpp says why)
 ///   -segmix_stldet <bool> CVODE's BDF stability limit detection (default true)
 ///   -segmix_classical_gs <bool>  SPGMR classical Gram-Schmidt, fused (default false:
 ///                         modified; measured 1.4x faster at 200 x 50 on one rank)

@@ -29,7 +29,10 @@ struct CvodePetscOptions {
   double eps_lin = 0.05;      // -, CVODE's linear-to-nonlinear tolerance ratio (eplifac)
   bool classical_gs = false;  // -, SPGMR Gram-Schmidt: classical (fused) or modified
   bool stability_limit_detection = true;  // -, CVODE's BDF stability limit detection
-  int max_order = 5;                      // -, highest BDF order, 1..5 (BDF1/2 are A-stable)
+  // -, highest BDF order, 1..5. Default 2: BDF1/2 are A-stable, BDF3-5 are not near the
+  // imaginary axis where the advection eigenvalues lie. Measured (400 x 100, 0-10 s, 1 rank):
+  // order 5 took 4895 steps, 15343 Krylov iterations, 31.9 s; order 2: 3649, 6451, 14.6 s.
+  int max_order = 2;
 };
 
 struct CvodePetscStats {
