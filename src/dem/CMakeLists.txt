@@ -12,13 +12,15 @@ add_library(segmix_dem
   checkpoint.cpp
   output.cpp
   run.cpp
+  detail/team.cpp
 )
 add_library(segmix::dem ALIAS segmix_dem)
+target_include_directories(segmix_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(segmix_dem PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(segmix_dem
-  PUBLIC segmix_core OpenMP::OpenMP_CXX
+  PUBLIC segmix_core OpenMP::OpenMP_CXX Threads::Threads
   PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
 # The contact loop is the hot spot: -O3 lets GCC unroll and schedule it; no fast-math (the
 # bitwise thread-count independence and restart equality rely on strict IEEE arithmetic).

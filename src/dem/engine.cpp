@@ -3,8 +3,11 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <sstream>
+
+#include "detail/team.hpp"
 
 namespace segmix::dem {
 
@@ -18,6 +21,16 @@ Engine::Engine(EngineParams params, Particles particles, TopWall wall)
 
 void Engine::set_threads(int threads) { params_.threads = std::max(1, threads); }
 
+TeamSlot::TeamSlot() = default;
+TeamSlot::TeamSlot(const TeamSlot&) {}
+TeamSlot& TeamSlot::operator=(const TeamSlot&) {
+  team.reset();
+  return *this;
+}
+TeamSlot::TeamSlot(TeamSlot&&) noexcept = default;
+TeamSlot& TeamSlot::operator=(TeamSlot&&) noexcept = default;
+TeamSlot::~TeamSlot() = default;
+
 void Engine::run(std::int64_t n) {
   for (std::int64_t k = 0; k < n; ++k) step();
 }
@@ -26,15 +39,24 @@ void Engine::step() {
   if (need_rebuild_) rebuild();
   if (list_.rev_offset.size() != p_.size() + 1 || list_.rev_entry.size() != list_.neighbour.size())
     rebuild_reverse_index();
-  // One parallel region per step (one fork/join): pass A, its implicit barrier, pass B.
-  int moved = 0;
-#pragma omp parallel num_threads(params_.threads)
-  {
-    pair_pass();
-    gather_and_integrate(moved);
-  }
+  if (!team_.team || team_.team->size() != params_.threads)
+    team_.team = std::make_unique<detail::Team>(params_.threads);
+  detail::Team& team = *team_.team;
+  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+  // Pass A on every thread's block, a barrier, pass B on the same blocks.
+  std::atomic<int> moved{0};
+  auto job = [&](int t) {
+    std::int64_t b = 0, e = 0;
+    detail::Team::split(n, t, team.size(), b, e);
+    pair_pass(b, e);
+    team.barrier();
+    int m = 0;
+    gather_and_integrate(b, e, m);
+    if (m) moved.store(1, std::memory_order_relaxed);
+  };
+  team.run(job);
   update_top_wall();
-  if (moved) need_rebuild_ = true;
+  if (moved.load(std::memory_order_relaxed)) need_rebuild_ = true;
   time_ += params_.dt;
   ++steps_;
   if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
@@ -42,8 +64,7 @@ void Engine::step() {
 
 // ---- forces and integration ----------------------------------------------------------------
 
-void Engine::pair_pass() {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+void Engine::pair_pass(std::int64_t begin, std::int64_t end) {
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
   const double* __restrict X = p_.x.data();
@@ -62,9 +83,7 @@ void Engine::pair_pass() {
   Vec3* __restrict SP = list_.spring.data();
   PairForce* __restrict PF = list_.pair.data();
 
-  // Orphaned work-sharing loop: called inside the parallel region of step().
-#pragma omp for schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
+  for (std::int64_t i = begin; i < end; ++i) {
     const double xi = X[i], yi = Y[i], zi = Z[i];
     const double ri = R[i], mi = M[i];
     for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
@@ -91,8 +110,7 @@ void Engine::pair_pass() {
   }
 }
 
-void Engine::gather_and_integrate(int& moved_shared) {
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
+void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& moved_out) {
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
   const double g = params_.gravity;
@@ -138,10 +156,7 @@ void Engine::gather_and_integrate(int& moved_shared) {
   const PairForce* __restrict PF = list_.pair.data();
   int moved = 0;
 
-  // Orphaned work-sharing loop (inside step()'s parallel region); the region's end is the
-  // barrier before the serial top-wall update.
-#pragma omp for schedule(static) nowait
-  for (std::int64_t i = 0; i < n; ++i) {
+  for (std::int64_t i = begin; i < end; ++i) {
     const double ri = R[i], mi = M[i];
     const double yi = Y[i];
     Vec3 f{0.0, 0.0, 0.0};
@@ -252,10 +267,7 @@ void Engine::gather_and_integrate(int& moved_shared) {
     const double ddz = wrap_dz(z - ZR[i]);
     moved |= (ddx * ddx + ddy * ddy + ddz * ddz > lim2) ? 1 : 0;
   }
-  if (moved) {
-#pragma omp atomic update
-    moved_shared |= moved;
-  }
+  moved_out = moved;
 }
 
 void Engine::update_top_wall() {

@@ -4,6 +4,9 @@
 // cell at each rebuild), the Verlet neighbour list with its tangential-spring history, and
 // advances everything with symplectic Euler (v += F/m dt, then x += v dt).
 //
+// Threads: a persistent team (src/dem/detail/team.hpp) with a spin-then-sleep barrier; each
+// thread takes a fixed contiguous block of particles in both passes.
+//
 // Neighbour search: a cell grid of size >= 2 r_max + skin, rebuilt when any particle has moved
 // more than skin/2 since the last build (so no contact is ever missed). The list is a HALF list
 // (each pair once, under its lower index). A step is two parallel passes with no write
@@ -16,6 +19,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <vector>
@@ -24,6 +28,22 @@
 #include "segmix/dem/particles.hpp"
 
 namespace segmix::dem {
+
+namespace detail {
+class Team;
+}
+
+/// Owner of the engine's thread team; a copied engine starts without threads (created on its
+/// first step), so engines copy like values.
+struct TeamSlot {
+  std::unique_ptr<detail::Team> team;
+  TeamSlot();
+  TeamSlot(const TeamSlot&);
+  TeamSlot& operator=(const TeamSlot&);
+  TeamSlot(TeamSlot&&) noexcept;
+  TeamSlot& operator=(TeamSlot&&) noexcept;
+  ~TeamSlot();
+};
 
 /// Raised when the integration goes unstable (NaN, overlap beyond the limit, a particle through
 /// a wall). The message says which particle and why.
@@ -136,8 +156,8 @@ class Engine {
   std::size_t memory_bytes() const;
 
  private:
-  void pair_pass();                        // inside a parallel region
-  void gather_and_integrate(int& moved);   // inside a parallel region
+  void pair_pass(std::int64_t begin, std::int64_t end);
+  void gather_and_integrate(std::int64_t begin, std::int64_t end, int& moved);
   void update_top_wall();
 
  public:
@@ -165,6 +185,7 @@ class Engine {
   std::vector<std::int32_t> scratch_i_;
   std::vector<std::int64_t> scratch_rev_;
   NeighbourList old_list_;
+  TeamSlot team_;
   std::size_t capacity_ = 48;
 };
 

@@ -1,0 +1,81 @@
+#include "detail/team.hpp"
+
+#include <chrono>
+
+namespace segmix::dem::detail {
+
+namespace {
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+// About 20-50 microseconds of spinning before sleeping: longer than the load imbalance of a
+// step, far shorter than a scheduler slice.
+constexpr int kSpinIterations = 4000;
+}  // namespace
+
+Team::Team(int threads) : size_(threads < 1 ? 1 : threads) {
+  for (int t = 1; t < size_; ++t) threads_.emplace_back([this, t] { worker(t); });
+}
+
+Team::~Team() {
+  stop_.store(true, std::memory_order_release);
+  start_gen_.fetch_add(1, std::memory_order_acq_rel);
+  start_gen_.notify_all();
+  for (auto& th : threads_) th.join();
+}
+
+void Team::wait_until_changed(std::atomic<std::uint32_t>& word, std::uint32_t seen) {
+  for (int k = 0; k < kSpinIterations; ++k) {
+    if (word.load(std::memory_order_acquire) != seen) return;
+    cpu_relax();
+  }
+  while (word.load(std::memory_order_acquire) == seen) word.wait(seen, std::memory_order_acquire);
+}
+
+void Team::run_impl(void (*fn)(void*, int), void* ctx) {
+  if (size_ == 1) {
+    fn(ctx, 0);
+    return;
+  }
+  fn_ = fn;
+  ctx_ = ctx;
+  const std::uint32_t done_seen = done_gen_.load(std::memory_order_acquire);
+  done_count_.store(0, std::memory_order_relaxed);
+  start_gen_.fetch_add(1, std::memory_order_acq_rel);  // publishes job_ and done_count_
+  start_gen_.notify_all();
+  fn(ctx, 0);
+  wait_until_changed(done_gen_, done_seen);
+}
+
+void Team::worker(int t) {
+  // The generation at construction (not a fresh load: the first run() may bump it before this
+  // thread gets scheduled).
+  std::uint32_t seen = 0;
+  while (true) {
+    wait_until_changed(start_gen_, seen);
+    seen = start_gen_.load(std::memory_order_acquire);
+    if (stop_.load(std::memory_order_acquire)) return;
+    fn_(ctx_, t);
+    if (done_count_.fetch_add(1, std::memory_order_acq_rel) + 1 ==
+        static_cast<std::uint32_t>(size_ - 1)) {
+      done_gen_.fetch_add(1, std::memory_order_acq_rel);
+      done_gen_.notify_all();
+    }
+  }
+}
+
+void Team::barrier() {
+  if (size_ == 1) return;
+  const std::uint32_t gen = bar_gen_.load(std::memory_order_acquire);
+  if (bar_count_.fetch_add(1, std::memory_order_acq_rel) + 1 == static_cast<std::uint32_t>(size_)) {
+    bar_count_.store(0, std::memory_order_relaxed);
+    bar_gen_.fetch_add(1, std::memory_order_acq_rel);
+    bar_gen_.notify_all();
+  } else {
+    wait_until_changed(bar_gen_, gen);
+  }
+}
+
+}  // namespace segmix::dem::detail
