@@ -13,8 +13,8 @@ gtest_discover_tests(segmix_dem_tests PROPERTIES LABELS "dem" DISCOVERY_TIMEOUT 
 # End-to-end tests of `segmix dem` (needs the lead's segmix executable target).
 if(TARGET segmix)
   add_executable(segmix_dem_cli_tests test_dem_cli.cpp)
-  target_link_libraries(segmix_dem_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main
-                        segmix_warnings)
+  target_link_libraries(segmix_dem_cli_tests PRIVATE segmix_core nlohmann_json::nlohmann_json
+                        GTest::gtest_main segmix_warnings)
   target_compile_definitions(segmix_dem_cli_tests PRIVATE SEGMIX_EXE="$<TARGET_FILE:segmix>"
                              SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(segmix_dem_cli_tests segmix)

@@ -6,6 +6,7 @@
 //  - SIGTERM writes a checkpoint and exits with 128 + 15;
 //  - an unstable run (overlap limit exceeded) exits 3 with a clear message.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -122,6 +123,33 @@ TEST(DemCli, RunWritesResultsAndJsonSummary) {
   EXPECT_GT(j["phi"].get<double>(), 0.4);
   EXPECT_TRUE(fs::exists(h5));
   EXPECT_TRUE(fs::exists(h5.string() + ".ckpt"));
+  // The HDF5 layout of docs/dem.md section 4.
+  const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  double particles = 0.0;
+  const hid_t a = H5Aopen(f, "particles", H5P_DEFAULT);
+  ASSERT_GE(a, 0);
+  H5Aread(a, H5T_NATIVE_DOUBLE, &particles);
+  H5Aclose(a);
+  EXPECT_EQ(particles, j["particles"].get<double>());
+  auto dims = [&](const char* path) {
+    std::vector<hsize_t> d(2, 0);
+    const hid_t ds = H5Dopen2(f, path, H5P_DEFAULT);
+    if (ds < 0) return d;
+    const hid_t sp = H5Dget_space(ds);
+    d.resize(static_cast<std::size_t>(H5Sget_simple_extent_ndims(sp)));
+    H5Sget_simple_extent_dims(sp, d.data(), nullptr);
+    H5Sclose(sp);
+    H5Dclose(ds);
+    return d;
+  };
+  // 3 output windows of 0.01 s; 8 bins of d_bar/2 = 1.5 mm over 1.15 h
+  EXPECT_EQ(dims("/profiles/c"), (std::vector<hsize_t>{3, 8}));
+  EXPECT_EQ(dims("/profiles/u_x"), (std::vector<hsize_t>{3, 8}));
+  EXPECT_EQ(dims("/profiles/pressure"), (std::vector<hsize_t>{3, 8}));
+  EXPECT_EQ(dims("/series/msd_z"), (std::vector<hsize_t>{7}));  // t = 0, 0.005, ..., 0.03
+  EXPECT_EQ(dims("/series/yR"), (std::vector<hsize_t>{7}));
+  H5Fclose(f);
 }
 
 TEST(DemCli, RestartContinuesExactlyAsAnUninterruptedRun) {
