@@ -1,6 +1,7 @@
 #include "detail/team.hpp"
 
 #include <chrono>
+#include <cstdlib>
 
 namespace segmix::dem::detail {
 
@@ -10,12 +11,20 @@ inline void cpu_relax() {
   __builtin_ia32_pause();
 #endif
 }
-// About 20-50 microseconds of spinning before sleeping: longer than the load imbalance of a
-// step, far shorter than a scheduler slice.
-constexpr int kSpinIterations = 4000;
+// Spin this long before sleeping: longer than the load imbalance of a pass (tens of
+// microseconds), far shorter than a scheduler slice (milliseconds). Timed, not counted: the
+// cost of `pause` differs tenfold between CPU generations.
+// SEGMIX_DEM_SPIN_US overrides it (a tuning knob for other machines, read once per team).
+std::chrono::microseconds spin_time() {
+  if (const char* v = std::getenv("SEGMIX_DEM_SPIN_US")) {
+    const long us = std::strtol(v, nullptr, 10);
+    if (us >= 0 && us <= 1000000) return std::chrono::microseconds(us);
+  }
+  return std::chrono::microseconds(200);
+}
 }  // namespace
 
-Team::Team(int threads) : size_(threads < 1 ? 1 : threads) {
+Team::Team(int threads) : size_(threads < 1 ? 1 : threads), spin_(spin_time()) {
   for (int t = 1; t < size_; ++t) threads_.emplace_back([this, t] { worker(t); });
 }
 
@@ -27,9 +36,11 @@ Team::~Team() {
 }
 
 void Team::wait_until_changed(std::atomic<std::uint32_t>& word, std::uint32_t seen) {
-  for (int k = 0; k < kSpinIterations; ++k) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (unsigned k = 1;; ++k) {
     if (word.load(std::memory_order_acquire) != seen) return;
     cpu_relax();
+    if ((k & 63u) == 0 && std::chrono::steady_clock::now() - t0 > spin_) break;
   }
   while (word.load(std::memory_order_acquire) == seen) word.wait(seen, std::memory_order_acquire);
 }

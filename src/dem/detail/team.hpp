@@ -6,13 +6,14 @@
 // when the library loads (GOMP_SPINCOUNT). On a machine shared with other work a descheduled
 // team member then costs a whole scheduler slice at each of the two barriers per step: measured
 // on the 2-core development machine with one competing process, 2 threads ran at 1.7-2.3 M
-// particle-steps/s with the OpenMP default against 12 M with a short spin. This barrier spins
-// for a bounded time (enough to absorb the load imbalance of a step) and then blocks.
+// particle-steps/s with the OpenMP default against 5-8 M with this team. This barrier spins
+// for a bounded time (200 us: enough to absorb the load imbalance of a pass) and then blocks.
 //
 // Work is split statically by the caller (thread t of T takes the same index range every
 // step), so the partition, like the results, is a pure function of (n, T).
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <thread>
 #include <vector>
@@ -51,6 +52,7 @@ class Team {
   void wait_until_changed(std::atomic<std::uint32_t>& word, std::uint32_t seen);
 
   int size_;
+  std::chrono::microseconds spin_;
   std::vector<std::thread> threads_;
   void (*fn_)(void*, int) = nullptr;
   void* ctx_ = nullptr;
