@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <iostream>
+#include <string_view>
 
 #include "segmix/io/atomic_output.hpp"
 
@@ -26,17 +28,32 @@ config::Case load_case(const CommonOptions& opts) {
   return c;
 }
 
+namespace {
+// Under mpirun every rank runs the same command; only the first one reports, so a bad input
+// gives one message, not one per rank. (Read from the launcher's environment: no MPI call.)
+bool is_first_rank() {
+  for (const char* var : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}) {
+    if (const char* v = std::getenv(var)) return std::string_view(v) == "0";
+  }
+  return true;
+}
+std::ostream& report() {
+  static std::ostream null_stream(nullptr);
+  return is_first_rank() ? std::cerr : null_stream;
+}
+}  // namespace
+
 int guarded(const std::function<int()>& body) {
   try {
     return body();
   } catch (const config::InputError& e) {
-    std::cerr << "segmix: error: " << e.what() << '\n';
+    report() << "segmix: error: " << e.what() << '\n';
     return config::kExitBadInput;
   } catch (const NumericalFailure& e) {
-    std::cerr << "segmix: numerical failure: " << e.what() << '\n';
+    report() << "segmix: numerical failure: " << e.what() << '\n';
     return kExitNumericalFailure;
   } catch (const std::exception& e) {
-    std::cerr << "segmix: internal error: " << e.what() << '\n';
+    report() << "segmix: internal error: " << e.what() << '\n';
     return kExitInternalError;
   }
 }
