@@ -103,6 +103,7 @@ CvodeBdf::CvodeBdf(const TridiagonalOperator& op, std::span<const double> c0, do
   check_flag(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   if (options.max_step > 0) check_flag(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");
   m.A.reset(SUNBandMatrix(n, 1, 1, ctx));
+  if (m.A && options.optimized_vector_ops) detail::install_fast_band_ops(m.A.get());
   m.LS.reset(options.linear_solver == LinearSolverKind::Thomas
                  ? detail::make_tridiagonal_solver(m.y.get(), ctx)
                  : SUNLinSol_Band(m.y.get(), m.A.get(), ctx));

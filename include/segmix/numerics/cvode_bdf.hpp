@@ -23,7 +23,8 @@ struct CvodeOptions {
   double max_step = 0.0;          // s, 0 = unlimited
   bool analytic_jacobian = true;  // false: CVODE's difference-quotient band Jacobian
   LinearSolverKind linear_solver = LinearSolverKind::Thomas;
-  /// Replace NVECTOR_SERIAL's hot operations by segmix's optimised kernels (the Debian build of
+  /// Replace NVECTOR_SERIAL's hot operations and the band matrix's copy/zero/shift by segmix's
+  /// optimised kernels (the Debian build of
   /// SUNDIALS is unoptimised; detail/fast_serial_kernels.hpp). false = SUNDIALS' own.
   bool optimized_vector_ops = true;
 };

@@ -16,9 +16,17 @@ inline double* data(N_Vector v) { return NV_DATA_S(v); }
 // are safe for vectorisation; partial overlaps never occur between N_Vectors. SEGMIX_IVDEP
 // tells the compiler so; without it the possible aliasing keeps the loops scalar.
 #define SEGMIX_IVDEP _Pragma("GCC ivdep")
+// The hottest kernels are compiled twice, for AVX2 and for baseline x86-64, and the loader picks
+// the one the processor supports (GCC function multi-versioning): no -march flag is needed.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SEGMIX_MULTIVERSION __attribute__((target_clones("avx2", "default")))
+#else
+#define SEGMIX_MULTIVERSION
+#endif
 inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
 
-void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
+SEGMIX_MULTIVERSION void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y,
+                                    N_Vector z) {
   const double *xd = data(x), *yd = data(y);
   double* zd = data(z);
   const auto n = length(z);
@@ -38,7 +46,7 @@ void divide(N_Vector x, N_Vector y, N_Vector z) {
   SEGMIX_IVDEP
   for (sunindextype i = 0, n = length(z); i < n; ++i) zd[i] = xd[i] / yd[i];
 }
-void scale(sunrealtype c, N_Vector x, N_Vector z) {
+SEGMIX_MULTIVERSION void scale(sunrealtype c, N_Vector x, N_Vector z) {
   const double* xd = data(x);
   double* zd = data(z);
   SEGMIX_IVDEP
@@ -74,7 +82,7 @@ sunrealtype max_norm(N_Vector x) {
   for (sunindextype i = 0, n = length(x); i < n; ++i) m = std::max(m, std::fabs(xd[i]));
   return m;
 }
-sunrealtype wsqrsum(N_Vector x, N_Vector w) {
+SEGMIX_MULTIVERSION sunrealtype wsqrsum(N_Vector x, N_Vector w) {
   const double *xd = data(x), *wd = data(w);
   double s = 0.0;
   for (sunindextype i = 0, n = length(x); i < n; ++i) {
@@ -112,7 +120,7 @@ booleantype inv_test(N_Vector x, N_Vector z) {
   return ok ? SUNTRUE : SUNFALSE;
 }
 // z = sum_k c_k X_k; z may alias X_0, which is safe element by element.
-int linear_combination(int nv, sunrealtype* c, N_Vector* X, N_Vector z) {
+SEGMIX_MULTIVERSION int linear_combination(int nv, sunrealtype* c, N_Vector* X, N_Vector z) {
   double* zd = data(z);
   const auto n = length(z);
   const double* x0 = data(X[0]);
@@ -127,7 +135,8 @@ int linear_combination(int nv, sunrealtype* c, N_Vector* X, N_Vector z) {
   return 0;
 }
 // Z_k = a_k x + Y_k.
-int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+SEGMIX_MULTIVERSION int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y,
+                                        N_Vector* Z) {
   const double* xd = data(x);
   const auto n = length(x);
   for (int k = 0; k < nv; ++k) {
@@ -138,6 +147,37 @@ int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z
     for (sunindextype i = 0; i < n; ++i) zd[i] = ak * xd[i] + yd[i];
   }
   return 0;
+}
+
+// ---- band-matrix operations ---------------------------------------------------------------
+// CVLS copies, zeroes and shifts the Jacobian (SUNMatCopy, SUNMatZero, SUNMatScaleAddI) at every
+// linear-solver setup; the library's versions are unoptimised like its vector kernels.
+
+bool same_shape(SUNMatrix A, SUNMatrix B) {
+  return SM_COLUMNS_B(A) == SM_COLUMNS_B(B) && SM_UBAND_B(A) == SM_UBAND_B(B) &&
+         SM_LBAND_B(A) == SM_LBAND_B(B) && SM_SUBAND_B(A) == SM_SUBAND_B(B);
+}
+int band_zero(SUNMatrix A) {
+  std::fill_n(SM_DATA_B(A), SM_LDATA_B(A), 0.0);
+  return 0;
+}
+int band_copy(SUNMatrix A, SUNMatrix B) {               // B = A
+  if (!same_shape(A, B)) return SUNMatCopy_Band(A, B);  // the library handles reshaping
+  std::copy_n(SM_DATA_B(A), SM_LDATA_B(A), SM_DATA_B(B));
+  return 0;
+}
+int band_scale_add_identity(sunrealtype c, SUNMatrix A) {  // A = c A + I
+  double* d = SM_DATA_B(A);
+  const auto n = SM_LDATA_B(A);
+  for (sunindextype i = 0; i < n; ++i) d[i] *= c;
+  for (sunindextype j = 0; j < SM_COLUMNS_B(A); ++j) SM_ELEMENT_B(A, j, j) += 1.0;
+  return 0;
+}
+SUNMatrix band_clone(SUNMatrix A) {  // clones (CVLS's saved Jacobian) get the same fast ops
+  SUNMatrix B = SUNBandMatrixStorage(SM_COLUMNS_B(A), SM_UBAND_B(A), SM_LBAND_B(A), SM_SUBAND_B(A),
+                                     A->sunctx);
+  if (B) install_fast_band_ops(B);
+  return B;
 }
 
 // ---- tridiagonal direct solver --------------------------------------------------------------
@@ -230,6 +270,13 @@ void install_fast_serial_ops(N_Vector v) {
   ops->nvinvtestlocal = inv_test;
   ops->nvlinearcombination = linear_combination;
   ops->nvscaleaddmulti = scale_add_multi;
+}
+
+void install_fast_band_ops(SUNMatrix A) {
+  A->ops->zero = band_zero;
+  A->ops->copy = band_copy;
+  A->ops->scaleaddi = band_scale_add_identity;
+  A->ops->clone = band_clone;
 }
 
 SUNLinearSolver make_tridiagonal_solver(N_Vector, SUNContext ctx) {

@@ -9,12 +9,16 @@
 // SUNLinearSolver; the integrator's logic is untouched, and the results agree to round-off.
 
 #include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_matrix.h>
 #include <sundials/sundials_nvector.h>
 
 namespace segmix::numerics::detail {
 
 /// Install the optimised kernels into serial vector `v` (and hence into all its clones).
 void install_fast_serial_ops(N_Vector v);
+
+/// Install optimised zero / copy / scale-add-identity / clone operations into band matrix `A`.
+void install_fast_band_ops(SUNMatrix A);
 
 /// A direct solver for the tridiagonal systems (I - gamma J) x = b, J stored in a SUNBandMatrix
 /// with mu = ml = 1. LU without pivoting: I - gamma J is column diagonally dominant here
