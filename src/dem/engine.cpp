@@ -278,10 +278,12 @@ void Engine::update_top_wall() {
   double s = 0.0;
   for (std::size_t i = 0; i < n; ++i) s += TOPF[i];
   wall_.force = s;
-  if (wall_.mass > 0.0) {
+  if (wall_.mass > 0.0 && !wall_.fixed) {
     const double fy = wall_.force - wall_.mass * params_.gravity;
-    wall_.vy += fy / wall_.mass * params_.dt;
-    wall_.y += wall_.vy * params_.dt;
+    const double dt = params_.dt;
+    // Symplectic Euler; the optional settling drag -M damping vy is taken implicitly.
+    wall_.vy = (wall_.vy + fy / wall_.mass * dt) / (1.0 + wall_.damping * dt);
+    wall_.y += wall_.vy * dt;
   }
 }
 

@@ -23,6 +23,9 @@ struct Spec {
   std::int32_t species;
 };
 
+/// 1/s, drag rate on the top wall while it settles onto the bed (see check_settled).
+constexpr double kSettleWallDamping = 200.0;
+
 std::int64_t steps_for(double seconds, double dt) {
   return std::max<std::int64_t>(1, std::llround(seconds / dt));
 }
@@ -179,6 +182,7 @@ ShearCell::ShearCell(const config::Case& c, const DemParams& d)
   wall.mass = c.overburden() * area() / c.flow.gravity;
   wall.vy = 0.0;
   wall.ux = 0.0;
+  wall.fixed = true;  // settling stage 1
   recompute_totals();
   shear_steps_total_ = steps_for(c.run.t_end, dt);
   sample_every_ = steps_for(d.sample_interval, dt);
@@ -225,7 +229,25 @@ void ShearCell::check_settled() {
   const double n = static_cast<double>(p.size());
   const double ke = engine_.kinetic_energy() + 0.5 * wall.mass * wall.vy * wall.vy;
   const double scale = (particle_mass_ / n) * case_.flow.gravity * case_.mixture.d_bar();
-  if (t >= 0.05 && ke / n < dem_.settle_tolerance * scale) {
+  const bool calm = ke / n < dem_.settle_tolerance * scale;
+  if (settle_stage_ == 0 && t >= 0.05 && calm) {
+    // Stage 2: lower the wall onto the highest particle, at rest, and release it.
+    double top = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.y[i] + p.radius[i]);
+    TopWall& w = engine_.top_wall();
+    w.y = top;
+    w.vy = 0.0;
+    w.fixed = false;
+    // The wall on the bed is a heavy mass on soft springs (the wall contacts' stiffness scales
+    // with the particles' mass): a lightly damped oscillation of period ~20 ms at
+    // P = 20 rho_B g h that would take seconds to decay. A drag of rate 1/(5 ms) on the wall,
+    // while settling only, removes it within a few periods.
+    w.damping = kSettleWallDamping;
+    settle_stage_ = 1;
+    release_time_ = t;
+    return;
+  }
+  if (settle_stage_ == 1 && t >= release_time_ + 0.02 && calm) {
     meas_.settle_time = t;
     double fb = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) fb += p.bottom_force[i];
@@ -248,6 +270,7 @@ void ShearCell::start_shear() {
   shear_start_step_ = engine_.steps();
   TopWall& wall = engine_.top_wall();
   h_shear_ = wall.y;
+  wall.damping = 0.0;  // the sheared wall is free in y
   rho_B_ = particle_mass_ / (area() * h_shear_);
   const double gdot = case_.flow.shear_rate;
   wall.ux = gdot * h_shear_;
@@ -390,7 +413,8 @@ void ShearCell::recompute_totals() {
 }
 
 ShearCell::State ShearCell::state() const {
-  return {static_cast<std::int32_t>(phase_), shear_start_step_, h_shear_, rho_B_, fill_height_};
+  return {static_cast<std::int32_t>(phase_), shear_start_step_, h_shear_, rho_B_, fill_height_,
+          settle_stage_, release_time_};
 }
 
 void ShearCell::restore(const State& s) {
@@ -399,6 +423,8 @@ void ShearCell::restore(const State& s) {
   h_shear_ = s.h_shear;
   rho_B_ = s.rho_B;
   fill_height_ = s.fill_height;
+  settle_stage_ = s.settle_stage;
+  release_time_ = s.release_time;
   recompute_totals();
   // A restart with a longer run.t_end continues shearing a finished run.
   if (phase_ == Phase::Done && engine_.steps() - shear_start_step_ < shear_steps_total_)

@@ -23,7 +23,7 @@
 
 namespace segmix::dem {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: two-stage settling state
 
 /// Where a run's parameters came from, stored in its checkpoints.
 struct CaseOrigin {

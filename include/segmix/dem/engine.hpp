@@ -73,6 +73,8 @@ struct TopWall {
   double ux = 0.0;     // m/s, imposed streamwise velocity
   double mass = 0.0;   // kg, M = P l w / g
   double force = 0.0;  // N, y-force of the particles on the wall at the last evaluation
+  bool fixed = false;  // held in place (not integrated), e.g. while the bed first settles
+  double damping = 0.0;  // 1/s, drag rate on vy (implicit), used only while settling; default 0
 };
 
 /// Streamwise stabilising force F_x = A_i (gdot y - u_x), A_i = k_A P(y) d_i^2/(gdot d_bar),

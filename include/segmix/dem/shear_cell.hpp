@@ -5,6 +5,14 @@
 // with the measurements of issue 3 item 5 sampled on a fixed step schedule (so a restarted run
 // samples at exactly the same steps as an uninterrupted one).
 //
+//   Settling, in two stages: (1) the particles settle under gravity with the top wall held at
+//   the fill height; (2) the wall is placed at rest on the highest particle and released with
+//   its full weight (with a drag on the wall's vertical motion while settling only), and the
+//   bed settles again. Dropping a wall of mass M = P l w / g from the
+//   fill height instead would hit the bed at ~0.7 m/s; at P = 20 rho_B g h that impact
+//   overlaps particles by more than a quarter of their radius (the wall contact's stiffness
+//   is set by the particle's mass, MODEL.md section 6).
+//
 //   Box: periodic in x (l) and z (w); bottom wall fixed at y = 0; top wall of mass
 //   M = P l w / g, free in y, translating at U = gdot h_s in x, where h_s is the wall height
 //   when shear starts. Stabilising force F_x = k_A P(y) d_i^2/(gdot d_bar) (gdot y - u_x) with
@@ -100,6 +108,8 @@ class ShearCell {
     double h_shear = 0.0;
     double rho_B = 0.0;
     double fill_height = 0.0;
+    std::int32_t settle_stage = 0;
+    double release_time = 0.0;
   };
   State state() const;
   void restore(const State& s);
@@ -124,6 +134,8 @@ class ShearCell {
   std::int64_t sample_every_ = 1, output_every_ = 1, settle_check_every_ = 1;
   double h_shear_ = 0.0;
   double rho_B_ = 0.0;
+  std::int32_t settle_stage_ = 0;  // 0: wall held above the bed; 1: wall resting on it
+  double release_time_ = 0.0;      // s, when the wall was lowered onto the bed
   double particle_volume_ = 0.0, particle_mass_ = 0.0;
   std::array<std::vector<double>, 5> scratch_;
 };
