@@ -182,7 +182,7 @@ void register_dem(CLI::App& app, int& exit_status) {
                   "Write periodic checkpoints here (default: dem.checkpoint, else the --restart "
                   "file, else FILE.h5.ckpt beside -o)")
       ->type_name("FILE");
-  sub->add_option("--threads", o->threads, "OpenMP threads (default: dem.threads; 0 = all cores)");
+  sub->add_option("--threads", o->threads, "Threads of the time step (default: dem.threads; 0 = all cores)");
   sub->add_flag("--quiet", o->quiet, "No progress lines on stderr");
   sub->add_flag("--dry-run", o->dry_run,
                 "Validate the case and fill the box, print the particle count and run size as "
