@@ -2,9 +2,7 @@
 add_executable(segmix-bench segmix_bench.cpp)
 target_link_libraries(segmix-bench PRIVATE segmix_core benchmark::benchmark segmix_warnings)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
-  add_subdirectory(dem)
-endif()
+add_subdirectory(dem)
 
 # The 2D solver's benchmark (400 x 100, 1 and 2 ranks).
 add_subdirectory(numerics2d)

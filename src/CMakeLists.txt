@@ -16,6 +16,8 @@ add_library(segmix_core
   numerics/continuum_1d.cpp
 )
 add_library(segmix::core ALIAS segmix_core)
+# Installed as segmix::core, the same name as the in-tree alias.
+set_target_properties(segmix_core PROPERTIES EXPORT_NAME core)
 target_include_directories(segmix_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -27,11 +29,7 @@ target_link_libraries(segmix_core
   PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
 
 # The DEM module (src/dem) defines segmix_dem.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
-  add_subdirectory(dem)
-else()
-  add_library(segmix_dem INTERFACE)
-endif()
+add_subdirectory(dem)
 
 # The 2D solver (src/numerics2d) defines segmix_2d.
 add_subdirectory(numerics2d)
@@ -45,6 +43,7 @@ add_library(segmix_cli
   cli/cmd_dem.cpp
 )
 add_library(segmix::cli ALIAS segmix_cli)
+set_target_properties(segmix_cli PROPERTIES EXPORT_NAME cli)
 target_link_libraries(segmix_cli PUBLIC segmix_core segmix_dem segmix_2d CLI11::CLI11
                       PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
 

@@ -20,9 +20,7 @@ target_compile_definitions(segmix_cli_tests PRIVATE
 add_dependencies(segmix_cli_tests segmix)
 gtest_discover_tests(segmix_cli_tests PROPERTIES LABELS "cli" DISCOVERY_TIMEOUT 60)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dem/CMakeLists.txt)
-  add_subdirectory(dem)
-endif()
+add_subdirectory(dem)
 
 # The 2D solver's tests (label "2d"), including the 1-vs-2-rank agreement under mpirun.
 add_subdirectory(numerics2d)

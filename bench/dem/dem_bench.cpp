@@ -104,17 +104,21 @@ int main(int argc, char** argv) {
       }
       return argv[++a];
     };
-    if (arg == "--state") state = next();
-    else if (arg == "--steps") steps = std::stol(next());
-    else if (arg == "--threads") threads = parse_list(next());
+    if (arg == "--state")
+      state = next();
+    else if (arg == "--steps")
+      steps = std::stol(next());
+    else if (arg == "--threads")
+      threads = parse_list(next());
     else if (arg == "--cells") {
       cells.clear();
       std::stringstream ss(next());
       std::string item;
       while (std::getline(ss, item, ',')) cells.push_back(item);
     } else {
-      std::fprintf(stderr, "usage: segmix-dem-bench [--state FILE] [--steps N] [--threads 1,2] "
-                           "[--cells small,large]\n");
+      std::fprintf(stderr,
+                   "usage: segmix-dem-bench [--state FILE] [--steps N] [--threads 1,2] "
+                   "[--cells small,large]\n");
       return 1;
     }
   }
@@ -146,27 +150,27 @@ int main(int argc, char** argv) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double n = static_cast<double>(e.particles().size());
       const double rate = n * static_cast<double>(n_steps) / wall;
-      std::printf("{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"steps\": %ld, "
-                  "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
-                  "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
-                  "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f}\n",
-                  which.c_str(), e.particles().size(), nt, n_steps, wall, rate, rate / nt,
-                  static_cast<double>(e.memory_bytes()) / n,
-                  static_cast<long long>(e.rebuilds() - r0),
-                  [&] {
-                    const auto& p = e.particles();
-                    const auto& nl = e.neighbours();
-                    long cnt = 0;
-                    for (std::size_t i = 0; i < p.size(); ++i)
-                      for (auto k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-                        const std::size_t j = nl.neighbour[k];
-                        const double dx = e.wrap_dx(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j],
-                                     dz = e.wrap_dz(p.z[i] - p.z[j]);
-                        if (dx * dx + dy * dy + dz * dz < std::pow(p.radius[i] + p.radius[j], 2)) ++cnt;
-                      }
-                    return static_cast<double>(cnt) / n;
-                  }(),
-                  static_cast<double>(e.neighbours().neighbour.size()) / n);
+      std::printf(
+          "{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"steps\": %ld, "
+          "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
+          "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
+          "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f}\n",
+          which.c_str(), e.particles().size(), nt, n_steps, wall, rate, rate / nt,
+          static_cast<double>(e.memory_bytes()) / n, static_cast<long long>(e.rebuilds() - r0),
+          [&] {
+            const auto& p = e.particles();
+            const auto& nl = e.neighbours();
+            long cnt = 0;
+            for (std::size_t i = 0; i < p.size(); ++i)
+              for (auto k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+                const std::size_t j = nl.neighbour[k];
+                const double dx = e.wrap_dx(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j],
+                             dz = e.wrap_dz(p.z[i] - p.z[j]);
+                if (dx * dx + dy * dy + dz * dz < std::pow(p.radius[i] + p.radius[j], 2)) ++cnt;
+              }
+            return static_cast<double>(cnt) / n;
+          }(),
+          static_cast<double>(e.neighbours().neighbour.size()) / n);
       std::fflush(stdout);
     }
   }

@@ -5,18 +5,18 @@
 //
 // The case's shared sections (mixture, flow, initial, run) are parsed by config::parse_case
 // exactly as for the continuum solver; the [dem] section by dem::parse_dem_params on a second
-// reader over the [dem] table alone (and the dem.* overrides), which rejects unknown [dem] keys. Exit statuses as for every
-// subcommand (common.hpp); an interrupted run (SIGINT/SIGTERM) exits with 128 + signal after
-// writing its checkpoint.
+// reader over the [dem] table alone (and the dem.* overrides), which rejects unknown [dem] keys.
+// Exit statuses as for every subcommand (common.hpp); an interrupted run (SIGINT/SIGTERM) exits
+// with 128 + signal after writing its checkpoint.
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <array>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <toml++/toml.h>
 #include <utility>
 
 #include "segmix/cli/common.hpp"
@@ -53,14 +53,16 @@ int run_dem(const DemOptions& o) {
   dem::CaseOrigin origin;
   if (o.restart) {
     if (o.common.case_path)
-      throw config::InputError("--restart", "", "give either CASE or --restart, not both (the "
-                                                "checkpoint carries its case)");
+      throw config::InputError("--restart", "",
+                               "give either CASE or --restart, not both (the "
+                               "checkpoint carries its case)");
     origin = dem::read_checkpoint_origin(*o.restart);
     origin.overrides.insert(origin.overrides.end(), o.common.overrides.begin(),
                             o.common.overrides.end());
   } else if (o.common.case_path) {
     std::ifstream in(*o.common.case_path);
-    if (!in) throw config::InputError(o.common.case_path->string(), "", "cannot open the case file");
+    if (!in)
+      throw config::InputError(o.common.case_path->string(), "", "cannot open the case file");
     std::ostringstream ss;
     ss << in.rdbuf();
     origin.text = ss.str();
@@ -111,16 +113,23 @@ int run_dem(const DemOptions& o) {
   dem::RunOptions ro;
   ro.output = o.common.h5_output;
   ro.restart = o.restart;
-  if (o.checkpoint) ro.checkpoint = o.checkpoint;
-  else if (!d.checkpoint.empty()) ro.checkpoint = std::filesystem::path(d.checkpoint);
-  else if (o.restart) ro.checkpoint = o.restart;
-  else if (o.common.h5_output) ro.checkpoint = std::filesystem::path(o.common.h5_output->string() + ".ckpt");
+  if (o.checkpoint)
+    ro.checkpoint = o.checkpoint;
+  else if (!d.checkpoint.empty())
+    ro.checkpoint = std::filesystem::path(d.checkpoint);
+  else if (o.restart)
+    ro.checkpoint = o.restart;
+  else if (o.common.h5_output)
+    ro.checkpoint = std::filesystem::path(o.common.h5_output->string() + ".ckpt");
   if (ro.checkpoint) io::check_output_path(*ro.checkpoint, "--checkpoint");
   if (d.snapshot_interval > 0.0) {
-    if (!d.snapshot_prefix.empty()) ro.snapshot_prefix = d.snapshot_prefix;
+    if (!d.snapshot_prefix.empty())
+      ro.snapshot_prefix = d.snapshot_prefix;
     else if (o.common.h5_output)
-      ro.snapshot_prefix = (o.common.h5_output->parent_path() / o.common.h5_output->stem()).string() + "_snap";
-    else ro.snapshot_prefix = "segmix_dem_snap";
+      ro.snapshot_prefix =
+          (o.common.h5_output->parent_path() / o.common.h5_output->stem()).string() + "_snap";
+    else
+      ro.snapshot_prefix = "segmix_dem_snap";
   }
   ro.progress = !o.quiet;
   ro.resolved_case = r1.resolved_toml();
@@ -182,7 +191,8 @@ void register_dem(CLI::App& app, int& exit_status) {
                   "Write periodic checkpoints here (default: dem.checkpoint, else the --restart "
                   "file, else FILE.h5.ckpt beside -o)")
       ->type_name("FILE");
-  sub->add_option("--threads", o->threads, "Threads of the time step (default: dem.threads; 0 = all cores)");
+  sub->add_option("--threads", o->threads,
+                  "Threads of the time step (default: dem.threads; 0 = all cores)");
   sub->add_flag("--quiet", o->quiet, "No progress lines on stderr");
   sub->add_flag("--dry-run", o->dry_run,
                 "Validate the case and fill the box, print the particle count and run size as "

@@ -73,8 +73,8 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& ext
   std::optional<TransientH5> h5;
   if (opts.h5_output) h5.emplace(*opts.h5_output, c, grid);
   std::size_t rows = 0;
-  numerics::TransientOutcome r = numerics::run_transient_case(
-      c, [&](double t, std::span<const double> profile) {
+  numerics::TransientOutcome r =
+      numerics::run_transient_case(c, [&](double t, std::span<const double> profile) {
         if (h5) h5->append(t, profile, numerics::segregation_index(grid, profile));
         ++rows;
       });
@@ -98,8 +98,8 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& ext
                   {"err_test_fails", r.stats.err_test_fails}};
     std::cout << j.dump() << '\n';
   } else {
-    fmt::print("segmix run: {} ({} start, {} cells)\n", c.source,
-               config::to_string(c.initial.kind), grid.cells);
+    fmt::print("segmix run: {} ({} start, {} cells)\n", c.source, config::to_string(c.initial.kind),
+               grid.cells);
     fmt::print("  {:>10}  {:>10}\n", "t [s]", "yR");
     const std::size_t stride = std::max<std::size_t>(1, r.times.size() / 10);
     for (std::size_t k = 0; k < r.times.size(); k += stride) {
@@ -123,7 +123,8 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& ext
 void register_run(CLI::App& app, int& exit_status) {
   auto opts = std::make_shared<CommonOptions>();
   auto* sub = app.add_subcommand(
-      "run", "Transient from [initial] (mixed, rising_top, rising_bottom or a profile) to run.t_end");
+      "run",
+      "Transient from [initial] (mixed, rising_top, rising_bottom or a profile) to run.t_end");
   add_common_options(*sub, *opts);
   // Arguments CLI11 does not know (PETSc's -ksp_type gmres, -log_view, ...) are kept for
   // PETSc: give them after CASE.

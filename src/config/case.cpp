@@ -13,12 +13,18 @@ std::string_view to_string(MixtureKind k) { return k == MixtureKind::Size ? "siz
 std::string_view to_string(PressureMode m) { return m == PressureMode::Mean ? "mean" : "local"; }
 std::string_view to_string(InitialKind k) {
   switch (k) {
-    case InitialKind::Mixed: return "mixed";
-    case InitialKind::RisingTop: return "rising_top";
-    case InitialKind::RisingBottom: return "rising_bottom";
-    case InitialKind::Profile: return "profile";
-    case InitialKind::Patch: return "patch";
-    case InitialKind::LateralHalf: return "lateral_half";
+    case InitialKind::Mixed:
+      return "mixed";
+    case InitialKind::RisingTop:
+      return "rising_top";
+    case InitialKind::RisingBottom:
+      return "rising_bottom";
+    case InitialKind::Profile:
+      return "profile";
+    case InitialKind::Patch:
+      return "patch";
+    case InitialKind::LateralHalf:
+      return "lateral_half";
   }
   return "?";
 }
@@ -52,7 +58,7 @@ double Case::segregation_prefactor() const {
 
 physics::SegregationFieldParams Case::segregation_field_params() const {
   return {segregation_prefactor(), overburden(), rho_B(), flow.gravity, flow.height,
-          model.pressure, p_crit()};
+          model.pressure,          p_crit()};
 }
 
 namespace {
@@ -114,12 +120,14 @@ FlowParams parse_flow(CaseReader& r) {
   f.overburden = r.optional_double("flow.overburden");
   f.overburden_lithostatic = r.optional_double("flow.overburden_lithostatic");
   if (f.overburden && f.overburden_lithostatic) {
-    r.fail("flow.overburden", "give exactly one of flow.overburden (Pa) and "
-                              "flow.overburden_lithostatic (multiples of rho_B g h), not both");
+    r.fail("flow.overburden",
+           "give exactly one of flow.overburden (Pa) and "
+           "flow.overburden_lithostatic (multiples of rho_B g h), not both");
   }
   if (!f.overburden && !f.overburden_lithostatic) {
-    r.fail("flow.overburden", "required: give flow.overburden (Pa) or "
-                              "flow.overburden_lithostatic (multiples of rho_B g h)");
+    r.fail("flow.overburden",
+           "required: give flow.overburden (Pa) or "
+           "flow.overburden_lithostatic (multiples of rho_B g h)");
   }
   if (f.overburden) non_negative(r, "flow.overburden", *f.overburden);
   if (f.overburden_lithostatic) {
@@ -190,13 +198,12 @@ RunParams parse_run(CaseReader& r) {
   p.t_end = positive(r, "run.t_end", r.get_double("run.t_end", 50.0));
   p.output_interval = positive(r, "run.output_interval", r.get_double("run.output_interval", 0.5));
   if (p.output_interval > p.t_end) {
-    r.fail("run.output_interval", fmt::format("= {} exceeds run.t_end = {}",
-                                              format_value(p.output_interval),
-                                              format_value(p.t_end)));
+    r.fail("run.output_interval",
+           fmt::format("= {} exceeds run.t_end = {}", format_value(p.output_interval),
+                       format_value(p.t_end)));
   }
   return p;
 }
-
 
 // The keys of the 2D solver (numerics.dimension = 2): numerics.x_boundary, numerics.limiter,
 // [velocity], the patch / lateral_half initial kinds. With dimension 1 each of them is an error,
@@ -215,19 +222,26 @@ void parse_2d(CaseReader& r, Case& c) {
     if (kind_2d) r.fail("initial.kind", "patch and lateral_half need numerics.dimension = 2");
     return;
   }
-  if (!r.has("numerics.cells_x")) r.fail("numerics.cells_x", "required with numerics.dimension = 2");
-  if (!c.flow.length) r.fail("flow.length", "required with numerics.dimension = 2 (the x period, m)");
+  if (!r.has("numerics.cells_x"))
+    r.fail("numerics.cells_x", "required with numerics.dimension = 2");
+  if (!c.flow.length)
+    r.fail("flow.length", "required with numerics.dimension = 2 (the x period, m)");
   if (c.initial.kind == InitialKind::Profile) {
-    r.fail("initial.kind", "\"profile\" (a y-profile) is 1D only; in 2D use mixed, rising_top, "
-                           "rising_bottom, patch or lateral_half");
+    r.fail("initial.kind",
+           "\"profile\" (a y-profile) is 1D only; in 2D use mixed, rising_top, "
+           "rising_bottom, patch or lateral_half");
   }
   auto& nm = c.numerics;
-  nm.x_boundary = static_cast<n2::XBoundary>(r.get_choice("numerics.x_boundary", n2::kXBoundaryNames, "periodic"));
-  nm.limiter = static_cast<n2::Limiter>(r.get_choice("numerics.limiter", n2::kLimiterNames, "van_leer"));
+  nm.x_boundary = static_cast<n2::XBoundary>(
+      r.get_choice("numerics.x_boundary", n2::kXBoundaryNames, "periodic"));
+  nm.limiter =
+      static_cast<n2::Limiter>(r.get_choice("numerics.limiter", n2::kLimiterNames, "van_leer"));
 
   auto& v = c.velocity;
-  v.kind = static_cast<n2::VelocityKind>(r.get_choice("velocity.kind", n2::kVelocityKindNames, "simple_shear"));
-  const bool has_speed = v.kind == n2::VelocityKind::Uniform || v.kind == n2::VelocityKind::Cellular;
+  v.kind = static_cast<n2::VelocityKind>(
+      r.get_choice("velocity.kind", n2::kVelocityKindNames, "simple_shear"));
+  const bool has_speed =
+      v.kind == n2::VelocityKind::Uniform || v.kind == n2::VelocityKind::Cellular;
   if (has_speed) {
     v.speed = r.require_double("velocity.speed");
     if (!std::isfinite(v.speed)) r.fail("velocity.speed", "must be finite");
@@ -247,10 +261,11 @@ void parse_2d(CaseReader& r, Case& c) {
   }
   if (nm.x_boundary == n2::XBoundary::Walled &&
       (v.kind == n2::VelocityKind::SimpleShear || v.kind == n2::VelocityKind::Uniform)) {
-    r.fail("numerics.x_boundary", fmt::format("= \"walled\" would block the flow of velocity.kind = "
-                                              "\"{}\" through x = 0 and x = l; use \"periodic\", or "
-                                              "velocity.kind = \"none\", \"cellular\" or \"file\"",
-                                              n2::to_string(v.kind)));
+    r.fail("numerics.x_boundary",
+           fmt::format("= \"walled\" would block the flow of velocity.kind = "
+                       "\"{}\" through x = 0 and x = l; use \"periodic\", or "
+                       "velocity.kind = \"none\", \"cellular\" or \"file\"",
+                       n2::to_string(v.kind)));
   }
 
   auto& in = c.initial;
@@ -262,17 +277,20 @@ void parse_2d(CaseReader& r, Case& c) {
     in.patch_y = r.get_double("initial.patch_y", 0.5 * h);
     in.patch_c = r.get_double("initial.patch_c", 1.0);
     if (!(in.patch_c >= 0.0 && in.patch_c <= 1.0)) {
-      r.fail("initial.patch_c", fmt::format("must lie in [0, 1], got {}", format_value(in.patch_c)));
+      r.fail("initial.patch_c",
+             fmt::format("must lie in [0, 1], got {}", format_value(in.patch_c)));
     }
     if (!(in.patch_x - 0.5 * in.patch_width >= 0.0 && in.patch_x + 0.5 * in.patch_width <= l)) {
-      r.fail("initial.patch_x", fmt::format("the patch [{}, {}] must lie inside 0 <= x <= flow.length = {}",
-                                            format_value(in.patch_x - 0.5 * in.patch_width),
-                                            format_value(in.patch_x + 0.5 * in.patch_width), format_value(l)));
+      r.fail("initial.patch_x",
+             fmt::format("the patch [{}, {}] must lie inside 0 <= x <= flow.length = {}",
+                         format_value(in.patch_x - 0.5 * in.patch_width),
+                         format_value(in.patch_x + 0.5 * in.patch_width), format_value(l)));
     }
     if (!(in.patch_y - 0.5 * in.patch_height >= 0.0 && in.patch_y + 0.5 * in.patch_height <= h)) {
-      r.fail("initial.patch_y", fmt::format("the patch [{}, {}] must lie inside 0 <= y <= flow.height = {}",
-                                            format_value(in.patch_y - 0.5 * in.patch_height),
-                                            format_value(in.patch_y + 0.5 * in.patch_height), format_value(h)));
+      r.fail("initial.patch_y",
+             fmt::format("the patch [{}, {}] must lie inside 0 <= y <= flow.height = {}",
+                         format_value(in.patch_y - 0.5 * in.patch_height),
+                         format_value(in.patch_y + 0.5 * in.patch_height), format_value(h)));
     }
   } else {
     for (auto k : {"initial.patch_x", "initial.patch_y", "initial.patch_width",
@@ -337,9 +355,9 @@ output_interval = 0.5
 
 Case load_case(const std::optional<std::filesystem::path>& path,
                std::span<const std::string> overrides) {
-  CaseReader reader = path ? CaseReader::from_file(*path, overrides)
-                           : CaseReader::from_string(default_case_toml(),
-                                                     std::string(kDefaultCaseName), overrides);
+  CaseReader reader =
+      path ? CaseReader::from_file(*path, overrides)
+           : CaseReader::from_string(default_case_toml(), std::string(kDefaultCaseName), overrides);
   return parse_case(reader);
 }
 

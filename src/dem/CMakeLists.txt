@@ -15,6 +15,8 @@ add_library(segmix_dem
   detail/team.cpp
 )
 add_library(segmix::dem ALIAS segmix_dem)
+# Installed as segmix::dem, the same name as the in-tree alias.
+set_target_properties(segmix_dem PROPERTIES EXPORT_NAME dem)
 target_include_directories(segmix_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(segmix_dem PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -102,9 +102,25 @@ CaseOrigin get_origin(Reader& r) {
 
 template <class Visit>
 void visit_measurements(Measurements& m, Visit&& v) {
-  for (auto* a : {&m.t, &m.yR, &m.wall_y, &m.wall_pressure, &m.bottom_pressure, &m.phi,
-                  &m.kinetic_energy, &m.msd, &m.profile_t, &m.c, &m.ux, &m.pressure, &m.phi_y,
-                  &m.w_vol_rising, &m.w_vol_total, &m.w_mass, &m.w_mom, &m.w_force, &m.dev_mass,
+  for (auto* a : {&m.t,
+                  &m.yR,
+                  &m.wall_y,
+                  &m.wall_pressure,
+                  &m.bottom_pressure,
+                  &m.phi,
+                  &m.kinetic_energy,
+                  &m.msd,
+                  &m.profile_t,
+                  &m.c,
+                  &m.ux,
+                  &m.pressure,
+                  &m.phi_y,
+                  &m.w_vol_rising,
+                  &m.w_vol_total,
+                  &m.w_mass,
+                  &m.w_mom,
+                  &m.w_force,
+                  &m.dev_mass,
                   &m.dev_mom})
     v(*a);
 }
@@ -119,9 +135,10 @@ Reader open_checkpoint(const std::filesystem::path& path) {
   std::uint32_t version;
   std::memcpy(&version, all.data() + 8, 4);
   if (version != kCheckpointVersion)
-    throw config::InputError(src, "", "checkpoint version " + std::to_string(version) +
-                                          ", this build reads version " +
-                                          std::to_string(kCheckpointVersion));
+    throw config::InputError(src, "",
+                             "checkpoint version " + std::to_string(version) +
+                                 ", this build reads version " +
+                                 std::to_string(kCheckpointVersion));
   std::uint64_t size;
   std::memcpy(&size, all.data() + 16, 8);
   if (all.size() != 24 + size + 8) throw config::InputError(src, "", "checkpoint is truncated");
@@ -167,7 +184,8 @@ void write_checkpoint(const std::filesystem::path& path, const ShearCell& cell,
   io::AtomicOutput out(path);
   {
     const int fd = ::open(out.temporary_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) throw std::runtime_error("cannot write checkpoint " + out.temporary_path().string());
+    if (fd < 0)
+      throw std::runtime_error("cannot write checkpoint " + out.temporary_path().string());
     std::string head(kMagic, 8);
     const std::uint32_t version = kCheckpointVersion, reserved = 0;
     const std::uint64_t size = payload.size(), sum = fnv1a(payload);
@@ -178,7 +196,8 @@ void write_checkpoint(const std::filesystem::path& path, const ShearCell& cell,
     auto write_all = [&](const char* d, std::size_t n) {
       while (n > 0 && ok) {
         const ssize_t k = ::write(fd, d, n);
-        if (k <= 0) ok = false;
+        if (k <= 0)
+          ok = false;
         else {
           d += k;
           n -= static_cast<std::size_t>(k);

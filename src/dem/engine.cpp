@@ -12,8 +12,12 @@
 namespace segmix::dem {
 
 Engine::Engine(EngineParams params, Particles particles, TopWall wall)
-    : params_(params), coef_(make_coefficients(params.law)), p_(std::move(particles)),
-      wall_(wall), half_l_(0.5 * params.length), half_w_(0.5 * params.width) {
+    : params_(params),
+      coef_(make_coefficients(params.law)),
+      p_(std::move(particles)),
+      wall_(wall),
+      half_l_(0.5 * params.length),
+      half_w_(0.5 * params.width) {
   if (!(params_.dt > 0.0)) throw std::invalid_argument("dem::Engine: dt must be > 0");
   if (!(params_.skin > 0.0)) throw std::invalid_argument("dem::Engine: skin must be > 0");
   if (params_.threads < 1) params_.threads = 1;
@@ -291,12 +295,14 @@ void Engine::rebuild_reverse_index() {
   const std::size_t n = p_.size();
   const std::size_t m = list_.neighbour.size();
   list_.rev_offset.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k) ++list_.rev_offset[static_cast<std::size_t>(list_.neighbour[k]) + 1];
+  for (std::size_t k = 0; k < m; ++k)
+    ++list_.rev_offset[static_cast<std::size_t>(list_.neighbour[k]) + 1];
   for (std::size_t j = 0; j < n; ++j) list_.rev_offset[j + 1] += list_.rev_offset[j];
   list_.rev_entry.resize(m);
   scratch_rev_.assign(list_.rev_offset.begin(), list_.rev_offset.end() - 1);
   for (std::size_t k = 0; k < m; ++k)
-    list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] = static_cast<std::int64_t>(k);
+    list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] =
+        static_cast<std::int64_t>(k);
   list_.pair.resize(m);
 }
 
@@ -343,7 +349,8 @@ void Engine::rebuild() {
   {
     // stable placement: scratch_i_ used as the running cursor per cell
     scratch_i_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) order_[scratch_i_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
+    for (std::size_t i = 0; i < n; ++i)
+      order_[scratch_i_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
   }
   // Reorder the particles by cell; the old list keeps old indices, order_ maps new -> old.
   p_.permute(order_, scratch_d_, scratch_i_);
@@ -464,8 +471,8 @@ void Engine::check_stability() const {
                         std::isfinite(p_.vy[i]) && std::isfinite(p_.vz[i]);
     std::ostringstream m;
     if (!finite) {
-      m << "dem: particle " << p_.id[i] << " has a non-finite position or velocity at t = "
-        << time_ << " s";
+      m << "dem: particle " << p_.id[i] << " has a non-finite position or velocity at t = " << time_
+        << " s";
       throw InstabilityError(m.str());
     }
     if ((params_.bottom_wall && p_.y[i] < 0.0) || (params_.top_wall && p_.y[i] > wall_.y)) {
@@ -493,16 +500,16 @@ void Engine::check_stability() const {
 double Engine::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t i = 0; i < p_.size(); ++i)
-    e += 0.5 * p_.mass[i] *
-         (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+    e += 0.5 * p_.mass[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
   return e;
 }
 
 std::size_t Engine::memory_bytes() const {
   std::size_t b = 0;
   auto& pp = const_cast<Particles&>(p_);
-  pp.for_each_array([&](std::vector<double>& a) { b += a.capacity() * sizeof(double); },
-                    [&](std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
+  pp.for_each_array(
+      [&](std::vector<double>& a) { b += a.capacity() * sizeof(double); },
+      [&](std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
   b += list_.offset.capacity() * sizeof(std::int64_t) +
        list_.neighbour.capacity() * sizeof(std::int32_t) + list_.spring.capacity() * sizeof(Vec3);
   b += list_.rev_offset.capacity() * sizeof(std::int64_t) +

@@ -68,7 +68,8 @@ void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double
       const double y_lo = i_upper ? p.y[j] : p.y[i], y_hi = i_upper ? p.y[i] : p.y[j];
       const double fy = i_upper ? f.force.y : -f.force.y;
       const int b0 = std::max(0, static_cast<int>(std::ceil(y_lo / bins.width - 0.5)));
-      const int b1 = std::min(bins.count - 1, static_cast<int>(std::floor(y_hi / bins.width - 0.5)));
+      const int b1 =
+          std::min(bins.count - 1, static_cast<int>(std::floor(y_hi / bins.width - 0.5)));
       for (int b = b0; b <= b1; ++b) force_y[b] += fy;
     }
   }

@@ -9,8 +9,8 @@
 
 namespace segmix::dem {
 
-void write_results_h5(const std::filesystem::path& path, const ShearCell& cell,
-                      const Summary& s, const RunInfo& info) {
+void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, const Summary& s,
+                      const RunInfo& info) {
   const Measurements& m = cell.measurements();
   io::H5Writer h5(path);
   h5.write("/series/t", m.t);
@@ -77,7 +77,8 @@ void write_snapshot_vtp(const std::filesystem::path& path, const Particles& p, d
       << fmt::format("{:.9g}", time) << "</DataArray></FieldData>\n";
     f << fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
     f << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i) f << fmt::format("{:.7g} {:.7g} {:.7g}\n", p.x[i], p.y[i], p.z[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      f << fmt::format("{:.7g} {:.7g} {:.7g}\n", p.x[i], p.y[i], p.z[i]);
     f << "</DataArray></Points>\n<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
     f << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i) f << fmt::format("{:.7g}\n", p.radius[i]);

@@ -42,8 +42,7 @@ DemParams parse_dem_params(config::CaseReader& r) {
   d.skin = positive(r, "dem.skin", r.get_double("dem.skin", 0.1));
   if (d.skin > 1.0) r.fail("dem.skin", "must be <= 1 (units of d_bar)");
   d.bin_width = non_negative(r, "dem.bin_width", r.get_double("dem.bin_width", 0.0));
-  d.sample_interval =
-      positive(r, "dem.sample_interval", r.get_double("dem.sample_interval", 0.01));
+  d.sample_interval = positive(r, "dem.sample_interval", r.get_double("dem.sample_interval", 0.01));
   d.checkpoint_interval =
       positive(r, "dem.checkpoint_interval", r.get_double("dem.checkpoint_interval", 0.5));
   d.checkpoint = r.get_string("dem.checkpoint", "");
@@ -51,11 +50,11 @@ DemParams parse_dem_params(config::CaseReader& r) {
       non_negative(r, "dem.snapshot_interval", r.get_double("dem.snapshot_interval", 0.0));
   d.snapshot_prefix = r.get_string("dem.snapshot_prefix", "");
   d.fill_fraction = positive(r, "dem.fill_fraction", r.get_double("dem.fill_fraction", 0.3));
-  if (d.fill_fraction > 0.45) r.fail("dem.fill_fraction", "must be <= 0.45 (random insertion jams)");
+  if (d.fill_fraction > 0.45)
+    r.fail("dem.fill_fraction", "must be <= 0.45 (random insertion jams)");
   d.settle_tolerance =
       positive(r, "dem.settle_tolerance", r.get_double("dem.settle_tolerance", 1e-6));
-  d.settle_max_time =
-      positive(r, "dem.settle_max_time", r.get_double("dem.settle_max_time", 3.0));
+  d.settle_max_time = positive(r, "dem.settle_max_time", r.get_double("dem.settle_max_time", 3.0));
   d.max_overlap = positive(r, "dem.max_overlap", r.get_double("dem.max_overlap", 0.2));
   if (d.max_overlap >= 1.0) r.fail("dem.max_overlap", "must be < 1 (fraction of the radius)");
   d.fit_start = non_negative(r, "dem.fit_start", r.get_double("dem.fit_start", 0.1));
@@ -72,12 +71,12 @@ void validate_for_dem(const config::Case& c, const DemParams& d, config::CaseRea
     r.fail(c.flow.overburden ? "flow.overburden" : "flow.overburden_lithostatic",
            "must be > 0 for the DEM (the top wall's mass is P l w / g)");
   if (c.initial.kind == config::InitialKind::Profile)
-    r.fail("initial.kind", "\"profile\" is not available in the DEM (use mixed, rising_top or "
-                           "rising_bottom)");
+    r.fail("initial.kind",
+           "\"profile\" is not available in the DEM (use mixed, rising_top or "
+           "rising_bottom)");
   const auto& m = c.mixture;
   const double poly = d.effective_polydispersity(m.kind);
-  const double d_max =
-      (m.kind == config::MixtureKind::Size ? m.d_L : m.d) * (1.0 + poly);
+  const double d_max = (m.kind == config::MixtureKind::Size ? m.d_L : m.d) * (1.0 + poly);
   const double cell = d_max + d.skin * m.d_bar();
   if (box_length(c) < 3.0 * cell)
     r.fail("flow.length", fmt::format("must be at least 3 (d_max + skin) = {} m for the DEM",

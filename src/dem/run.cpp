@@ -107,8 +107,9 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
     {
       std::FILE* f = std::fopen(out.temporary_path().c_str(), "w");
       if (!f) return;
-      std::fprintf(f, "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
-                      "<Collection>\n");
+      std::fprintf(f,
+                   "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
+                   "<Collection>\n");
       const std::string base = std::filesystem::path(opts.snapshot_prefix).filename().string();
       for (std::int64_t k = 0; k <= last; ++k)
         std::fprintf(f, "<DataSet timestep=\"%.9g\" file=\"%s_%06lld.vtp\"/>\n",
@@ -128,7 +129,8 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
       std::int64_t k = 0;
       for (; k < 64 && !cell.done(); ++k) {
         cell.step();
-        if (e.steps() % ckpt_every == 0 && opts.checkpoint) write_checkpoint(*opts.checkpoint, cell, origin);
+        if (e.steps() % ckpt_every == 0 && opts.checkpoint)
+          write_checkpoint(*opts.checkpoint, cell, origin);
         if (snap_every && cell.phase() != Phase::Settling && !opts.snapshot_prefix.empty() &&
             (e.steps() - cell.shear_start_step()) % snap_every == 0)
           snapshot();
@@ -155,18 +157,21 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
         last_progress = Clock::now();
         steps_at_progress = e.steps();
         const char* phase = cell.phase() == Phase::Settling ? "settling" : "shearing";
-        const double remaining =
-            cell.phase() == Phase::Settling
-                ? -1.0
-                : static_cast<double>(cell.shear_steps_total() -
-                                      (e.steps() - cell.shear_start_step())) / rate;
+        const double remaining = cell.phase() == Phase::Settling
+                                     ? -1.0
+                                     : static_cast<double>(cell.shear_steps_total() -
+                                                           (e.steps() - cell.shear_start_step())) /
+                                           rate;
         const std::string line = fmt::format(
             "segmix dem: {} t = {:.4g} s{}  {:.0f} steps/s ({:.3g} M particle-steps/s)  ETA {}",
             phase, cell.phase() == Phase::Settling ? e.time() : cell.sheared_time(),
             cell.phase() == Phase::Settling ? "" : fmt::format(" / {:.4g} s", c.run.t_end), rate,
-            rate * static_cast<double>(n) * 1e-6, remaining < 0 ? std::string("-") : hms(remaining));
-        if (tty) std::fprintf(stderr, "\r\033[K%s", line.c_str());
-        else std::fprintf(stderr, "%s\n", line.c_str());
+            rate * static_cast<double>(n) * 1e-6,
+            remaining < 0 ? std::string("-") : hms(remaining));
+        if (tty)
+          std::fprintf(stderr, "\r\033[K%s", line.c_str());
+        else
+          std::fprintf(stderr, "%s\n", line.c_str());
       }
     }
   } catch (const InstabilityError& err) {
@@ -186,12 +191,14 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
     outcome.signal = static_cast<int>(g_signal);
     if (opts.checkpoint) {
       write_checkpoint(*opts.checkpoint, cell, origin);
-      std::fprintf(stderr, "segmix dem: signal %d: checkpoint written to %s at step %lld; "
-                           "continue with --restart\n",
+      std::fprintf(stderr,
+                   "segmix dem: signal %d: checkpoint written to %s at step %lld; "
+                   "continue with --restart\n",
                    outcome.signal, opts.checkpoint->c_str(), static_cast<long long>(e.steps()));
     } else {
-      std::fprintf(stderr, "segmix dem: signal %d: stopped at step %lld (no checkpoint file "
-                           "configured)\n",
+      std::fprintf(stderr,
+                   "segmix dem: signal %d: stopped at step %lld (no checkpoint file "
+                   "configured)\n",
                    outcome.signal, static_cast<long long>(e.steps()));
     }
     write_collection();

@@ -102,7 +102,8 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
     const double split = layered ? H * vol_region0 / vol_all : H;
     // hash grid of cell 2 r_max for overlap tests
     const double cs = 2.0 * r_max;
-    const int nx = std::max(1, static_cast<int>(l / cs)), nz = std::max(1, static_cast<int>(w / cs));
+    const int nx = std::max(1, static_cast<int>(l / cs)),
+              nz = std::max(1, static_cast<int>(w / cs));
     const int ny = static_cast<int>(H / cs) + 1;
     std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nx) * ny * nz);
     auto cell_index = [&](double x, double y, double z) {
@@ -137,7 +138,8 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
             const int jz = (cidx[2] + oz + nz) % nz;
             for (int ox = -1; ox <= 1 && free; ++ox) {
               const int jx = (cidx[0] + ox + nx) % nx;
-              for (const std::int32_t k : grid[(static_cast<std::size_t>(jy) * nz + jz) * nx + jx]) {
+              for (const std::int32_t k :
+                   grid[(static_cast<std::size_t>(jy) * nz + jz) * nx + jx]) {
                 double dx = std::fabs(x - px[k]), dz = std::fabs(z - pz[k]);
                 dx = std::min(dx, l - dx);
                 dz = std::min(dz, w - dz);
@@ -174,7 +176,10 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
 }
 
 ShearCell::ShearCell(const config::Case& c, const DemParams& d)
-    : case_(c), dem_(d), length_(box_length(c)), width_(box_width(c)),
+    : case_(c),
+      dem_(d),
+      length_(box_length(c)),
+      width_(box_width(c)),
       engine_(engine_params(c, d), fill_box(c, d, fill_height_)) {
   const double dt = engine_.params().dt;
   TopWall& wall = engine_.top_wall();
@@ -347,8 +352,8 @@ void ShearCell::flush_window() {
     meas_.pressure.push_back(meas_.w_force[b] / ns / area());
     meas_.phi_y.push_back(vt / ns / (area() * meas_.bins.width));
   }
-  for (auto* v : {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom,
-                  &meas_.w_force})
+  for (auto* v :
+       {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom, &meas_.w_force})
     std::fill(v->begin(), v->end(), 0.0);
   meas_.w_samples = 0;
 }
@@ -403,7 +408,8 @@ void ShearCell::recompute_totals() {
   // run computes bitwise the same numbers).
   const Particles& p = engine_.particles();
   std::vector<std::int32_t> by_id(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) by_id[static_cast<std::size_t>(p.id[i])] = static_cast<std::int32_t>(i);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    by_id[static_cast<std::size_t>(p.id[i])] = static_cast<std::int32_t>(i);
   particle_volume_ = 0.0;
   particle_mass_ = 0.0;
   for (const std::int32_t i : by_id) {
@@ -413,8 +419,13 @@ void ShearCell::recompute_totals() {
 }
 
 ShearCell::State ShearCell::state() const {
-  return {static_cast<std::int32_t>(phase_), shear_start_step_, h_shear_, rho_B_, fill_height_,
-          settle_stage_, release_time_};
+  return {static_cast<std::int32_t>(phase_),
+          shear_start_step_,
+          h_shear_,
+          rho_B_,
+          fill_height_,
+          settle_stage_,
+          release_time_};
 }
 
 void ShearCell::restore(const State& s) {

@@ -11,6 +11,8 @@ add_library(segmix_2d
   run_command.cpp
 )
 add_library(segmix::numerics2d ALIAS segmix_2d)
+# Installed as segmix::numerics2d, the same name as the in-tree alias.
+set_target_properties(segmix_2d PROPERTIES EXPORT_NAME numerics2d)
 target_link_libraries(segmix_2d
   PUBLIC segmix_core PkgConfig::PETSC MPI::MPI_CXX SUNDIALS::cvode_shared
          SUNDIALS::nvecpetsc_shared SUNDIALS::sunlinsolspgmr_shared

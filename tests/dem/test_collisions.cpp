@@ -116,8 +116,10 @@ TEST(DemCollision, ObliqueSlidingImpactImpulseRatioIsMu) {
   for (int s = 0; s < 4000; ++s) {
     e.step();
     const bool in_contact = e.particles().y[0] < e.particles().radius[0];
-    if (in_contact) touched = true;
-    else if (touched) break;
+    if (in_contact)
+      touched = true;
+    else if (touched)
+      break;
   }
   ASSERT_TRUE(touched);
   const double jn = e.particles().vy[0] + vn;  // per unit mass
@@ -282,8 +284,9 @@ TEST(DemCollision, SpringHistorySurvivesRebuildsAndPeriodicWraps) {
   };
   const auto [plain, spring_plain] = run(false);
   const auto [rebuilt, spring_rebuilt] = run(true);
-  EXPECT_GT(spring_plain, 1e-7);  // the springs did carry load
+  EXPECT_GT(spring_plain, 1e-7);   // the springs did carry load
   EXPECT_GT(plain[0], 0.012 * 3);  // crossed the periodic boundary several times
-  for (int k = 0; k < 9; ++k) EXPECT_NEAR(rebuilt[k], plain[k], 1e-9 * (std::fabs(plain[k]) + 1e-3)) << k;
+  for (int k = 0; k < 9; ++k)
+    EXPECT_NEAR(rebuilt[k], plain[k], 1e-9 * (std::fabs(plain[k]) + 1e-3)) << k;
   EXPECT_NEAR(spring_rebuilt, spring_plain, 1e-9 * spring_plain);
 }

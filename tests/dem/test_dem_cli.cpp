@@ -5,9 +5,9 @@
 //    exactly the summary of an uninterrupted run to t2;
 //  - SIGTERM writes a checkpoint and exits with 128 + 15;
 //  - an unstable run (overlap limit exceeded) exits 3 with a clear message.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
-#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -78,8 +78,8 @@ std::string slurp(const fs::path& p) {
 
 Result run(const std::string& args) {
   const auto out = dir() / "stdout.txt", err = dir() / "stderr.txt";
-  const std::string cmd = std::string(SEGMIX_EXE) + " dem " + args + " >" + out.string() +
-                          " 2>" + err.string();
+  const std::string cmd =
+      std::string(SEGMIX_EXE) + " dem " + args + " >" + out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
 }
@@ -115,9 +115,9 @@ TEST(DemCli, RunWritesResultsAndJsonSummary) {
   const Result r = run(tiny() + " --json --quiet -o " + h5.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"particles", "steps", "wall_s", "particle_steps_per_s", "threads", "D_z",
-                          "C_D", "yR_final", "phi", "velocity_profile_max_dev",
-                          "top_wall_pressure_mean"})
+  for (const char* key :
+       {"particles", "steps", "wall_s", "particle_steps_per_s", "threads", "D_z", "C_D", "yR_final",
+        "phi", "velocity_profile_max_dev", "top_wall_pressure_mean"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_GT(j["particles"].get<double>(), 50);
   EXPECT_GT(j["phi"].get<double>(), 0.4);
@@ -158,8 +158,8 @@ TEST(DemCli, RestartContinuesExactlyAsAnUninterruptedRun) {
   ASSERT_EQ(full.status, 0) << full.err;
   const Result first = run(tiny() + " --json --quiet --set run.t_end=0.015 -o " + b.string());
   ASSERT_EQ(first.status, 0) << first.err;
-  const Result second = run("--restart " + b.string() + ".ckpt --set run.t_end=0.03 --json --quiet -o " +
-                            c.string());
+  const Result second =
+      run("--restart " + b.string() + ".ckpt --set run.t_end=0.03 --json --quiet -o " + c.string());
   ASSERT_EQ(second.status, 0) << second.err;
   const auto ja = nlohmann::json::parse(full.out), jc = nlohmann::json::parse(second.out);
   for (const char* key : {"steps", "D_z", "yR_final", "phi", "top_wall_pressure_mean",
@@ -171,8 +171,8 @@ TEST(DemCli, SigtermWritesACheckpointAndExitsCleanly) {
   const auto h5 = dir() / "sig.h5";
   const auto err = dir() / "sig_err.txt";
   const std::string exe = SEGMIX_EXE, case_path = tiny(), out = h5.string();
-  std::vector<std::string> args{exe, "dem", case_path, "--quiet", "--set", "run.t_end=100",
-                                "-o", out};
+  std::vector<std::string> args{exe,     "dem",           case_path, "--quiet",
+                                "--set", "run.t_end=100", "-o",      out};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -74,5 +74,6 @@ TEST(DemShearCell, SettledBedBottomPressureIsOverburdenPlusWeight) {
   EXPECT_LT(phi, 0.7);
   EXPECT_NEAR(h, 0.012, 0.15 * 0.012);
   EXPECT_LT(m.settle_time, 1.0);
-  std::printf("settle %g s, %lld steps, %zu particles, h %g\n", m.settle_time, (long long)cell.engine().steps(), p.size(), h);
+  std::printf("settle %g s, %lld steps, %zu particles, h %g\n", m.settle_time,
+              (long long)cell.engine().steps(), p.size(), h);
 }

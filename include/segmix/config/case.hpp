@@ -17,7 +17,14 @@ namespace segmix::config {
 
 enum class MixtureKind { Size, Density };
 using physics::PressureMode;
-enum class InitialKind { Mixed, RisingTop, RisingBottom, Profile, Patch, LateralHalf };  // last two: 2D
+enum class InitialKind {
+  Mixed,
+  RisingTop,
+  RisingBottom,
+  Profile,
+  Patch,
+  LateralHalf
+};  // last two: 2D
 
 std::string_view to_string(MixtureKind k);
 std::string_view to_string(PressureMode m);
@@ -27,17 +34,17 @@ std::string_view to_string(InitialKind k);
 struct MixtureParams {
   MixtureKind kind = MixtureKind::Size;  // "size" | "density" (required)
   // size mixtures
-  double d_S = 0.0;   // m, small-particle diameter (required for size)
-  double d_L = 0.0;   // m, large-particle diameter, > d_S (required for size)
-  double rho = 0.0;   // kg/m^3, particle density (required for size)
+  double d_S = 0.0;  // m, small-particle diameter (required for size)
+  double d_L = 0.0;  // m, large-particle diameter, > d_S (required for size)
+  double rho = 0.0;  // kg/m^3, particle density (required for size)
   // density mixtures
   double d = 0.0;      // m, particle diameter (required for density)
   double rho_L = 0.0;  // kg/m^3, light-particle density (required for density)
   double rho_H = 0.0;  // kg/m^3, heavy-particle density, > rho_L (required for density)
   double phi = 0.6;    // -, solid fraction, in (0, 1); default 0.6 (MODEL.md: not in the paper)
 
-  double d_bar() const;    // m: (d_S + d_L)/2 or d
-  double rho_bar() const;  // kg/m^3: rho or (rho_L + rho_H)/2
+  double d_bar() const;                             // m: (d_S + d_L)/2 or d
+  double rho_bar() const;                           // kg/m^3: rho or (rho_L + rho_H)/2
   double rho_B() const { return phi * rho_bar(); }  // kg/m^3, bulk density
 };
 
@@ -55,30 +62,32 @@ struct FlowParams {
 
 /// [model]: closures of the continuum model.
 struct ModelParams {
-  double C_D = 0.042;                            // -, D = C_D gdot d_bar^2; default 0.042
-  PressureMode pressure = PressureMode::Mean;    // "mean" | "local"; default "mean"
-  std::optional<double> p_crit;                  // Pa; absent = no cutoff
-  std::optional<double> p_crit_lithostatic;      // multiples of rho_B g h; absent = no cutoff
+  double C_D = 0.042;                          // -, D = C_D gdot d_bar^2; default 0.042
+  PressureMode pressure = PressureMode::Mean;  // "mean" | "local"; default "mean"
+  std::optional<double> p_crit;                // Pa; absent = no cutoff
+  std::optional<double> p_crit_lithostatic;    // multiples of rho_B g h; absent = no cutoff
 };
 
 /// [numerics]: discretisation and tolerances.
 struct NumericsParams {
-  long cells = 200;     // -, cells over the height, >= 3; default 200
-  double rtol = 1e-6;   // -, CVODE relative tolerance, in (0, 0.1); default 1e-6
-  double atol = 1e-9;   // -, CVODE absolute tolerance on c, > 0; default 1e-9
-  long dimension = 1;   // -, 1 (depth-wise) or 2 (x-y); default 1
-  long cells_x = 0;     // -, streamwise cells for dimension 2 (>= 3 there)
+  long cells = 200;         // -, cells over the height, >= 3; default 200
+  double rtol = 1e-6;       // -, CVODE relative tolerance, in (0, 0.1); default 1e-6
+  double atol = 1e-9;       // -, CVODE absolute tolerance on c, > 0; default 1e-9
+  long dimension = 1;       // -, 1 (depth-wise) or 2 (x-y); default 1
+  long cells_x = 0;         // -, streamwise cells for dimension 2 (>= 3 there)
   long max_steps = 100000;  // -, CVODE internal steps allowed between two outputs; default 1e5
   // dimension 2 only (errors otherwise):
   numerics2d::XBoundary x_boundary = numerics2d::XBoundary::Periodic;  // "periodic" | "walled"
-  numerics2d::Limiter limiter = numerics2d::Limiter::VanLeer;  // "van_leer"|"koren"|"minmod"|"upwind"
+  numerics2d::Limiter limiter =
+      numerics2d::Limiter::VanLeer;  // "van_leer"|"koren"|"minmod"|"upwind"
 };
 
 /// [velocity] (dimension 2 only): the prescribed steady velocity (numerics2d/velocity_field.hpp).
 struct VelocityParams {
-  numerics2d::VelocityKind kind = numerics2d::VelocityKind::SimpleShear;  // default: u = (gdot y, 0)
-  double speed = 0.0;           // m/s, U of "uniform" (u = U) and "cellular" (max |u|); required there
-  std::filesystem::path file;   // "file": .h5 (/u, optional /v, [ny, nx]) or .csv (ny rows of nx u)
+  numerics2d::VelocityKind kind =
+      numerics2d::VelocityKind::SimpleShear;  // default: u = (gdot y, 0)
+  double speed = 0.0;  // m/s, U of "uniform" (u = U) and "cellular" (max |u|); required there
+  std::filesystem::path file;  // "file": .h5 (/u, optional /v, [ny, nx]) or .csv (ny rows of nx u)
 };
 
 /// [initial]: initial condition of transient runs.
@@ -110,16 +119,16 @@ struct Case {
   NumericsParams numerics;
   InitialParams initial;
   RunParams run;
-  VelocityParams velocity;  // dimension 2 only
+  VelocityParams velocity;    // dimension 2 only
   std::string resolved_toml;  // the fully resolved case, stored with every output
   std::string resolved_json;
 
   double rho_B() const { return mixture.rho_B(); }
-  double lithostatic() const;             // Pa, rho_B g h
-  double overburden() const;              // Pa, P at the top wall
-  std::optional<double> p_crit() const;   // Pa, or nullopt when no cutoff
-  double diffusivity() const;             // m^2/s, D = C_D gdot d_bar^2
-  double segregation_prefactor() const;   // m Pa^(1/2): K of S = K / sqrt(P), by mixture kind
+  double lithostatic() const;            // Pa, rho_B g h
+  double overburden() const;             // Pa, P at the top wall
+  std::optional<double> p_crit() const;  // Pa, or nullopt when no cutoff
+  double diffusivity() const;            // m^2/s, D = C_D gdot d_bar^2
+  double segregation_prefactor() const;  // m Pa^(1/2): K of S = K / sqrt(P), by mixture kind
   /// S(y) of this case (pressure mode and cutoff included).
   physics::SegregationFieldParams segregation_field_params() const;
 };

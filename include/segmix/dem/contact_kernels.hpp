@@ -75,8 +75,8 @@ inline Vec3 contact_velocity(Vec3 v_i, Vec3 w_i, double r_i, Vec3 v_j, Vec3 w_j,
 /// Result of one contact evaluation: the total force on i and its tangential part (for the
 /// torque (-r_i n) x tangential).
 struct ContactForce {
-  Vec3 force;       // N, F_n + F_t on i
-  Vec3 tangential;  // N, F_t on i
+  Vec3 force;           // N, F_n + F_t on i
+  Vec3 tangential;      // N, F_t on i
   double normal = 0.0;  // N, signed normal magnitude k_n delta - 2 gamma_n m_eff v_n
 };
 

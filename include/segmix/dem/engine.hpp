@@ -68,12 +68,12 @@ struct EngineParams {
 
 /// The top wall: a flat frictional plane of mass M, free in y, translating at ux in x.
 struct TopWall {
-  double y = 0.0;      // m, position
-  double vy = 0.0;     // m/s, vertical velocity
-  double ux = 0.0;     // m/s, imposed streamwise velocity
-  double mass = 0.0;   // kg, M = P l w / g
-  double force = 0.0;  // N, y-force of the particles on the wall at the last evaluation
-  bool fixed = false;  // held in place (not integrated), e.g. while the bed first settles
+  double y = 0.0;        // m, position
+  double vy = 0.0;       // m/s, vertical velocity
+  double ux = 0.0;       // m/s, imposed streamwise velocity
+  double mass = 0.0;     // kg, M = P l w / g
+  double force = 0.0;    // N, y-force of the particles on the wall at the last evaluation
+  bool fixed = false;    // held in place (not integrated), e.g. while the bed first settles
   double damping = 0.0;  // 1/s, drag rate on vy (implicit), used only while settling; default 0
 };
 
@@ -167,7 +167,6 @@ class Engine {
   void rebuild_reverse_index();
 
  private:
-
   EngineParams params_;
   ContactCoefficients coef_;
   Particles p_;

@@ -22,14 +22,14 @@ struct RunInfo {
   double shear_wall_s = 0.0;          // s, wall-clock of the sheared phase in this process
   double particle_steps_per_s = 0.0;  // over the sheared phase of this process
   int threads = 1;
-  std::string status = "complete";    // "complete" or the failure message
-  std::string resolved_case;          // TOML of the shared sections
-  std::string resolved_dem;           // TOML of the [dem] section as read
+  std::string status = "complete";  // "complete" or the failure message
+  std::string resolved_case;        // TOML of the shared sections
+  std::string resolved_dem;         // TOML of the [dem] section as read
 };
 
 /// Write the results to `path` (directly; the caller wraps it in io::AtomicOutput).
-void write_results_h5(const std::filesystem::path& path, const ShearCell& cell,
-                      const Summary& s, const RunInfo& info);
+void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, const Summary& s,
+                      const RunInfo& info);
 
 /// Write one snapshot of the particles to `path` (ASCII VTK XML PolyData), atomically.
 void write_snapshot_vtp(const std::filesystem::path& path, const Particles& p, double time);

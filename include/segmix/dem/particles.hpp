@@ -19,10 +19,10 @@ struct Particles {
   std::vector<double> fx, fy, fz;  // N
   std::vector<double> tx, ty, tz;  // N m
   // properties
-  std::vector<double> radius;       // m
-  std::vector<double> mass;         // kg
-  std::vector<double> inv_mass;     // 1/kg
-  std::vector<double> inv_inertia;  // 1/(kg m^2), I = (2/5) m r^2
+  std::vector<double> radius;         // m
+  std::vector<double> mass;           // kg
+  std::vector<double> inv_mass;       // 1/kg
+  std::vector<double> inv_inertia;    // 1/(kg m^2), I = (2/5) m r^2
   std::vector<std::int32_t> species;  // 0 = sinking species, 1 = rising species
   std::vector<std::int32_t> id;       // stable identity (insertion order)
   // periodic images crossed (unwrapped x = x + image_x l)
@@ -51,9 +51,11 @@ struct Particles {
   /// Visit every double array (for serialisation and permutation) and every int array.
   template <class FD, class FI>
   void for_each_array(FD&& fd, FI&& fi) {
-    for (auto* a : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz,
-                    &radius, &mass, &inv_mass, &inv_inertia, &sbx, &sby, &sbz, &stx, &sty, &stz,
-                    &x_ref, &y_ref, &z_ref, &top_force, &bottom_force, &z_origin})
+    for (auto* a :
+         {&x,    &y,        &z,           &vx,    &vy,        &vz,           &wx,      &wy,
+          &wz,   &fx,       &fy,          &fz,    &tx,        &ty,           &tz,      &radius,
+          &mass, &inv_mass, &inv_inertia, &sbx,   &sby,       &sbz,          &stx,     &sty,
+          &stz,  &x_ref,    &y_ref,       &z_ref, &top_force, &bottom_force, &z_origin})
       fd(*a);
     for (auto* a : {&species, &id, &image_x, &image_z}) fi(*a);
   }

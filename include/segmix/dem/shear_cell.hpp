@@ -50,29 +50,29 @@ struct Measurements {
   std::vector<double> dev_mass, dev_mom;
   std::int64_t dev_samples = 0;
   // settling record
-  double settle_time = 0.0;             // s
+  double settle_time = 0.0;              // s
   double settled_bottom_pressure = 0.0;  // Pa, bottom-wall force / (l w) when settled
-  double settled_height = 0.0;          // m, top-wall height when settled
+  double settled_height = 0.0;           // m, top-wall height when settled
 };
 
 /// Summary numbers of a run (the --json object).
 struct Summary {
   std::size_t particles = 0;
-  std::int64_t steps = 0;         // all steps (settling + shear)
-  std::int64_t shear_steps = 0;   // steps of the sheared phase
-  double D_z = 0.0, C_D = 0.0;    // m^2/s, -
-  double yR_final = 0.0;          // -
-  double phi = 0.0;               // -, mean over the sheared phase
-  double rho_B = 0.0;             // kg/m^3, phi * rho_bar (measured)
-  double height = 0.0;            // m, mean top-wall height while shearing
-  double velocity_profile_max_dev = 0.0;        // -, max |u - gdot y| / (gdot h), interior
-  double velocity_profile_max_dev_local = 0.0;  // -, max |u - gdot y| / (gdot y), interior
-  double top_wall_pressure_mean = 0.0;          // Pa
-  double bottom_pressure_mean = 0.0;            // Pa
-  double settle_time = 0.0;                     // s
-  double settled_bottom_pressure = 0.0;         // Pa
+  std::int64_t steps = 0;                         // all steps (settling + shear)
+  std::int64_t shear_steps = 0;                   // steps of the sheared phase
+  double D_z = 0.0, C_D = 0.0;                    // m^2/s, -
+  double yR_final = 0.0;                          // -
+  double phi = 0.0;                               // -, mean over the sheared phase
+  double rho_B = 0.0;                             // kg/m^3, phi * rho_bar (measured)
+  double height = 0.0;                            // m, mean top-wall height while shearing
+  double velocity_profile_max_dev = 0.0;          // -, max |u - gdot y| / (gdot h), interior
+  double velocity_profile_max_dev_local = 0.0;    // -, max |u - gdot y| / (gdot y), interior
+  double top_wall_pressure_mean = 0.0;            // Pa
+  double bottom_pressure_mean = 0.0;              // Pa
+  double settle_time = 0.0;                       // s
+  double settled_bottom_pressure = 0.0;           // Pa
   double settled_expected_bottom_pressure = 0.0;  // Pa, P + rho_B g h at settling
-  std::vector<double> profile_y;   // m, bin centres
+  std::vector<double> profile_y;                  // m, bin centres
   std::vector<double> profile_ux;  // m/s, time-averaged u_x (t >= fit_start), NaN if empty
 };
 
