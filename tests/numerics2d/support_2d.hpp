@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/convergence.hpp"
 #include "segmix/config/case.hpp"
 #include "segmix/numerics2d/petsc_runtime.hpp"
 
@@ -36,15 +37,6 @@ inline std::vector<double> ghosted_values(const numerics2d::DistributedGrid& dg,
   return v;
 }
 
-/// Slope p of log(err) = log(C) - p log(N): the observed order.
-inline double fitted_order(std::span<const double> n, std::span<const double> err) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double k = static_cast<double>(n.size());
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    const double x = std::log(n[i]), y = std::log(err[i]);
-    sx += x, sy += y, sxx += x * x, sxy += x * y;
-  }
-  return -(k * sxy - sx * sy) / (k * sxx - sx * sx);
-}
+using test_support::fitted_order;  // tests/support/convergence.hpp
 
 }  // namespace segmix::test2d

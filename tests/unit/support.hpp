@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/convergence.hpp"
 #include "segmix/config/case.hpp"
 #include "segmix/numerics/grid1d.hpp"
 
@@ -24,17 +25,6 @@ inline double max_error(const numerics::Grid1D& grid, std::span<const double> c,
   for (std::size_t i = 0; i < grid.cells; ++i)
     e = std::max(e, std::fabs(c[i] - exact(grid.center(i))));
   return e;
-}
-
-/// Slope p of log(err) = log(C) - p log(N): the observed order.
-inline double fitted_order(std::span<const double> n, std::span<const double> err) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double k = static_cast<double>(n.size());
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    const double x = std::log(n[i]), y = std::log(err[i]);
-    sx += x, sy += y, sxx += x * x, sxy += x * y;
-  }
-  return -(k * sxy - sx * sy) / (k * sxx - sx * sx);
 }
 
 }  // namespace segmix::test_support
