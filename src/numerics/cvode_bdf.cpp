@@ -11,6 +11,7 @@
 #include <cstdlib>
 
 #include <vector>
+#include "detail/cvode_stats.hpp"
 #include "detail/fast_serial_kernels.hpp"
 
 namespace segmix::numerics {
@@ -139,17 +140,9 @@ double CvodeBdf::time() const { return impl_->t; }
 CvodeStats CvodeBdf::stats() const {
   void* mem = impl_->mem.get();
   CvodeStats s;
-  CVodeGetNumSteps(mem, &s.steps);
-  CVodeGetNumRhsEvals(mem, &s.rhs_evals);
+  detail::read_common_cvode_stats(mem, s);
   CVodeGetNumJacEvals(mem, &s.jac_evals);
   CVodeGetNumLinSolvSetups(mem, &s.lin_setups);
-  CVodeGetNumNonlinSolvIters(mem, &s.nonlin_iters);
-  CVodeGetNumNonlinSolvConvFails(mem, &s.nonlin_conv_fails);
-  CVodeGetNumErrTestFails(mem, &s.err_test_fails);
-  CVodeGetLastOrder(mem, &s.last_order);
-  sunrealtype h = 0;
-  CVodeGetLastStep(mem, &h);
-  s.last_step = h;
   return s;
 }
 

@@ -9,6 +9,8 @@
 
 #include <vector>
 
+#include "../numerics/detail/cvode_stats.hpp"
+
 namespace segmix::numerics2d {
 
 namespace {
@@ -270,20 +272,12 @@ double CvodePetsc::time() const { return impl_->t; }
 CvodePetscStats CvodePetsc::stats() const {
   void* mem = impl_->mem.get();
   CvodePetscStats s;
-  CVodeGetNumSteps(mem, &s.steps);
-  CVodeGetNumRhsEvals(mem, &s.rhs_evals);
+  numerics::detail::read_common_cvode_stats(mem, s);
   CVodeGetNumLinRhsEvals(mem, &s.lin_rhs_evals);
-  CVodeGetNumNonlinSolvIters(mem, &s.nonlin_iters);
-  CVodeGetNumNonlinSolvConvFails(mem, &s.nonlin_conv_fails);
-  CVodeGetNumErrTestFails(mem, &s.err_test_fails);
   CVodeGetNumLinIters(mem, &s.lin_iters);
   CVodeGetNumLinConvFails(mem, &s.lin_conv_fails);
   CVodeGetNumPrecEvals(mem, &s.prec_evals);
   CVodeGetNumPrecSolves(mem, &s.prec_solves);
-  CVodeGetLastOrder(mem, &s.last_order);
-  sunrealtype h = 0;
-  CVodeGetLastStep(mem, &h);
-  s.last_step = h;
   return s;
 }
 
