@@ -13,7 +13,6 @@
 // engine, warms up 200 steps and times N steps of the sheared phase (stabilising force on).
 // Output: one JSON object per measurement on stdout (particles, threads, steps, wall_s,
 // particle_steps_per_s, per_core, memory_bytes_per_particle, rebuilds).
-#include <omp.h>
 
 #include <chrono>
 #include <cstdio>

@@ -22,7 +22,7 @@ target_include_directories(segmix_dem PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(segmix_dem
-  PUBLIC segmix_core OpenMP::OpenMP_CXX Threads::Threads
+  PUBLIC segmix_core Threads::Threads
   PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
 # The contact loop is the hot spot: -O3 lets GCC unroll and schedule it; no fast-math (the
 # bitwise thread-count independence and restart equality rely on strict IEEE arithmetic).

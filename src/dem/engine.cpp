@@ -1,15 +1,21 @@
 #include "segmix/dem/engine.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
 #include "detail/team.hpp"
 
 namespace segmix::dem {
+
+namespace {
+// Steps of busy time accumulated before the blocks are rebalanced: long enough that timer
+// jitter and a stray interrupt average out (a few ms of work on the standard cell), short
+// enough to follow the bed's slow changes.
+constexpr int kRebalanceInterval = 32;
+}  // namespace
 
 Engine::Engine(EngineParams params, Particles particles, TopWall wall)
     : params_(params),
@@ -43,27 +49,70 @@ void Engine::step() {
   if (need_rebuild_) rebuild();
   if (list_.rev_offset.size() != p_.size() + 1 || list_.rev_entry.size() != list_.neighbour.size())
     rebuild_reverse_index();
-  if (!team_.team || team_.team->size() != params_.threads)
-    team_.team = std::make_unique<detail::Team>(params_.threads);
-  detail::Team& team = *team_.team;
-  const std::int64_t n = static_cast<std::int64_t>(p_.size());
-  // Pass A on every thread's block, a barrier, pass B on the same blocks.
+  detail::Team& tm = team();
+  // Pass A on every thread's block, a barrier, pass B. Each thread's busy time in each pass
+  // (not its wait at the barrier) feeds the rebalancing of the blocks.
+  using clock = std::chrono::steady_clock;
   std::atomic<int> moved{0};
   auto job = [&](int t) {
-    std::int64_t b = 0, e = 0;
-    detail::Team::split(n, t, team.size(), b, e);
-    pair_pass(b, e);
-    team.barrier();
+    const auto t0 = clock::now();
+    pair_pass(split_pairs_[t], split_pairs_[t + 1]);
+    const auto t1 = clock::now();
+    tm.barrier();
+    const auto t2 = clock::now();
     int m = 0;
-    gather_and_integrate(b, e, m);
+    gather_and_integrate(split_gather_[t], split_gather_[t + 1], m);
+    const auto t3 = clock::now();
+    busy_[t].pairs += std::chrono::duration<double>(t1 - t0).count();
+    busy_[t].gather += std::chrono::duration<double>(t3 - t2).count();
     if (m) moved.store(1, std::memory_order_relaxed);
   };
-  team.run(job);
+  tm.run(job);
+  if (tm.size() > 1 && ++steps_since_rebalance_ >= kRebalanceInterval) rebalance();
   update_top_wall();
   if (moved.load(std::memory_order_relaxed)) need_rebuild_ = true;
   time_ += params_.dt;
   ++steps_;
   if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
+}
+
+// ---- threads and load balance ----------------------------------------------------------------
+
+detail::Team& Engine::team() {
+  if (!team_.team || team_.team->size() != params_.threads)
+    team_.team = std::make_unique<detail::Team>(params_.threads);
+  const auto n = static_cast<std::int64_t>(p_.size());
+  const auto blocks = static_cast<std::size_t>(params_.threads) + 1;
+  if (split_pairs_.size() != blocks || split_pairs_.back() != n)
+    reset_partition(params_.threads, n);
+  return *team_.team;
+}
+
+void Engine::reset_partition(int threads, std::int64_t n) {
+  const auto t_count = static_cast<std::size_t>(threads);
+  split_pairs_.assign(t_count + 1, 0);
+  for (int t = 0; t < threads; ++t) {
+    std::int64_t b = 0, e = 0;
+    detail::Team::split(n, t, threads, b, e);
+    split_pairs_[static_cast<std::size_t>(t) + 1] = e;
+  }
+  split_gather_ = split_pairs_;
+  busy_.assign(t_count, BusyTime{});
+  steps_since_rebalance_ = 0;
+}
+
+void Engine::rebalance() {
+  const std::size_t t_count = busy_.size();
+  std::vector<double>& busy = scratch_busy_;  // no allocation once grown
+  busy.resize(2 * t_count);
+  for (std::size_t t = 0; t < t_count; ++t) {
+    busy[t] = busy_[t].pairs;
+    busy[t_count + t] = busy_[t].gather;
+    busy_[t] = BusyTime{};
+  }
+  detail::rebalance_blocks(split_pairs_, std::span<const double>(busy.data(), t_count));
+  detail::rebalance_blocks(split_gather_, std::span<const double>(busy.data() + t_count, t_count));
+  steps_since_rebalance_ = 0;
 }
 
 // ---- forces and integration ----------------------------------------------------------------
@@ -316,6 +365,7 @@ void Engine::rebuild() {
     list_.offset.assign(1, 0);
     return;
   }
+  detail::Team& tm = team();
   const double rmax = *std::max_element(p_.radius.begin(), p_.radius.end());
   const double skin = params_.skin;
   const double cs = 2.0 * rmax + skin;
@@ -371,43 +421,47 @@ void Engine::rebuild() {
     tmp_neigh_.resize(n * capacity_);
     tmp_count_.assign(n, 0);
     const std::size_t cap = capacity_;
-    int over = 0;
-#pragma omp parallel for num_threads(params_.threads) schedule(static) reduction(| : over)
-    for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n); ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const int cell = cell_of_[i];
-      const int ix = cell % nx;
-      const int iz = (cell / nx) % nz;
-      const int iy = cell / (nx * nz);
-      const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
-      std::int32_t cnt = 0;
-      for (int oy = -1; oy <= 1; ++oy) {
-        const int jy = iy + oy;
-        if (jy < 0 || jy >= ny) continue;
-        for (int oz = -1; oz <= 1; ++oz) {
-          const int jz = (iz + oz + nz) % nz;
-          for (int ox = -1; ox <= 1; ++ox) {
-            const int jx = (ix + ox + nx) % nx;
-            const int c2 = (jy * nz + jz) * nx + jx;
-            for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
-              const std::size_t j = static_cast<std::size_t>(jj);
-              if (j <= i) continue;  // half list: each pair under its lower index
-              const double dx = wrap_dx(xi - p_.x[j]);
-              const double dy = yi - p_.y[j];
-              const double dz = wrap_dz(zi - p_.z[j]);
-              const double cut = ri + p_.radius[j] + skin;
-              if (dx * dx + dy * dy + dz * dz < cut * cut) {
-                if (static_cast<std::size_t>(cnt) < cap) tmp_neigh_[i * cap + cnt] = jj;
-                ++cnt;
+    std::atomic<int> over{0};
+    auto find_candidates = [&](int t) {
+      int o = 0;
+      for (std::int64_t ii = split_pairs_[t]; ii < split_pairs_[t + 1]; ++ii) {
+        const std::size_t i = static_cast<std::size_t>(ii);
+        const int cell = cell_of_[i];
+        const int ix = cell % nx;
+        const int iz = (cell / nx) % nz;
+        const int iy = cell / (nx * nz);
+        const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
+        std::int32_t cnt = 0;
+        for (int oy = -1; oy <= 1; ++oy) {
+          const int jy = iy + oy;
+          if (jy < 0 || jy >= ny) continue;
+          for (int oz = -1; oz <= 1; ++oz) {
+            const int jz = (iz + oz + nz) % nz;
+            for (int ox = -1; ox <= 1; ++ox) {
+              const int jx = (ix + ox + nx) % nx;
+              const int c2 = (jy * nz + jz) * nx + jx;
+              for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
+                const std::size_t j = static_cast<std::size_t>(jj);
+                if (j <= i) continue;  // half list: each pair under its lower index
+                const double dx = wrap_dx(xi - p_.x[j]);
+                const double dy = yi - p_.y[j];
+                const double dz = wrap_dz(zi - p_.z[j]);
+                const double cut = ri + p_.radius[j] + skin;
+                if (dx * dx + dy * dy + dz * dz < cut * cut) {
+                  if (static_cast<std::size_t>(cnt) < cap) tmp_neigh_[i * cap + cnt] = jj;
+                  ++cnt;
+                }
               }
             }
           }
         }
+        tmp_count_[i] = cnt;
+        if (static_cast<std::size_t>(cnt) > cap) o = 1;
       }
-      tmp_count_[i] = cnt;
-      if (static_cast<std::size_t>(cnt) > cap) over = 1;
-    }
-    if (over) {
+      if (o) over.store(1, std::memory_order_relaxed);
+    };
+    tm.run(find_candidates);
+    if (over.load(std::memory_order_relaxed)) {
       capacity_ *= 2;
       overflow = true;
     }
@@ -421,38 +475,40 @@ void Engine::rebuild() {
   list_.neighbour.resize(total);
   list_.spring.resize(total);
   const std::size_t cap = capacity_;
-#pragma omp parallel for num_threads(params_.threads) schedule(static)
-  for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n); ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    const std::int64_t base = list_.offset[i];
-    const std::int32_t oi = order_[i];
-    for (std::int32_t k = 0; k < tmp_count_[i]; ++k) {
-      const std::int32_t j = tmp_neigh_[i * cap + k];
-      list_.neighbour[base + k] = j;
-      Vec3 s{};
-      if (have_old) {
-        // Carry the spring of the same pair from the old list (old indices). The pair was
-        // stored under the lower OLD index: under oi with the same orientation, or under oj
-        // with n reversed (spring negated).
-        const std::int32_t oj = order_[j];
-        bool found = false;
-        for (std::int64_t q = old_list_.offset[oi]; q < old_list_.offset[oi + 1]; ++q) {
-          if (old_list_.neighbour[q] == oj) {
-            s = old_list_.spring[q];
-            found = true;
-            break;
+  auto carry_springs = [&](int t) {
+    for (std::int64_t ii = split_pairs_[t]; ii < split_pairs_[t + 1]; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const std::int64_t base = list_.offset[i];
+      const std::int32_t oi = order_[i];
+      for (std::int32_t k = 0; k < tmp_count_[i]; ++k) {
+        const std::int32_t j = tmp_neigh_[i * cap + k];
+        list_.neighbour[base + k] = j;
+        Vec3 s{};
+        if (have_old) {
+          // Carry the spring of the same pair from the old list (old indices). The pair was
+          // stored under the lower OLD index: under oi with the same orientation, or under oj
+          // with n reversed (spring negated).
+          const std::int32_t oj = order_[j];
+          bool found = false;
+          for (std::int64_t q = old_list_.offset[oi]; q < old_list_.offset[oi + 1]; ++q) {
+            if (old_list_.neighbour[q] == oj) {
+              s = old_list_.spring[q];
+              found = true;
+              break;
+            }
+          }
+          for (std::int64_t q = old_list_.offset[oj]; q < old_list_.offset[oj + 1] && !found; ++q) {
+            if (old_list_.neighbour[q] == oi) {
+              s = -old_list_.spring[q];
+              found = true;
+            }
           }
         }
-        for (std::int64_t q = old_list_.offset[oj]; q < old_list_.offset[oj + 1] && !found; ++q) {
-          if (old_list_.neighbour[q] == oi) {
-            s = -old_list_.spring[q];
-            found = true;
-          }
-        }
+        list_.spring[base + k] = s;
       }
-      list_.spring[base + k] = s;
     }
-  }
+  };
+  tm.run(carry_springs);
   for (std::size_t i = 0; i < n; ++i) {
     p_.x_ref[i] = p_.x[i];
     p_.y_ref[i] = p_.y[i];

@@ -1,6 +1,6 @@
 #include "segmix/dem/shear_cell.hpp"
 
-#include <omp.h>
+#include <thread>
 
 #include <algorithm>
 #include <cmath>
@@ -42,7 +42,8 @@ EngineParams engine_params(const config::Case& c, const DemParams& d) {
   e.skin = d.skin * c.mixture.d_bar();
   e.bottom_wall = true;
   e.top_wall = true;
-  e.threads = d.threads > 0 ? d.threads : omp_get_num_procs();
+  e.threads = d.threads > 0 ? d.threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   e.max_overlap = d.max_overlap;
   return e;
 }

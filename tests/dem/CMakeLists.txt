@@ -5,8 +5,11 @@ add_executable(segmix_dem_tests
   test_collisions.cpp
   test_shear_cell.cpp
   test_restart.cpp
+  test_team.cpp
 )
 target_link_libraries(segmix_dem_tests PRIVATE segmix_dem GTest::gtest_main segmix_warnings)
+# test_team.cpp tests the engine's private thread team (src/dem/detail).
+target_include_directories(segmix_dem_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/dem)
 target_compile_definitions(segmix_dem_tests PRIVATE SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(segmix_dem_tests PROPERTIES LABELS "dem" DISCOVERY_TIMEOUT 60)
 

@@ -230,23 +230,27 @@ TEST(DemCollision, MomentumIsConservedInAClosedPeriodicBox) {
 }
 
 TEST(DemCollision, TrajectoryIsBitwiseIndependentOfThreadCount) {
+  // Also with 3 threads on the 2-core machine: the blocks are rebalanced from measured busy
+  // times (every 32 steps), so the partition differs from run to run; the results must not.
   EngineParams prm = free_space(0.015);
   prm.gravity = 9.8;
   prm.bottom_wall = true;
   Engine one(prm, random_gas(300, 0.015, 11));
-  prm.threads = 2;
-  Engine two(prm, random_gas(300, 0.015, 11));
   one.run(3000);
-  two.run(3000);
   const Particles& a = one.particles();
-  const Particles& b = two.particles();
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    EXPECT_EQ(a.id[k], b.id[k]);
-    EXPECT_EQ(a.x[k], b.x[k]);
-    EXPECT_EQ(a.y[k], b.y[k]);
-    EXPECT_EQ(a.vz[k], b.vz[k]);
-    EXPECT_EQ(a.wx[k], b.wx[k]);
+  for (int threads : {2, 3}) {
+    prm.threads = threads;
+    Engine many(prm, random_gas(300, 0.015, 11));
+    many.run(3000);
+    const Particles& b = many.particles();
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a.id[k], b.id[k]) << threads << " threads";
+      EXPECT_EQ(a.x[k], b.x[k]) << threads << " threads";
+      EXPECT_EQ(a.y[k], b.y[k]) << threads << " threads";
+      EXPECT_EQ(a.vz[k], b.vz[k]) << threads << " threads";
+      EXPECT_EQ(a.wx[k], b.wx[k]) << threads << " threads";
+    }
   }
 }
 

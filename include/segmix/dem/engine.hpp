@@ -4,8 +4,12 @@
 // cell at each rebuild), the Verlet neighbour list with its tangential-spring history, and
 // advances everything with symplectic Euler (v += F/m dt, then x += v dt).
 //
-// Threads: a persistent team (src/dem/detail/team.hpp) with a spin-then-sleep barrier; each
-// thread takes a fixed contiguous block of particles in both passes.
+// Threads: a persistent team (src/dem/detail/team.hpp) with a spin-then-sleep barrier, used
+// for the step's two passes and the rebuild's loops (no OpenMP: a second runtime's spinning
+// workers would compete with the team for the cores). Each thread takes a contiguous block of
+// particles; the block boundaries of each pass are rebalanced from the measured busy time of
+// each thread (the bed is denser, with more contacts, at the bottom, so equal particle counts
+// are unequal work). The partition never changes a result, only who computes it.
 //
 // Neighbour search: a cell grid of size >= 2 r_max + skin, rebuilt when any particle has moved
 // more than skin/2 since the last build (so no contact is ever missed). The list is a HALF list
@@ -61,7 +65,7 @@ struct EngineParams {
   double skin = 3e-4;         // m, Verlet skin > 0; default 0.3 mm
   bool bottom_wall = true;    // flat frictional plane at y = 0; default on
   bool top_wall = true;       // massive plane free in y; default on
-  int threads = 1;            // -, OpenMP threads >= 1; default 1
+  int threads = 1;            // -, worker threads >= 1; default 1
   double max_overlap = 0.2;   // -, instability limit on delta / min(r_i, r_j); default 0.2
   long check_interval = 500;  // steps between instability checks; default 500
 };
@@ -161,6 +165,9 @@ class Engine {
   void pair_pass(std::int64_t begin, std::int64_t end);
   void gather_and_integrate(std::int64_t begin, std::int64_t end, int& moved);
   void update_top_wall();
+  detail::Team& team();
+  void reset_partition(int threads, std::int64_t n);
+  void rebalance();
 
  public:
   /// Recompute the reverse index from offset/neighbour (after a restore).
@@ -187,6 +194,16 @@ class Engine {
   std::vector<std::int64_t> scratch_rev_;
   NeighbourList old_list_;
   TeamSlot team_;
+  // Load balance: block boundaries (size threads + 1) of pass A (pairs) and pass B (gather +
+  // integrate), and each thread's busy seconds in each pass since the last rebalance.
+  struct alignas(64) BusyTime {
+    double pairs = 0.0;
+    double gather = 0.0;
+  };
+  std::vector<std::int64_t> split_pairs_, split_gather_;
+  std::vector<BusyTime> busy_;
+  std::vector<double> scratch_busy_;
+  int steps_since_rebalance_ = 0;
   std::size_t capacity_ = 48;
 };
 

@@ -31,7 +31,7 @@ struct DemParams {
   double polydispersity = -1.0;           // -, half-width of the uniform diameter spread; default
                                           //    0.1 for size, 0.2 for density mixtures (see below)
   double gain = kDefaultStabilisingGain;  // -, stabilising gain k_A >= 0; default above
-  int threads = 0;                        // -, OpenMP threads; 0 = all cores; default 0
+  int threads = 0;                        // -, worker threads; 0 = all cores; default 0
   ContactLaw law;                         // collision_time (s), restitution (-), friction (-)
   double timestep_fraction = 40.0;        // -, dt = t_c / timestep_fraction; default 40
   double skin = 0.1;                      // -, Verlet skin in units of d_bar; default 0.1

@@ -1,6 +1,8 @@
 #include "detail/team.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 
 namespace segmix::dem::detail {
@@ -86,6 +88,39 @@ void Team::barrier() {
     bar_gen_.notify_all();
   } else {
     wait_until_changed(bar_gen_, gen);
+  }
+}
+
+void rebalance_blocks(std::span<std::int64_t> bounds, std::span<const double> busy) {
+  constexpr std::size_t kMaxBlocks = 64;  // targets live on the stack (called in the time loop)
+  const std::size_t t_count = busy.size();
+  if (t_count < 2 || t_count > kMaxBlocks || bounds.size() != t_count + 1) return;
+  double total = 0.0, worst = 0.0;
+  for (const double b : busy) {
+    total += b;
+    worst = std::max(worst, b);
+  }
+  const double mean = total / static_cast<double>(t_count);
+  if (!(mean > 0.0) || worst < 1.02 * mean) return;
+  const std::int64_t n = bounds[t_count];
+  // Targets from the old boundaries (all computed before any is moved).
+  std::int64_t moved_to[kMaxBlocks];
+  const std::size_t inner = t_count - 1;
+  std::size_t block = 0;
+  double cost_before = 0.0;  // cost of the blocks before `block`
+  for (std::size_t k = 1; k <= inner; ++k) {
+    const double goal = mean * static_cast<double>(k);
+    while (block + 1 < t_count && cost_before + busy[block] < goal) cost_before += busy[block++];
+    const double len = static_cast<double>(bounds[block + 1] - bounds[block]);
+    const double frac = busy[block] > 0.0 ? (goal - cost_before) / busy[block] : 0.5;
+    const double target = static_cast<double>(bounds[block]) + std::clamp(frac, 0.0, 1.0) * len;
+    const double half_way = 0.5 * (static_cast<double>(bounds[k]) + target);
+    moved_to[k] = static_cast<std::int64_t>(std::llround(half_way));
+  }
+  for (std::size_t k = 1; k <= inner; ++k) {
+    const auto lo = bounds[k - 1] + 1;
+    const auto hi = n - static_cast<std::int64_t>(t_count - k);
+    bounds[k] = std::clamp(moved_to[k], lo, std::max(lo, hi));
   }
 }
 

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -63,5 +64,13 @@ class Team {
   std::atomic<std::uint32_t> bar_gen_{0};
   std::atomic<bool> stop_{false};
 };
+
+/// Move the boundaries of contiguous blocks (bounds[0] = 0 < ... < bounds[T] = n) towards an
+/// equal share of the measured cost: the cost density inside each block is taken as uniform
+/// (its busy time over its length), each inner boundary moves half-way to where the cumulative
+/// cost reaches t/T of the total (halving damps timing noise), and every block keeps at least
+/// one item. Nothing moves while the busiest block is within 2 % of the mean, or for more than
+/// 64 blocks.
+void rebalance_blocks(std::span<std::int64_t> bounds, std::span<const double> busy);
 
 }  // namespace segmix::dem::detail
