@@ -6,6 +6,7 @@ add_library(segmix_2d
   transport_2d.cpp
   petsc_runtime.cpp
   cvode_petsc.cpp
+  detail/petsc_vector_kernels.cpp
   continuum_2d.cpp
   output_2d.cpp
   run_command.cpp

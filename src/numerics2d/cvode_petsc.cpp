@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../numerics/detail/cvode_stats.hpp"
+#include "detail/petsc_vector_kernels.hpp"
 
 namespace segmix::numerics2d {
 
@@ -162,22 +163,23 @@ struct CvodePetsc::Impl {
       // Keep the preconditioner conservative: 1^T z = 1^T r. (I - gamma J) has unit column sums
       // (the fluxes cancel in pairs), so the Newton corrections of the unpreconditioned Krylov
       // space keep sum(c); ILU's inverse does not, by O(drop) amounts that showed as 1e-11
-      // relative mass drift. The uniform shift makes the map P^-1 + (1/N) 1 (1^T - 1^T P^-1):
-      // still fixed and linear, as SPGMR requires.
-      // Both sums in one reduction (each reduction is a synchronisation point in parallel).
-      double local[2] = {0.0, 0.0}, global[2] = {0.0, 0.0};
-      const PetscScalar *ra = nullptr, *za = nullptr;
+      // relative mass drift. The uniform shift of each rank's block, z_b += (1^T r_b - 1^T z_b)
+      // / N_b, makes every block's sums agree, hence the global ones: the map stays fixed and
+      // linear, as SPGMR requires, and needs no reduction (a synchronisation point at every
+      // Krylov iteration; a global shift measured 0.5 s of waiting in 8.8 s on 2 ranks). On one
+      // rank it is the global shift.
+      const PetscScalar* ra = nullptr;
+      PetscScalar* za = nullptr;
       PetscInt n = 0;
       petsc_check(VecGetLocalSize(rv, &n), "VecGetLocalSize");
       petsc_check(VecGetArrayRead(rv, &ra), "VecGetArrayRead");
-      petsc_check(VecGetArrayRead(zv, &za), "VecGetArrayRead");
-      for (PetscInt k = 0; k < n; ++k) local[0] += ra[k], local[1] += za[k];
-      petsc_check(VecRestoreArrayRead(zv, &za), "VecRestoreArrayRead");
+      petsc_check(VecGetArray(zv, &za), "VecGetArray");
+      double defect = 0.0;
+      for (PetscInt k = 0; k < n; ++k) defect += ra[k] - za[k];
+      const double shift = n > 0 ? defect / static_cast<double>(n) : 0.0;
+      for (PetscInt k = 0; k < n; ++k) za[k] += shift;
+      petsc_check(VecRestoreArray(zv, &za), "VecRestoreArray");
       petsc_check(VecRestoreArrayRead(rv, &ra), "VecRestoreArrayRead");
-      MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_SUM, self->comm);
-      petsc_check(
-          VecShift(zv, (global[0] - global[1]) / static_cast<double>(self->grid.grid().cells())),
-          "VecShift");
       PetscLogEventEnd(events().psolve, 0, 0, 0, 0);
       return 0;
     } catch (const std::exception& e) {
@@ -210,7 +212,10 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   check_flag(SUNContext_Create(&m.comm, &ctx), "SUNContext_Create");
   m.ctx.reset(ctx);
   m.y.reset(N_VMake_Petsc(m.state.get(), ctx));
-  if (m.y) check_flag(N_VEnableFusedOps_Petsc(m.y.get(), SUNTRUE), "N_VEnableFusedOps_Petsc");
+  if (m.y) {
+    check_flag(N_VEnableFusedOps_Petsc(m.y.get(), SUNTRUE), "N_VEnableFusedOps_Petsc");
+    detail::install_fast_petsc_ops(m.y.get());
+  }
   m.mem.reset(CVodeCreate(CV_BDF, ctx));
   if (!m.y || !m.mem) throw numerics::IntegrationFailure("CVODE: allocation failed", t0);
   void* mem = m.mem.get();

@@ -1,0 +1,129 @@
+#include "petsc_vector_kernels.hpp"
+
+#include <nvector/nvector_petsc.h>
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <type_traits>
+
+namespace segmix::numerics2d::detail {
+
+namespace {
+
+// The ops are C callbacks returning values, not error codes: an exception must not cross the
+// SUNDIALS frames. Getting the array of a VECSEQ/VECMPI only fails on a corrupted object.
+void must(PetscErrorCode ierr, const char* call) {
+  if (ierr == 0) return;
+  std::fprintf(stderr, "segmix: PETSc %s failed (error %d) in a vector kernel\n", call,
+               static_cast<int>(ierr));
+  std::terminate();
+}
+
+// View of a vector's local array for the scope of a kernel: read-only, or writable (which bumps
+// the Vec's state, so that PETSc's cached norms are invalidated).
+template <bool Writable>
+class LocalArray {
+ public:
+  using Pointer = std::conditional_t<Writable, PetscScalar*, const PetscScalar*>;
+  explicit LocalArray(N_Vector v) : vec_(N_VGetVector_Petsc(v)) {
+    if constexpr (Writable) {
+      must(VecGetArray(vec_, &data_), "VecGetArray");
+    } else {
+      must(VecGetArrayRead(vec_, &data_), "VecGetArrayRead");
+    }
+  }
+  ~LocalArray() {
+    if constexpr (Writable) {
+      VecRestoreArray(vec_, &data_);
+    } else {
+      VecRestoreArrayRead(vec_, &data_);
+    }
+  }
+  LocalArray(const LocalArray&) = delete;
+  LocalArray& operator=(const LocalArray&) = delete;
+  Pointer data() const { return data_; }
+
+ private:
+  Vec vec_;
+  Pointer data_ = nullptr;
+};
+using ReadArray = LocalArray<false>;
+using WriteArray = LocalArray<true>;
+
+PetscInt local_length(N_Vector v) {
+  PetscInt n = 0;
+  must(VecGetLocalSize(N_VGetVector_Petsc(v), &n), "VecGetLocalSize");
+  return n;
+}
+
+// Compiled for AVX2 and for baseline x86-64; the loader picks what the processor supports.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SEGMIX_MULTIVERSION __attribute__((target_clones("avx2", "default")))
+#else
+#define SEGMIX_MULTIVERSION
+#endif
+
+// sum_i (x_i w_i)^2 over the local part. Four partial sums let the loop vectorise without
+// -ffast-math (the order of summation changes the result at round-off only).
+SEGMIX_MULTIVERSION double wsqrsum(const double* x, const double* w, PetscInt n) {
+  double s[4] = {0.0, 0.0, 0.0, 0.0};
+  PetscInt i = 0;
+  for (; i + 4 <= n; i += 4) {
+    for (int k = 0; k < 4; ++k) {
+      const double p = x[i + k] * w[i + k];
+      s[k] += p * p;
+    }
+  }
+  for (; i < n; ++i) s[0] += x[i] * w[i] * x[i] * w[i];
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+sunrealtype wsqrsum_local(N_Vector x, N_Vector w) {
+  const ReadArray xa(x), wa(w);
+  return wsqrsum(xa.data(), wa.data(), local_length(x));
+}
+
+sunrealtype wrms_norm(N_Vector x, N_Vector w) {
+  double sum = wsqrsum_local(x, w), global = 0.0;
+  Vec xv = N_VGetVector_Petsc(x);
+  MPI_Comm comm = MPI_COMM_NULL;
+  must(PetscObjectGetComm(reinterpret_cast<PetscObject>(xv), &comm), "PetscObjectGetComm");
+  PetscInt n = 0;
+  must(VecGetSize(xv, &n), "VecGetSize");
+  MPI_Allreduce(&sum, &global, 1, MPI_DOUBLE, MPI_SUM, comm);
+  return std::sqrt(global / static_cast<double>(n));
+}
+
+SEGMIX_MULTIVERSION void scale_add(double a, const double* x, const double* y, double* z,
+                                   PetscInt n) {
+  // z may be y (in place): element-wise, so safe to vectorise.
+#pragma GCC ivdep
+  for (PetscInt i = 0; i < n; ++i) z[i] = a * x[i] + y[i];
+}
+
+// Z_k = a_k x + Y_k, k < nv; Z_k may be Y_k.
+int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  const PetscInt n = local_length(x);
+  const ReadArray xa(x);
+  for (int k = 0; k < nv; ++k) {
+    const WriteArray za(Z[k]);
+    if (Y[k] == Z[k]) {
+      scale_add(a[k], xa.data(), za.data(), za.data(), n);
+    } else {
+      const ReadArray ya(Y[k]);
+      scale_add(a[k], xa.data(), ya.data(), za.data(), n);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void install_fast_petsc_ops(N_Vector v) {
+  v->ops->nvwsqrsumlocal = wsqrsum_local;
+  v->ops->nvwrmsnorm = wrms_norm;
+  v->ops->nvscaleaddmulti = scale_add_multi;
+}
+
+}  // namespace segmix::numerics2d::detail
