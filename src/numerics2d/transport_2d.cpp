@@ -36,6 +36,7 @@ Transport2D::Transport2D(const Grid2D& grid, const physics::SegregationField& fi
           velocity.v(i, j);
     }
   }
+  advect_y_ = std::any_of(vy_.begin(), vy_.end(), [](double v) { return v != 0.0; });
 }
 
 namespace {
@@ -50,47 +51,95 @@ struct Patch {
 
 }  // namespace
 
+namespace {
+
+// Total fluxes through the x-faces k = 0..n of a row segment, face k between its cells k - 1 and
+// k: row[m] = c of cell m - 2 (two cells beyond each end), u[k] the face velocities.
+template <Limiter L>
+void x_face_fluxes(const double* row, const double* u, double D_dx, long n, double* F) {
+  for (long k = 0; k <= n; ++k) {
+    const double cL = row[k + 1], cR = row[k + 2];
+    F[k] = u[k] * muscl_face_value<L>(u[k], row[k], cL, cR, row[k + 3]) - D_dx * (cR - cL);
+  }
+}
+
+// Total fluxes through n y-faces between the rows L (below) and R (above); LL is the row below L
+// and RR the row above R (or L and R themselves beyond a wall), v the face velocities.
+template <Limiter L, bool Advect>
+void y_face_fluxes(const double* LL, const double* cL, const double* cR, const double* RR,
+                   const double* v, numerics::FaceCoefficients k, long n, double* F) {
+  for (long i = 0; i < n; ++i) {
+    double flux = numerics::face_flux(k, cL[i], cR[i]);
+    if constexpr (Advect) flux += v[i] * muscl_face_value<L>(v[i], LL[i], cL[i], cR[i], RR[i]);
+    F[i] = flux;
+  }
+}
+
+}  // namespace
+
 void Transport2D::rhs(const double* c, const Box& ghosted, double* f) const {
-  const Patch C{c, ghosted};
+  switch (p_.limiter) {
+    case Limiter::VanLeer:
+      return rhs_rows<Limiter::VanLeer>(c, ghosted, f);
+    case Limiter::Koren:
+      return rhs_rows<Limiter::Koren>(c, ghosted, f);
+    case Limiter::Minmod:
+      return rhs_rows<Limiter::Minmod>(c, ghosted, f);
+    case Limiter::Upwind:
+      return rhs_rows<Limiter::Upwind>(c, ghosted, f);
+  }
+}
+
+template <Limiter L>
+void Transport2D::rhs_rows(const double* c, const Box& ghosted, double* f) const {
   const long nx = grid_.nx, ny = grid_.ny;
   const bool periodic = grid_.x_boundary == XBoundary::Periodic;
   const double inv_dx = 1.0 / grid_.dx(), inv_dy = 1.0 / grid_.dy();
   const double D_dx = p_.D * inv_dx;
   const long xs = owned_.xs, xm = owned_.xm, ys = owned_.ys, ym = owned_.ym;
+  const auto n = static_cast<std::size_t>(xm);
+  // Cell (xs, j) in the ghosted array; the ghost layer is kStencilWidth wide except at walls.
+  auto row = [&](long j) { return c + ghosted.offset(xs, j); };
+  const bool wall_left = !periodic && xs == 0, wall_right = !periodic && xs + xm == nx;
 
-  // Total flux through the x-face at x_i of row j (cells i-1 | i).
-  auto flux_x = [&](long i, long j) {
-    if (!periodic && (i == 0 || i == nx)) return 0.0;  // walled x: zero total flux
-    const double cL = C(i - 1, j), cR = C(i, j);
-    const double cLL = (periodic || i - 2 >= 0) ? C(i - 2, j) : cL;
-    const double cRR = (periodic || i + 1 < nx) ? C(i + 1, j) : cR;
-    const double w = ux(i, j);
-    return w * muscl_face_value(p_.limiter, w, cLL, cL, cR, cRR) - D_dx * (cR - cL);
-  };
-  // Total flux through the y-face at y_j of column i (cells j-1 | j).
-  auto flux_y = [&](long i, long j) {
-    if (j == 0 || j == ny) return 0.0;  // walls: zero total flux
-    const double cL = C(i, j - 1), cR = C(i, j);
-    double F = numerics::face_flux(yfaces_[static_cast<std::size_t>(j - 1)], cL, cR);
-    const double w = vy(i, j);
-    if (w != 0.0) {
-      const double cLL = j - 2 >= 0 ? C(i, j - 2) : cL;
-      const double cRR = j + 1 < ny ? C(i, j + 1) : cR;
-      F += w * muscl_face_value(p_.limiter, w, cLL, cL, cR, cRR);
+  // Total flux through the y-faces at y_j (rows j-1 | j) of the owned columns. Beyond a wall the
+  // far-upwind row is replaced by the upwind row (r = 0: first order next to the wall).
+  auto y_fluxes = [&](long j, double* F) {
+    if (j == 0 || j == ny) {
+      std::fill_n(F, n, 0.0);  // walls: zero total flux
+      return;
     }
-    return F;
+    const double *cL = row(j - 1), *cR = row(j);
+    const double* LL = j - 2 >= 0 ? row(j - 2) : cL;
+    const double* RR = j + 1 < ny ? row(j + 1) : cR;
+    const double* v = vy_.data() + (j - ys) * xm;
+    const auto& k = yfaces_[static_cast<std::size_t>(j - 1)];
+    if (advect_y_) {
+      y_face_fluxes<L, true>(LL, cL, cR, RR, v, k, xm, F);
+    } else {
+      y_face_fluxes<L, false>(LL, cL, cR, RR, v, k, xm, F);
+    }
   };
 
-  // Each face flux is computed once: x-faces row by row, y-faces carried from the row below.
-  std::vector<double> fx(static_cast<std::size_t>(xm + 1)), below(static_cast<std::size_t>(xm)),
-      above(static_cast<std::size_t>(xm));
-  for (long i = xs; i < xs + xm; ++i) below[static_cast<std::size_t>(i - xs)] = flux_y(i, ys);
+  // Each face flux is computed once: x-faces row by row from a copy of the row with two cells
+  // beyond each end (at a wall, copies of the wall cell: r = 0 at the face next to it), y-faces
+  // carried from the row below.
+  std::vector<double> padded(n + 4), fx(n + 1), below(n), above(n);
+  y_fluxes(ys, below.data());
   for (long j = ys; j < ys + ym; ++j) {
-    for (long i = xs; i <= xs + xm; ++i) fx[static_cast<std::size_t>(i - xs)] = flux_x(i, j);
-    for (long i = xs; i < xs + xm; ++i) {
-      const auto k = static_cast<std::size_t>(i - xs);
-      above[k] = flux_y(i, j + 1);
-      f[owned_.offset(i, j)] = -(fx[k + 1] - fx[k]) * inv_dx - (above[k] - below[k]) * inv_dy;
+    const double* r = row(j);
+    std::copy_n(r, n, padded.begin() + 2);
+    padded[0] = wall_left ? r[0] : r[-2];
+    padded[1] = wall_left ? r[0] : r[-1];
+    padded[n + 2] = wall_right ? r[xm - 1] : r[xm];
+    padded[n + 3] = wall_right ? r[xm - 1] : r[xm + 1];
+    x_face_fluxes<L>(padded.data(), ux_.data() + (j - ys) * (xm + 1), D_dx, xm, fx.data());
+    if (wall_left) fx[0] = 0.0;  // walled x: zero total flux
+    if (wall_right) fx[n] = 0.0;
+    y_fluxes(j + 1, above.data());
+    double* fr = f + owned_.offset(xs, j);
+    for (std::size_t k = 0; k < n; ++k) {
+      fr[k] = -(fx[k + 1] - fx[k]) * inv_dx - (above[k] - below[k]) * inv_dy;
     }
     std::swap(below, above);
   }

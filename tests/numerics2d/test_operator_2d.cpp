@@ -90,6 +90,30 @@ TEST(Limiter, SecondOrderOnSmoothDataAndTVD) {
   EXPECT_DOUBLE_EQ(muscl_face_value(Limiter::VanLeer, 1.0, 1.0, 1.0, 0.0, 0.0), 1.0);
 }
 
+TEST(Limiter, DivisionFreeCorrectionEqualsHalfPhiTimesTheDownwindSlope) {
+  // limited_correction<L>(a, b) = (1/2) phi(a/b) b, a = c_U - c_UU, b = c_D - c_U, and 0 when
+  // b = 0 (a flat downwind side); the branch-free forms agree with phi to round-off.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  auto check = [](auto tag, double a, double b) {
+    constexpr Limiter L = decltype(tag)::value;
+    const double got = limited_correction<L>(a, b);
+    const double want = b == 0.0 ? 0.0 : 0.5 * limiter_phi(L, a / b) * b;
+    EXPECT_NEAR(got, want, 1e-15 * (std::fabs(a) + std::fabs(b)))
+        << to_string(L) << " a = " << a << ", b = " << b;
+  };
+  auto all = [&](double a, double b) {
+    check(std::integral_constant<Limiter, Limiter::VanLeer>{}, a, b);
+    check(std::integral_constant<Limiter, Limiter::Koren>{}, a, b);
+    check(std::integral_constant<Limiter, Limiter::Minmod>{}, a, b);
+    check(std::integral_constant<Limiter, Limiter::Upwind>{}, a, b);
+  };
+  for (int k = 0; k < 10000; ++k) all(U(rng), U(rng));
+  for (double a : {-1.0, 0.0, 0.5, 1.0}) {
+    for (double b : {-1.0, 0.0, 0.5, 1.0, 1e-300}) all(a, b);
+  }
+}
+
 TEST(Transport2D, ConservesTheIntegralToRoundOff) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(0.0, 1.0);

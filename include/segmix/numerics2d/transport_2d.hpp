@@ -70,12 +70,16 @@ class Transport2D {
     return ux_[(j - owned_.ys) * (owned_.xm + 1) + (i - owned_.xs)];
   }
   double vy(long i, long j) const { return vy_[(j - owned_.ys) * owned_.xm + (i - owned_.xs)]; }
+  // rhs for one limiter, row by row; the inner loops are branch-free and vectorise.
+  template <Limiter L>
+  void rhs_rows(const double* c, const Box& ghosted, double* f) const;
 
   Grid2D grid_;
   Transport2DParams p_;
   Box owned_;
   std::vector<numerics::FaceCoefficients> yfaces_;  // ny - 1 interior y-faces, bottom to top
   std::vector<double> ux_, vy_;
+  bool advect_y_ = false;  // some y-face of the owned box has v != 0 (cellular, file)
 };
 
 /// Sum of c and of y c over the owned box (cell values times nothing: multiply by dx dy for
