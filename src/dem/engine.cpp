@@ -15,6 +15,9 @@ namespace {
 // jitter and a stray interrupt average out (a few ms of work on the standard cell), short
 // enough to follow the bed's slow changes.
 constexpr int kRebalanceInterval = 32;
+// Bits of Engine::wall_springs_.
+constexpr std::uint8_t kBottomSpring = 1;
+constexpr std::uint8_t kTopSpring = 2;
 }  // namespace
 
 Engine::Engine(EngineParams params, Particles particles, TopWall wall)
@@ -47,7 +50,8 @@ void Engine::run(std::int64_t n) {
 
 void Engine::step() {
   if (need_rebuild_) rebuild();
-  if (list_.rev_offset.size() != p_.size() + 1 || list_.rev_entry.size() != list_.neighbour.size())
+  if (list_.rev_offset.size() != p_.size() + 1 ||
+      list_.rev_entry.size() != list_.neighbour.size() || wall_springs_.size() != p_.size())
     rebuild_reverse_index();
   detail::Team& tm = team();
   // Pass A on every thread's block, a barrier, pass B. Each thread's busy time in each pass
@@ -186,12 +190,6 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
   double* __restrict WX = p_.wx.data();
   double* __restrict WY = p_.wy.data();
   double* __restrict WZ = p_.wz.data();
-  double* __restrict FX = p_.fx.data();
-  double* __restrict FY = p_.fy.data();
-  double* __restrict FZ = p_.fz.data();
-  double* __restrict TX = p_.tx.data();
-  double* __restrict TY = p_.ty.data();
-  double* __restrict TZ = p_.tz.data();
   const double* __restrict R = p_.radius.data();
   const double* __restrict M = p_.mass.data();
   const double* __restrict IM = p_.inv_mass.data();
@@ -207,6 +205,7 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
   const std::int64_t* __restrict ROFF = list_.rev_offset.data();
   const std::int64_t* __restrict RENT = list_.rev_entry.data();
   const PairForce* __restrict PF = list_.pair.data();
+  std::uint8_t* __restrict WALL = wall_springs_.data();
   int moved = 0;
 
   for (std::int64_t i = begin; i < end; ++i) {
@@ -243,8 +242,10 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
         f += cf.force;
         t += contact_torque(ri, nrm, cf.tangential);
         fb = cf.force.y;  // load carried by the bottom wall (upward on the particle)
-      } else if (p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0) {
+        WALL[i] |= kBottomSpring;
+      } else if (WALL[i] & kBottomSpring) {  // the contact just ended: its spring goes
         p_.sbx[i] = p_.sby[i] = p_.sbz[i] = 0.0;
+        WALL[i] &= static_cast<std::uint8_t>(~kBottomSpring);
       }
     }
     BOTF[i] = fb;
@@ -262,8 +263,10 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
         f += cf.force;
         t += contact_torque(ri, nrm, cf.tangential);
         ft = -cf.force.y;  // push of the particle on the top wall (upward)
-      } else if (p_.stx[i] != 0.0 || p_.sty[i] != 0.0 || p_.stz[i] != 0.0) {
+        WALL[i] |= kTopSpring;
+      } else if (WALL[i] & kTopSpring) {
         p_.stx[i] = p_.sty[i] = p_.stz[i] = 0.0;
+        WALL[i] &= static_cast<std::uint8_t>(~kTopSpring);
       }
     }
     TOPF[i] = ft;
@@ -281,12 +284,6 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
     } else {
       vx = vi.x + f.x * a;
     }
-    FX[i] = f.x;
-    FY[i] = f.y;
-    FZ[i] = f.z;
-    TX[i] = t.x;
-    TY[i] = t.y;
-    TZ[i] = t.z;
     const double vy = vi.y + f.y * a, vz = vi.z + f.z * a;
     VX[i] = vx;
     VY[i] = vy;
@@ -353,6 +350,13 @@ void Engine::rebuild_reverse_index() {
     list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] =
         static_cast<std::int64_t>(k);
   list_.pair.resize(m);
+  wall_springs_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool bottom = p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0;
+    const bool top = p_.stx[i] != 0.0 || p_.sty[i] != 0.0 || p_.stz[i] != 0.0;
+    wall_springs_[i] =
+        static_cast<std::uint8_t>((bottom ? kBottomSpring : 0) | (top ? kTopSpring : 0));
+  }
 }
 
 // ---- neighbour list --------------------------------------------------------------------------
@@ -383,14 +387,22 @@ void Engine::rebuild() {
   const int ny = std::max(1, static_cast<int>(std::floor((*ymax_it - ymin) / cs)) + 1);
   const int ncell = nx * ny * nz;
 
-  // Counting sort of the particles by cell (x fastest... cell = (iy * nz + iz) * nx + ix).
-  cell_of_.resize(n);
-  cell_start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  // Cell index = (iy nz + iz) nx + ix: y slowest. (Measured: ordering the long axis slowest,
+  // which shortens the index distance to the neighbours on the manuscript's long cell, ran
+  // 25 % slower there, although callgrind's cache model counted fewer misses.)
+  const int sx = 1, sz = nx, sy = nx * nz;
+  auto cell_index = [&](std::size_t i) {
     const int ix = std::min(nx - 1, std::max(0, static_cast<int>(p_.x[i] / csx)));
     const int iz = std::min(nz - 1, std::max(0, static_cast<int>(p_.z[i] / csz)));
     const int iy = std::min(ny - 1, std::max(0, static_cast<int>((p_.y[i] - ymin) / cs)));
-    const int cell = (iy * nz + iz) * nx + ix;
+    return ix * sx + iy * sy + iz * sz;
+  };
+
+  // Counting sort of the particles by cell.
+  cell_of_.resize(n);
+  cell_start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cell = cell_index(i);
     cell_of_[i] = cell;
     ++cell_start_[cell + 1];
   }
@@ -404,13 +416,7 @@ void Engine::rebuild() {
   }
   // Reorder the particles by cell; the old list keeps old indices, order_ maps new -> old.
   p_.permute(order_, scratch_d_, scratch_i_);
-  for (std::size_t k = 0; k < n; ++k) cell_of_[k] = 0;  // recomputed below in new order
-  for (std::size_t i = 0; i < n; ++i) {
-    const int ix = std::min(nx - 1, std::max(0, static_cast<int>(p_.x[i] / csx)));
-    const int iz = std::min(nz - 1, std::max(0, static_cast<int>(p_.z[i] / csz)));
-    const int iy = std::min(ny - 1, std::max(0, static_cast<int>((p_.y[i] - ymin) / cs)));
-    cell_of_[i] = (iy * nz + iz) * nx + ix;
-  }
+  for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(i);
   std::swap(old_list_, list_);
   const bool have_old = old_list_.offset.size() == n + 1;
 
@@ -427,9 +433,9 @@ void Engine::rebuild() {
       for (std::int64_t ii = split_pairs_[t]; ii < split_pairs_[t + 1]; ++ii) {
         const std::size_t i = static_cast<std::size_t>(ii);
         const int cell = cell_of_[i];
-        const int ix = cell % nx;
-        const int iz = (cell / nx) % nz;
-        const int iy = cell / (nx * nz);
+        const int ix = (cell / sx) % nx;
+        const int iy = (cell / sy) % ny;
+        const int iz = (cell / sz) % nz;
         const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
         std::int32_t cnt = 0;
         for (int oy = -1; oy <= 1; ++oy) {
@@ -439,7 +445,7 @@ void Engine::rebuild() {
             const int jz = (iz + oz + nz) % nz;
             for (int ox = -1; ox <= 1; ++ox) {
               const int jx = (ix + ox + nx) % nx;
-              const int c2 = (jy * nz + jz) * nx + jx;
+              const int c2 = jx * sx + jy * sy + jz * sz;
               for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
                 const std::size_t j = static_cast<std::size_t>(jj);
                 if (j <= i) continue;  // half list: each pair under its lower index
@@ -570,7 +576,8 @@ std::size_t Engine::memory_bytes() const {
        list_.neighbour.capacity() * sizeof(std::int32_t) + list_.spring.capacity() * sizeof(Vec3);
   b += list_.rev_offset.capacity() * sizeof(std::int64_t) +
        list_.rev_entry.capacity() * sizeof(std::int64_t) +
-       list_.pair.capacity() * sizeof(PairForce) + scratch_rev_.capacity() * sizeof(std::int64_t);
+       list_.pair.capacity() * sizeof(PairForce) + wall_springs_.capacity() +
+       scratch_rev_.capacity() * sizeof(std::int64_t);
   b += old_list_.offset.capacity() * sizeof(std::int64_t) +
        old_list_.neighbour.capacity() * sizeof(std::int32_t) +
        old_list_.spring.capacity() * sizeof(Vec3);

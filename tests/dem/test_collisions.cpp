@@ -161,7 +161,8 @@ TEST(DemCollision, ContactAcrossPeriodicBoundaryEqualsContactInside) {
     e.run(20);
     const Particles& q = e.particles();
     const std::size_t a = index_of(q, 0);
-    return std::array<double, 4>{q.fx[a], q.fy[a], q.fz[a], q.tz[a]};
+    // The contact's effect over 20 steps: change of velocity and spin of particle 0.
+    return std::array<double, 4>{q.vx[a] - 0.1, q.vy[a], q.vz[a], q.wz[a]};
   };
   const auto inside = run_pair(0.012, 0.012, 0.0, 0.0);
   const auto across_x = run_pair(0.012, 0.012, 0.03 - 0.012 - 1.0e-3, 0.0);

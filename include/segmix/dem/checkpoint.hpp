@@ -23,7 +23,8 @@
 
 namespace segmix::dem {
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: two-stage settling state
+// 2: two-stage settling state; 3: per-particle force and torque arrays dropped
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 /// Where a run's parameters came from, stored in its checkpoints.
 struct CaseOrigin {

@@ -180,6 +180,10 @@ class Engine {
   TopWall wall_;
   Stabiliser stab_;
   NeighbourList list_;
+  // Per particle: bit 0 if its bottom-wall spring may be non-zero (it touched the wall at the
+  // last step), bit 1 the same for the top wall. Derived from the springs after a rebuild or
+  // restore; spares the gather reading six spring arrays for the particles away from walls.
+  std::vector<std::uint8_t> wall_springs_;
   double half_l_ = 0.0;
   double half_w_ = 0.0;
   double time_ = 0.0;

@@ -16,8 +16,6 @@ struct Particles {
   std::vector<double> vx, vy, vz;  // m/s, velocity
   std::vector<double> wx, wy, wz;  // rad/s, angular velocity
   // forces of the last force evaluation
-  std::vector<double> fx, fy, fz;  // N
-  std::vector<double> tx, ty, tz;  // N m
   // properties
   std::vector<double> radius;         // m
   std::vector<double> mass;           // kg
@@ -52,10 +50,9 @@ struct Particles {
   template <class FD, class FI>
   void for_each_array(FD&& fd, FI&& fi) {
     for (auto* a :
-         {&x,    &y,        &z,           &vx,    &vy,        &vz,           &wx,      &wy,
-          &wz,   &fx,       &fy,          &fz,    &tx,        &ty,           &tz,      &radius,
-          &mass, &inv_mass, &inv_inertia, &sbx,   &sby,       &sbz,          &stx,     &sty,
-          &stz,  &x_ref,    &y_ref,       &z_ref, &top_force, &bottom_force, &z_origin})
+         {&x,      &y,     &z,        &vx,          &vy,        &vz,           &wx,      &wy,  &wz,
+          &radius, &mass,  &inv_mass, &inv_inertia, &sbx,       &sby,          &sbz,     &stx, &sty,
+          &stz,    &x_ref, &y_ref,    &z_ref,       &top_force, &bottom_force, &z_origin})
       fd(*a);
     for (auto* a : {&species, &id, &image_x, &image_z}) fi(*a);
   }
