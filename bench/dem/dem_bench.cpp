@@ -7,14 +7,23 @@
 //   standard cell tiled 8 times along x (exactly periodic, so a valid settled state).
 //
 //   segmix-dem-bench [--state FILE] [--steps N] [--threads LIST] [--cells small,large]
+//                    [--repetitions R]
 //
 // Sheared state: the standard cell is filled, settled and sheared for 0.05 s (once; with
 // --state the result is cached in FILE as a checkpoint). Each measurement then copies the
 // engine, warms up 200 steps and times N steps of the sheared phase (stabilising force on).
+// With R > 1 the thread counts of a cell are measured in turn, R rounds (1, 2, 1, 2, ...), so
+// that a slow spell of a shared machine hits every thread count alike; the summary line of
+// each (cell, threads) gives the median and the best of the R rates.
+// Each measurement also times a fixed scalar loop (calibration_ms, about 165 ms on an idle
+// core of the development machine): when it is slower than usual, the machine was busy.
 // Output: one JSON object per measurement on stdout (particles, threads, steps, wall_s,
-// particle_steps_per_s, per_core, memory_bytes_per_particle, rebuilds).
+// particle_steps_per_s, per_thread, memory_bytes_per_particle, rebuilds, calibration_ms,
+// load), then one "summary" object per (cell, threads).
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -51,6 +60,48 @@ output_interval = 0.05
 [dem]
 seed = 1
 )";
+
+// A fixed chain of dependent floating-point operations (no memory traffic): its wall time
+// measures how much of a core this process is actually getting.
+double calibration_ms() {
+  const auto t0 = std::chrono::steady_clock::now();
+  volatile double seed = 1.0;
+  double x = seed;
+  for (long k = 0; k < 100'000'000; ++k) x = x * 0.999999 + 1e-9;
+  seed = x;
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double load_average() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  double l = -1.0;
+  if (f) {
+    if (std::fscanf(f, "%lf", &l) != 1) l = -1.0;
+    std::fclose(f);
+  }
+  return l;
+}
+
+// Pairs of the neighbour list that overlap now, per particle.
+double contacts_per_particle(const dem::Engine& e) {
+  const auto& p = e.particles();
+  const auto& nl = e.neighbours();
+  long cnt = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (auto k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
+      const double dx = e.wrap_dx(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j],
+                   dz = e.wrap_dz(p.z[i] - p.z[j]);
+      if (dx * dx + dy * dy + dz * dz < std::pow(p.radius[i] + p.radius[j], 2)) ++cnt;
+    }
+  return static_cast<double>(cnt) / static_cast<double>(p.size());
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
 
 std::vector<int> parse_list(const std::string& s) {
   std::vector<int> v;
@@ -92,6 +143,7 @@ dem::Engine tiled(const dem::Engine& e, int tiles) {
 int main(int argc, char** argv) {
   std::string state;
   long steps = 0;
+  int repetitions = 1;
   std::vector<int> threads{1, 2};
   std::vector<std::string> cells{"small", "large"};
   for (int a = 1; a < argc; ++a) {
@@ -109,6 +161,8 @@ int main(int argc, char** argv) {
       steps = std::stol(next());
     else if (arg == "--threads")
       threads = parse_list(next());
+    else if (arg == "--repetitions")
+      repetitions = std::max(1, std::stoi(next()));
     else if (arg == "--cells") {
       cells.clear();
       std::stringstream ss(next());
@@ -117,7 +171,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: segmix-dem-bench [--state FILE] [--steps N] [--threads 1,2] "
-                   "[--cells small,large]\n");
+                   "[--cells small,large] [--repetitions R]\n");
       return 1;
     }
   }
@@ -137,41 +191,53 @@ int main(int argc, char** argv) {
   }
   for (const auto& which : cells) {
     const int tiles = which == "large" ? 8 : 1;
-    for (int nt : threads) {
-      dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles);
-      e.set_threads(nt);
-      e.run(200);
-      const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : 600);
-      const auto r0 = e.rebuilds();
-      const auto t0 = std::chrono::steady_clock::now();
-      e.run(n_steps);
-      const double wall =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double n = static_cast<double>(e.particles().size());
-      const double rate = n * static_cast<double>(n_steps) / wall;
-      std::printf(
-          "{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"steps\": %ld, "
-          "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
-          "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
-          "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f}\n",
-          which.c_str(), e.particles().size(), nt, n_steps, wall, rate, rate / nt,
-          static_cast<double>(e.memory_bytes()) / n, static_cast<long long>(e.rebuilds() - r0),
-          [&] {
-            const auto& p = e.particles();
-            const auto& nl = e.neighbours();
-            long cnt = 0;
-            for (std::size_t i = 0; i < p.size(); ++i)
-              for (auto k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-                const std::size_t j = nl.neighbour[k];
-                const double dx = e.wrap_dx(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j],
-                             dz = e.wrap_dz(p.z[i] - p.z[j]);
-                if (dx * dx + dy * dy + dz * dz < std::pow(p.radius[i] + p.radius[j], 2)) ++cnt;
-              }
-            return static_cast<double>(cnt) / n;
-          }(),
-          static_cast<double>(e.neighbours().neighbour.size()) / n);
-      std::fflush(stdout);
+    std::vector<std::vector<double>> rates(threads.size());
+    std::size_t particles = 0;
+    for (int round = 0; round < repetitions; ++round) {
+      for (std::size_t ti = 0; ti < threads.size(); ++ti) {
+        const int nt = threads[ti];
+        const double calib = calibration_ms();
+        const double load = load_average();
+        dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles);
+        e.set_threads(nt);
+        e.run(200);
+        const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : 600);
+        const auto r0 = e.rebuilds();
+        const auto t0 = std::chrono::steady_clock::now();
+        e.run(n_steps);
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double n = static_cast<double>(e.particles().size());
+        particles = e.particles().size();
+        const double rate = n * static_cast<double>(n_steps) / wall;
+        rates[ti].push_back(rate);
+        std::printf(
+            "{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"steps\": %ld, "
+            "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
+            "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
+            "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f, "
+            "\"calibration_ms\": %.1f, \"load\": %.2f}\n",
+            which.c_str(), e.particles().size(), nt, n_steps, wall, rate, rate / nt,
+            static_cast<double>(e.memory_bytes()) / n, static_cast<long long>(e.rebuilds() - r0),
+            contacts_per_particle(e), static_cast<double>(e.neighbours().neighbour.size()) / n,
+            calib, load);
+        std::fflush(stdout);
+      }
     }
+    for (std::size_t ti = 0; ti < threads.size(); ++ti) {
+      const double med = median(rates[ti]);
+      const double best = *std::max_element(rates[ti].begin(), rates[ti].end());
+      std::printf(
+          "{\"summary\": true, \"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, "
+          "\"repetitions\": %d, \"median_particle_steps_per_s\": %.4g, "
+          "\"best_particle_steps_per_s\": %.4g",
+          which.c_str(), particles, threads[ti], repetitions, med, best);
+      if (ti > 0 && threads[0] == 1)
+        std::printf(", \"median_parallel_efficiency\": %.3f",
+                    med / (threads[ti] * median(rates[0])));
+      std::printf("}\n");
+    }
+    std::fflush(stdout);
   }
   return 0;
 }

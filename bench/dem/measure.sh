@@ -1,14 +1,13 @@
 #!/bin/bash
 # Reproduce the performance figures of docs/dem.md section 8 (run from the repository root
-# after building segmix-dem-bench into build-dem/bin). Records the machine load with each line.
+# after building segmix-dem-bench). Each cell is measured REPS rounds (default 5) alternating
+# 1 and 2 threads; each line records the load and a calibration loop's time, and the summary
+# lines give the median rate and the parallel efficiency of the medians.
 #   bench/dem/measure.sh [build-dir]
 set -euo pipefail
-BIN=${1:-build-dem}/bin/segmix-dem-bench
+BIN=${1:-build}/bin/segmix-dem-bench
 STATE=${STATE:-/tmp/segmix_dem_bench_state.ckpt}
 echo "# $(date -u +%FT%TZ) $(uname -n) nproc=$(nproc) load: $(cut -d' ' -f1-3 /proc/loadavg)"
 for cell in small large; do
-  for t in 1 2; do
-    echo "# load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-    "$BIN" --state "$STATE" --cells "$cell" --threads "$t"
-  done
+  "$BIN" --state "$STATE" --cells "$cell" --threads 1,2 --repetitions "${REPS:-5}"
 done
