@@ -180,10 +180,18 @@ int main(int argc, char** argv) {
   auto r2 = config::CaseReader::from_string(kStandardCell, "standard cell");
   dem::DemParams d = dem::parse_dem_params(r2);
   dem::ShearCell cell(c, d);
+  bool restored = false;
   if (!state.empty() && std::filesystem::exists(state)) {
-    dem::restore_checkpoint(state, cell);
-    std::fprintf(stderr, "restored the sheared state from %s\n", state.c_str());
-  } else {
+    try {
+      dem::restore_checkpoint(state, cell);
+      restored = true;
+      std::fprintf(stderr, "restored the sheared state from %s\n", state.c_str());
+    } catch (const std::exception& ex) {  // e.g. an older checkpoint format: make a new one
+      std::fprintf(stderr, "cannot use %s (%s): regenerating it\n", state.c_str(), ex.what());
+      cell = dem::ShearCell(c, d);
+    }
+  }
+  if (!restored) {
     std::fprintf(stderr, "filling, settling and shearing the standard cell (%zu particles)...\n",
                  cell.engine().particles().size());
     while (!cell.done()) cell.step();
