@@ -174,10 +174,7 @@ struct CvodePetsc::Impl {
       petsc_check(VecGetLocalSize(rv, &n), "VecGetLocalSize");
       petsc_check(VecGetArrayRead(rv, &ra), "VecGetArrayRead");
       petsc_check(VecGetArray(zv, &za), "VecGetArray");
-      double defect = 0.0;
-      for (PetscInt k = 0; k < n; ++k) defect += ra[k] - za[k];
-      const double shift = n > 0 ? defect / static_cast<double>(n) : 0.0;
-      for (PetscInt k = 0; k < n; ++k) za[k] += shift;
+      detail::shift_to_equal_sum(ra, za, n);
       petsc_check(VecRestoreArray(zv, &za), "VecRestoreArray");
       petsc_check(VecRestoreArrayRead(rv, &ra), "VecRestoreArrayRead");
       PetscLogEventEnd(events().psolve, 0, 0, 0, 0);
@@ -244,6 +241,9 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   check_flag(CVodeSetEpsLin(mem, options.eps_lin), "CVodeSetEpsLin");
   if (options.precondition) {
     petsc_check(DMCreateMatrix(grid.matrix_dm(), m.J.out()), "DMCreateMatrix");
+    // Every rank sets its own rows only: assembly then skips the exchange of off-process values
+    // (a two-sided handshake at each of the ~60 assemblies).
+    petsc_check(MatSetOption(m.J.get(), MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE), "MatSetOption");
     petsc_check(KSPCreate(grid.comm(), m.ksp.out()), "KSPCreate");
     petsc_check(KSPSetType(m.ksp.get(), KSPPREONLY), "KSPSetType");
     petsc_check(KSPSetFromOptions(m.ksp.get()), "KSPSetFromOptions");

@@ -64,19 +64,29 @@ PetscInt local_length(N_Vector v) {
 #define SEGMIX_MULTIVERSION
 #endif
 
-// sum_i (x_i w_i)^2 over the local part. Four partial sums let the loop vectorise without
+// sum_i f(i) over i < n with four partial sums, so that the loop vectorises without
 // -ffast-math (the order of summation changes the result at round-off only).
-SEGMIX_MULTIVERSION double wsqrsum(const double* x, const double* w, PetscInt n) {
+template <typename Term>
+inline double sum4(PetscInt n, Term f) {
   double s[4] = {0.0, 0.0, 0.0, 0.0};
   PetscInt i = 0;
   for (; i + 4 <= n; i += 4) {
-    for (int k = 0; k < 4; ++k) {
-      const double p = x[i + k] * w[i + k];
-      s[k] += p * p;
-    }
+    for (int k = 0; k < 4; ++k) s[k] += f(i + k);
   }
-  for (; i < n; ++i) s[0] += x[i] * w[i] * x[i] * w[i];
+  for (; i < n; ++i) s[0] += f(i);
   return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+// sum_i (x_i w_i)^2 over the local part.
+SEGMIX_MULTIVERSION double wsqrsum(const double* x, const double* w, PetscInt n) {
+  return sum4(n, [=](PetscInt i) {
+    const double p = x[i] * w[i];
+    return p * p;
+  });
+}
+
+SEGMIX_MULTIVERSION double sum_of_differences(const double* r, const double* z, PetscInt n) {
+  return sum4(n, [=](PetscInt i) { return r[i] - z[i]; });
 }
 
 sunrealtype wsqrsum_local(N_Vector x, N_Vector w) {
@@ -119,6 +129,12 @@ int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z
 }
 
 }  // namespace
+
+void shift_to_equal_sum(const double* r, double* z, PetscInt n) {
+  if (n == 0) return;
+  const double shift = sum_of_differences(r, z, n) / static_cast<double>(n);
+  for (PetscInt i = 0; i < n; ++i) z[i] += shift;
+}
 
 void install_fast_petsc_ops(N_Vector v) {
   v->ops->nvwsqrsumlocal = wsqrsum_local;

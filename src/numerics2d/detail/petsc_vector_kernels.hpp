@@ -9,6 +9,7 @@
 // (VecAXPY, VecDot, VecMAXPY, ...), which are optimised. SUNDIALS lets a user replace a vector's
 // operations; the ops table is copied to every clone, and the results agree to round-off.
 
+#include <petscsys.h>
 #include <sundials/sundials_nvector.h>
 
 namespace segmix::numerics2d::detail {
@@ -16,5 +17,10 @@ namespace segmix::numerics2d::detail {
 /// Install the optimised weighted-square-sum, WRMS-norm and scale-add-multi kernels into the
 /// NVECTOR_PETSC vector `v` (and hence into all its clones).
 void install_fast_petsc_ops(N_Vector v);
+
+/// z_k += (sum_k r_k - sum_k z_k) / n for k < n: the uniform shift that gives z the sum of r.
+/// Vectorised (the preconditioner applies it after every solve; a plain running sum is bound by
+/// the latency of one addition per element).
+void shift_to_equal_sum(const double* r, double* z, PetscInt n);
 
 }  // namespace segmix::numerics2d::detail
