@@ -89,20 +89,38 @@ SEGMIX_MULTIVERSION double sum_of_differences(const double* r, const double* z, 
   return sum4(n, [=](PetscInt i) { return r[i] - z[i]; });
 }
 
+SEGMIX_MULTIVERSION double dot_local(const double* x, const double* y, PetscInt n) {
+  return sum4(n, [=](PetscInt i) { return x[i] * y[i]; });
+}
+
+// The sum over the ranks of x's communicator.
+double global_sum(N_Vector x, double local) {
+  MPI_Comm comm = MPI_COMM_NULL;
+  must(PetscObjectGetComm(reinterpret_cast<PetscObject>(N_VGetVector_Petsc(x)), &comm),
+       "PetscObjectGetComm");
+  double global = 0.0;
+  MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_SUM, comm);
+  return global;
+}
+
 sunrealtype wsqrsum_local(N_Vector x, N_Vector w) {
   const ReadArray xa(x), wa(w);
   return wsqrsum(xa.data(), wa.data(), local_length(x));
 }
 
 sunrealtype wrms_norm(N_Vector x, N_Vector w) {
-  double sum = wsqrsum_local(x, w), global = 0.0;
-  Vec xv = N_VGetVector_Petsc(x);
-  MPI_Comm comm = MPI_COMM_NULL;
-  must(PetscObjectGetComm(reinterpret_cast<PetscObject>(xv), &comm), "PetscObjectGetComm");
   PetscInt n = 0;
-  must(VecGetSize(xv, &n), "VecGetSize");
-  MPI_Allreduce(&sum, &global, 1, MPI_DOUBLE, MPI_SUM, comm);
-  return std::sqrt(global / static_cast<double>(n));
+  must(VecGetSize(N_VGetVector_Petsc(x), &n), "VecGetSize");
+  return std::sqrt(global_sum(x, wsqrsum_local(x, w)) / static_cast<double>(n));
+}
+
+sunrealtype dot(N_Vector x, N_Vector y) {
+  double local = 0.0;
+  {
+    const ReadArray xa(x), ya(y);
+    local = dot_local(xa.data(), ya.data(), local_length(x));
+  }
+  return global_sum(x, local);
 }
 
 SEGMIX_MULTIVERSION void scale_add(double a, const double* x, const double* y, double* z,
@@ -140,6 +158,7 @@ void install_fast_petsc_ops(N_Vector v) {
   v->ops->nvwsqrsumlocal = wsqrsum_local;
   v->ops->nvwrmsnorm = wrms_norm;
   v->ops->nvscaleaddmulti = scale_add_multi;
+  v->ops->nvdotprod = dot;
 }
 
 }  // namespace segmix::numerics2d::detail
