@@ -70,10 +70,14 @@ void validate_for_dem(const config::Case& c, const DemParams& d, config::CaseRea
   if (!(c.overburden() > 0.0))
     r.fail(c.flow.overburden ? "flow.overburden" : "flow.overburden_lithostatic",
            "must be > 0 for the DEM (the top wall's mass is P l w / g)");
-  if (c.initial.kind == config::InitialKind::Profile)
-    r.fail("initial.kind",
-           "\"profile\" is not available in the DEM (use mixed, rising_top or "
-           "rising_bottom)");
+  // The DEM fills a bed that is mixed or layered in y; a tabulated profile or a 2D initial
+  // state (patch, lateral half) would otherwise be silently replaced by a layered bed.
+  const auto kind = c.initial.kind;
+  if (kind == config::InitialKind::Profile || kind == config::InitialKind::Patch ||
+      kind == config::InitialKind::LateralHalf)
+    r.fail("initial.kind", fmt::format("\"{}\" is not available in the DEM (use mixed, "
+                                       "rising_top or rising_bottom)",
+                                       config::to_string(kind)));
   const auto& m = c.mixture;
   const double poly = d.effective_polydispersity(m.kind);
   const double d_max = (m.kind == config::MixtureKind::Size ? m.d_L : m.d) * (1.0 + poly);

@@ -110,6 +110,20 @@ TEST(DemCli, BadValuesAreRejectedWithTheKey) {
   }
 }
 
+TEST(DemCli, TwoDimensionalInitialStatesAreRejected) {
+  // A 2D continuum case (sheared patch, lateral half fill) is not a DEM case: refused with the
+  // key and the kind, not run as a layered bed.
+  for (const char* name : {"patch_low_overburden.toml", "lateral_half.toml"}) {
+    const auto h5 = dir() / "two_d.h5";
+    const Result r =
+        run(std::string(SEGMIX_SOURCE_DIR) + "/cases/2d/" + name + " -o " + h5.string());
+    EXPECT_EQ(r.status, 2) << name << ": " << r.err;
+    EXPECT_NE(r.err.find("initial.kind"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("is not available in the DEM"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(h5));
+  }
+}
+
 TEST(DemCli, RunWritesResultsAndJsonSummary) {
   const auto h5 = dir() / "run.h5";
   const Result r = run(tiny() + " --json --quiet -o " + h5.string());
