@@ -232,8 +232,9 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   if (!m.LS) throw numerics::IntegrationFailure("SUNLinSol_SPGMR failed", t0);
   // Classical Gram-Schmidt uses NVECTOR_PETSC's fused dot products (VecMDot, enabled above on y
   // and inherited by every clone): one reduction per Krylov iteration instead of one per basis
-  // vector. Modified Gram-Schmidt is the default: measured fewer CVODE steps (2747 vs 3448 at
-  // 200 x 50), the solves being short (about 2 Krylov iterations per Newton iteration).
+  // vector. Modified Gram-Schmidt is the default: the solves are short (about 1.8 Krylov
+  // iterations per Newton iteration), and with BDF order <= 2 the two measured the same on
+  // 2 ranks (400 x 100, 0-10 s: 3575 vs 3677 steps, 5.4-6.8 s either way; docs/numerics2d.md).
   check_flag(SUNLinSol_SPGMRSetGSType(m.LS.get(),
                                       options.classical_gs ? SUN_CLASSICAL_GS : SUN_MODIFIED_GS),
              "SUNLinSol_SPGMRSetGSType");
