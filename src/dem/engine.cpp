@@ -325,8 +325,13 @@ void Engine::update_top_wall() {
   if (!params_.top_wall) return;
   const std::size_t n = p_.size();
   const double* __restrict TOPF = p_.top_force.data();
+  // Only the top layer touches the wall: skipping the exact zeros leaves the same sum (adding
+  // +0 changes nothing but the sign of an exactly zero total) and turns a 4-cycle dependent
+  // add per particle, 2.4 us per step of serial time on the standard cell, into a
+  // well-predicted test.
   double s = 0.0;
-  for (std::size_t i = 0; i < n; ++i) s += TOPF[i];
+  for (std::size_t i = 0; i < n; ++i)
+    if (TOPF[i] != 0.0) s += TOPF[i];
   wall_.force = s;
   if (wall_.mass > 0.0 && !wall_.fixed) {
     const double fy = wall_.force - wall_.mass * params_.gravity;
