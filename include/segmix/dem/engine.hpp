@@ -170,7 +170,9 @@ class Engine {
   void rebalance();
 
  public:
-  /// Recompute the reverse index from offset/neighbour (after a restore).
+  /// Recompute the state derived from the list and the particles (after a rebuild or a
+  /// restore): the reverse index from offset/neighbour, and the wall-spring flags from the
+  /// stored wall springs.
   void rebuild_reverse_index();
 
  private:
