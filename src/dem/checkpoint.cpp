@@ -159,7 +159,9 @@ void write_checkpoint(const std::filesystem::path& path, const ShearCell& cell,
   w.put(e.time());
   w.put(e.steps());
   w.put(e.rebuilds());
-  w.put<std::uint8_t>(e.needs_rebuild() ? 1 : 0);
+  // bit 0: rebuild before the next step; bit 1: rebuild after it (a pending trigger)
+  w.put<std::uint8_t>(static_cast<std::uint8_t>((e.needs_rebuild() ? 1 : 0) |
+                                                (e.rebuild_after_next_step() ? 2 : 0)));
   w.put(e.top_wall());
   Stabiliser st = const_cast<ShearCell&>(cell).engine().stabiliser();
   w.put(st);
@@ -226,7 +228,9 @@ void restore_checkpoint(const std::filesystem::path& path, ShearCell& cell) {
   e.set_time(r.get<double>());
   e.set_steps(r.get<std::int64_t>());
   e.set_rebuilds(r.get<std::int64_t>());
-  e.set_needs_rebuild(r.get<std::uint8_t>() != 0);
+  const auto rebuild_flags = r.get<std::uint8_t>();
+  e.set_needs_rebuild((rebuild_flags & 1) != 0);
+  e.set_rebuild_after_next_step((rebuild_flags & 2) != 0);
   e.top_wall() = r.get<TopWall>();
   e.stabiliser() = r.get<Stabiliser>();
   e.particles().for_each_array([&](std::vector<double>& a) { r.get_vec(a); },

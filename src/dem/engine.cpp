@@ -44,79 +44,233 @@ TeamSlot::TeamSlot(TeamSlot&&) noexcept = default;
 TeamSlot& TeamSlot::operator=(TeamSlot&&) noexcept = default;
 TeamSlot::~TeamSlot() = default;
 
+// ---- time loop ------------------------------------------------------------------------------
+//
+// A region of steps s = 1..K runs on the team without a barrier. Thread t owns particles
+// [b, e) for both passes. With a half list (pair (i, j) stored under i < j) its data flow is:
+//   pass A of t reads the state of its own particles and of higher blocks (the j), and writes
+//     the pair forces of its own rows;
+//   pass B of t reads the pair forces of its rows and of lower blocks' rows that name its
+//     particles, and writes the state of its own particles.
+// So a thread waits only for:
+//   (1) before the part of pass A(s) whose rows reach past e (owners >= outer_begin): the
+//       higher blocks' pass B(s-1) (their state is current, and they have read the forces
+//       about to be overwritten);
+//   (2) before pass B(s): every block's pass B(s-1), for the top wall (each thread advances
+//       its own bitwise-equal copy of the wall from the summed forces of step s-1) and for the
+//       rebuild trigger;
+//   (3) before the part of pass B(s) whose particles are named by lower rows (indices below
+//       boundary_end): the lower blocks' pass A(s).
+// Cell-sorted with y slowest, the "outer" rows of a block are its top cell layer and its
+// boundary particles its bottom one; the rest of each pass overlaps the other threads'
+// progress, so a thread waits only when the blocks drift out of balance within a step.
+//
+// Rebuilds: pass B(s) flags a particle that has moved more than kRebuildTrigger skin since the
+// last build. By then another thread may already be in pass A(s+1), whose spring updates
+// cannot be undone, so every thread finishes step s+1 with the old list and the region ends.
+// A contact can be missed only if a particle moved beyond skin/2 by step s+1; pass B(s)
+// checks this (kSkinLimit) and the run stops with an InstabilityError if it happened.
+
+namespace {
+// Fraction of the skin a particle may move before the list is rebuilt (after the next step),
+// and the hard limit at that next step. A particle slower than 0.1 skin per step (30 um, or
+// 10 m/s at the default skin and dt) can never reach the limit.
+constexpr double kRebuildTrigger = 0.4;
+constexpr double kSkinLimit = 0.5;
+// The top-wall force is summed in fixed point (units of 2^-64 N) in 128-bit integers: exact,
+// hence independent of the order of the terms and of the partition into blocks. Each term is
+// rounded to 5e-20 N, far below the double rounding of the sum (~1e-17 N on the standard cell).
+constexpr double kTopForceScale = 0x1p64;
+inline FixedForce to_fixed(double f) {
+  double s = f * kTopForceScale;
+  if (!(std::fabs(s) < 0x1p120)) s = std::copysign(0x1p120, s);  // a blow-up; caught elsewhere
+  return static_cast<FixedForce>(s);
+}
+}  // namespace
+
 void Engine::run(std::int64_t n) {
-  for (std::int64_t k = 0; k < n; ++k) step();
+  while (n > 0) {
+    if (need_rebuild_) rebuild();
+    if (list_.rev_offset.size() != p_.size() + 1 ||
+        list_.rev_entry.size() != list_.neighbour.size() || wall_springs_.size() != p_.size())
+      rebuild_reverse_index();
+    const int threads = team().size();
+    std::int64_t len = n;
+    if (params_.check_interval > 0)
+      len = std::min(len, params_.check_interval - steps_ % params_.check_interval);
+    if (threads > 1) len = std::min<std::int64_t>(len, kRebalanceInterval - steps_since_rebalance_);
+    len = std::min<std::int64_t>(len, std::int64_t{1} << 30);  // region steps are 32-bit
+    if (rebuild_after_step_) len = 1;
+    const std::int64_t done = run_region(std::max<std::int64_t>(1, len));
+    n -= done;
+    if (threads > 1 && (steps_since_rebalance_ += static_cast<int>(done)) >= kRebalanceInterval)
+      rebalance();
+    if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
+  }
 }
 
-void Engine::step() {
-  if (need_rebuild_) rebuild();
-  if (list_.rev_offset.size() != p_.size() + 1 ||
-      list_.rev_entry.size() != list_.neighbour.size() || wall_springs_.size() != p_.size())
-    rebuild_reverse_index();
+std::int64_t Engine::run_region(std::int64_t max_steps) {
   detail::Team& tm = team();
-  // Pass A on every thread's block, a barrier, pass B. Each thread's busy time in each pass
-  // (not its wait at the barrier) feeds the rebalancing of the blocks.
-  using clock = std::chrono::steady_clock;
-  std::atomic<int> moved{0};
+  const int T = tm.size();
+  detail::Lane* lanes = team_.lanes.get();
+  if (region_bounds_dirty_) prepare_region_bounds();
+  for (int t = 0; t < T; ++t) {
+    lanes[t].pairs_done.store(0, std::memory_order_relaxed);
+    lanes[t].gather_done.store(0, std::memory_order_relaxed);
+    lanes[t].moved_first.store(0, std::memory_order_relaxed);
+    lanes[t].skin_exceeded_first.store(0, std::memory_order_relaxed);
+  }
+  const bool single_step = rebuild_after_step_;
+  const auto K = static_cast<std::uint32_t>(max_steps);
+  auto total_top_force = [&](std::uint32_t s) {
+    FixedForce f = 0;
+    for (int u = 0; u < T; ++u) f += lanes[u].top_force[s & 1u];
+    return f;
+  };
   auto job = [&](int t) {
-    const auto t0 = clock::now();
-    pair_pass(split_pairs_[t], split_pairs_[t + 1]);
-    const auto t1 = clock::now();
-    tm.barrier();
-    const auto t2 = clock::now();
-    int m = 0;
-    gather_and_integrate(split_gather_[t], split_gather_[t + 1], m);
-    const auto t3 = clock::now();
-    busy_[t].pairs += std::chrono::duration<double>(t1 - t0).count();
-    busy_[t].gather += std::chrono::duration<double>(t3 - t2).count();
-    if (m) moved.store(1, std::memory_order_relaxed);
+    using clock = std::chrono::steady_clock;
+    const auto t_begin = clock::now();
+    double waited = 0.0;
+    detail::Lane& me = lanes[t];
+    const std::int64_t b = split_[t], e = split_[t + 1];
+    const std::int64_t outer = outer_begin_[t], boundary = boundary_end_[t];
+    TopWall wall = wall_;
+    std::uint32_t s = 1;
+    for (;; ++s) {
+      // pass A(s)
+      pair_pass(b, outer);
+      if (outer < e) {
+        for (int u = t + 1; u < T; ++u) waited += tm.wait_at_least(lanes[u].gather_done, s - 1);
+        pair_pass(outer, e);
+      }
+      detail::Team::publish(me.pairs_done, s);
+      // pass B(s)
+      if (s > 1) {
+        for (int u = 0; u < T; ++u)
+          if (u != t) waited += tm.wait_at_least(lanes[u].gather_done, s - 1);
+        advance_top_wall(wall, total_top_force(s - 1));
+      }
+      GatherResult r;
+      gather_and_integrate(boundary, e, wall, r);
+      if (boundary > b) {
+        for (int u = 0; u < t; ++u) waited += tm.wait_at_least(lanes[u].pairs_done, s);
+        gather_and_integrate(b, boundary, wall, r);
+      }
+      me.top_force[s & 1u] = r.top_force;
+      if (r.moved && me.moved_first.load(std::memory_order_relaxed) == 0)
+        me.moved_first.store(s, std::memory_order_relaxed);
+      if (r.skin_exceeded && me.skin_exceeded_first.load(std::memory_order_relaxed) == 0)
+        me.skin_exceeded_first.store(s, std::memory_order_relaxed);
+      detail::Team::publish(me.gather_done, s);
+      // End of the region: its length, or a rebuild trigger in step s-1 (every B(s-1) is done,
+      // so all threads see the same flags and stop at the same step).
+      if (s >= K || single_step) break;
+      bool trigger = false;
+      for (int u = 0; u < T; ++u) {
+        const std::uint32_t m = lanes[u].moved_first.load(std::memory_order_relaxed);
+        trigger = trigger || (m != 0 && m < s);
+      }
+      if (trigger) break;
+    }
+    me.busy += std::chrono::duration<double>(clock::now() - t_begin).count() - waited;
+    if (t == 0) {
+      region_steps_ = s;
+      region_wall_ = wall;
+    }
   };
   tm.run(job);
-  if (tm.size() > 1 && ++steps_since_rebalance_ >= kRebalanceInterval) rebalance();
-  update_top_wall();
-  if (moved.load(std::memory_order_relaxed)) need_rebuild_ = true;
-  time_ += params_.dt;
-  ++steps_;
-  if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
+
+  const auto steps = static_cast<std::uint32_t>(region_steps_);
+  wall_ = region_wall_;
+  advance_top_wall(wall_, total_top_force(steps));
+  for (std::uint32_t k = 0; k < steps; ++k) time_ += params_.dt;
+  steps_ += steps;
+  std::uint32_t first_move = 0;
+  bool exceeded = false;
+  for (int u = 0; u < T; ++u) {
+    const std::uint32_t m = lanes[u].moved_first.load(std::memory_order_relaxed);
+    if (m != 0 && (first_move == 0 || m < first_move)) first_move = m;
+  }
+  for (int u = 0; u < T; ++u)
+    exceeded = exceeded || (first_move != 0 && lanes[u].skin_exceeded_first.load(
+                                                   std::memory_order_relaxed) == first_move);
+  if (single_step) {
+    // The step after a trigger: its own flags do not matter, the list is rebuilt now.
+    rebuild_after_step_ = false;
+    need_rebuild_ = true;
+  } else if (first_move != 0) {
+    if (exceeded) {
+      std::ostringstream m;
+      m << "dem: a particle moved more than " << kSkinLimit
+        << " skin since the last neighbour-list build within one step of passing the "
+           "rebuild trigger ("
+        << kRebuildTrigger << " skin) at t = " << time_
+        << " s; contacts may have been missed (the step is too large for the velocities, or "
+           "the run blew up)";
+      throw InstabilityError(m.str());
+    }
+    if (first_move < steps)
+      need_rebuild_ = true;
+    else
+      rebuild_after_step_ = true;
+  }
+  return steps;
+}
+
+void Engine::prepare_region_bounds() {
+  const int T = static_cast<int>(split_.size()) - 1;
+  outer_begin_.assign(static_cast<std::size_t>(T), 0);
+  boundary_end_.assign(static_cast<std::size_t>(T), 0);
+  for (int t = 0; t < T; ++t) {
+    const std::int64_t b = split_[t], e = split_[t + 1];
+    std::int64_t outer = e, boundary = b;
+    for (std::int64_t i = b; i < e; ++i) {
+      if (outer == e && row_max_neighbour_[i] >= e) outer = i;
+      if (min_reverse_owner_[i] < b) boundary = i + 1;
+    }
+    outer_begin_[t] = outer;
+    boundary_end_[t] = boundary;
+  }
+  region_bounds_dirty_ = false;
 }
 
 // ---- threads and load balance ----------------------------------------------------------------
 
 detail::Team& Engine::team() {
-  if (!team_.team || team_.team->size() != params_.threads)
+  if (!team_.team || team_.team->size() != params_.threads) {
     team_.team = std::make_unique<detail::Team>(params_.threads);
+    team_.lanes = std::make_unique<detail::Lane[]>(static_cast<std::size_t>(params_.threads));
+  }
   const auto n = static_cast<std::int64_t>(p_.size());
   const auto blocks = static_cast<std::size_t>(params_.threads) + 1;
-  if (split_pairs_.size() != blocks || split_pairs_.back() != n)
-    reset_partition(params_.threads, n);
+  if (split_.size() != blocks || split_.back() != n) reset_partition(params_.threads, n);
   return *team_.team;
 }
 
 void Engine::reset_partition(int threads, std::int64_t n) {
   const auto t_count = static_cast<std::size_t>(threads);
-  split_pairs_.assign(t_count + 1, 0);
+  split_.assign(t_count + 1, 0);
   for (int t = 0; t < threads; ++t) {
     std::int64_t b = 0, e = 0;
     detail::Team::split(n, t, threads, b, e);
-    split_pairs_[static_cast<std::size_t>(t) + 1] = e;
+    split_[static_cast<std::size_t>(t) + 1] = e;
   }
-  split_gather_ = split_pairs_;
-  busy_.assign(t_count, BusyTime{});
+  for (std::size_t t = 0; t < t_count; ++t) team_.lanes[t].busy = 0.0;
   steps_since_rebalance_ = 0;
+  region_bounds_dirty_ = true;
 }
 
 void Engine::rebalance() {
-  const std::size_t t_count = busy_.size();
+  const std::size_t t_count = split_.size() - 1;
   std::vector<double>& busy = scratch_busy_;  // no allocation once grown
-  busy.resize(2 * t_count);
+  busy.resize(t_count);
   for (std::size_t t = 0; t < t_count; ++t) {
-    busy[t] = busy_[t].pairs;
-    busy[t_count + t] = busy_[t].gather;
-    busy_[t] = BusyTime{};
+    busy[t] = team_.lanes[t].busy;
+    team_.lanes[t].busy = 0.0;
   }
-  detail::rebalance_blocks(split_pairs_, std::span<const double>(busy.data(), t_count));
-  detail::rebalance_blocks(split_gather_, std::span<const double>(busy.data() + t_count, t_count));
+  detail::rebalance_blocks(split_, busy);
   steps_since_rebalance_ = 0;
+  region_bounds_dirty_ = true;
 }
 
 // ---- forces and integration ----------------------------------------------------------------
@@ -167,16 +321,18 @@ void Engine::pair_pass(std::int64_t begin, std::int64_t end) {
   }
 }
 
-void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& moved_out) {
+void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const TopWall& wall,
+                                  GatherResult& out) {
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
   const double g = params_.gravity;
   const double l = params_.length, w = params_.width;
-  const double lim2 = 0.25 * params_.skin * params_.skin;
+  const double trigger2 = (kRebuildTrigger * params_.skin) * (kRebuildTrigger * params_.skin);
+  const double limit2 = (kSkinLimit * params_.skin) * (kSkinLimit * params_.skin);
   const bool bottom = params_.bottom_wall;
   const bool top = params_.top_wall;
-  const double y_top = wall_.y;
-  const Vec3 v_top{wall_.ux, wall_.vy, 0.0};
+  const double y_top = wall.y;
+  const Vec3 v_top{wall.ux, wall.vy, 0.0};
   const Stabiliser st = stab_;
   const double stab_scale = st.active ? st.gain / (st.shear_rate * st.d_bar) : 0.0;
   const double p_ref = st.p_top + st.rho_B_g * st.height;
@@ -206,7 +362,8 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
   const std::int64_t* __restrict RENT = list_.rev_entry.data();
   const PairForce* __restrict PF = list_.pair.data();
   std::uint8_t* __restrict WALL = wall_springs_.data();
-  int moved = 0;
+  double max_disp2 = 0.0;
+  FixedForce top_force = out.top_force;
 
   for (std::int64_t i = begin; i < end; ++i) {
     const double ri = R[i], mi = M[i];
@@ -263,6 +420,7 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
         f += cf.force;
         t += contact_torque(ri, nrm, cf.tangential);
         ft = -cf.force.y;  // push of the particle on the top wall (upward)
+        top_force += to_fixed(ft);
         WALL[i] |= kTopSpring;
       } else if (WALL[i] & kTopSpring) {
         p_.stx[i] = p_.sty[i] = p_.stz[i] = 0.0;
@@ -315,30 +473,23 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, int& mov
     const double ddx = wrap_dx(x - XR[i]);
     const double ddy = y - YR[i];
     const double ddz = wrap_dz(z - ZR[i]);
-    moved |= (ddx * ddx + ddy * ddy + ddz * ddz > lim2) ? 1 : 0;
+    max_disp2 = std::max(max_disp2, ddx * ddx + ddy * ddy + ddz * ddz);
   }
-  moved_out = moved;
+  out.moved = out.moved || max_disp2 > trigger2;
+  out.skin_exceeded = out.skin_exceeded || max_disp2 > limit2;
+  out.top_force = top_force;
 }
 
-void Engine::update_top_wall() {
-  // The top wall: its weight against the particles' push (index-order sum: deterministic).
+void Engine::advance_top_wall(TopWall& wall, FixedForce top_force) const {
+  // The top wall: its weight against the particles' push (summed exactly, see to_fixed).
   if (!params_.top_wall) return;
-  const std::size_t n = p_.size();
-  const double* __restrict TOPF = p_.top_force.data();
-  // Only the top layer touches the wall: skipping the exact zeros leaves the same sum (adding
-  // +0 changes nothing but the sign of an exactly zero total) and turns a 4-cycle dependent
-  // add per particle, 2.4 us per step of serial time on the standard cell, into a
-  // well-predicted test.
-  double s = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (TOPF[i] != 0.0) s += TOPF[i];
-  wall_.force = s;
-  if (wall_.mass > 0.0 && !wall_.fixed) {
-    const double fy = wall_.force - wall_.mass * params_.gravity;
+  wall.force = static_cast<double>(top_force) / kTopForceScale;
+  if (wall.mass > 0.0 && !wall.fixed) {
+    const double fy = wall.force - wall.mass * params_.gravity;
     const double dt = params_.dt;
     // Symplectic Euler; the optional settling drag -M damping vy is taken implicitly.
-    wall_.vy = (wall_.vy + fy / wall_.mass * dt) / (1.0 + wall_.damping * dt);
-    wall_.y += wall_.vy * dt;
+    wall.vy = (wall.vy + fy / wall.mass * dt) / (1.0 + wall.damping * dt);
+    wall.y += wall.vy * dt;
   }
 }
 
@@ -355,6 +506,18 @@ void Engine::rebuild_reverse_index() {
     list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] =
         static_cast<std::int64_t>(k);
   list_.pair.resize(m);
+  // Region bookkeeping (see run_region): the reach of each row and of each particle's
+  // reverse entries in index order.
+  row_max_neighbour_.assign(n, -1);
+  min_reverse_owner_.resize(n);
+  for (std::size_t j = 0; j < n; ++j) min_reverse_owner_[j] = static_cast<std::int32_t>(j);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::int64_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
+      const std::int32_t j = list_.neighbour[k];
+      row_max_neighbour_[i] = std::max(row_max_neighbour_[i], j);
+      min_reverse_owner_[j] = std::min(min_reverse_owner_[j], static_cast<std::int32_t>(i));
+    }
+  region_bounds_dirty_ = true;
   wall_springs_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const bool bottom = p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0;
@@ -369,6 +532,7 @@ void Engine::rebuild_reverse_index() {
 void Engine::rebuild() {
   const std::size_t n = p_.size();
   need_rebuild_ = false;
+  rebuild_after_step_ = false;
   ++rebuilds_;
   if (n == 0) {
     list_.offset.assign(1, 0);
@@ -435,7 +599,7 @@ void Engine::rebuild() {
     std::atomic<int> over{0};
     auto find_candidates = [&](int t) {
       int o = 0;
-      for (std::int64_t ii = split_pairs_[t]; ii < split_pairs_[t + 1]; ++ii) {
+      for (std::int64_t ii = split_[t]; ii < split_[t + 1]; ++ii) {
         const std::size_t i = static_cast<std::size_t>(ii);
         const int cell = cell_of_[i];
         const int ix = (cell / sx) % nx;
@@ -487,7 +651,7 @@ void Engine::rebuild() {
   list_.spring.resize(total);
   const std::size_t cap = capacity_;
   auto carry_springs = [&](int t) {
-    for (std::int64_t ii = split_pairs_[t]; ii < split_pairs_[t + 1]; ++ii) {
+    for (std::int64_t ii = split_[t]; ii < split_[t + 1]; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       const std::int64_t base = list_.offset[i];
       const std::int32_t oi = order_[i];
@@ -582,6 +746,7 @@ std::size_t Engine::memory_bytes() const {
   b += list_.rev_offset.capacity() * sizeof(std::int64_t) +
        list_.rev_entry.capacity() * sizeof(std::int64_t) +
        list_.pair.capacity() * sizeof(PairForce) + wall_springs_.capacity() +
+       (row_max_neighbour_.capacity() + min_reverse_owner_.capacity()) * sizeof(std::int32_t) +
        scratch_rev_.capacity() * sizeof(std::int64_t);
   b += old_list_.offset.capacity() * sizeof(std::int64_t) +
        old_list_.neighbour.capacity() * sizeof(std::int32_t) +

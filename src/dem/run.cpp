@@ -41,6 +41,9 @@ class SignalGuard {
 };
 
 using Clock = std::chrono::steady_clock;
+// Steps per block of the run loop: the clock, the signal flag and the progress line are looked
+// at once per block (about 30 ms on the standard cell with 2 threads).
+constexpr std::int64_t kBlockSteps = 256;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -123,17 +126,23 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
   try {
     bool was_settling = cell.phase() == Phase::Settling;
     while (!cell.done()) {
-      // Blocks of steps between the rare events keep the clock reads out of the hot path.
+      // Blocks of steps between the rare events keep the clock reads out of the hot path, and
+      // each block goes to the engine whole (up to the next checkpoint or snapshot), so its
+      // threads run it without a barrier per step.
       const auto t0 = Clock::now();
       const bool shearing = cell.phase() == Phase::Shearing;
       std::int64_t k = 0;
-      for (; k < 64 && !cell.done(); ++k) {
-        cell.step();
+      while (k < kBlockSteps && !cell.done()) {
+        std::int64_t m = kBlockSteps - k;
+        if (opts.checkpoint) m = std::min(m, ckpt_every - e.steps() % ckpt_every);
+        const bool snapshots =
+            snap_every && cell.phase() != Phase::Settling && !opts.snapshot_prefix.empty();
+        if (snapshots)
+          m = std::min(m, snap_every - (e.steps() - cell.shear_start_step()) % snap_every);
+        k += cell.advance(m);
         if (e.steps() % ckpt_every == 0 && opts.checkpoint)
           write_checkpoint(*opts.checkpoint, cell, origin);
-        if (snap_every && cell.phase() != Phase::Settling && !opts.snapshot_prefix.empty() &&
-            (e.steps() - cell.shear_start_step()) % snap_every == 0)
-          snapshot();
+        if (snapshots && (e.steps() - cell.shear_start_step()) % snap_every == 0) snapshot();
         if (g_signal) break;
         if (was_settling && cell.phase() != Phase::Settling) {
           was_settling = false;
@@ -142,7 +151,6 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
                          tty ? "\r\033[K" : "", cell.measurements().settle_time,
                          static_cast<long long>(e.steps()));
           if (snap_every && !opts.snapshot_prefix.empty()) snapshot();
-          ++k;
           break;
         }
       }

@@ -215,17 +215,30 @@ double ShearCell::progress_fraction() const {
          static_cast<double>(shear_steps_total_);
 }
 
-void ShearCell::step() {
-  if (phase_ == Phase::Done) return;
-  engine_.step();
+std::int64_t ShearCell::advance(std::int64_t max_steps) {
+  if (phase_ == Phase::Done || max_steps < 1) return 0;
+  // Steps to the next event: a multiple of the settling check while settling; of the sample
+  // or output interval, or the end, while shearing.
+  auto to_next_multiple = [](std::int64_t s, std::int64_t every) { return every - s % every; };
+  std::int64_t n = max_steps;
+  const std::int64_t s0 = engine_.steps() - shear_start_step_;
+  if (phase_ == Phase::Settling) {
+    n = std::min(n, to_next_multiple(engine_.steps(), settle_check_every_));
+  } else {
+    n = std::min({n, to_next_multiple(s0, sample_every_), to_next_multiple(s0, output_every_),
+                  shear_steps_total_ - s0});
+  }
+  n = std::max<std::int64_t>(n, 1);
+  engine_.run(n);
   if (phase_ == Phase::Settling) {
     if (engine_.steps() % settle_check_every_ == 0) check_settled();
-    return;
+    return n;
   }
   const std::int64_t s = engine_.steps() - shear_start_step_;
   if (s % sample_every_ == 0 || s == shear_steps_total_) sample();
   if (s % output_every_ == 0 || s == shear_steps_total_) flush_window();
   if (s >= shear_steps_total_) phase_ = Phase::Done;
+  return n;
 }
 
 void ShearCell::check_settled() {

@@ -7,7 +7,9 @@
 //  - sphere sliding on the wall: rolls at 5/7 of its initial speed (solid sphere, I = 2/5 m r^2);
 //  - a contact across the periodic x or z boundary equals the same contact inside the box;
 //  - linear momentum is conserved to round-off in a wall-free periodic box;
-//  - the trajectory is bitwise independent of the thread count.
+//  - the trajectory is bitwise independent of the thread count;
+//  - the neighbour list is rebuilt one step after the trigger distance (0.4 skin), and a
+//    particle beyond 0.5 skin by then stops the run.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -294,4 +296,46 @@ TEST(DemCollision, SpringHistorySurvivesRebuildsAndPeriodicWraps) {
   for (int k = 0; k < 9; ++k)
     EXPECT_NEAR(rebuilt[k], plain[k], 1e-9 * (std::fabs(plain[k]) + 1e-3)) << k;
   EXPECT_NEAR(spring_rebuilt, spring_plain, 1e-9 * spring_plain);
+}
+
+// Rebuild rule of the pipelined time loop (engine.hpp): the list is rebuilt one step after a
+// particle has moved more than 0.4 skin since the last build, and a particle beyond 0.5 skin
+// at that point stops the run. A lone sphere in free space moves exactly v dt per step.
+namespace {
+Engine lone_sphere(double skin_per_step) {
+  const EngineParams prm = free_space(0.012);
+  Particles p;
+  p.add(0.006, 0.006, 0.006, 1.0e-3, 2500.0, 0, 0);
+  p.vx[0] = skin_per_step * prm.skin / prm.dt;
+  return Engine(prm, std::move(p));
+}
+}  // namespace
+
+TEST(DemCollision, ListIsRebuiltOneStepAfterTheTriggerDistance) {
+  // 0.09 skin per step: the trigger (> 0.4 skin) is passed after step 5 (0.45 skin, within
+  // the 0.5 skin limit), step 6 still uses the old list, the rebuild comes before step 7.
+  Engine e = lone_sphere(0.09);
+  e.run(60);
+  EXPECT_EQ(e.rebuilds(), 10);  // before steps 1, 7, 13, ..., 55
+  EXPECT_TRUE(e.needs_rebuild());
+  e.run(4);  // steps 61-64: the build before step 61, then 4 x 0.09 skin, no trigger yet
+  EXPECT_EQ(e.rebuilds(), 11);
+  EXPECT_FALSE(e.needs_rebuild());
+  EXPECT_FALSE(e.rebuild_after_next_step());
+  e.run(1);  // step 65 reaches 0.45 skin: rebuild after the next step
+  EXPECT_TRUE(e.rebuild_after_next_step());
+}
+
+TEST(DemCollision, ParticleOutrunningTheSkinMarginStopsTheRun) {
+  // 0.3 skin per step: 0.6 skin at the first trigger (step 2), past the 0.5 skin up to which
+  // the list is guaranteed to hold every contact when step 3 uses it.
+  Engine e = lone_sphere(0.3);
+  try {
+    e.run(10);
+    FAIL() << "no InstabilityError";
+  } catch (const InstabilityError& err) {
+    EXPECT_NE(std::string(err.what()).find("moved more than 0.5 skin"), std::string::npos)
+        << err.what();
+  }
+  EXPECT_EQ(e.steps(), 3);  // stopped at the end of the step that used the stale list
 }

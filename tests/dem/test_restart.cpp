@@ -110,6 +110,37 @@ TEST(DemRestart, RestartEqualsUninterruptedRunBitwise) {
   std::filesystem::remove(path);
 }
 
+TEST(DemRestart, PendingRebuildSurvivesTheCheckpoint) {
+  // A checkpoint taken in the one step between the rebuild trigger and the rebuild (the
+  // pipelined time loop's lag, engine.hpp) must carry that pending rebuild: restoring it and
+  // continuing equals the uninterrupted run bitwise.
+  const auto path = std::filesystem::temp_directory_path() / "segmix_dem_pending_test.ckpt";
+  auto [c, d] = load(1);
+  dem::ShearCell full(c, d);
+  while (!full.done()) full.step();
+
+  dem::ShearCell first(c, d);
+  while (first.phase() == dem::Phase::Settling) first.step();
+  int guard = 0;
+  while (!first.engine().rebuild_after_next_step() && ++guard < 100000) first.step();
+  ASSERT_TRUE(first.engine().rebuild_after_next_step());
+  dem::write_checkpoint(path, first, {kCell, "test", {}});
+  const auto rebuilds_at_checkpoint = first.engine().rebuilds();
+
+  for (int threads : {1, 2}) {
+    auto [c2, d2] = load(threads);
+    dem::ShearCell second(c2, d2);
+    dem::restore_checkpoint(path, second);
+    EXPECT_TRUE(second.engine().rebuild_after_next_step());
+    second.step();  // the step after the trigger, still on the old list
+    EXPECT_EQ(second.engine().rebuilds(), rebuilds_at_checkpoint);
+    EXPECT_TRUE(second.engine().needs_rebuild());
+    while (!second.done()) second.step();
+    expect_same(full, second);
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(DemRestart, CorruptCheckpointIsRejected) {
   const auto path = std::filesystem::temp_directory_path() / "segmix_dem_corrupt_test.ckpt";
   auto [c, d] = load(1);

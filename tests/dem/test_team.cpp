@@ -1,4 +1,5 @@
-// The engine's thread team: the load-balancing rule for the contiguous blocks of each pass.
+// The engine's thread team: the load-balancing rule for the contiguous blocks of each pass,
+// and the publish/wait pair that orders the members of a multi-step region.
 //
 // rebalance_blocks takes block boundaries b_0 = 0 < b_1 < ... < b_T = n and each block's
 // measured busy time tau_k, assumes a uniform cost density tau_k / (b_{k+1} - b_k) inside each
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -65,19 +67,29 @@ TEST(DemTeam, EveryBlockKeepsAtLeastOneItem) {
   EXPECT_GT(c[1], 0);
 }
 
-TEST(DemTeam, RunGivesEveryMemberItsIndexAndTheBarrierOrdersThePhases) {
-  // Phase 1 writes slot t, the barrier, phase 2 reads the neighbour's slot.
+TEST(DemTeam, PublishedProgressOrdersTheMembersWithoutABarrier) {
+  // A ring of 3 members over 200 rounds: in round r member t writes its slot of parity r,
+  // publishes r, waits until member t+1 has published r and reads t+1's slot, which must hold
+  // t+1's round-r value (publish/wait_at_least is a release/acquire pair). Before the next
+  // round it waits until member t-1 has published r too: t-1 has then finished reading round
+  // r-1, the slot that round r+1 overwrites.
   Team team(3);
-  std::array<int, 3> written{};
-  std::array<int, 3> seen{};
-  for (int round = 1; round <= 200; ++round) {
-    auto job = [&](int t) {
-      written[static_cast<std::size_t>(t)] = round * 10 + t;
-      team.barrier();
-      seen[static_cast<std::size_t>(t)] = written[static_cast<std::size_t>((t + 1) % 3)];
-    };
-    team.run(job);
-    for (int t = 0; t < 3; ++t)
-      ASSERT_EQ(seen[static_cast<std::size_t>(t)], round * 10 + (t + 1) % 3);
-  }
+  std::array<std::atomic<std::uint32_t>, 3> progress{};
+  std::array<std::array<int, 3>, 2> written{};
+  std::array<int, 3> mismatches{};
+  auto job = [&](int t) {
+    const auto me = static_cast<std::size_t>(t), next = static_cast<std::size_t>((t + 1) % 3);
+    const auto prev = static_cast<std::size_t>((t + 2) % 3);
+    for (std::uint32_t round = 1; round <= 200; ++round) {
+      written[round & 1u][me] = static_cast<int>(round) * 10 + t;
+      Team::publish(progress[me], round);
+      team.wait_at_least(progress[next], round);
+      if (written[round & 1u][next] != static_cast<int>(round) * 10 + (t + 1) % 3) ++mismatches[me];
+      team.wait_at_least(progress[prev], round);
+    }
+  };
+  team.run(job);
+  EXPECT_EQ(mismatches, (std::array<int, 3>{0, 0, 0}));
+  for (const auto& p : progress) EXPECT_EQ(p.load(), 200u);
+  EXPECT_EQ(team.wait_at_least(progress[0], 200), 0.0);  // already there: no wait, no clock
 }

@@ -23,8 +23,9 @@
 
 namespace segmix::dem {
 
-// 2: two-stage settling state; 3: per-particle force and torque arrays dropped
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+// 2: two-stage settling state; 3: per-particle force and torque arrays dropped; 4: the
+// pending rebuild of the pipelined time loop (bit 1 of the rebuild flags)
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 
 /// Where a run's parameters came from, stored in its checkpoints.
 struct CaseOrigin {

@@ -4,12 +4,19 @@
 // cell at each rebuild), the Verlet neighbour list with its tangential-spring history, and
 // advances everything with symplectic Euler (v += F/m dt, then x += v dt).
 //
-// Threads: a persistent team (src/dem/detail/team.hpp) with a spin-then-sleep barrier, used
-// for the step's two passes and the rebuild's loops (no OpenMP: a second runtime's spinning
-// workers would compete with the team for the cores). Each thread takes a contiguous block of
-// particles; the block boundaries of each pass are rebalanced from the measured busy time of
-// each thread (the bed is denser, with more contacts, at the bottom, so equal particle counts
-// are unequal work). The partition never changes a result, only who computes it.
+// Threads: a persistent team (src/dem/detail/team.hpp), used for the time steps and the
+// rebuild's loops (no OpenMP: a second runtime's spinning workers would compete with the team
+// for the cores). Each thread owns one contiguous block of particles for both passes of a
+// step; the blocks are rebalanced from each thread's measured busy time (the bed is denser, with
+// more contacts, at the bottom, so equal particle counts are unequal work). The partition never
+// changes a result, only who computes it.
+//
+// Steps run in regions of up to 32 without a barrier: each thread waits only for the blocks it
+// exchanges data with, and only where it must (see Engine::run_region). Because a thread may
+// start the next step's pair pass before all others have finished the current step, the
+// rebuild decision of step s applies after step s + 1: the list is rebuilt one step after a
+// particle has moved more than 0.4 skin, and a particle that moves beyond 0.5 skin within that
+// step (where a contact could be missed) stops the run with an InstabilityError.
 //
 // Neighbour search: a cell grid of size >= 2 r_max + skin, rebuilt when any particle has moved
 // more than skin/2 since the last build (so no contact is ever missed). The list is a HALF list
@@ -33,14 +40,19 @@
 
 namespace segmix::dem {
 
+/// 128-bit integer of the exact (fixed-point) top-wall force sum (GCC/Clang extension).
+__extension__ typedef __int128 FixedForce;
+
 namespace detail {
 class Team;
-}
+struct Lane;
+}  // namespace detail
 
-/// Owner of the engine's thread team; a copied engine starts without threads (created on its
-/// first step), so engines copy like values.
+/// Owner of the engine's thread team and its lanes; a copied engine starts without threads
+/// (created on its first step), so engines copy like values.
 struct TeamSlot {
   std::unique_ptr<detail::Team> team;
+  std::unique_ptr<detail::Lane[]> lanes;
   TeamSlot();
   TeamSlot(const TeamSlot&);
   TeamSlot& operator=(const TeamSlot&);
@@ -134,11 +146,14 @@ class Engine {
   void set_threads(int threads);
   bool needs_rebuild() const noexcept { return need_rebuild_; }
   void set_needs_rebuild(bool b) noexcept { need_rebuild_ = b; }
+  /// A particle passed the rebuild trigger in the last step: rebuild after the next one.
+  bool rebuild_after_next_step() const noexcept { return rebuild_after_step_; }
+  void set_rebuild_after_next_step(bool b) noexcept { rebuild_after_step_ = b; }
 
-  /// Advance n steps.
+  /// Advance n steps (in regions that end at rebuilds, stability checks and rebalancing).
   void run(std::int64_t n);
   /// One symplectic Euler step: forces at (x, v), then v, then x; wrap; rebuild if needed.
-  void step();
+  void step() { run(1); }
   /// Rebuild the neighbour list (and reorder particles by cell), carrying spring history.
   void rebuild();
   /// Check for NaN, excessive overlap, particles through walls; throw InstabilityError.
@@ -162,9 +177,18 @@ class Engine {
   std::size_t memory_bytes() const;
 
  private:
+  // What a thread's pass B reports back: rebuild trigger, hard skin limit, top-wall force.
+  struct GatherResult {
+    bool moved = false;          // a particle moved more than the rebuild trigger
+    bool skin_exceeded = false;  // ... more than half the skin (contacts could be missed)
+    FixedForce top_force = 0;    // fixed-point sum of the particles' push on the top wall
+  };
+  std::int64_t run_region(std::int64_t max_steps);
+  void prepare_region_bounds();
   void pair_pass(std::int64_t begin, std::int64_t end);
-  void gather_and_integrate(std::int64_t begin, std::int64_t end, int& moved);
-  void update_top_wall();
+  void gather_and_integrate(std::int64_t begin, std::int64_t end, const TopWall& wall,
+                            GatherResult& out);
+  void advance_top_wall(TopWall& wall, FixedForce top_force) const;
   detail::Team& team();
   void reset_partition(int threads, std::int64_t n);
   void rebalance();
@@ -192,6 +216,7 @@ class Engine {
   std::int64_t steps_ = 0;
   std::int64_t rebuilds_ = 0;
   bool need_rebuild_ = true;
+  bool rebuild_after_step_ = false;
 
   // scratch buffers reused by rebuild() (no allocation in the time loop once grown)
   std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_neigh_, tmp_count_;
@@ -200,16 +225,19 @@ class Engine {
   std::vector<std::int64_t> scratch_rev_;
   NeighbourList old_list_;
   TeamSlot team_;
-  // Load balance: block boundaries (size threads + 1) of pass A (pairs) and pass B (gather +
-  // integrate), and each thread's busy seconds in each pass since the last rebalance.
-  struct alignas(64) BusyTime {
-    double pairs = 0.0;
-    double gather = 0.0;
-  };
-  std::vector<std::int64_t> split_pairs_, split_gather_;
-  std::vector<BusyTime> busy_;
+  // Load balance: block boundaries (size threads + 1), the same for both passes.
+  std::vector<std::int64_t> split_;
   std::vector<double> scratch_busy_;
   int steps_since_rebalance_ = 0;
+  // Region bookkeeping, derived from the list and split_ (recomputed when either changes):
+  // per particle, the largest neighbour index of its row and the smallest index whose row
+  // names it; per thread, where its pass A starts needing the next blocks' particles and where
+  // its pass B stops needing the previous blocks' pair forces.
+  std::vector<std::int32_t> row_max_neighbour_, min_reverse_owner_;
+  std::vector<std::int64_t> outer_begin_, boundary_end_;
+  bool region_bounds_dirty_ = true;
+  std::int64_t region_steps_ = 0;  // steps taken by the last region (written by thread 0)
+  TopWall region_wall_;            // thread 0's copy of the wall at the end of the last region
   std::size_t capacity_ = 48;
 };
 

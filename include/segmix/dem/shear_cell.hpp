@@ -89,7 +89,11 @@ class ShearCell {
   Phase phase() const noexcept { return phase_; }
 
   /// One time step plus the phase logic and the sampling schedule.
-  void step();
+  void step() { advance(1); }
+  /// Up to max_steps steps, stopping early at the next event of the schedule (settling check,
+  /// sample, output window, end of the run), so the engine runs them as one block: the same
+  /// trajectory and measurements as that many step() calls. Returns the steps taken.
+  std::int64_t advance(std::int64_t max_steps);
   bool done() const noexcept { return phase_ == Phase::Done; }
 
   /// Sheared time (s), 0 while settling.

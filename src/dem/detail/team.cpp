@@ -79,16 +79,20 @@ void Team::worker(int t) {
   }
 }
 
-void Team::barrier() {
-  if (size_ == 1) return;
-  const std::uint32_t gen = bar_gen_.load(std::memory_order_acquire);
-  if (bar_count_.fetch_add(1, std::memory_order_acq_rel) + 1 == static_cast<std::uint32_t>(size_)) {
-    bar_count_.store(0, std::memory_order_relaxed);
-    bar_gen_.fetch_add(1, std::memory_order_acq_rel);
-    bar_gen_.notify_all();
-  } else {
-    wait_until_changed(bar_gen_, gen);
+double Team::wait_at_least(const std::atomic<std::uint32_t>& counter, std::uint32_t k) const {
+  std::uint32_t seen = counter.load(std::memory_order_acquire);
+  if (seen >= k) return 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (unsigned n = 1; seen < k; ++n) {
+    cpu_relax();
+    seen = counter.load(std::memory_order_acquire);
+    if ((n & 63u) == 0 && std::chrono::steady_clock::now() - t0 > spin_) break;
   }
+  while (seen < k) {
+    counter.wait(seen, std::memory_order_acquire);
+    seen = counter.load(std::memory_order_acquire);
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void rebalance_blocks(std::span<std::int64_t> bounds, std::span<const double> busy) {

@@ -1,16 +1,18 @@
 #pragma once
-// Team: a persistent group of threads for the engine's time step, with a barrier that spins
-// briefly and then sleeps (futex, through C++20 std::atomic::wait).
+// Team: a persistent group of threads for the engine's time steps. Members synchronise point
+// to point: each publishes its progress in a counter (Lane) and waits on the counters of the
+// members it exchanges data with, spinning briefly and then sleeping (futex, through C++20
+// std::atomic::wait).
 //
-// Why not OpenMP's barrier: libgomp spins for about 300,000 iterations before sleeping, fixed
-// when the library loads (GOMP_SPINCOUNT). On a machine shared with other work a descheduled
-// team member then costs a whole scheduler slice at each of the two barriers per step: measured
-// on the 2-core development machine with one competing process, 2 threads ran at 1.7-2.3 M
-// particle-steps/s with the OpenMP default against 5-8 M with this team. This barrier spins
-// for a bounded time (200 us: enough to absorb the load imbalance of a pass) and then blocks.
+// Why not OpenMP: libgomp spins for about 300,000 iterations before sleeping, fixed when the
+// library loads (GOMP_SPINCOUNT). On a machine shared with other work a descheduled team member
+// then costs a whole scheduler slice at every synchronisation: measured on the 2-core
+// development machine with one competing process, 2 threads ran at 1.7-2.3 M particle-steps/s
+// with the OpenMP default against 5-8 M with this team. These waits spin for a bounded time
+// (200 us: enough to absorb the load imbalance of a pass) and then block.
 //
-// Work is split statically by the caller (thread t of T takes the same index range every
-// step), so the partition, like the results, is a pure function of (n, T).
+// The caller splits the work into contiguous blocks (Engine keeps the boundaries and moves
+// them with rebalance_blocks); the partition decides only who computes what.
 
 #include <atomic>
 #include <chrono>
@@ -18,6 +20,8 @@
 #include <span>
 #include <thread>
 #include <vector>
+
+#include "segmix/dem/engine.hpp"  // FixedForce
 
 namespace segmix::dem::detail {
 
@@ -31,14 +35,20 @@ class Team {
   int size() const noexcept { return size_; }
 
   /// Run job(t) on every member t = 0..size-1 (t = 0 on the calling thread); return when all
-  /// have finished. job may call barrier(). No allocation: the job is passed by reference.
+  /// have finished. No allocation: the job is passed by reference.
   template <class F>
   void run(F& job) {
     run_impl([](void* ctx, int t) { (*static_cast<F*>(ctx))(t); }, &job);
   }
 
-  /// All members wait until every member has arrived.
-  void barrier();
+  /// Wait until `counter` >= k (acquire), spinning for the team's spin time and then sleeping.
+  /// Returns the seconds spent waiting (0 without a clock read when it already holds).
+  double wait_at_least(const std::atomic<std::uint32_t>& counter, std::uint32_t k) const;
+  /// Set `counter` to k (release) and wake its sleepers.
+  static void publish(std::atomic<std::uint32_t>& counter, std::uint32_t k) {
+    counter.store(k, std::memory_order_release);
+    counter.notify_all();
+  }
 
   /// [begin, end) of member t's share of n items (contiguous static blocks).
   static void split(std::int64_t n, int t, int size, std::int64_t& begin, std::int64_t& end) {
@@ -60,9 +70,19 @@ class Team {
   std::atomic<std::uint32_t> start_gen_{0};
   std::atomic<std::uint32_t> done_count_{0};
   std::atomic<std::uint32_t> done_gen_{0};
-  std::atomic<std::uint32_t> bar_count_{0};
-  std::atomic<std::uint32_t> bar_gen_{0};
   std::atomic<bool> stop_{false};
+};
+
+/// One team member's progress through a multi-step region of the engine, read by the others
+/// (point-to-point dependencies instead of barriers). Each counter has its own cache line, so
+/// that polling one never steals the line its owner is about to write.
+struct alignas(64) Lane {
+  alignas(64) std::atomic<std::uint32_t> pairs_done{0};   // last region step whose pass A is done
+  alignas(64) std::atomic<std::uint32_t> gather_done{0};  // ... whose pass B is done
+  alignas(64) std::atomic<std::uint32_t> moved_first{0};  // first step with a rebuild trigger
+  std::atomic<std::uint32_t> skin_exceeded_first{0};      // first step beyond the hard limit
+  FixedForce top_force[2] = {0, 0};  // exact top-wall force of its block, by step parity
+  double busy = 0.0;                 // s, time not spent waiting since the last rebalance
 };
 
 /// Move the boundaries of contiguous blocks (bounds[0] = 0 < ... < bounds[T] = n) towards an
