@@ -7,7 +7,7 @@
 //   standard cell tiled 8 times along x (exactly periodic, so a valid settled state).
 //
 //   segmix-dem-bench [--state FILE] [--steps N] [--threads LIST] [--cells small,large]
-//                    [--repetitions R]
+//                    [--repetitions R] [--per-cpu]
 //
 // Sheared state: the standard cell is filled, settled and sheared for 0.05 s (once; with
 // --state the result is cached in FILE as a checkpoint). Each measurement then copies the
@@ -15,11 +15,20 @@
 // With R > 1 the thread counts of a cell are measured in turn, R rounds (1, 2, 1, 2, ...), so
 // that a slow spell of a shared machine hits every thread count alike; the summary line of
 // each (cell, threads) gives the median and the best of the R rates.
+// With --per-cpu the 1-thread measurement of each round is repeated pinned to each CPU the
+// process may use (the "cpu" field): on a virtual machine the cores need not be equal (the
+// development VM's two vCPUs differ by up to 20 % on this memory-bound loop in some phases,
+// while the calibration loop below reads the same), and the 2-thread run uses both. The
+// summary then gives the median of each core, and two efficiencies: against the faster core
+// (the usual definition, "median_parallel_efficiency") and against the sum of the cores
+// ("efficiency_vs_cores", what the hardware offered).
 // Each measurement also times a fixed scalar loop (calibration_ms, about 165 ms on an idle
 // core of the development machine): when it is slower than usual, the machine was busy.
 // Output: one JSON object per measurement on stdout (particles, threads, steps, wall_s,
 // particle_steps_per_s, per_thread, memory_bytes_per_particle, rebuilds, calibration_ms,
 // load), then one "summary" object per (cell, threads).
+
+#include <sched.h>
 
 #include <algorithm>
 #include <chrono>
@@ -144,6 +153,7 @@ int main(int argc, char** argv) {
   std::string state;
   long steps = 0;
   int repetitions = 1;
+  bool per_cpu = false;
   std::vector<int> threads{1, 2};
   std::vector<std::string> cells{"small", "large"};
   for (int a = 1; a < argc; ++a) {
@@ -163,6 +173,8 @@ int main(int argc, char** argv) {
       threads = parse_list(next());
     else if (arg == "--repetitions")
       repetitions = std::max(1, std::stoi(next()));
+    else if (arg == "--per-cpu")
+      per_cpu = true;
     else if (arg == "--cells") {
       cells.clear();
       std::stringstream ss(next());
@@ -171,7 +183,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: segmix-dem-bench [--state FILE] [--steps N] [--threads 1,2] "
-                   "[--cells small,large] [--repetitions R]\n");
+                   "[--cells small,large] [--repetitions R] [--per-cpu]\n");
       return 1;
     }
   }
@@ -197,39 +209,70 @@ int main(int argc, char** argv) {
     while (!cell.done()) cell.step();
     if (!state.empty()) dem::write_checkpoint(state, cell, {kStandardCell, "standard cell", {}});
   }
+  cpu_set_t all_cpus;
+  CPU_ZERO(&all_cpus);
+  if (sched_getaffinity(0, sizeof all_cpus, &all_cpus) != 0) per_cpu = false;
+  std::vector<int> cpus;
+  for (int k = 0; k < CPU_SETSIZE; ++k)
+    if (CPU_ISSET(k, &all_cpus)) cpus.push_back(k);
+  auto pin = [&](int cpu) {  // cpu < 0: every allowed CPU again
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (cpu >= 0)
+      CPU_SET(cpu, &set);
+    else
+      set = all_cpus;
+    sched_setaffinity(0, sizeof set, &set);
+  };
   for (const auto& which : cells) {
     const int tiles = which == "large" ? 8 : 1;
     std::vector<std::vector<double>> rates(threads.size());
+    std::vector<std::vector<double>> rates_by_cpu(cpus.size());
     std::size_t particles = 0;
+    auto measure = [&](int nt, int cpu) {
+      pin(cpu);  // before the engine copy: its team's threads inherit the affinity
+      const double calib = calibration_ms();
+      const double load = load_average();
+      dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles);
+      e.set_threads(nt);
+      e.run(200);
+      const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : 600);
+      const auto r0 = e.rebuilds();
+      const auto t0 = std::chrono::steady_clock::now();
+      e.run(n_steps);
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double n = static_cast<double>(e.particles().size());
+      particles = e.particles().size();
+      const double rate = n * static_cast<double>(n_steps) / wall;
+      std::printf(
+          "{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"cpu\": %d, \"steps\": %ld, "
+          "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
+          "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
+          "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f, "
+          "\"calibration_ms\": %.1f, \"load\": %.2f}\n",
+          which.c_str(), e.particles().size(), nt, cpu, n_steps, wall, rate, rate / nt,
+          static_cast<double>(e.memory_bytes()) / n, static_cast<long long>(e.rebuilds() - r0),
+          contacts_per_particle(e), static_cast<double>(e.neighbours().neighbour.size()) / n, calib,
+          load);
+      std::fflush(stdout);
+      pin(-1);
+      return rate;
+    };
     for (int round = 0; round < repetitions; ++round) {
       for (std::size_t ti = 0; ti < threads.size(); ++ti) {
         const int nt = threads[ti];
-        const double calib = calibration_ms();
-        const double load = load_average();
-        dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles);
-        e.set_threads(nt);
-        e.run(200);
-        const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : 600);
-        const auto r0 = e.rebuilds();
-        const auto t0 = std::chrono::steady_clock::now();
-        e.run(n_steps);
-        const double wall =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double n = static_cast<double>(e.particles().size());
-        particles = e.particles().size();
-        const double rate = n * static_cast<double>(n_steps) / wall;
-        rates[ti].push_back(rate);
-        std::printf(
-            "{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"steps\": %ld, "
-            "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
-            "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
-            "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f, "
-            "\"calibration_ms\": %.1f, \"load\": %.2f}\n",
-            which.c_str(), e.particles().size(), nt, n_steps, wall, rate, rate / nt,
-            static_cast<double>(e.memory_bytes()) / n, static_cast<long long>(e.rebuilds() - r0),
-            contacts_per_particle(e), static_cast<double>(e.neighbours().neighbour.size()) / n,
-            calib, load);
-        std::fflush(stdout);
+        if (nt == 1 && per_cpu) {
+          double best = 0.0;
+          for (std::size_t k = 0; k < cpus.size(); ++k) {
+            const double r = measure(1, cpus[k]);
+            rates_by_cpu[k].push_back(r);
+            best = std::max(best, r);
+          }
+          rates[ti].push_back(best);  // the faster core of this round
+        } else {
+          rates[ti].push_back(measure(nt, -1));
+        }
       }
     }
     for (std::size_t ti = 0; ti < threads.size(); ++ti) {
@@ -240,9 +283,22 @@ int main(int argc, char** argv) {
           "\"repetitions\": %d, \"median_particle_steps_per_s\": %.4g, "
           "\"best_particle_steps_per_s\": %.4g",
           which.c_str(), particles, threads[ti], repetitions, med, best);
-      if (ti > 0 && threads[0] == 1)
+      const bool cores = per_cpu && threads[0] == 1;
+      if (ti == 0 && cores) {
+        std::printf(", \"median_by_cpu\": [");
+        for (std::size_t k = 0; k < cpus.size(); ++k)
+          std::printf("%s%.4g", k ? ", " : "", median(rates_by_cpu[k]));
+        std::printf("]");
+      }
+      if (ti > 0 && threads[0] == 1) {
         std::printf(", \"median_parallel_efficiency\": %.3f",
                     med / (threads[ti] * median(rates[0])));
+        if (cores && static_cast<std::size_t>(threads[ti]) == cpus.size()) {
+          double sum = 0.0;
+          for (const auto& r : rates_by_cpu) sum += median(r);
+          std::printf(", \"efficiency_vs_cores\": %.3f", med / sum);
+        }
+      }
       std::printf("}\n");
     }
     std::fflush(stdout);
