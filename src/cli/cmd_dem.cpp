@@ -170,7 +170,8 @@ int run_dem(const DemOptions& o) {
     j["settled_bottom_pressure"] = s.settled_bottom_pressure;
     j["settled_expected_bottom_pressure"] = s.settled_expected_bottom_pressure;
     j["checkpoint"] = ro.checkpoint ? ro.checkpoint->string() : std::string();
-    j["velocity_profile"] = {{"y", s.profile_y}, {"u_x_mean", s.profile_ux}};
+    j["velocity_profile"] = {
+        {"y", s.profile_y}, {"y_particles", s.profile_y_particles}, {"u_x_mean", s.profile_ux}};
     std::cout << j.dump(2) << '\n';
   }
   return out.signal ? 128 + out.signal : 0;

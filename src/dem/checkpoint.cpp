@@ -121,7 +121,8 @@ void visit_measurements(Measurements& m, Visit&& v) {
                   &m.w_mom,
                   &m.w_force,
                   &m.dev_mass,
-                  &m.dev_mom})
+                  &m.dev_mom,
+                  &m.dev_mass_y})
     v(*a);
 }
 

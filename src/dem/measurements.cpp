@@ -32,12 +32,13 @@ void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> 
 }
 
 void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double> mass,
-                         std::span<double> momentum_x) {
+                         std::span<double> momentum_x, std::span<double> mass_y) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     const int b = static_cast<int>(std::floor(p.y[i] / bins.width));
     if (b < 0 || b >= bins.count) continue;
     mass[b] += p.mass[i];
     momentum_x[b] += p.mass[i] * p.vx[i];
+    mass_y[b] += p.mass[i] * p.y[i];
   }
 }
 
@@ -73,6 +74,25 @@ void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double
       for (int b = b0; b <= b1; ++b) force_y[b] += fy;
     }
   }
+}
+
+ProfileDeviation velocity_profile_deviation(const Bins& bins, std::span<const double> mass,
+                                            std::span<const double> mom,
+                                            std::span<const double> mass_y, double gdot, double h,
+                                            double margin) {
+  ProfileDeviation d;
+  bool any = false;
+  for (int b = 0; b < bins.count; ++b) {
+    const double y = bins.centre(b);
+    if (y < margin || y > h - margin || !(mass[b] > 0.0)) continue;
+    const double y_p = mass_y[b] / mass[b];
+    const double err = std::fabs(mom[b] / mass[b] - gdot * y_p);
+    d.of_top_speed = std::max(d.of_top_speed, err / (gdot * h));
+    d.local = std::max(d.local, err / (gdot * y_p));
+    any = true;
+  }
+  if (!any) d.of_top_speed = d.local = std::numeric_limits<double>::quiet_NaN();
+  return d;
 }
 
 double segregation_index(const Bins& bins, std::span<const double> vol_rising,

@@ -36,6 +36,7 @@ void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, 
   for (std::size_t b = 0; b < umean.size(); ++b)
     umean[b] = m.dev_mass[b] > 0.0 ? m.dev_mom[b] / m.dev_mass[b] : std::nan("");
   h5.write("/profiles/u_x_mean", umean);
+  h5.write("/profiles/y_particles", s.profile_y_particles);
   auto a = [&](const char* name, double v) { h5.attribute("/", name, v); };
   a("particles", static_cast<double>(s.particles));
   a("steps", static_cast<double>(s.steps));

@@ -199,7 +199,7 @@ ShearCell::ShearCell(const config::Case& c, const DemParams& d)
   meas_.bins.count = static_cast<int>(std::ceil(1.15 * c.flow.height / bw));
   const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
   for (auto* v : {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom,
-                  &meas_.w_force, &meas_.dev_mass, &meas_.dev_mom})
+                  &meas_.w_force, &meas_.dev_mass, &meas_.dev_mom, &meas_.dev_mass_y})
     v->assign(nb, 0.0);
 }
 
@@ -322,9 +322,10 @@ void ShearCell::sample() {
   auto& ms = scratch_[2];
   auto& mo = scratch_[3];
   auto& fy = scratch_[4];
+  auto& my = scratch_[5];
   for (auto& v : scratch_) v.assign(nb, 0.0);
   accumulate_volumes(p, meas_.bins, vr, vt);
-  accumulate_velocity(p, meas_.bins, ms, mo);
+  accumulate_velocity(p, meas_.bins, ms, mo, my);
   accumulate_plane_forces(engine_, meas_.bins, fy);
   double fb = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) fb += p.bottom_force[i];
@@ -348,6 +349,7 @@ void ShearCell::sample() {
     for (std::size_t b = 0; b < nb; ++b) {
       meas_.dev_mass[b] += ms[b];
       meas_.dev_mom[b] += mo[b];
+      meas_.dev_mass_y[b] += my[b];
     }
     ++meas_.dev_samples;
   }
@@ -398,22 +400,25 @@ Summary ShearCell::summary() const {
   s.rho_B = particle_mass_ / (area() * s.height);
   s.top_wall_pressure_mean = mean_of(meas_.wall_pressure);
   s.bottom_pressure_mean = mean_of(meas_.bottom_pressure);
-  // velocity-profile deviation over the interior (bins at least d_bar from either wall)
-  double dev = meas_.dev_samples > 0 ? 0.0 : nan, dev_local = dev;
-  const double h = h_shear_;
-  for (int b = 0; b < meas_.bins.count && meas_.dev_samples > 0; ++b) {
-    const double y = meas_.bins.centre(b);
-    if (y < dbar || y > h - dbar || !(meas_.dev_mass[b] > 0.0)) continue;
-    const double u = meas_.dev_mom[b] / meas_.dev_mass[b];
-    dev = std::max(dev, std::fabs(u - gdot * y) / (gdot * h));
-    dev_local = std::max(dev_local, std::fabs(u - gdot * y) / (gdot * y));
-  }
+  // Velocity-profile deviation over the interior (bins whose centre is at least d_bar from
+  // either wall), each bin compared at the mean height of its particles: next to a flat wall
+  // the grains stack in layers, and a bin d_bar/2 wide holding mostly one layer has that mean
+  // up to a quarter bin from its centre (15-20 % of gdot y at the first interior bin), a bias
+  // of the binning, not a deviation of the flow.
   for (int b = 0; b < meas_.bins.count; ++b) {
+    const double mass = meas_.dev_mass[b];
     s.profile_y.push_back(meas_.bins.centre(b));
-    s.profile_ux.push_back(meas_.dev_mass[b] > 0.0 ? meas_.dev_mom[b] / meas_.dev_mass[b] : nan);
+    s.profile_y_particles.push_back(mass > 0.0 ? meas_.dev_mass_y[b] / mass : nan);
+    s.profile_ux.push_back(mass > 0.0 ? meas_.dev_mom[b] / mass : nan);
   }
-  s.velocity_profile_max_dev = dev;
-  s.velocity_profile_max_dev_local = dev_local;
+  if (meas_.dev_samples > 0) {
+    const ProfileDeviation d = velocity_profile_deviation(meas_.bins, meas_.dev_mass, meas_.dev_mom,
+                                                          meas_.dev_mass_y, gdot, h_shear_, dbar);
+    s.velocity_profile_max_dev = d.of_top_speed;
+    s.velocity_profile_max_dev_local = d.local;
+  } else {
+    s.velocity_profile_max_dev = s.velocity_profile_max_dev_local = nan;
+  }
   return s;
 }
 

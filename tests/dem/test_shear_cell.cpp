@@ -2,7 +2,8 @@
 //  - settled bed: the bottom-wall pressure equals P + rho_B g h (MODEL.md section 1) within a
 //    few percent, with rho_B = phi rho_bar measured (total mass over l w h);
 //  - the fill is reproducible from the seed and respects the initial arrangement;
-//  - a short shear run keeps the top-wall pressure at P on average.
+//  - a short shear run keeps the top-wall pressure at P on average;
+//  - the velocity-profile deviation is taken at the mean height of each bin's particles.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <string>
 
 #include "segmix/config/case.hpp"
+#include "segmix/dem/measurements.hpp"
 #include "segmix/dem/shear_cell.hpp"
 
 using namespace segmix;
@@ -76,4 +78,27 @@ TEST(DemShearCell, SettledBedBottomPressureIsOverburdenPlusWeight) {
   EXPECT_LT(m.settle_time, 1.0);
   std::printf("settle %g s, %lld steps, %zu particles, h %g\n", m.settle_time,
               (long long)cell.engine().steps(), p.size(), h);
+}
+
+// The velocity-profile deviation compares each bin's mean velocity with gdot at the mean
+// height of the bin's particles. Two bins of width 1.5 mm (h = 12 mm, margin 3 mm): bin 2
+// ([3, 4.5) mm) holds one layer of grains centred at 3.2 mm moving exactly at gdot y, bin 3
+// ([4.5, 6) mm) grains at 5.0 mm moving 2 % too fast. Against the bin centres, bin 2 would
+// read |3.2 - 3.75| / 3.75 = 14.7 % too slow although every grain follows gdot y exactly.
+TEST(DemShearCell, VelocityProfileIsComparedAtTheParticlesMeanHeight) {
+  const dem::Bins bins{0.0015, 8};
+  const double gdot = 5.0, h = 0.012, m = 1e-4;
+  std::vector<double> mass(8, 0.0), mom(8, 0.0), mass_y(8, 0.0);
+  mass[2] = m;
+  mass_y[2] = m * 0.0032;
+  mom[2] = m * gdot * 0.0032;
+  mass[3] = 2 * m;
+  mass_y[3] = 2 * m * 0.0050;
+  mom[3] = 2 * m * 1.02 * gdot * 0.0050;
+  const auto d = dem::velocity_profile_deviation(bins, mass, mom, mass_y, gdot, h, 0.003);
+  EXPECT_NEAR(d.local, 0.02, 1e-12);                          // bin 3; bin 2 is exact
+  EXPECT_NEAR(d.of_top_speed, 0.02 * 0.0050 / 0.012, 1e-12);  // 0.02 gdot y_p / (gdot h)
+  // bins 0, 1 (centres < 3 mm) and 6, 7 (> 9 mm) are outside; none qualifying gives NaN
+  EXPECT_TRUE(
+      std::isnan(dem::velocity_profile_deviation(bins, mass, mom, mass_y, gdot, h, 0.006).local));
 }

@@ -24,8 +24,9 @@
 namespace segmix::dem {
 
 // 2: two-stage settling state; 3: per-particle force and torque arrays dropped; 4: the
-// pending rebuild of the pipelined time loop (bit 1 of the rebuild flags)
-inline constexpr std::uint32_t kCheckpointVersion = 4;
+// pending rebuild of the pipelined time loop (bit 1 of the rebuild flags); 5: the velocity
+// profile's mass x height accumulator
+inline constexpr std::uint32_t kCheckpointVersion = 5;
 
 /// Where a run's parameters came from, stored in its checkpoints.
 struct CaseOrigin {

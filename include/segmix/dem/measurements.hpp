@@ -31,9 +31,9 @@ struct Bins {
 void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,
                         std::span<double> vol_total);
 
-/// Add mass and streamwise momentum by particle centre.
+/// Add mass, streamwise momentum and mass x height by particle centre.
 void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double> mass,
-                         std::span<double> momentum_x);
+                         std::span<double> momentum_x, std::span<double> mass_y);
 
 /// Add the plane-crossing contact force (N) through each bin centre plane to `force_y`
 /// (divide by l w for the pressure). Springs are not modified.
@@ -43,6 +43,21 @@ void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double
 /// volume is positive (c = vol_rising / vol_total).
 double segregation_index(const Bins& bins, std::span<const double> vol_rising,
                          std::span<const double> vol_total, double h);
+
+/// Deviation of a time-averaged velocity profile from u_x = gdot y over the bins whose centre
+/// is at least `margin` from either wall (0 and h). Bin b holds mass[b], x-momentum mom[b] and
+/// mass x height mass_y[b] of the particles centred in it; it is compared at their mean
+/// height y_p = mass_y / mass, where its mean velocity u = mom / mass belongs (near a flat
+/// wall the grains stack in layers, and y_p then differs from the bin centre). NaN when no
+/// bin qualifies.
+struct ProfileDeviation {
+  double of_top_speed = 0.0;  // max |u - gdot y_p| / (gdot h)
+  double local = 0.0;         // max |u - gdot y_p| / (gdot y_p)
+};
+ProfileDeviation velocity_profile_deviation(const Bins& bins, std::span<const double> mass,
+                                            std::span<const double> mom,
+                                            std::span<const double> mass_y, double gdot, double h,
+                                            double margin);
 
 /// Mean squared z displacement (m^2) since z_origin, from unwrapped z, after removing the
 /// mean displacement (a rigid drift of the bed is not diffusion).

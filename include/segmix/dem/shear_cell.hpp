@@ -46,8 +46,9 @@ struct Measurements {
   // accumulators of the current output window
   std::vector<double> w_vol_rising, w_vol_total, w_mass, w_mom, w_force;
   std::int64_t w_samples = 0;
-  // accumulators of the time-averaged velocity profile (samples with t >= fit_start)
-  std::vector<double> dev_mass, dev_mom;
+  // accumulators of the time-averaged velocity profile (samples with t >= fit_start): mass,
+  // x-momentum and mass x height of the particles whose centres are in each bin
+  std::vector<double> dev_mass, dev_mom, dev_mass_y;
   std::int64_t dev_samples = 0;
   // settling record
   double settle_time = 0.0;              // s
@@ -58,22 +59,26 @@ struct Measurements {
 /// Summary numbers of a run (the --json object).
 struct Summary {
   std::size_t particles = 0;
-  std::int64_t steps = 0;                         // all steps (settling + shear)
-  std::int64_t shear_steps = 0;                   // steps of the sheared phase
-  double D_z = 0.0, C_D = 0.0;                    // m^2/s, -
-  double yR_final = 0.0;                          // -
-  double phi = 0.0;                               // -, mean over the sheared phase
-  double rho_B = 0.0;                             // kg/m^3, phi * rho_bar (measured)
-  double height = 0.0;                            // m, mean top-wall height while shearing
-  double velocity_profile_max_dev = 0.0;          // -, max |u - gdot y| / (gdot h), interior
-  double velocity_profile_max_dev_local = 0.0;    // -, max |u - gdot y| / (gdot y), interior
+  std::int64_t steps = 0;        // all steps (settling + shear)
+  std::int64_t shear_steps = 0;  // steps of the sheared phase
+  double D_z = 0.0, C_D = 0.0;   // m^2/s, -
+  double yR_final = 0.0;         // -
+  double phi = 0.0;              // -, mean over the sheared phase
+  double rho_B = 0.0;            // kg/m^3, phi * rho_bar (measured)
+  double height = 0.0;           // m, mean top-wall height while shearing
+  // Deviation of the time-averaged profile from the imposed one over the interior (bins at
+  // least d_bar from either wall), bin by bin at the mean height y_p of the particles in the
+  // bin: max |u - gdot y_p| / (gdot h), and max |u - gdot y_p| / (gdot y_p).
+  double velocity_profile_max_dev = 0.0;          // -
+  double velocity_profile_max_dev_local = 0.0;    // -
   double top_wall_pressure_mean = 0.0;            // Pa
   double bottom_pressure_mean = 0.0;              // Pa
   double settle_time = 0.0;                       // s
   double settled_bottom_pressure = 0.0;           // Pa
   double settled_expected_bottom_pressure = 0.0;  // Pa, P + rho_B g h at settling
   std::vector<double> profile_y;                  // m, bin centres
-  std::vector<double> profile_ux;  // m/s, time-averaged u_x (t >= fit_start), NaN if empty
+  std::vector<double> profile_y_particles;  // m, mass-weighted mean height of the bin's particles
+  std::vector<double> profile_ux;           // m/s, time-averaged u_x (t >= fit_start), NaN if empty
 };
 
 class ShearCell {
@@ -141,7 +146,7 @@ class ShearCell {
   std::int32_t settle_stage_ = 0;  // 0: wall held above the bed; 1: wall resting on it
   double release_time_ = 0.0;      // s, when the wall was lowered onto the bed
   double particle_volume_ = 0.0, particle_mass_ = 0.0;
-  std::array<std::vector<double>, 5> scratch_;
+  std::array<std::vector<double>, 6> scratch_;
 };
 
 /// Engine parameters for a case (dt = t_c / timestep_fraction, skin = skin * d_bar, ...).
