@@ -14,12 +14,14 @@
 // Steps run in regions of up to 32 without a barrier: each thread waits only for the blocks it
 // exchanges data with, and only where it must (see Engine::run_region). Because a thread may
 // start the next step's pair pass before all others have finished the current step, the
-// rebuild decision of step s applies after step s + 1: the list is rebuilt one step after a
-// particle has moved more than 0.4 skin, and a particle that moves beyond 0.5 skin within that
-// step (where a contact could be missed) stops the run with an InstabilityError.
+// rebuild decision of step s applies after step s + 1. The top-wall force is summed exactly
+// (fixed point), so every thread advances its own bitwise-equal copy of the wall.
 //
-// Neighbour search: a cell grid of size >= 2 r_max + skin, rebuilt when any particle has moved
-// more than skin/2 since the last build (so no contact is ever missed). The list is a HALF list
+// Neighbour search: a cell grid of size >= 2 r_max + skin. No contact is missed while every
+// particle is within skin/2 of its position at the last build; the list is rebuilt one step
+// after a particle has moved more than 0.4 skin, and if that particle is already beyond
+// 0.5 skin (the next step would use an incomplete list) the run stops with an
+// InstabilityError. The list is a HALF list
 // (each pair once, under its lower index). A step is two parallel passes with no write
 // conflicts: (A) every pair is evaluated once and its force stored in its entry; (B) every
 // particle gathers its entries and the reverse entries that name it, in a fixed order, adds
