@@ -201,12 +201,11 @@ std::int64_t Engine::run_region(std::int64_t max_steps) {
   } else if (first_move != 0) {
     if (exceeded) {
       std::ostringstream m;
-      m << "dem: a particle moved more than " << kSkinLimit
-        << " skin since the last neighbour-list build within one step of passing the "
-           "rebuild trigger ("
-        << kRebuildTrigger << " skin) at t = " << time_
-        << " s; contacts may have been missed (the step is too large for the velocities, or "
-           "the run blew up)";
+      m << "dem: when the neighbour-list rebuild trigger (" << kRebuildTrigger
+        << " skin) was first passed, a particle was already more than " << kSkinLimit
+        << " skin from where it was at the last build, so the step after it (t = " << time_
+        << " s) may have missed contacts: the time step is too large for the velocities, or "
+           "the run blew up";
       throw InstabilityError(m.str());
     }
     if (first_move < steps)

@@ -334,8 +334,7 @@ TEST(DemCollision, ParticleOutrunningTheSkinMarginStopsTheRun) {
     e.run(10);
     FAIL() << "no InstabilityError";
   } catch (const InstabilityError& err) {
-    EXPECT_NE(std::string(err.what()).find("moved more than 0.5 skin"), std::string::npos)
-        << err.what();
+    EXPECT_NE(std::string(err.what()).find("more than 0.5 skin"), std::string::npos) << err.what();
   }
   EXPECT_EQ(e.steps(), 3);  // stopped at the end of the step that used the stale list
 }
