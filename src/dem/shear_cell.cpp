@@ -411,14 +411,11 @@ Summary ShearCell::summary() const {
     s.profile_y_particles.push_back(mass > 0.0 ? meas_.dev_mass_y[b] / mass : nan);
     s.profile_ux.push_back(mass > 0.0 ? meas_.dev_mom[b] / mass : nan);
   }
-  if (meas_.dev_samples > 0) {
-    const ProfileDeviation d = velocity_profile_deviation(meas_.bins, meas_.dev_mass, meas_.dev_mom,
-                                                          meas_.dev_mass_y, gdot, h_shear_, dbar);
-    s.velocity_profile_max_dev = d.of_top_speed;
-    s.velocity_profile_max_dev_local = d.local;
-  } else {
-    s.velocity_profile_max_dev = s.velocity_profile_max_dev_local = nan;
-  }
+  // NaN before the first counted sample (every bin's mass is still 0)
+  const ProfileDeviation d = velocity_profile_deviation(meas_.bins, meas_.dev_mass, meas_.dev_mom,
+                                                        meas_.dev_mass_y, gdot, h_shear_, dbar);
+  s.velocity_profile_max_dev = d.of_top_speed;
+  s.velocity_profile_max_dev_local = d.local;
   return s;
 }
 

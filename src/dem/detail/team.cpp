@@ -37,14 +37,30 @@ Team::~Team() {
   for (auto& th : threads_) th.join();
 }
 
-void Team::wait_until_changed(std::atomic<std::uint32_t>& word, std::uint32_t seen) {
+template <class Done>
+void Team::spin_then_sleep(const std::atomic<std::uint32_t>& word, Done done) const {
   const auto t0 = std::chrono::steady_clock::now();
-  for (unsigned k = 1;; ++k) {
-    if (word.load(std::memory_order_acquire) != seen) return;
+  std::uint32_t v = word.load(std::memory_order_acquire);
+  for (unsigned k = 1; !done(v); ++k) {
     cpu_relax();
+    v = word.load(std::memory_order_acquire);
     if ((k & 63u) == 0 && std::chrono::steady_clock::now() - t0 > spin_) break;
   }
-  while (word.load(std::memory_order_acquire) == seen) word.wait(seen, std::memory_order_acquire);
+  while (!done(v)) {
+    word.wait(v, std::memory_order_acquire);
+    v = word.load(std::memory_order_acquire);
+  }
+}
+
+void Team::wait_until_changed(const std::atomic<std::uint32_t>& word, std::uint32_t seen) const {
+  spin_then_sleep(word, [seen](std::uint32_t v) { return v != seen; });
+}
+
+double Team::wait_at_least(const std::atomic<std::uint32_t>& counter, std::uint32_t k) const {
+  if (counter.load(std::memory_order_acquire) >= k) return 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  spin_then_sleep(counter, [k](std::uint32_t v) { return v >= k; });
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void Team::run_impl(void (*fn)(void*, int), void* ctx) {
@@ -77,22 +93,6 @@ void Team::worker(int t) {
       done_gen_.notify_all();
     }
   }
-}
-
-double Team::wait_at_least(const std::atomic<std::uint32_t>& counter, std::uint32_t k) const {
-  std::uint32_t seen = counter.load(std::memory_order_acquire);
-  if (seen >= k) return 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (unsigned n = 1; seen < k; ++n) {
-    cpu_relax();
-    seen = counter.load(std::memory_order_acquire);
-    if ((n & 63u) == 0 && std::chrono::steady_clock::now() - t0 > spin_) break;
-  }
-  while (seen < k) {
-    counter.wait(seen, std::memory_order_acquire);
-    seen = counter.load(std::memory_order_acquire);
-  }
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void rebalance_blocks(std::span<std::int64_t> bounds, std::span<const double> busy) {

@@ -60,7 +60,10 @@ class Team {
  private:
   void run_impl(void (*fn)(void*, int), void* ctx);
   void worker(int t);
-  void wait_until_changed(std::atomic<std::uint32_t>& word, std::uint32_t seen);
+  // Spin (for spin_) and then sleep on `word` until done(value) holds.
+  template <class Done>
+  void spin_then_sleep(const std::atomic<std::uint32_t>& word, Done done) const;
+  void wait_until_changed(const std::atomic<std::uint32_t>& word, std::uint32_t seen) const;
 
   int size_;
   std::chrono::microseconds spin_;
