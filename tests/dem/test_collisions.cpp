@@ -9,12 +9,14 @@
 //  - linear momentum is conserved to round-off in a wall-free periodic box;
 //  - the trajectory is bitwise independent of the thread count;
 //  - the neighbour list is rebuilt one step after the trigger distance (0.4 skin), and a
-//    particle beyond 0.5 skin by then stops the run.
+//    particle beyond 0.5 skin by then stops the run;
+//  - time-step study: e and t_c converge at first order as dt = t_c/n is refined.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
+#include "../support/convergence.hpp"
 #include "segmix/dem/engine.hpp"
 
 using namespace segmix::dem;
@@ -337,4 +339,69 @@ TEST(DemCollision, ParticleOutrunningTheSkinMarginStopsTheRun) {
     EXPECT_NE(std::string(err.what()).find("more than 0.5 skin"), std::string::npos) << err.what();
   }
   EXPECT_EQ(e.steps(), 3);  // stopped at the end of the step that used the stale list
+}
+
+// Time-step study of the binary collision (dt = t_c / n, n = 20, 40, 80, 160). The
+// continuous linear spring-dashpot with k_n = [(pi/t_c)^2 + gamma_n^2] m_eff and
+// gamma_n = -ln(e)/t_c has exactly the restitution e and the duration t_c, so the errors of
+// the measured e and t_c are the integrator's (symplectic Euler): first order in dt.
+// The error also depends on where the contact starts within a step: from a start whose first
+// contact step has an almost zero overlap the discrete contact lasts n - 1 steps instead of n,
+// and e is off by +2.0e-2 at n = 20 instead of -5e-3 (the window of such starts shrinks with
+// dt). A granular flow samples every phase, so each level takes 16 starts whose initial gaps
+// differ by (k + 1/2)/16 of the approach per step, v_rel dt (the midpoint rule over the
+// phase), and uses both the mean and the largest relative error over them. The observed order
+// p is the least-squares slope of -log(error) against log(n) over the four levels; p must
+// exceed 0.9 for each measure. At n = 40 (the default) every start is within 1 % (e) and
+// 0.5 % (t_c) (measured: 0.95 % and 0.31 %).
+TEST(DemTimeStepStudy, CollisionRestitutionAndContactTimeConvergeAtFirstOrder) {
+  const std::vector<double> levels{20.0, 40.0, 80.0, 160.0};
+  const double tc = 1.25e-4, e_exact = 0.8, v0 = 0.5;
+  constexpr int kPhases = 16;
+  std::vector<double> mean_e, max_e, mean_t, max_t;
+  for (const double n : levels) {
+    const double dt = tc / n;
+    double sum_e = 0.0, sum_t = 0.0, worst_e = 0.0, worst_t = 0.0;
+    for (int k = 0; k < kPhases; ++k) {
+      EngineParams prm = free_space();
+      prm.dt = dt;
+      const double gap_shift = (k + 0.5) / kPhases * 2.0 * v0 * dt;
+      Particles p;  // a small and a large sphere of the size mixture (d = 2 and 4 mm)
+      p.add(0.020, 0.020, 0.025, 1.0e-3, 2500.0, 0, 0);
+      p.add(0.0232 + gap_shift, 0.020, 0.025, 2.0e-3, 2500.0, 1, 1);
+      p.vx[0] = v0;
+      p.vx[1] = -v0;
+      Engine e(prm, std::move(p));
+      ContactClock clock;
+      for (int s = 0; s < 100000 && !clock.done(); ++s) {
+        e.step();
+        clock.sample(e.time(), overlap(e));
+      }
+      ASSERT_TRUE(clock.done()) << "n = " << n;
+      const Particles& q = e.particles();
+      const double restitution = (q.vx[index_of(q, 1)] - q.vx[index_of(q, 0)]) / (2.0 * v0);
+      const double err_e = std::fabs(restitution - e_exact) / e_exact;
+      const double err_t = std::fabs(clock.duration() - tc) / tc;
+      sum_e += err_e;
+      sum_t += err_t;
+      worst_e = std::max(worst_e, err_e);
+      worst_t = std::max(worst_t, err_t);
+    }
+    std::printf("n = %3.0f: relative error of e mean %.3e max %.3e, of t_c mean %.3e max %.3e\n", n,
+                sum_e / kPhases, worst_e, sum_t / kPhases, worst_t);
+    if (n == 40.0) {
+      EXPECT_LT(worst_e, 0.01);
+      EXPECT_LT(worst_t, 0.005);
+    }
+    mean_e.push_back(sum_e / kPhases);
+    max_e.push_back(worst_e);
+    mean_t.push_back(sum_t / kPhases);
+    max_t.push_back(worst_t);
+  }
+  using segmix::test_support::fitted_order;
+  const double orders[4] = {fitted_order(levels, mean_e), fitted_order(levels, max_e),
+                            fitted_order(levels, mean_t), fitted_order(levels, max_t)};
+  std::printf("observed order: e mean %.3f max %.3f, t_c mean %.3f max %.3f\n", orders[0],
+              orders[1], orders[2], orders[3]);
+  for (const double p : orders) EXPECT_GT(p, 0.9);
 }

@@ -3,13 +3,16 @@
 //    few percent, with rho_B = phi rho_bar measured (total mass over l w h);
 //  - the fill is reproducible from the seed and respects the initial arrangement;
 //  - a short shear run keeps the top-wall pressure at P on average;
-//  - the velocity-profile deviation is taken at the mean height of each bin's particles.
+//  - the velocity-profile deviation is taken at the mean height of each bin's particles;
+//  - time-step study: the sheared bed's trajectories converge at first order in dt.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
+#include "../support/convergence.hpp"
 #include "segmix/config/case.hpp"
 #include "segmix/dem/measurements.hpp"
 #include "segmix/dem/shear_cell.hpp"
@@ -101,4 +104,68 @@ TEST(DemShearCell, VelocityProfileIsComparedAtTheParticlesMeanHeight) {
   // bins 0, 1 (centres < 3 mm) and 6, 7 (> 9 mm) are outside; none qualifying gives NaN
   EXPECT_TRUE(
       std::isnan(dem::velocity_profile_deviation(bins, mass, mom, mass_y, gdot, h, 0.006).local));
+}
+
+// Time-step study of the sheared bed (dt = t_c / n, n = 20, 40, 80, 160). Eight sheared
+// states of the small bed (settled, sheared 5 ms at n = 40, then 16 t_c apart) are each
+// advanced T = 16 t_c = 2 ms at every dt from the same positions and velocities (the
+// tangential springs start at zero in every copy, so the copies differ only by dt).
+// Symplectic Euler is first order: over a fixed horizon the trajectory error is C dt, so the
+// RMS distance between the particles' positions at successive levels, ||x(n) - x(2n)||
+// (over all particles of the eight states), halves as dt halves. The order is fitted to the
+// three RMS differences (-slope of their log against log(n)) and must exceed 0.9.
+// Why positions, and eight states: the dashpot force jumps at the start of a contact, so
+// each contact adds an O(dt) error whose sign depends on where it starts within a step.
+// Bed-wide sums (kinetic energy, top-wall height) and the velocities at one instant are
+// dominated by a few such events and do not show a clean order (measured: kinetic-energy
+// differences 2.5e-11, 7.3e-11, 1.0e-11 J from one state; velocity RMS 1.7e-4, 6.9e-5,
+// 5.3e-5 m/s over eight); positions integrate the jumps, and eight states average them.
+TEST(DemTimeStepStudy, ShearedBedTrajectoriesConvergeAtFirstOrder) {
+  auto [c, d] = load(kSmallCell,
+                     {"run.t_end=0.005", "run.output_interval=0.005", "dem.settle_tolerance=1e-4"});
+  dem::ShearCell cell(c, d);
+  while (!cell.done()) cell.step();
+  const std::vector<double> levels{20.0, 40.0, 80.0, 160.0};
+  const double tc = d.law.collision_time, horizon = 16.0 * tc;
+  std::vector<double> sum_dx2(levels.size() - 1, 0.0);
+  constexpr int kStarts = 8;
+  dem::Engine sheared = cell.engine();
+  const std::size_t count = sheared.particles().size();
+  const double l = sheared.params().length, w = sheared.params().width;
+  for (int start = 0; start < kStarts; ++start) {
+    sheared.run(static_cast<std::int64_t>(std::llround(horizon / sheared.params().dt)));
+    // positions at T, indexed by particle id (a rebuild reorders the arrays)
+    std::vector<std::vector<std::array<double, 3>>> position(levels.size());
+    for (std::size_t lv = 0; lv < levels.size(); ++lv) {
+      dem::EngineParams prm = sheared.params();
+      prm.dt = tc / levels[lv];
+      prm.threads = 1;
+      dem::Engine e(prm, sheared.particles(), sheared.top_wall());
+      e.stabiliser() = sheared.stabiliser();
+      e.run(static_cast<std::int64_t>(std::llround(horizon / prm.dt)));
+      const auto& p = e.particles();
+      position[lv].resize(count);
+      for (std::size_t i = 0; i < count; ++i)
+        position[lv][static_cast<std::size_t>(p.id[i])] = {p.x[i], p.y[i], p.z[i]};
+    }
+    for (std::size_t lv = 0; lv + 1 < levels.size(); ++lv) {
+      for (std::size_t i = 0; i < count; ++i) {
+        const auto& a = position[lv][i];
+        const auto& b = position[lv + 1][i];
+        const double dx = a[0] - b[0] - l * std::round((a[0] - b[0]) / l);  // minimum image
+        const double dy = a[1] - b[1];
+        const double dz = a[2] - b[2] - w * std::round((a[2] - b[2]) / w);
+        sum_dx2[lv] += dx * dx + dy * dy + dz * dz;
+      }
+    }
+  }
+  std::vector<double> n_coarse, position_rms;
+  for (std::size_t lv = 0; lv + 1 < levels.size(); ++lv) {
+    n_coarse.push_back(levels[lv]);
+    position_rms.push_back(std::sqrt(sum_dx2[lv] / static_cast<double>(count * kStarts)));
+  }
+  const double order = segmix::test_support::fitted_order(n_coarse, position_rms);
+  std::printf("RMS position difference between levels %.3e %.3e %.3e m, observed order %.3f\n",
+              position_rms[0], position_rms[1], position_rms[2], order);
+  EXPECT_GT(order, 0.9);
 }
