@@ -85,6 +85,8 @@ int run_steady(const SteadyOptions& opts) {
   numerics::SteadyOutcome s;
   try {
     s = numerics::solve_steady_case(c);
+  } catch (const config::InputError&) {
+    throw;  // inputs whose derived scales are not finite: bad input, not a failure
   } catch (const std::runtime_error& e) {
     throw NumericalFailure(e.what());
   }

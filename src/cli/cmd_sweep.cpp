@@ -93,6 +93,8 @@ int run_sweep(const SweepOptions& o) {
     numerics::SteadyOutcome s;
     try {
       s = numerics::solve_steady_case(cases[i]);
+    } catch (const config::InputError&) {
+      throw;  // inputs whose derived scales are not finite: bad input, not a failure
     } catch (const std::runtime_error& e) {
       throw NumericalFailure(fmt::format("{} = {}: {}", o.key, values[i], e.what()));
     }

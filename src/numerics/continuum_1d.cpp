@@ -20,7 +20,38 @@ physics::SegregationField segregation_field_of(const config::Case& c) {
   return physics::SegregationField(c.segregation_field_params());
 }
 
+namespace {
+
+// Inputs that pass their own range checks can still combine into pressures or coefficients
+// that are not finite positive numbers in double precision (rho = 1e308 makes rho_B g h
+// infinite; phi = 1e-320 makes it zero). The operator would then produce NaN: refuse the case
+// instead, naming the keys the quantity is made of.
+void check_derived_scales(const config::Case& c) {
+  const std::string_view rho_keys =
+      c.mixture.kind == config::MixtureKind::Size ? "mixture.rho" : "mixture.rho_L, mixture.rho_H";
+  auto require = [&](double value, std::string_view what, std::string keys) {
+    if (std::isfinite(value) && value > 0.0) return;
+    throw config::InputError(
+        c.source, keys,
+        fmt::format("these values make {} = {}, which is not a positive finite number", what,
+                    config::format_value(value)));
+  };
+  require(c.rho_B(), "rho_B = phi rho_bar (kg/m^3)", fmt::format("mixture.phi, {}", rho_keys));
+  require(c.lithostatic(), "rho_B g h (Pa)",
+          fmt::format("mixture.phi, {}, flow.gravity, flow.height", rho_keys));
+  const double p_bar = c.overburden() + 0.5 * c.lithostatic();
+  require(p_bar, "the mid-height pressure P + rho_B g h / 2 (Pa)",
+          "flow.overburden or flow.overburden_lithostatic");
+  require(c.diffusivity(), "D = C_D gdot d_bar^2 (m^2/s)",
+          "model.C_D, flow.shear_rate, mixture diameters");
+  require(c.segregation_prefactor(), "the segregation prefactor K of S = K / sqrt(P)",
+          fmt::format("mixture diameters, {}, flow.gravity", rho_keys));
+}
+
+}  // namespace
+
 SegregationDiffusion1D operator_of(const config::Case& c) {
+  check_derived_scales(c);
   return SegregationDiffusion1D(grid_of(c), segregation_field_of(c), c.flow.shear_rate,
                                 c.diffusivity());
 }
@@ -68,9 +99,18 @@ SteadyOutcome solve_steady_case(const config::Case& c) {
   } else {
     auto r = solve_steady(op, c0);
     if (!r.converged) {
-      throw std::runtime_error(
-          fmt::format("steady Newton solve did not converge in {} iterations (residual {:.3g})",
-                      r.iterations, r.residual));
+      // The logit of the steady profile rises by the cell Peclet numbers' sum across the bed
+      // (1/lam for constant S): beyond ~700, c(1 - c) underflows in double precision.
+      double span = 0.0;
+      for (const double pe : op.face_peclet()) span += pe;
+      throw std::runtime_error(fmt::format(
+          "steady Newton solve did not converge in {} iterations (residual {:.3g}); the "
+          "profile's logit spans {:.3g} across the bed{}",
+          r.iterations, r.residual, span,
+          std::fabs(span) > 700.0
+              ? " (beyond ~700, c (1 - c) underflows in double precision: the bed is "
+                "segregated to round-off; raise model.C_D or lower the segregation)"
+              : ""));
     }
     out.c = std::move(r.c);
     out.newton_iterations = r.iterations;

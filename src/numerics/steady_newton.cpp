@@ -64,6 +64,9 @@ SteadyResult solve_steady(const SegregationDiffusion1D& op, double c0,
       sq += w * q[i];
     }
     const double theta = (-s.mass - sp) / sq;
+    // sq = 0 when every cell is at c = 0 or 1 in double precision (a logit span beyond ~700):
+    // no Newton step exists. Stop unconverged rather than step to NaN (std::max would hide it).
+    if (!std::isfinite(theta)) break;
     double step = 0.0;
     for (std::size_t i = 0; i < n; ++i)
       step = std::max(step, std::fabs(d[i] = p[i] + theta * q[i]));
@@ -81,6 +84,7 @@ SteadyResult solve_steady(const SegregationDiffusion1D& op, double c0,
       evaluate(peclet, dy, h, c0, trial);
       if (trial.norm < s.norm || trial.norm == 0.0) break;
     }
+    if (!std::isfinite(trial.norm)) break;  // never accept a non-finite iterate
     std::swap(s, trial);
     if (lambda * step == 0.0) break;  // no representable progress
   }
@@ -90,6 +94,11 @@ SteadyResult solve_steady(const SegregationDiffusion1D& op, double c0,
     out.residual = std::max(out.residual, std::fabs(face_flux(faces[i], s.c[i], s.c[i + 1])) /
                                               (faces[i].a + faces[i].b));
   }
+  // A result with a non-finite value is never a solution, whatever the step test said.
+  const bool finite =
+      std::isfinite(out.residual) &&
+      std::all_of(s.c.begin(), s.c.end(), [](double v) { return std::isfinite(v); });
+  out.converged = out.converged && finite;
   out.c = std::move(s.c);
   return out;
 }

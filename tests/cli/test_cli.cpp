@@ -320,3 +320,35 @@ TEST(CliSweep, BadRangeAndBadValueAreInputErrors) {
             "positive, got -1\n");
   EXPECT_FALSE(std::filesystem::exists(dir / "x.h5"));
 }
+
+// No NaN leaves segmix as a result. Inputs that pass their own range checks but combine into a
+// non-finite pressure (rho = 1e308 or g = 1e308 make rho_B g h infinite) are bad input: exit 2,
+// one line naming the keys, no output. A bed segregated beyond double precision
+// (C_D = 1e-6: the steady profile's logit spans 3.6e5 across the bed, c (1 - c) underflows)
+// is a numerical failure of the steady solve: exit 3, no output (nothing was computed), never
+// exit 0 with an all-NaN profile.
+TEST(CliNanGuard, NonFiniteScalesAreBadInputAndUnresolvableProfilesFail) {
+  const auto dir = scratch_dir();
+  for (const char* set : {"mixture.rho=1e308", "flow.gravity=1e308"}) {
+    for (const char* cmd :
+         {"steady", "run", "sweep --key flow.overburden_lithostatic --range 1:2:2"}) {
+      const auto r = run_segmix(std::string(cmd) + " --set " + set + " -o out.h5 --json", dir);
+      EXPECT_EQ(r.status, 2) << cmd << " " << set;
+      EXPECT_EQ(r.err,
+                "segmix: error: <built-in default case>: mixture.phi, mixture.rho, flow.gravity, "
+                "flow.height: these values make rho_B g h (Pa) = inf, which is not a positive "
+                "finite number\n")
+          << cmd << " " << set;
+      EXPECT_TRUE(r.out.empty());
+      EXPECT_FALSE(std::filesystem::exists(dir / "out.h5")) << cmd << " " << set;
+    }
+  }
+  const auto r = run_segmix("steady --set model.C_D=1e-6 -o out.h5 --json", dir);
+  EXPECT_EQ(r.status, 3);
+  const std::string expected = "segmix: numerical failure: steady Newton solve did not converge";
+  EXPECT_EQ(r.err.substr(0, expected.size()), expected) << r.err;
+  EXPECT_NE(r.err.find("the profile's logit spans 3.64e+05 across the bed"), std::string::npos)
+      << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.h5"));
+}
