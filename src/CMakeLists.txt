@@ -34,6 +34,18 @@ add_subdirectory(dem)
 # The 2D solver (src/numerics2d) defines segmix_2d.
 add_subdirectory(numerics2d)
 
+# segmix_compare: the continuum model against DEM runs (statistics, least squares with Eigen).
+add_library(segmix_compare
+  compare/least_squares.cpp
+  compare/statistics.cpp
+  compare/dem_record.cpp
+  compare/comparison.cpp
+)
+add_library(segmix::compare ALIAS segmix_compare)
+set_target_properties(segmix_compare PROPERTIES EXPORT_NAME compare)
+target_link_libraries(segmix_compare PUBLIC segmix_core segmix_dem Eigen3::Eigen
+                      PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
+
 # segmix_cli: the subcommands; the executable only dispatches to them.
 add_library(segmix_cli
   cli/common.cpp
@@ -41,16 +53,23 @@ add_library(segmix_cli
   cli/cmd_run.cpp
   cli/cmd_sweep.cpp
   cli/cmd_dem.cpp
+  cli/cmd_compare.cpp
 )
 add_library(segmix::cli ALIAS segmix_cli)
 set_target_properties(segmix_cli PROPERTIES EXPORT_NAME cli)
-target_link_libraries(segmix_cli PUBLIC segmix_core segmix_dem segmix_2d CLI11::CLI11
+# --plot runs scripts/plot_compare.py: from the source tree, or as installed.
+target_compile_definitions(segmix_cli PRIVATE
+  SEGMIX_SCRIPT_DIR="${PROJECT_SOURCE_DIR}/scripts"
+  SEGMIX_INSTALLED_SCRIPT_DIR="${CMAKE_INSTALL_FULL_DATADIR}/segmix/scripts")
+target_link_libraries(segmix_cli PUBLIC segmix_core segmix_dem segmix_2d segmix_compare CLI11::CLI11
                       PRIVATE $<BUILD_INTERFACE:segmix_warnings>)
 
 add_executable(segmix app/main.cpp)
 target_link_libraries(segmix PRIVATE segmix_cli $<BUILD_INTERFACE:segmix_warnings>)
 
-install(TARGETS segmix_core segmix_cli EXPORT segmixTargets
+install(TARGETS segmix_core segmix_compare segmix_cli EXPORT segmixTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS segmix RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_compare.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/segmix/scripts)

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   segmix::cli::register_run(app, exit_status);
   segmix::cli::register_sweep(app, exit_status);
   segmix::cli::register_dem(app, exit_status);
+  segmix::cli::register_compare(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

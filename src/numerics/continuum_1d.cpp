@@ -133,10 +133,19 @@ std::optional<double> steady_time(std::span<const double> times, std::span<const
 }
 
 TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer) {
+  return run_transient_case(c, initial_profile(c, grid_of(c)), observer);
+}
+
+TransientOutcome run_transient_case(const config::Case& c, std::vector<double> initial,
+                                    const OutputObserver& observer) {
   const auto op = operator_of(c);
   TransientOutcome out;
   out.grid = op.grid();
-  std::vector<double> state = initial_profile(c, out.grid);
+  if (initial.size() != out.grid.cells) {
+    throw std::invalid_argument(fmt::format("initial profile has {} values for {} cells",
+                                            initial.size(), out.grid.cells));
+  }
+  std::vector<double> state = std::move(initial);
   const double mass0 = total_amount(out.grid, state);
 
   auto record = [&](double t) {

@@ -47,5 +47,6 @@ void register_steady(CLI::App& app, int& exit_status);
 void register_run(CLI::App& app, int& exit_status);
 void register_sweep(CLI::App& app, int& exit_status);
 void register_dem(CLI::App& app, int& exit_status);
+void register_compare(CLI::App& app, int& exit_status);
 
 }  // namespace segmix::cli

@@ -56,6 +56,10 @@ using OutputObserver = std::function<void(double, std::span<const double>)>;
 /// Integrate from the case's initial condition to run.t_end, reporting every
 /// run.output_interval. A CVODE failure is returned in `failure`, not thrown.
 TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer = {});
+/// The same from the given initial cell values (one per cell of grid_of(c)), e.g. a profile
+/// measured in a DEM run; [initial] is not read.
+TransientOutcome run_transient_case(const config::Case& c, std::vector<double> initial,
+                                    const OutputObserver& observer = {});
 
 /// First output time after which yR stays within 1 % of its final value (absolute floor 1e-3,
 /// 0.1 % of the metric's full scale, so that a mixed end state, yR_f ~ 0, has a settling time).

@@ -1,0 +1,78 @@
+#pragma once
+// The continuum model held against DEM runs of the same case.
+//
+// From the DEM runs (one or several seeds of one case): the bed they had (mean top-wall
+// height h, solid fraction phi, rho_B = phi rho_bar), D_z and C_D = D_z/(gdot d_bar^2), the
+// concentration profile of the first output window (the start of shear), yR(t), and its
+// relaxation yR(t) = a + (b - a) exp(-t/tau) (compare/statistics.hpp). The plateau window is
+// [3 tau, t_end] unless given; over it the DEM's yR_f (block-averaged) and its profile c(y)
+// (the mean of the output windows inside it) are formed, each with a standard error: from the
+// blocks of one run, or, with several runs, from their scatter (the larger of the two).
+//
+// The continuum side (numerics/continuum_1d.hpp) is run on the DEM's bed: h and phi as
+// measured, the overburden P the DEM imposed (Pa), the case's closures, from the DEM's initial
+// profile (interpolated onto the cells, rescaled to the run's mean concentration), to the
+// DEM's last sample time; and its steady profile. Twice: with the case's C_D, and with the
+// DEM's measured C_D. Each curve is compared with the DEM:
+//   profile:  RMS and max over the bins inside the bed of |c_cont - c_DEM| (continuum cell
+//             values averaged over each bin)
+//   yR_f:     (yR_f,cont - yR_f,DEM) / yR_f,DEM, significant when |difference| > 2 sigma_DEM
+//   yR(t):    RMS of yR_cont(t) - yR_DEM(t) over the DEM's samples; tau_DEM / tau_cont
+// and D_z is compared with the case's prediction C_D gdot d_bar^2.
+
+#include <array>
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "segmix/compare/dem_record.hpp"
+#include "segmix/compare/statistics.hpp"
+#include "segmix/config/case.hpp"
+
+namespace segmix::compare {
+
+struct CompareOptions {
+  std::optional<std::pair<double, double>> window;  // s of sheared time; default: detected
+};
+
+struct ContinuumCurve {
+  double C_D = 0.0;                  // -, the closure used
+  std::vector<double> yR;            // -, at the DEM's sample times
+  std::vector<double> c_steady;      // -, steady profile averaged over each DEM bin
+  double yR_f = 0.0;                 // -, of the steady profile
+  Relaxation relaxation;             // of yR(t)
+  double profile_rms = 0.0;          // -, over the bins inside the bed
+  double profile_max = 0.0;          // -
+  double yR_f_relative_error = 0.0;  // -, (continuum - DEM) / DEM
+  bool yR_f_significant = false;     // |continuum - DEM| > 2 sigma_DEM
+  double yR_t_rms = 0.0;             // -, RMS over the samples of yR_cont(t) - yR_DEM(t)
+  double tau_ratio = 0.0;            // -, tau_DEM / tau_continuum
+};
+
+struct Comparison {
+  std::vector<std::string> sources;             // the DEM files
+  double height = 0.0, phi = 0.0, rho_B = 0.0;  // the DEM bed (means over the runs)
+  double overburden = 0.0;                      // Pa, as the DEM imposed it
+  Estimate D_z, C_D;                            // m^2/s, -
+  double D_z_predicted = 0.0;                   // m^2/s, case C_D gdot d_bar^2
+  double window_start = 0.0, window_end = 0.0;  // s
+  bool window_detected = true;
+  Estimate yR_f;                      // DEM plateau value
+  Relaxation relaxation;              // DEM
+  double relaxation_times_run = 0.0;  // t_end / tau_DEM
+  std::vector<double> t, yR;          // DEM series (mean over the runs)
+  std::vector<double> profile_y;      // m, bin centres
+  std::vector<std::uint8_t> inside;   // bin entirely inside the bed (compared)
+  std::vector<double> profile_c, profile_c_error, initial_c;  // DEM plateau and start
+  std::array<ContinuumCurve, 2> continuum;                    // [0]: case C_D, [1]: measured C_D
+};
+
+/// Compare the case with DEM runs of it. Bad input (a run of another mixture or flow, runs of
+/// different lengths, an empty window, a run too short to reach its plateau) throws
+/// config::InputError; a failing continuum solve throws std::runtime_error.
+Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
+                        const CompareOptions& options = {});
+
+}  // namespace segmix::compare

@@ -1,0 +1,38 @@
+#pragma once
+// DemRecord: what a DEM run measured, as the comparison needs it: the run's own case, the bed
+// it actually had (height, phi, rho_B), its diffusion measurement, and the series and
+// profiles. Read from segmix's own DEM HDF5 output (docs/dem.md "Measurements and output");
+// readers of other engines' output (LAMMPS, LIGGGHTS dumps) fill the same record.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace segmix::compare {
+
+struct DemRecord {
+  std::string source;     // file the record came from (for messages)
+  std::string case_toml;  // the run's resolved case (continuum sections + [dem])
+  // measured while shearing
+  double height = 0.0;         // m, mean top-wall height
+  double phi = 0.0;            // -, mean solid fraction
+  double rho_B = 0.0;          // kg/m^3, phi rho_bar
+  double D_z = 0.0;            // m^2/s, MSD_z / (2 t) fitted over the fit window
+  double C_D = 0.0;            // -, D_z / (gdot d_bar^2)
+  double wall_pressure = 0.0;  // Pa, mean top-wall pressure
+  double bin_width = 0.0;      // m, profile bin width
+  // series, one entry per sample (t = sheared time)
+  std::vector<double> t, yR, wall_y, msd_z;  // s, -, m, m^2
+  // profiles: one row per output window ending at profile_t, bins centred at profile_y
+  std::vector<double> profile_t, profile_y;  // s, m
+  std::vector<double> c;                     // -, rising species' volume fraction [rows x bins]
+  std::size_t bins() const { return profile_y.size(); }
+  std::size_t rows() const { return profile_t.size(); }
+  double c_at(std::size_t row, std::size_t bin) const { return c[row * bins() + bin]; }
+};
+
+/// Read segmix's DEM HDF5 output. A file that is not one (not HDF5, or without the DEM
+/// datasets) is bad input: config::InputError naming the file and what is missing.
+DemRecord read_dem_record(const std::filesystem::path& path);
+
+}  // namespace segmix::compare

@@ -1,0 +1,38 @@
+#pragma once
+// Nonlinear least squares by Levenberg-Marquardt (Eigen), for the fits of the comparison and
+// the calibration: minimise  R(p) = sum_k r_k(p)^2  over the parameters p.
+//
+//   step:  (J^T J + mu diag(J^T J)) dp = -J^T r,   J_kj = d r_k / d p_j (central differences)
+//   mu is divided by 3 after an accepted step and multiplied by 4 after a rejected one.
+//   converged when |dp_j| <= tol (|p_j| + tol) for every j, or the relative decrease of R is
+//   below tol^2.
+//   covariance of p:  s^2 (J^T J)^-1,  s^2 = R / (m - n)  (m residuals, n parameters; the
+//   residuals' scatter estimates their variance, so the errors are "from the fit" and
+//   assume independent residuals: correlated data need block or bootstrap errors instead).
+
+#include <Eigen/Dense>
+#include <functional>
+
+namespace segmix::compare {
+
+using Residuals = std::function<Eigen::VectorXd(const Eigen::VectorXd&)>;
+
+struct LeastSquaresOptions {
+  int max_iterations = 200;  // -
+  double tol = 1e-10;        // -, relative step tolerance
+};
+
+struct LeastSquaresFit {
+  Eigen::VectorXd p;           // best-fit parameters
+  Eigen::MatrixXd covariance;  // s^2 (J^T J)^-1 (n x n); empty if m <= n or J^T J singular
+  double rss = 0.0;            // sum of squared residuals at p
+  int iterations = 0;
+  bool converged = false;
+  /// Standard error of parameter j (sqrt of the covariance's diagonal), NaN if unavailable.
+  double error(Eigen::Index j) const;
+};
+
+LeastSquaresFit levenberg_marquardt(const Residuals& r, Eigen::VectorXd p0,
+                                    const LeastSquaresOptions& options = {});
+
+}  // namespace segmix::compare

@@ -1,0 +1,236 @@
+// segmix compare: the continuum model held against DEM runs of the same case
+// (compare/comparison.hpp has the equations and the statistics).
+//
+//   segmix compare CASE.toml --dem RUN.h5 [RUN2.h5 ...] [--window T0:T1] [--json] [-o OUT.h5]
+//                  [--plot FILE.png]
+//
+// Several runs are seeds of one case: their scatter is the DEM's uncertainty.
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "segmix/cli/common.hpp"
+#include "segmix/compare/comparison.hpp"
+#include "segmix/io/atomic_output.hpp"
+#include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/json_summary.hpp"
+
+namespace segmix::cli {
+
+namespace {
+
+struct CompareCliOptions {
+  CommonOptions common;
+  std::vector<std::filesystem::path> dem;
+  std::optional<std::string> window;
+  std::optional<std::filesystem::path> plot;
+};
+
+std::pair<double, double> parse_window(const std::string& text) {
+  const auto colon = text.find(':');
+  auto number = [&](const std::string& s) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size() || !std::isfinite(v))
+      throw config::InputError("--window", text, fmt::format("\"{}\" is not a number", s));
+    return v;
+  };
+  if (colon == std::string::npos)
+    throw config::InputError("--window", text, "must be T0:T1 (seconds of sheared time)");
+  const double t0 = number(text.substr(0, colon)), t1 = number(text.substr(colon + 1));
+  if (!(t1 > t0 && t0 >= 0.0)) throw config::InputError("--window", text, "needs 0 <= T0 < T1");
+  return {t0, t1};
+}
+
+const char* kCurveNames[2] = {"case_C_D", "measured_C_D"};
+
+void write_h5(const std::filesystem::path& path, const config::Case& c,
+              const compare::Comparison& r) {
+  io::AtomicOutput out(path);
+  {
+    io::H5Writer h5(out.temporary_path());
+    h5.write("/dem/t", r.t);
+    h5.write("/dem/yR", r.yR);
+    h5.write("/profile/y", r.profile_y);
+    std::vector<double> inside(r.inside.begin(), r.inside.end());
+    h5.write("/profile/inside_bed", inside);
+    h5.write("/dem/c", r.profile_c);
+    h5.write("/dem/c_error", r.profile_c_error);
+    h5.write("/dem/c_initial", r.initial_c);
+    for (int k = 0; k < 2; ++k) {
+      const auto& curve = r.continuum[static_cast<std::size_t>(k)];
+      const std::string g = std::string("/continuum_") + kCurveNames[k];
+      h5.write(g + "/yR", curve.yR);
+      h5.write(g + "/c_steady", curve.c_steady);
+      h5.attribute(g + "/yR", "units", std::string("1"));
+      h5.attribute(g, "C_D", curve.C_D);
+      h5.attribute(g, "yR_f", curve.yR_f);
+      h5.attribute(g, "tau_s", curve.relaxation.tau);
+      h5.attribute(g, "profile_rms", curve.profile_rms);
+      h5.attribute(g, "profile_max", curve.profile_max);
+      h5.attribute(g, "yR_f_relative_error", curve.yR_f_relative_error);
+      h5.attribute(g, "yR_t_rms", curve.yR_t_rms);
+    }
+    h5.attribute("/dem/t", "units", std::string("s"));
+    h5.attribute("/profile/y", "units", std::string("m"));
+    h5.attribute("/", "kind", std::string("compare"));
+    h5.attribute("/", "case", c.resolved_toml);
+    std::string sources;
+    for (const auto& s : r.sources) sources += (sources.empty() ? "" : "\n") + s;
+    h5.attribute("/", "dem_runs", sources);
+    h5.attribute("/", "yR_f_dem", r.yR_f.value);
+    h5.attribute("/", "yR_f_dem_error", r.yR_f.error);
+    h5.attribute("/", "tau_dem_s", r.relaxation.tau);
+    h5.attribute("/", "window_start_s", r.window_start);
+    h5.attribute("/", "window_end_s", r.window_end);
+    h5.attribute("/", "C_D_dem", r.C_D.value);
+    h5.attribute("/", "C_D_dem_error", r.C_D.error);
+    h5.attribute("/", "height_m", r.height);
+    h5.attribute("/", "phi", r.phi);
+  }
+  out.publish();
+}
+
+nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
+  nlohmann::json j;
+  j["command"] = "compare";
+  j["case"] = c.source;
+  j["dem_runs"] = r.sources;
+  j["dem"] = {{"height", r.height},
+              {"phi", r.phi},
+              {"rho_B", r.rho_B},
+              {"overburden", r.overburden},
+              {"D_z", r.D_z.value},
+              {"D_z_error", r.D_z.error},
+              {"C_D", r.C_D.value},
+              {"C_D_error", r.C_D.error},
+              {"yR_f", r.yR_f.value},
+              {"yR_f_error", r.yR_f.error},
+              {"tau", r.relaxation.tau},
+              {"tau_error", r.relaxation.tau_error},
+              {"relaxation_times_run", r.relaxation_times_run},
+              {"window", {r.window_start, r.window_end}},
+              {"window_detected", r.window_detected}};
+  j["D_z_predicted"] = r.D_z_predicted;
+  j["D_z_relative_error"] = (r.D_z_predicted - r.D_z.value) / r.D_z.value;
+  for (int k = 0; k < 2; ++k) {
+    const auto& curve = r.continuum[static_cast<std::size_t>(k)];
+    j[std::string("continuum_") + kCurveNames[k]] = {
+        {"C_D", curve.C_D},
+        {"yR_f", curve.yR_f},
+        {"yR_f_relative_error", curve.yR_f_relative_error},
+        {"yR_f_significant", curve.yR_f_significant},
+        {"profile_rms", curve.profile_rms},
+        {"profile_max", curve.profile_max},
+        {"yR_t_rms", curve.yR_t_rms},
+        {"tau", curve.relaxation.tau},
+        {"tau_ratio_dem_over_continuum", curve.tau_ratio}};
+  }
+  return j;
+}
+
+void print_summary(const config::Case& c, const compare::Comparison& r) {
+  fmt::print("segmix compare: {} against {} DEM run{}\n", c.source, r.sources.size(),
+             r.sources.size() > 1 ? "s" : "");
+  fmt::print(
+      "  DEM bed            h = {:.5g} m, phi = {:.4f}, rho_B = {:.5g} kg/m^3, P = {:.5g} Pa\n",
+      r.height, r.phi, r.rho_B, r.overburden);
+  fmt::print(
+      "  D_z                {:.4g} +- {:.2g} m^2/s (C_D = {:.4f} +- {:.4f}); case predicts "
+      "{:.4g} ({:+.1f} %)\n",
+      r.D_z.value, r.D_z.error, r.C_D.value, r.C_D.error, r.D_z_predicted,
+      100.0 * (r.D_z_predicted - r.D_z.value) / r.D_z.value);
+  fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
+             r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
+  fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,
+             r.window_detected ? "from 3 tau" : "given");
+  fmt::print("  yR_f DEM           {:.4f} +- {:.4f}\n", r.yR_f.value, r.yR_f.error);
+  for (int k = 0; k < 2; ++k) {
+    const auto& curve = r.continuum[static_cast<std::size_t>(k)];
+    fmt::print("  continuum, C_D = {:.4f} ({})\n", curve.C_D, k == 0 ? "case" : "measured");
+    fmt::print("    yR_f             {:.4f} ({:+.1f} % of the DEM's; {})\n", curve.yR_f,
+               100.0 * curve.yR_f_relative_error,
+               curve.yR_f_significant ? "larger than 2 sigma of the DEM" : "within 2 sigma");
+    fmt::print("    profile          RMS {:.4f}, max {:.4f} (c, over the bins inside the bed)\n",
+               curve.profile_rms, curve.profile_max);
+    fmt::print("    yR(t)            RMS difference {:.4f}; tau = {:.4g} s, tau_DEM/tau = {:.3f}\n",
+               curve.yR_t_rms, curve.relaxation.tau, curve.tau_ratio);
+  }
+}
+
+// The plot is drawn by a Python script (matplotlib, h5py) from the comparison's HDF5 file.
+std::filesystem::path plot_script() {
+  for (const std::filesystem::path dir : {SEGMIX_SCRIPT_DIR, SEGMIX_INSTALLED_SCRIPT_DIR}) {
+    const auto p = dir / "plot_compare.py";
+    if (std::filesystem::is_regular_file(p)) return p;
+  }
+  throw std::runtime_error("plot_compare.py not found (looked in " SEGMIX_SCRIPT_DIR
+                           " and " SEGMIX_INSTALLED_SCRIPT_DIR ")");
+}
+
+int run_compare(const CompareCliOptions& o) {
+  const config::Case c = load_case(o.common);
+  if (o.plot) io::check_output_path(*o.plot, "--plot");
+  compare::CompareOptions options;
+  if (o.window) options.window = parse_window(*o.window);
+  std::vector<compare::DemRecord> runs;
+  for (const auto& p : o.dem) runs.push_back(compare::read_dem_record(p));
+  compare::Comparison r;
+  try {
+    r = compare::compare_runs(c, runs, options);
+  } catch (const config::InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw NumericalFailure(e.what());
+  }
+  if (o.common.h5_output) write_h5(*o.common.h5_output, c, r);
+  if (o.plot) {
+    // Draw from the -o file, or from a temporary one beside the plot.
+    const auto h5 = o.common.h5_output ? *o.common.h5_output
+                                       : std::filesystem::path(o.plot->string() + ".tmp.h5");
+    if (!o.common.h5_output) write_h5(h5, c, r);
+    const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' '{}'", plot_script().string(),
+                                        h5.string(), o.plot->string());
+    const int status = std::system(cmd.c_str());
+    if (!o.common.h5_output) std::filesystem::remove(h5);
+    if (status != 0) throw std::runtime_error(fmt::format("the plot script failed: {}", cmd));
+  }
+  if (o.common.json)
+    std::cout << to_json(c, r).dump() << '\n';
+  else
+    print_summary(c, r);
+  return 0;
+}
+
+}  // namespace
+
+void register_compare(CLI::App& app, int& exit_status) {
+  auto opts = std::make_shared<CompareCliOptions>();
+  auto* sub = app.add_subcommand(
+      "compare",
+      "Continuum model against DEM runs of the same case: yR_f, profiles, yR(t), D_z, each "
+      "DEM figure with its uncertainty");
+  add_common_options(*sub, opts->common);
+  sub->add_option("--dem", opts->dem,
+                  "DEM run(s) of the case (segmix dem -o output; several "
+                  "files = seeds, their scatter is the uncertainty)")
+      ->required()
+      ->type_name("RUN.h5 ...");
+  sub->add_option("--window", opts->window,
+                  "Plateau window in sheared time (default: from 3 relaxation times to the end)")
+      ->type_name("T0:T1");
+  sub->add_option("--plot", opts->plot, "Draw profiles and yR(t), DEM against continuum (PNG)")
+      ->type_name("FILE.png");
+  sub->callback(
+      [opts, &exit_status] { exit_status = guarded([&] { return run_compare(*opts); }); });
+}
+
+}  // namespace segmix::cli

@@ -1,0 +1,302 @@
+#include "segmix/compare/comparison.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "segmix/config/case_reader.hpp"
+#include "segmix/dem/params.hpp"
+#include "segmix/numerics/continuum_1d.hpp"
+#include "segmix/physics/closures.hpp"
+
+namespace segmix::compare {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool same(double a, double b) {
+  return std::fabs(a - b) <= 1e-9 * std::max(std::fabs(a), std::fabs(b));
+}
+
+struct RunCase {
+  config::Case c;
+  dem::DemParams d;
+};
+
+RunCase run_case(const DemRecord& r) {
+  auto r1 = config::CaseReader::from_string(r.case_toml, r.source + " (stored case)");
+  RunCase out{config::parse_case(r1), {}};
+  auto r2 = config::CaseReader::from_string(r.case_toml, r.source + " (stored case)");
+  out.d = dem::parse_dem_params(r2);
+  return out;
+}
+
+// The case must describe the run's mixture and flow: the comparison would otherwise answer
+// another question than the user asked.
+void check_matches(const config::Case& c, const config::Case& run, const std::string& file) {
+  auto mismatch = [&](std::string_view key, double mine, double theirs) {
+    if (same(mine, theirs)) return;
+    throw config::InputError(
+        c.source, std::string(key),
+        fmt::format("= {} does not match the DEM run {} ({})", config::format_value(mine), file,
+                    config::format_value(theirs)));
+  };
+  if (c.mixture.kind != run.mixture.kind) {
+    throw config::InputError(
+        c.source, "mixture.kind",
+        fmt::format("= \"{}\" does not match the DEM run {} (\"{}\")",
+                    config::to_string(c.mixture.kind), file, config::to_string(run.mixture.kind)));
+  }
+  if (c.mixture.kind == config::MixtureKind::Size) {
+    mismatch("mixture.d_S", c.mixture.d_S, run.mixture.d_S);
+    mismatch("mixture.d_L", c.mixture.d_L, run.mixture.d_L);
+    mismatch("mixture.rho", c.mixture.rho, run.mixture.rho);
+  } else {
+    mismatch("mixture.d", c.mixture.d, run.mixture.d);
+    mismatch("mixture.rho_L", c.mixture.rho_L, run.mixture.rho_L);
+    mismatch("mixture.rho_H", c.mixture.rho_H, run.mixture.rho_H);
+  }
+  mismatch("initial.c0", c.initial.c0, run.initial.c0);
+  mismatch("flow.shear_rate", c.flow.shear_rate, run.flow.shear_rate);
+  mismatch("flow.gravity", c.flow.gravity, run.flow.gravity);
+  mismatch("flow.overburden", c.overburden(), run.overburden());
+}
+
+// D_z over the run's fit window, and its error from the scatter of the slopes over three
+// equal parts of the window (MSD_z is cumulative, so its samples are not independent).
+Estimate diffusion_of(const DemRecord& r, const dem::DemParams& d) {
+  auto slope = [&](double t0, double t1) {
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t k = 0; k < r.t.size(); ++k) {
+      if (r.t[k] < t0 || r.t[k] > t1) continue;
+      n += 1, sx += r.t[k], sy += r.msd_z[k], sxx += r.t[k] * r.t[k], sxy += r.t[k] * r.msd_z[k];
+    }
+    return n >= 3 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : kNaN;
+  };
+  const double t0 = d.fit_start, t1 = std::min(d.fit_end, r.t.back());
+  double parts[3];
+  for (int k = 0; k < 3; ++k)
+    parts[k] = 0.5 * slope(t0 + k * (t1 - t0) / 3, t0 + (k + 1) * (t1 - t0) / 3);
+  const double mean = (parts[0] + parts[1] + parts[2]) / 3.0;
+  double ss = 0.0;
+  for (const double p : parts) ss += (p - mean) * (p - mean);
+  return {r.D_z, std::sqrt(ss / 2.0 / 3.0)};
+}
+
+// Combine per-run estimates: the mean, with the larger of the runs' scatter (n >= 2) and the
+// runs' own errors propagated through the mean.
+Estimate combine(std::span<const Estimate> e) {
+  const double n = static_cast<double>(e.size());
+  double mean = 0.0, own = 0.0;
+  for (const auto& x : e) mean += x.value / n, own += x.error * x.error;
+  Estimate out{mean, std::sqrt(own) / n};
+  if (e.size() >= 2) {
+    double ss = 0.0;
+    for (const auto& x : e) ss += (x.value - mean) * (x.value - mean);
+    out.error = std::max(out.error, std::sqrt(ss / (n - 1.0) / n));
+  }
+  return out;
+}
+
+// Mean of the continuum cells over [lo, hi] (overlap-weighted), the cells of grid g.
+double cell_average(const numerics::Grid1D& g, std::span<const double> c, double lo, double hi) {
+  double sum = 0.0, len = 0.0;
+  for (std::size_t i = 0; i < g.cells; ++i) {
+    const double a = static_cast<double>(i) * g.dy(), b = a + g.dy();
+    const double w = std::max(0.0, std::min(b, hi) - std::max(a, lo));
+    sum += w * c[i];
+    len += w;
+  }
+  return len > 0.0 ? sum / len : kNaN;
+}
+
+}  // namespace
+
+Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
+                        const CompareOptions& options) {
+  if (runs.empty()) throw std::invalid_argument("compare_runs needs at least one DEM run");
+  Comparison out;
+  std::vector<RunCase> cases;
+  for (const auto& r : runs) {
+    cases.push_back(run_case(r));
+    check_matches(c, cases.back().c, r.source);
+    out.sources.push_back(r.source);
+    if (r.t.size() != runs[0].t.size() || r.bins() != runs[0].bins() ||
+        r.rows() != runs[0].rows() || !same(r.bin_width, runs[0].bin_width)) {
+      throw config::InputError(
+          r.source, "--dem",
+          fmt::format("has {} samples, {} profile rows of {} bins; {} has {}, {} "
+                      "and {}: several runs must be seeds of one case",
+                      r.t.size(), r.rows(), r.bins(), runs[0].source, runs[0].t.size(),
+                      runs[0].rows(), runs[0].bins()));
+    }
+  }
+  const double n_runs = static_cast<double>(runs.size());
+  const DemRecord& first = runs[0];
+
+  // ---- the DEM bed and its series (means over the runs) ----
+  out.t = first.t;
+  out.yR.assign(first.t.size(), 0.0);
+  std::vector<Estimate> diffusion;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const auto& r = runs[k];
+    out.height += r.height / n_runs;
+    out.phi += r.phi / n_runs;
+    out.rho_B += r.rho_B / n_runs;
+    for (std::size_t i = 0; i < r.t.size(); ++i) out.yR[i] += r.yR[i] / n_runs;
+    diffusion.push_back(diffusion_of(r, cases[k].d));
+  }
+  out.overburden = cases[0].c.overburden();
+  out.D_z = combine(diffusion);
+  const double gdot = c.flow.shear_rate, d_bar = c.mixture.d_bar();
+  out.C_D = {out.D_z.value / (gdot * d_bar * d_bar), out.D_z.error / (gdot * d_bar * d_bar)};
+  out.D_z_predicted = physics::diffusion_coefficient(c.model.C_D, gdot, d_bar);
+
+  // ---- relaxation and the plateau window ----
+  out.relaxation = fit_relaxation(out.t, out.yR);
+  out.relaxation_times_run = out.t.back() / out.relaxation.tau;
+  if (options.window) {
+    out.window_detected = false;
+    std::tie(out.window_start, out.window_end) = *options.window;
+  } else {
+    out.window_start = 3.0 * out.relaxation.tau;
+    out.window_end = out.t.back();
+    if (!out.relaxation.converged || !(out.window_start < out.window_end)) {
+      throw config::InputError(
+          first.source, "--dem",
+          fmt::format("yR(t) does not reach a plateau: its fitted relaxation time is {:.3g} s, so "
+                      "the plateau would start at 3 tau = {:.3g} s, and the run ends at {:.3g} s; "
+                      "run it longer or give --window T0:T1",
+                      out.relaxation.tau, out.window_start, out.t.back()));
+    }
+  }
+  const double profile_interval =
+      first.rows() >= 2 ? first.profile_t[1] - first.profile_t[0] : first.profile_t.front();
+  std::vector<std::size_t> rows;  // output windows entirely inside the plateau window
+  for (std::size_t k = 0; k < first.rows(); ++k) {
+    const double end = first.profile_t[k];
+    if (end - profile_interval >= out.window_start - 1e-9 && end <= out.window_end + 1e-9)
+      rows.push_back(k);
+  }
+  std::size_t samples = 0;
+  for (const double t : out.t) samples += (t >= out.window_start && t <= out.window_end);
+  if (samples < 2 || rows.empty()) {
+    throw config::InputError(
+        "--window", fmt::format("{}:{}", out.window_start, out.window_end),
+        fmt::format("holds {} samples of yR and {} whole profile windows ({:.3g} s each) of the "
+                    "DEM run (sheared time 0 to {:.3g} s): need at least 2 and 1",
+                    samples, rows.size(), profile_interval, out.t.back()));
+  }
+
+  // ---- DEM plateau values, per run then combined ----
+  std::vector<Estimate> plateau;
+  const std::size_t bins = first.bins();
+  out.profile_y = first.profile_y;
+  out.inside.assign(bins, 0);
+  for (std::size_t b = 0; b < bins; ++b)
+    out.inside[b] = first.profile_y[b] + 0.5 * first.bin_width <= out.height + 1e-12;
+  std::vector<std::vector<Estimate>> bin_estimates(bins);
+  for (const auto& r : runs) {
+    std::vector<double> window;
+    for (std::size_t i = 0; i < r.t.size(); ++i)
+      if (r.t[i] >= out.window_start && r.t[i] <= out.window_end) window.push_back(r.yR[i]);
+    plateau.push_back(block_average(window));
+    for (std::size_t b = 0; b < bins; ++b) {
+      std::vector<double> values;
+      for (const std::size_t k : rows) values.push_back(r.c_at(k, b));
+      bin_estimates[b].push_back(values.size() >= 2 ? block_average(values)
+                                                    : Estimate{values[0], kNaN});
+    }
+  }
+  out.yR_f = combine(plateau);
+  out.profile_c.resize(bins);
+  out.profile_c_error.resize(bins);
+  out.initial_c.assign(bins, 0.0);
+  for (std::size_t b = 0; b < bins; ++b) {
+    const Estimate e = combine(bin_estimates[b]);
+    out.profile_c[b] = e.value;
+    out.profile_c_error[b] = e.error;
+    for (const auto& r : runs) out.initial_c[b] += r.c_at(0, b) / n_runs;
+  }
+
+  // ---- the continuum on the DEM's bed ----
+  config::Case bed = c;
+  bed.flow.height = out.height;
+  bed.mixture.phi = out.phi;
+  bed.flow.overburden = out.overburden;
+  bed.flow.overburden_lithostatic.reset();
+  bed.run.t_end = out.t.back();
+  bed.run.output_interval = out.t.size() >= 2 ? out.t[1] - out.t[0] : out.t.back();
+  const numerics::Grid1D grid = numerics::grid_of(bed);
+  // Initial cells: linear in y between the centres of the bins inside the bed, constant
+  // beyond the outermost ones, then rescaled to the run's mean concentration.
+  std::vector<double> yb, cb;
+  for (std::size_t b = 0; b < bins; ++b)
+    if (out.inside[b] && std::isfinite(out.initial_c[b]))
+      yb.push_back(out.profile_y[b]), cb.push_back(out.initial_c[b]);
+  if (yb.size() < 2) {
+    throw config::InputError(first.source, "--dem",
+                             "fewer than two profile bins lie inside the bed: no initial profile");
+  }
+  std::vector<double> initial(grid.cells);
+  for (std::size_t i = 0; i < grid.cells; ++i) {
+    const double y = grid.center(i);
+    const auto hi = std::upper_bound(yb.begin(), yb.end(), y);
+    if (hi == yb.begin())
+      initial[i] = cb.front();
+    else if (hi == yb.end())
+      initial[i] = cb.back();
+    else {
+      const std::size_t k = static_cast<std::size_t>(hi - yb.begin());
+      const double w = (y - yb[k - 1]) / (yb[k] - yb[k - 1]);
+      initial[i] = (1.0 - w) * cb[k - 1] + w * cb[k];
+    }
+  }
+  double mean = 0.0;
+  for (const double v : initial) mean += v / static_cast<double>(grid.cells);
+  for (double& v : initial) v = std::clamp(v * bed.initial.c0 / mean, 0.0, 1.0);
+
+  const double C_Ds[2] = {c.model.C_D, out.C_D.value};
+  for (int k = 0; k < 2; ++k) {
+    ContinuumCurve& curve = out.continuum[static_cast<std::size_t>(k)];
+    config::Case run = bed;
+    run.model.C_D = C_Ds[k];
+    curve.C_D = C_Ds[k];
+    const auto transient = numerics::run_transient_case(run, initial);
+    if (transient.failure) throw std::runtime_error("continuum transient: " + *transient.failure);
+    // The transient's output times are k * interval: the DEM's sample times.
+    curve.yR.resize(out.t.size(), kNaN);
+    for (std::size_t i = 0; i < out.t.size() && i < transient.yR.size(); ++i)
+      curve.yR[i] = transient.yR[i];
+    const auto steady = numerics::solve_steady_case(run);
+    curve.yR_f = steady.yR;
+    curve.c_steady.resize(bins);
+    double ss = 0.0, worst = 0.0;
+    std::size_t compared = 0;
+    for (std::size_t b = 0; b < bins; ++b) {
+      const double lo = out.profile_y[b] - 0.5 * first.bin_width, hi = lo + first.bin_width;
+      curve.c_steady[b] = cell_average(steady.grid, steady.c, lo, std::min(hi, out.height));
+      if (!out.inside[b]) continue;
+      const double diff = curve.c_steady[b] - out.profile_c[b];
+      ss += diff * diff;
+      worst = std::max(worst, std::fabs(diff));
+      ++compared;
+    }
+    curve.profile_rms = std::sqrt(ss / static_cast<double>(compared));
+    curve.profile_max = worst;
+    curve.yR_f_relative_error = (curve.yR_f - out.yR_f.value) / out.yR_f.value;
+    curve.yR_f_significant = std::fabs(curve.yR_f - out.yR_f.value) > 2.0 * out.yR_f.error;
+    double st = 0.0;
+    for (std::size_t i = 0; i < out.t.size(); ++i) st += std::pow(curve.yR[i] - out.yR[i], 2);
+    curve.yR_t_rms = std::sqrt(st / static_cast<double>(out.t.size()));
+    curve.relaxation = fit_relaxation(out.t, curve.yR);
+    curve.tau_ratio = out.relaxation.tau / curve.relaxation.tau;
+  }
+  return out;
+}
+
+}  // namespace segmix::compare

@@ -1,0 +1,93 @@
+#include "segmix/compare/dem_record.hpp"
+
+#include <fmt/format.h>
+#include <hdf5.h>
+
+#include <cmath>
+
+#include "segmix/config/input_error.hpp"
+#include "segmix/io/hdf5_writer.hpp"
+
+namespace segmix::compare {
+
+namespace {
+
+[[noreturn]] void not_a_run(const std::filesystem::path& path, const std::string& what) {
+  throw config::InputError(path.string(), "--dem", fmt::format("not a segmix DEM run: {}", what));
+}
+
+bool exists(hid_t file, const char* name) {
+  return H5Lexists(file, name, H5P_DEFAULT) > 0 && H5Oexists_by_name(file, name, H5P_DEFAULT) > 0;
+}
+
+std::vector<double> read_doubles(hid_t file, const std::filesystem::path& path, const char* name) {
+  if (!exists(file, "/series") || !exists(file, name))
+    not_a_run(path, fmt::format("no dataset {}", name));
+  io::H5Handle ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  if (ds.get() < 0) not_a_run(path, fmt::format("{} cannot be opened", name));
+  io::H5Handle space(H5Dget_space(ds.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  std::vector<double> v(static_cast<std::size_t>(std::max<hssize_t>(n, 0)));
+  if (n < 0 || H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
+    not_a_run(path, fmt::format("{} cannot be read as numbers", name));
+  return v;
+}
+
+double read_number(hid_t file, const std::filesystem::path& path, const char* name) {
+  if (H5Aexists(file, name) <= 0) not_a_run(path, fmt::format("no attribute {}", name));
+  io::H5Handle attr(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+  double v = 0.0;
+  if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) < 0)
+    not_a_run(path, fmt::format("attribute {} is not a number", name));
+  return v;
+}
+
+std::string read_string(hid_t file, const std::filesystem::path& path, const char* name) {
+  if (H5Aexists(file, name) <= 0) not_a_run(path, fmt::format("no attribute {}", name));
+  io::H5Handle attr(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+  io::H5Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+    not_a_run(path, fmt::format("attribute {} is not a fixed-length string", name));
+  std::string s(H5Tget_size(type.get()), '\0');
+  if (H5Aread(attr.get(), type.get(), s.data()) < 0)
+    not_a_run(path, fmt::format("attribute {} cannot be read", name));
+  s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
+  return s;
+}
+
+}  // namespace
+
+DemRecord read_dem_record(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw config::InputError(path.string(), "--dem", "no such file (or not a regular file)");
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // segmix reports errors itself
+  if (H5Fis_hdf5(path.c_str()) <= 0) not_a_run(path, "not an HDF5 file");
+  io::H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (file.get() < 0) not_a_run(path, "the HDF5 file cannot be opened");
+  const hid_t f = file.get();
+  DemRecord r;
+  r.source = path.string();
+  r.case_toml = read_string(f, path, "case");
+  r.height = read_number(f, path, "height");
+  r.phi = read_number(f, path, "phi");
+  r.rho_B = read_number(f, path, "rho_B");
+  r.D_z = read_number(f, path, "D_z");
+  r.C_D = read_number(f, path, "C_D");
+  r.wall_pressure = read_number(f, path, "top_wall_pressure_mean");
+  r.bin_width = read_number(f, path, "bin_width");
+  r.t = read_doubles(f, path, "/series/t");
+  r.yR = read_doubles(f, path, "/series/yR");
+  r.wall_y = read_doubles(f, path, "/series/wall_y");
+  r.msd_z = read_doubles(f, path, "/series/msd_z");
+  r.profile_t = read_doubles(f, path, "/profiles/t");
+  r.profile_y = read_doubles(f, path, "/profiles/y");
+  r.c = read_doubles(f, path, "/profiles/c");
+  if (r.yR.size() != r.t.size() || r.wall_y.size() != r.t.size() || r.msd_z.size() != r.t.size())
+    not_a_run(path, "the /series datasets have different lengths");
+  if (r.c.size() != r.rows() * r.bins()) not_a_run(path, "/profiles/c is not [t, y]");
+  if (r.t.size() < 2) not_a_run(path, "fewer than two samples of the sheared phase");
+  return r;
+}
+
+}  // namespace segmix::compare
