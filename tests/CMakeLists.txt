@@ -24,3 +24,6 @@ add_subdirectory(dem)
 
 # The 2D solver's tests (label "2d"), including the 1-vs-2-rank agreement under mpirun.
 add_subdirectory(numerics2d)
+
+# The continuum-vs-DEM comparison (label "compare").
+add_subdirectory(compare)

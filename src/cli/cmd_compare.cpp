@@ -151,7 +151,7 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
   fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
              r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
   fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,
-             r.window_detected ? "from 3 tau" : "given");
+             r.window_detected ? "from 4 tau" : "given");
   fmt::print("  yR_f DEM           {:.4f} +- {:.4f}\n", r.yR_f.value, r.yR_f.error);
   for (int k = 0; k < 2; ++k) {
     const auto& curve = r.continuum[static_cast<std::size_t>(k)];
@@ -225,7 +225,7 @@ void register_compare(CLI::App& app, int& exit_status) {
       ->required()
       ->type_name("RUN.h5 ...");
   sub->add_option("--window", opts->window,
-                  "Plateau window in sheared time (default: from 3 relaxation times to the end)")
+                  "Plateau window in sheared time (default: from 4 relaxation times to the end)")
       ->type_name("T0:T1");
   sub->add_option("--plot", opts->plot, "Draw profiles and yR(t), DEM against continuum (PNG)")
       ->type_name("FILE.png");

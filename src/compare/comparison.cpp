@@ -163,13 +163,13 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     out.window_detected = false;
     std::tie(out.window_start, out.window_end) = *options.window;
   } else {
-    out.window_start = 3.0 * out.relaxation.tau;
+    out.window_start = 4.0 * out.relaxation.tau;
     out.window_end = out.t.back();
     if (!out.relaxation.converged || !(out.window_start < out.window_end)) {
       throw config::InputError(
           first.source, "--dem",
           fmt::format("yR(t) does not reach a plateau: its fitted relaxation time is {:.3g} s, so "
-                      "the plateau would start at 3 tau = {:.3g} s, and the run ends at {:.3g} s; "
+                      "the plateau would start at 4 tau = {:.3g} s, and the run ends at {:.3g} s; "
                       "run it longer or give --window T0:T1",
                       out.relaxation.tau, out.window_start, out.t.back()));
     }

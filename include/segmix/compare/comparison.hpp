@@ -5,7 +5,7 @@
 // height h, solid fraction phi, rho_B = phi rho_bar), D_z and C_D = D_z/(gdot d_bar^2), the
 // concentration profile of the first output window (the start of shear), yR(t), and its
 // relaxation yR(t) = a + (b - a) exp(-t/tau) (compare/statistics.hpp). The plateau window is
-// [3 tau, t_end] unless given; over it the DEM's yR_f (block-averaged) and its profile c(y)
+// [4 tau, t_end] unless given; over it the DEM's yR_f (block-averaged) and its profile c(y)
 // (the mean of the output windows inside it) are formed, each with a standard error: from the
 // blocks of one run, or, with several runs, from their scatter (the larger of the two).
 //

@@ -10,9 +10,10 @@
 // conservative choice (it can only overstate the error, by the scatter of the estimate).
 //
 // Relaxation: yR(t) = a + (b - a) exp(-(t - t_0)/tau) fitted by least squares over the whole
-// series (a = plateau value, b = start value, tau = relaxation time). The plateau starts at
-// t_0 + 3 tau (the initial gap has decayed to e^-3 = 5 %), and the run covers
-// (t_end - t_0)/tau relaxation times.
+// series (a = plateau value, b = start value, tau = relaxation time). The comparison's
+// plateau starts at t_0 + 4 tau (the initial gap has decayed to e^-4 = 1.8 %; from 3 tau the
+// window mean would sit ~1 % of yR_f below the plateau), and the run covers (t_end - t_0)/tau
+// relaxation times.
 
 #include <span>
 

@@ -1,0 +1,178 @@
+// `segmix compare` end to end.
+//
+// 1. A "DEM run" that IS the continuum model: a file in segmix's DEM layout whose yR(t) and
+//    profiles come from the 1D transient of the same case (size mixture 2/4 mm, h = 25 mm,
+//    P = rho_B g h, gdot = 25 1/s, C_D = 0.042, mixed start; yR(t) with seeded Gaussian noise of
+//    sd 0.003, profiles in 1.5 mm bins every 0.1 s, MSD_z = 2 D t). compare must find what went
+//    in: yR_f within 1 % (the plateau window starts at 4 tau, where the gap is e^-4 = 1.8 %
+//    of the rise, so its mean sits up to ~0.7 % low), tau_DEM / tau_continuum within 3 % of 1
+//    (the first 0.1 s profile window stands in for the start), the steady profile within 0.01
+//    RMS (bin averaging), C_D = 0.042 to 1e-9 (measured: +0.20 %, 1.003, 0.0008).
+// 2. Bad input: a file that is not a DEM run, a case of another mixture, an empty window:
+//    exit 2, one line, nothing written.
+// 3. Regression on the shipped 60 s run of the standard cell (dem_reference/, docs/validation.md):
+//    the figures the documentation states stay what they are.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "../cli/cli_support.hpp"
+#include "segmix/config/case.hpp"
+#include "segmix/io/hdf5_writer.hpp"
+#include "segmix/numerics/continuum_1d.hpp"
+
+using namespace segmix;
+using namespace segmix::test_support;
+
+namespace {
+
+const char* kCase = R"([mixture]
+kind = "size"
+d_S = 0.002
+d_L = 0.004
+rho = 2500.0
+phi = 0.6
+[flow]
+shear_rate = 25.0
+height = 0.025
+overburden_lithostatic = 1.0
+[initial]
+kind = "mixed"
+c0 = 0.5
+[run]
+t_end = 25.0
+output_interval = 0.05
+)";
+
+// Write the continuum's transient in the DEM output layout read by compare::read_dem_record.
+void write_continuum_as_dem(const std::filesystem::path& path) {
+  auto reader =
+      config::CaseReader::from_string(std::string(kCase) + "[dem]\nseed = 1\n", "synthetic");
+  reader.ignore_section("dem");
+  const config::Case c = config::parse_case(reader);
+  const auto run = numerics::run_transient_case(c);
+  ASSERT_FALSE(run.failure);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  std::vector<double> yR = run.yR, msd;
+  for (double& v : yR) v += noise(rng);
+  const double D = c.diffusivity();
+  for (const double t : run.times) msd.push_back(2.0 * D * t);
+  const double bw = 0.0015;
+  std::vector<double> y, pt, prof;
+  for (int b = 0; b < 18; ++b) y.push_back((b + 0.5) * bw);
+  for (std::size_t k = 2; k < run.times.size(); k += 2) {  // windows of 0.1 s
+    pt.push_back(run.times[k]);
+    for (const double yc : y) {
+      double sum = 0.0, len = 0.0;
+      for (std::size_t i = 0; i < run.grid.cells; ++i) {
+        const double a = static_cast<double>(i) * run.grid.dy(), b = a + run.grid.dy();
+        const double w = std::max(0.0, std::min(b, yc + bw / 2) - std::max(a, yc - bw / 2));
+        sum += w * run.c[k][i];
+        len += w;
+      }
+      prof.push_back(len > 0.0 ? sum / len : std::nan(""));
+    }
+  }
+  io::H5Writer h5(path);
+  h5.write("/series/t", run.times);
+  h5.write("/series/yR", yR);
+  h5.write("/series/wall_y", std::vector<double>(run.times.size(), c.flow.height));
+  h5.write("/series/msd_z", msd);
+  h5.write("/profiles/t", pt);
+  h5.write("/profiles/y", y);
+  h5.write("/profiles/c", prof, {pt.size(), y.size()});
+  h5.attribute("/", "case", c.resolved_toml);  // holds the [dem] section read above
+  h5.attribute("/", "height", c.flow.height);
+  h5.attribute("/", "phi", c.mixture.phi);
+  h5.attribute("/", "rho_B", c.rho_B());
+  h5.attribute("/", "D_z", D);
+  h5.attribute("/", "C_D", c.model.C_D);
+  h5.attribute("/", "top_wall_pressure_mean", c.overburden());
+  h5.attribute("/", "bin_width", bw);
+}
+
+}  // namespace
+
+TEST(CompareCli, ContinuumDressedAsDemIsFoundEqualToTheContinuum) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kCase);
+  write_continuum_as_dem(dir / "run.h5");
+  const auto r = run_segmix("compare case.toml --dem run.h5 --json -o cmp.h5", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& cont = j["continuum_case_C_D"];
+  std::printf("yR_f relative error %.4f, tau ratio %.4f, profile RMS %.4f\n",
+              cont["yR_f_relative_error"].get<double>(),
+              cont["tau_ratio_dem_over_continuum"].get<double>(),
+              cont["profile_rms"].get<double>());
+  EXPECT_LT(std::fabs(cont["yR_f_relative_error"].get<double>()), 0.01) << r.out;
+  EXPECT_NEAR(cont["tau_ratio_dem_over_continuum"].get<double>(), 1.0, 0.03) << r.out;
+  EXPECT_LT(cont["profile_rms"].get<double>(), 0.01) << r.out;
+  EXPECT_NEAR(j["dem"]["C_D"].get<double>(), 0.042, 1e-9);
+  EXPECT_NEAR(j["D_z_relative_error"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(j["continuum_measured_C_D"]["yR_f"].get<double>(), cont["yR_f"].get<double>(), 1e-9);
+  EXPECT_TRUE(std::filesystem::exists(dir / "cmp.h5"));
+}
+
+TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kCase);
+  write_continuum_as_dem(dir / "run.h5");
+  struct Bad {
+    std::string args, message;
+  };
+  const std::vector<Bad> bad{
+      {"compare case.toml --dem case.toml -o out.h5",
+       "segmix: error: case.toml: --dem: not a segmix DEM run: not an HDF5 file\n"},
+      {"compare case.toml --dem nothing.h5 -o out.h5",
+       "segmix: error: nothing.h5: --dem: no such file (or not a regular file)\n"},
+      {"compare case.toml --set mixture.d_L=0.005 --dem run.h5 -o out.h5",
+       "segmix: error: case.toml: mixture.d_L: = 0.005 does not match the DEM run run.h5 "
+       "(0.004)\n"},
+      {"compare case.toml --dem run.h5 --window 100:200 -o out.h5",
+       "segmix: error: --window: 100:200: holds 0 samples of yR and 0 whole profile windows "
+       "(0.1 s each) of the DEM run (sheared time 0 to 25 s): need at least 2 and 1\n"},
+      {"compare case.toml --dem run.h5 --window 3:1 -o out.h5",
+       "segmix: error: --window: 3:1: needs 0 <= T0 < T1\n"},
+  };
+  for (const auto& b : bad) {
+    const auto r = run_segmix(b.args, dir);
+    EXPECT_EQ(r.status, 2) << b.args;
+    EXPECT_EQ(r.err, b.message) << b.args;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.h5")) << b.args;
+  }
+}
+
+// The shipped 60 s run of the standard cell (size 2/4 mm, h = 25 mm, P = rho_B g h,
+// gdot = 5 1/s, seed 1; docs/validation.md): yR_f of the DEM 0.856 +- 0.004 over 37.5-60 s,
+// of the continuum on the DEM's bed 0.858 (+0.2 %, within 2 sigma); the DEM relaxes in
+// tau = 9.37 s, the continuum in 17.3 s (ratio 0.54); C_D = 0.0444 +- 0.0018 against 0.042.
+TEST(CompareCli, ShippedStandardCellRunKeepsItsStatedFigures) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", R"([mixture]
+kind = "size"
+d_S = 0.002
+d_L = 0.004
+rho = 2500.0
+[flow]
+shear_rate = 5.0
+height = 0.025
+overburden_lithostatic = 1.0
+)");
+  const auto r = run_segmix("compare case.toml --json --dem '" SEGMIX_SOURCE_DIR
+                            "/dem_reference/standard_size_P1_60s_2691dd9.h5'",
+                            dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["dem"]["yR_f"].get<double>(), 0.856, 0.002);
+  EXPECT_LT(j["dem"]["yR_f_error"].get<double>(), 0.006);
+  EXPECT_NEAR(j["dem"]["tau"].get<double>(), 9.37, 0.05);
+  EXPECT_NEAR(j["dem"]["C_D"].get<double>(), 0.0444, 0.0001);
+  const auto& cont = j["continuum_case_C_D"];
+  EXPECT_NEAR(cont["yR_f_relative_error"].get<double>(), 0.002, 0.005);
+  EXPECT_FALSE(cont["yR_f_significant"].get<bool>());
+  EXPECT_NEAR(cont["tau_ratio_dem_over_continuum"].get<double>(), 0.54, 0.02);
+}
