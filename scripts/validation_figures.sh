@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The figures of docs/validation.md, from the shipped DEM runs in dem_reference/ (no DEM is
+# run): for each run, `segmix compare` against its case, writing the comparison's HDF5, its
+# JSON summary and its plot (profiles and yR(t), DEM against continuum) into OUTDIR.
+#   scripts/validation_figures.sh OUTDIR [build-dir]
+# Needs Debian's python3-matplotlib and python3-h5py (installed by scripts/bootstrap.sh).
+set -euo pipefail
+out=${1:?usage: validation_figures.sh OUTDIR [build-dir]}
+here=$(cd "$(dirname "$0")/.." && pwd)
+segmix=$(cd "${2:-$here/build}" && pwd)/bin/segmix
+mkdir -p "$out"
+# name | case | DEM run(s)
+runs=(
+  "standard_size_P1_60s|cases/dem/standard_size_P1.toml|dem_reference/standard_size_P1_60s_2691dd9.h5"
+)
+for entry in "${runs[@]}"; do
+  IFS='|' read -r name case files <<< "$entry"
+  dem_args=()
+  for f in $files; do dem_args+=("$here/$f"); done
+  "$segmix" compare "$here/$case" --dem "${dem_args[@]}" -o "$out/compare_$name.h5" \
+    --plot "$out/compare_$name.png" --json > "$out/compare_$name.json"
+  echo "wrote $out/compare_$name.{h5,json,png}"
+done
