@@ -12,6 +12,7 @@ packages=(
   libeigen3-dev libfmt-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-matplotlib
+  paraview python3-paraview
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -54,7 +54,7 @@ for k in (0.2, 1, 10):
     lam = lam_of(j)
     yt = [i / 200 for i in range(201)]
     ax.plot([e1(y, lam, 0.5) for y in yt], yt, "k-", lw=0.8)
-    ax.plot(j["c"], [y / h for y in j["y"]], "o", ms=3, label=f"P = {k} rho_B g h, yR_f = {j['yR_f']:.3f}")
+    ax.plot(j["c"], [y / h for y in j["y"]], "o", ms=3, label=f"P = {k} rho_B g h, yR_f = {j['yR_final']:.3f}")
 ax.set_xlabel("c (large grains)")
 ax.set_ylabel("y / h")
 ax.legend(fontsize=7)

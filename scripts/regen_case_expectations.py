@@ -21,7 +21,7 @@ today = datetime.date.today().isoformat()
 
 # Keys compared for each command, with the absolute tolerance (well above run-to-run round-off,
 # well below any physically meaningful change).
-KEYS = {"steady": (["yR_f", "yR_f_analytic", "lithostatic", "rho_B"], 1e-9),
+KEYS = {"steady": (["yR_final", "yR_final_analytic", "lithostatic", "rho_B"], 1e-9),
         "run": (["yR_final", "t_steady"], 1e-6)}
 
 for case in sorted(root.glob("cases/*.toml")):

@@ -1,3 +1,5 @@
+include(${PROJECT_SOURCE_DIR}/cmake/SegmixVersion.cmake)
+
 # segmix_core: physics closures, case handling, I/O and the 1D continuum numerics.
 add_library(segmix_core
   physics/closures.cpp
@@ -9,6 +11,10 @@ add_library(segmix_core
   io/hdf5_writer.cpp
   io/profile_csv.cpp
   io/json_summary.cpp
+  io/schema.cpp
+  io/xdmf.cpp
+  io/vtk_xml.cpp
+  io/transient_file.cpp
   numerics/segregation_diffusion_1d.cpp
   numerics/steady_newton.cpp
   numerics/cvode_bdf.cpp
@@ -21,6 +27,7 @@ set_target_properties(segmix_core PROPERTIES EXPORT_NAME core)
 target_include_directories(segmix_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(segmix_core PRIVATE ${SEGMIX_GENERATED_DIR})
 target_include_directories(segmix_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(segmix_core
   PUBLIC fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}

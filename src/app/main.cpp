@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "segmix/cli/common.hpp"
+#include "segmix/io/schema.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -13,7 +14,8 @@ int main(int argc, char** argv) {
       "confining pressure (continuum segregation-diffusion model and DEM)",
       "segmix"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "segmix 0.1.0");
+  // The version, its git commit, the output schema and the libraries it was built with.
+  app.set_version_flag("--version", segmix::io::provenance_line());
   int exit_status = 0;
   segmix::cli::register_steady(app, exit_status);
   segmix::cli::register_run(app, exit_status);

@@ -23,6 +23,7 @@
 #include "segmix/config/case.hpp"
 #include "segmix/dem/run.hpp"
 #include "segmix/io/atomic_output.hpp"
+#include "segmix/io/schema.hpp"
 
 namespace segmix::cli {
 
@@ -170,6 +171,7 @@ int run_dem(const DemOptions& o) {
     j["settled_bottom_pressure"] = s.settled_bottom_pressure;
     j["settled_expected_bottom_pressure"] = s.settled_expected_bottom_pressure;
     j["checkpoint"] = ro.checkpoint ? ro.checkpoint->string() : std::string();
+    j["software"] = io::provenance_json();
     j["velocity_profile"] = {
         {"y", s.profile_y}, {"y_particles", s.profile_y_particles}, {"u_x_mean", s.profile_ux}};
     std::cout << j.dump(2) << '\n';

@@ -2,59 +2,23 @@
 //
 //   dc/dt + d/dy[S(y) gdot c (1 - c)] = d/dy(D dc/dy),   zero flux at y = 0, h,
 //   c(y, 0) = c0 (mixed) | fully segregated layers (rising_top, rising_bottom) | a CSV profile,
-// integrated by CVODE (BDF, Newton, banded analytic Jacobian). Rows are streamed to the HDF5
-// file as they are computed; a CVODE failure publishes the rows so far (status attribute says
-// where it stopped) and exits with status 3.
+// integrated by CVODE (BDF, Newton, banded analytic Jacobian). Rows are published to the HDF5
+// file (io/transient_file.hpp, layout in docs/output.md) as they are computed; a CVODE failure
+// publishes the rows so far (status attribute says where it stopped) and exits with status 3.
 
 #include <fmt/format.h>
 
 #include <iostream>
 
 #include "segmix/cli/common.hpp"
-#include "segmix/io/atomic_output.hpp"
-#include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
+#include "segmix/io/transient_file.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
 #include "segmix/numerics2d/run_command.hpp"
 
 namespace segmix::cli {
 
 namespace {
-
-// Streams the transient into an HDF5 file under a temporary name.
-class TransientH5 {
- public:
-  TransientH5(const std::filesystem::path& path, const config::Case& c,
-              const numerics::Grid1D& grid)
-      : out_(path), h5_(out_.temporary_path()) {
-    h5_.write("/grid/y", grid.centers());
-    h5_.attribute("/grid/y", "units", std::string("m"));
-    h5_.attribute("/", "case", c.resolved_toml);
-    h5_.attribute("/", "kind", std::string("run"));
-    time_ = h5_.growing("/time", {});
-    c_ = h5_.growing("/c", {static_cast<hsize_t>(grid.cells)});
-    yR_ = h5_.growing("/yR", {});
-  }
-  void append(double t, std::span<const double> c, double yR) {
-    time_.append(std::span(&t, 1));
-    c_.append(c);
-    yR_.append(std::span(&yR, 1));
-    h5_.flush();  // a crash later still leaves every row so far readable
-  }
-  void finish(const numerics::TransientOutcome& r) {
-    h5_.attribute("/", "status", r.failure ? "failed: " + *r.failure : std::string("complete"));
-    h5_.attribute("/", "mass_drift", r.mass_drift);
-    if (r.t_steady) h5_.attribute("/", "t_steady", *r.t_steady);
-    h5_.attribute("/", "cvode_steps", static_cast<double>(r.stats.steps));
-    h5_.close();
-    out_.publish();
-  }
-
- private:
-  io::AtomicOutput out_;
-  io::H5Writer h5_;
-  io::H5GrowingDataset time_, c_, yR_;
-};
 
 int run_transient(const CommonOptions& opts, const std::vector<std::string>& extras) {
   const auto c = load_case(opts);
@@ -70,15 +34,24 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& ext
                                          extras.front()));
   }
   const auto grid = numerics::grid_of(c);
-  std::optional<TransientH5> h5;
-  if (opts.h5_output) h5.emplace(*opts.h5_output, c, grid);
+  std::optional<io::TransientFile> h5;
+  if (opts.h5_output)
+    h5.emplace(*opts.h5_output, "run", c.resolved_toml,
+               io::TransientGrid{io::uniform_edges(grid.cells, grid.height), {}});
   std::size_t rows = 0;
   numerics::TransientOutcome r =
       numerics::run_transient_case(c, [&](double t, std::span<const double> profile) {
         if (h5) h5->append(t, profile, numerics::segregation_index(grid, profile));
         ++rows;
       });
-  if (h5) h5->finish(r);
+  if (h5) {
+    std::vector<std::pair<std::string, double>> numbers{
+        {"yR_final", r.yR.back()},
+        {"mass_drift", r.mass_drift},
+        {"cvode_steps", static_cast<double>(r.stats.steps)}};
+    if (r.t_steady) numbers.emplace_back("t_steady", *r.t_steady);
+    h5->finish(r.failure ? "failed: " + *r.failure : std::string("complete"), numbers);
+  }
 
   if (opts.json) {
     auto j = io::case_summary(c);

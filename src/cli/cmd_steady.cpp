@@ -2,7 +2,7 @@
 //
 //   0 = d/dy[ S(y) gdot c (1 - c) - D dc/dy ],   zero flux at y = 0, h,   (1/h) int c dy = c0,
 // solved directly by Newton (numerics/steady_newton.hpp). Compared in the summary with the
-// manuscript's analytic solution E1 at the mid-height pressure (yR_f_analytic).
+// manuscript's analytic solution E1 at the mid-height pressure (yR_final_analytic).
 
 #include <fmt/format.h>
 
@@ -14,6 +14,9 @@
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/io/profile_csv.hpp"
+#include "segmix/io/schema.hpp"
+#include "segmix/io/transient_file.hpp"
+#include "segmix/io/xdmf.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
 #include "segmix/physics/closures.hpp"
 
@@ -26,23 +29,29 @@ struct SteadyOptions {
   std::optional<std::filesystem::path> csv;
 };
 
+// The steady file (docs/output.md): the profile as /profiles/c of shape [1, n_y] (one state,
+// no time axis entry), the grid, the summary numbers as root attributes, and its XDMF beside it.
 void write_steady_h5(const std::filesystem::path& path, const config::Case& c,
                      const numerics::SteadyOutcome& s, double yR_analytic) {
+  const auto edges = io::uniform_edges(s.grid.cells, s.grid.height);
   io::AtomicOutput out(path);
   {
     io::H5Writer h5(out.temporary_path());
-    h5.write("/grid/y", s.grid.centers());
-    h5.write("/c", s.c);
-    h5.attribute("/", "case", c.resolved_toml);
-    h5.attribute("/", "kind", std::string("steady"));
-    h5.attribute("/", "yR_f", s.yR);
-    h5.attribute("/", "yR_f_analytic", yR_analytic);
+    io::write_provenance(h5, "steady", c.resolved_toml);
+    io::write_field(h5, "/grid/y", s.grid.centers());
+    io::write_field(h5, "/grid/y_edges", edges);
+    io::write_field(h5, "/profiles/c", s.c, {1, static_cast<hsize_t>(s.c.size())});
+    h5.attribute("/", "status", std::string("complete"));
+    h5.attribute("/", "yR_final", s.yR);
+    h5.attribute("/", "yR_final_analytic", yR_analytic);
     h5.attribute("/", "mean_c", c.initial.c0);
-    h5.attribute("/", "lithostatic_Pa", c.lithostatic());
-    h5.attribute("/", "overburden_Pa", c.overburden());
-    h5.attribute("/grid/y", "units", std::string("m"));
+    h5.attribute("/", "lithostatic", c.lithostatic());
+    h5.attribute("/", "overburden", c.overburden());
   }
   out.publish();
+  const std::vector<std::string> timed{"/profiles/c"};
+  // Drawn as a column a tenth of the depth wide (a 1D profile has no width).
+  io::write_xdmf(path, {s.grid.cells, s.grid.height, 1, s.grid.height / 10.0}, {}, timed, {}, 1);
 }
 
 void print_summary(const config::Case& c, const numerics::SteadyOutcome& s, double yR_analytic) {
@@ -95,8 +104,8 @@ int run_steady(const SteadyOptions& opts) {
   if (opts.csv) io::write_profile_csv(*opts.csv, s.grid.centers(), s.c);
   if (opts.common.json) {
     auto j = io::case_summary(c);
-    j["yR_f"] = s.yR;
-    j["yR_f_analytic"] = yR_analytic;
+    j["yR_final"] = s.yR;
+    j["yR_final_analytic"] = yR_analytic;
     j["newton_iterations"] = s.newton_iterations;
     j["residual"] = s.residual;
     j["y"] = io::to_json_array(s.grid.centers());

@@ -16,6 +16,7 @@
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
+#include "segmix/io/schema.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
 
 namespace segmix::cli {
@@ -69,7 +70,7 @@ std::vector<double> parse_values(const SweepOptions& o) {
 }
 
 struct Row {
-  double value, yR_f, yR_f_analytic, overburden_lithostatic;
+  double value, yR_final, yR_final_analytic, overburden_lithostatic;
 };
 
 int run_sweep(const SweepOptions& o) {
@@ -106,10 +107,12 @@ int run_sweep(const SweepOptions& o) {
     io::AtomicOutput out(*o.csv);
     {
       std::ofstream f(out.temporary_path());
-      f << o.key << ",yR_f,yR_f_analytic,overburden_lithostatic\n";
+      f << "# " << io::provenance_line() << "\n# units: " << o.key
+        << " as the case key, the others 1 (dimensionless)\n";
+      f << o.key << ",yR_final,yR_final_analytic,overburden_lithostatic\n";
       for (const auto& r : rows) {
-        f << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", r.value, r.yR_f, r.yR_f_analytic,
-                         r.overburden_lithostatic);
+        f << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", r.value, r.yR_final,
+                         r.yR_final_analytic, r.overburden_lithostatic);
       }
     }
     out.publish();
@@ -124,13 +127,13 @@ int run_sweep(const SweepOptions& o) {
     io::AtomicOutput out(*o.common.h5_output);
     {
       io::H5Writer h5(out.temporary_path());
-      h5.write("/sweep/values", column(&Row::value));
-      h5.write("/sweep/yR_f", column(&Row::yR_f));
-      h5.write("/sweep/yR_f_analytic", column(&Row::yR_f_analytic));
-      h5.write("/sweep/overburden_lithostatic", column(&Row::overburden_lithostatic));
+      io::write_provenance(h5, "sweep", cases.front().resolved_toml);
+      io::write_field(h5, "/sweep/values", column(&Row::value));
+      io::write_field(h5, "/sweep/yR_final", column(&Row::yR_final));
+      io::write_field(h5, "/sweep/yR_final_analytic", column(&Row::yR_final_analytic));
+      io::write_field(h5, "/sweep/overburden_lithostatic", column(&Row::overburden_lithostatic));
       h5.attribute("/sweep/values", "key", o.key);
-      h5.attribute("/", "case", cases.front().resolved_toml);
-      h5.attribute("/", "kind", std::string("sweep"));
+      h5.attribute("/", "status", std::string("complete"));
     }
     out.publish();
   }
@@ -138,17 +141,18 @@ int run_sweep(const SweepOptions& o) {
     nlohmann::json j;
     j["key"] = o.key;
     j["values"] = column(&Row::value);
-    j["yR_f"] = column(&Row::yR_f);
-    j["yR_f_analytic"] = column(&Row::yR_f_analytic);
+    j["yR_final"] = column(&Row::yR_final);
+    j["yR_final_analytic"] = column(&Row::yR_final_analytic);
     j["overburden_lithostatic"] = column(&Row::overburden_lithostatic);
     j["case"] = nlohmann::json::parse(cases.front().resolved_json);
+    j["software"] = io::provenance_json();
     std::cout << j.dump() << '\n';
   } else {
     fmt::print("segmix sweep: {} over {} values of {}\n", cases.front().source, rows.size(), o.key);
     fmt::print("  {:>14}  {:>10}  {:>10}  {:>14}\n", o.key, "yR_f", "E1(P_bar)", "P/(rho_B g h)");
     for (const auto& r : rows) {
-      fmt::print("  {:14.6g}  {:10.6f}  {:10.6f}  {:14.6g}\n", r.value, r.yR_f, r.yR_f_analytic,
-                 r.overburden_lithostatic);
+      fmt::print("  {:14.6g}  {:10.6f}  {:10.6f}  {:14.6g}\n", r.value, r.yR_final,
+                 r.yR_final_analytic, r.overburden_lithostatic);
     }
   }
   return 0;

@@ -2,41 +2,57 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
-
-#include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/schema.hpp"
+#include "segmix/io/transient_file.hpp"
+#include "segmix/io/vtk_xml.hpp"
+#include "segmix/io/xdmf.hpp"
 
 namespace segmix::dem {
+
+namespace {
+constexpr const char* kTimedProfiles[] = {"/profiles/c", "/profiles/u_x", "/profiles/pressure",
+                                          "/profiles/phi"};
+}  // namespace
 
 void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, const Summary& s,
                       const RunInfo& info) {
   const Measurements& m = cell.measurements();
   io::H5Writer h5(path);
-  h5.write("/series/t", m.t);
-  h5.write("/series/yR", m.yR);
-  h5.write("/series/wall_y", m.wall_y);
-  h5.write("/series/wall_pressure", m.wall_pressure);
-  h5.write("/series/bottom_pressure", m.bottom_pressure);
-  h5.write("/series/phi", m.phi);
-  h5.write("/series/kinetic_energy", m.kinetic_energy);
-  h5.write("/series/msd_z", m.msd);
+  io::write_provenance(h5, "dem", info.resolved_case);
+  h5.attribute("/", "dem", info.resolved_dem);
+  h5.attribute("/", "status", info.status);
   const int nb = m.bins.count;
-  std::vector<double> y(static_cast<std::size_t>(nb));
-  for (int b = 0; b < nb; ++b) y[static_cast<std::size_t>(b)] = m.bins.centre(b);
-  h5.write("/profiles/y", y);
-  h5.write("/profiles/t", m.profile_t);
+  const auto edges =
+      io::uniform_edges(static_cast<std::size_t>(nb), m.bins.width * static_cast<double>(nb));
+  io::write_field(h5, "/grid/y", io::centres_of(edges));
+  io::write_field(h5, "/grid/y_edges", edges);
+  io::write_field(h5, "/series/t", m.t);
+  io::write_field(h5, "/series/yR", m.yR);
+  io::write_field(h5, "/series/wall_y", m.wall_y);
+  io::write_field(h5, "/series/wall_pressure", m.wall_pressure);
+  io::write_field(h5, "/series/bottom_pressure", m.bottom_pressure);
+  io::write_field(h5, "/series/phi", m.phi);
+  io::write_field(h5, "/series/kinetic_energy", m.kinetic_energy);
+  io::write_field(h5, "/series/msd_z", m.msd);
+  io::write_field(h5, "/profiles/t", m.profile_t);
   const std::vector<hsize_t> shape{static_cast<hsize_t>(m.profile_t.size()),
                                    static_cast<hsize_t>(nb)};
-  h5.write("/profiles/c", m.c, shape);
-  h5.write("/profiles/u_x", m.ux, shape);
-  h5.write("/profiles/pressure", m.pressure, shape);
-  h5.write("/profiles/phi", m.phi_y, shape);
-  std::vector<double> umean(static_cast<std::size_t>(nb));
-  for (std::size_t b = 0; b < umean.size(); ++b)
-    umean[b] = m.dev_mass[b] > 0.0 ? m.dev_mom[b] / m.dev_mass[b] : std::nan("");
-  h5.write("/profiles/u_x_mean", umean);
-  h5.write("/profiles/y_particles", s.profile_y_particles);
+  io::write_field(h5, "/profiles/c", m.c, shape);
+  io::write_field(h5, "/profiles/u_x", m.ux, shape);
+  io::write_field(h5, "/profiles/pressure", m.pressure, shape);
+  io::write_field(h5, "/profiles/phi", m.phi_y, shape);
+  // A bin no particle visited has no mean velocity or height: 0 and the bin centre keep NaN
+  // out of the file (the schema says so).
+  const auto centres = io::centres_of(edges);
+  std::vector<double> umean(centres.size(), 0.0), y_particles = centres;
+  for (std::size_t b = 0; b < umean.size(); ++b) {
+    if (!(m.dev_mass[b] > 0.0)) continue;
+    umean[b] = m.dev_mom[b] / m.dev_mass[b];
+    y_particles[b] = m.dev_mass_y[b] / m.dev_mass[b];
+  }
+  io::write_field(h5, "/profiles/u_x_mean", umean);
+  io::write_field(h5, "/profiles/y_particles", y_particles);
   auto a = [&](const char* name, double v) { h5.attribute("/", name, v); };
   a("particles", static_cast<double>(s.particles));
   a("steps", static_cast<double>(s.steps));
@@ -58,48 +74,72 @@ void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, 
   a("wall_s", info.wall_s);
   a("particle_steps_per_s", info.particle_steps_per_s);
   a("threads", info.threads);
-  h5.attribute("/", "status", info.status);
-  h5.attribute("/", "case", info.resolved_case);
-  h5.attribute("/", "dem", info.resolved_dem);
-  h5.attribute("/", "software", "segmix dem (issue 3)");
   h5.close();
 }
 
-void write_snapshot_vtp(const std::filesystem::path& path, const Particles& p, double time) {
-  io::AtomicOutput out(path);
-  {
-    std::ofstream f(out.temporary_path());
-    if (!f) throw std::runtime_error("cannot write snapshot " + path.string());
-    const std::size_t n = p.size();
-    f << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" "
-         "byte_order=\"LittleEndian\">\n<PolyData>\n";
-    f << "<FieldData><DataArray type=\"Float64\" Name=\"TIME\" NumberOfTuples=\"1\" "
-         "format=\"ascii\">"
-      << fmt::format("{:.9g}", time) << "</DataArray></FieldData>\n";
-    f << fmt::format("<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\">\n", n, n);
-    f << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      f << fmt::format("{:.7g} {:.7g} {:.7g}\n", p.x[i], p.y[i], p.z[i]);
-    f << "</DataArray></Points>\n<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-    f << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i) f << fmt::format("{:.7g}\n", p.radius[i]);
-    f << "</DataArray>\n<DataArray type=\"Int32\" Name=\"species\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i) f << p.species[i] << '\n';
-    f << "</DataArray>\n<DataArray type=\"Int32\" Name=\"id\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i) f << p.id[i] << '\n';
-    f << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
-         "format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i)
-      f << fmt::format("{:.7g} {:.7g} {:.7g}\n", p.vx[i], p.vy[i], p.vz[i]);
-    f << "</DataArray>\n</PointData>\n<Verts>\n"
-         "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i) f << i << '\n';
-    f << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    for (std::size_t i = 0; i < n; ++i) f << i + 1 << '\n';
-    f << "</DataArray>\n</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n";
-    if (!f) throw std::runtime_error("I/O error writing snapshot " + path.string());
+void write_results_xdmf(const std::filesystem::path& h5_target, const ShearCell& cell) {
+  const Measurements& m = cell.measurements();
+  const std::vector<std::string> timed(std::begin(kTimedProfiles), std::end(kTimedProfiles));
+  const std::vector<std::string> steady{"/profiles/u_x_mean"};
+  const auto nb = static_cast<std::size_t>(m.bins.count);
+  io::write_xdmf(h5_target,
+                 {nb, m.bins.width * static_cast<double>(nb), 1, cell.engine().params().length},
+                 m.profile_t, timed, steady, m.profile_t.size());
+}
+
+namespace {
+
+std::string snapshot_name(const std::string& prefix, std::string_view part, std::int64_t index) {
+  return fmt::format("{}{}_{:06d}.vtp", prefix, part, index);
+}
+
+io::VtpPiece particles_piece(const Particles& p) {
+  const std::size_t n = p.size();
+  io::VtpPiece piece;
+  io::VtpArray velocity{"velocity", 3, {}, {}};
+  piece.points.reserve(3 * n);
+  velocity.f64.reserve(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    piece.points.insert(piece.points.end(), {p.x[i], p.y[i], p.z[i]});
+    velocity.f64.insert(velocity.f64.end(), {p.vx[i], p.vy[i], p.vz[i]});
   }
-  out.publish();
+  piece.point_data = {{"radius", 1, p.radius, {}},
+                      {"species", 1, {}, p.species},
+                      {"id", 1, {}, p.id},
+                      std::move(velocity)};
+  return piece;
+}
+
+// The bottom wall (y = 0) and the top wall (y = its height) as two quads over the periodic
+// box [0, l] x [0, w], with their streamwise velocity as cell data.
+io::VtpPiece walls_piece(const Engine& e) {
+  const double l = e.params().length, w = e.params().width, top = e.top_wall().y;
+  io::VtpPiece piece;
+  for (double y : {0.0, top})
+    piece.points.insert(piece.points.end(), {0, y, 0, l, y, 0, l, y, w, 0, y, w});
+  piece.poly_connectivity = {0, 1, 2, 3, 4, 5, 6, 7};
+  piece.poly_offsets = {4, 8};
+  piece.cell_data = {{"wall", 1, {}, {0, 1}}, {"u_x", 1, {0.0, e.top_wall().ux}, {}}};
+  return piece;
+}
+
+}  // namespace
+
+void write_snapshot(const std::string& prefix, std::int64_t index, const ShearCell& cell) {
+  const double t = cell.sheared_time();
+  io::write_vtp(snapshot_name(prefix, "", index), particles_piece(cell.engine().particles()), t);
+  io::write_vtp(snapshot_name(prefix, "-walls", index), walls_piece(cell.engine()), t);
+}
+
+void write_snapshot_collection(const std::string& prefix, std::int64_t last, double interval) {
+  const std::string base = std::filesystem::path(prefix).filename().string();
+  std::vector<io::PvdEntry> entries;
+  for (std::int64_t k = 0; k <= last; ++k) {
+    const double t = static_cast<double>(k) * interval;
+    entries.push_back({t, 0, snapshot_name(base, "", k)});
+    entries.push_back({t, 1, snapshot_name(base, "-walls", k)});
+  }
+  io::write_pvd(prefix + ".pvd", entries, {"particles", "walls"});
 }
 
 }  // namespace segmix::dem

@@ -60,6 +60,7 @@ void publish_results(const std::filesystem::path& path, const ShearCell& cell, R
   io::AtomicOutput out(path);
   write_results_h5(out.temporary_path(), cell, cell.summary(), info);
   out.publish();
+  write_results_xdmf(path, cell);
 }
 
 }  // namespace
@@ -97,31 +98,26 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
   auto last_progress = Clock::now();
   std::int64_t steps_at_progress = e.steps();
   auto snapshot = [&] {
-    const std::int64_t s = e.steps() - cell.shear_start_step();
-    const auto path = fmt::format("{}_{:06d}.vtp", opts.snapshot_prefix, s / snap_every);
-    write_snapshot_vtp(path, e.particles(), cell.sheared_time());
+    write_snapshot(opts.snapshot_prefix, (e.steps() - cell.shear_start_step()) / snap_every, cell);
   };
   // ParaView collection <prefix>.pvd of the snapshots so far (their times follow from the
   // fixed schedule, so a restarted run lists the earlier ones too).
   auto write_collection = [&] {
     if (!snap_every || opts.snapshot_prefix.empty() || cell.shear_start_step() < 0) return;
-    const std::int64_t last = (e.steps() - cell.shear_start_step()) / snap_every;
-    io::AtomicOutput out(opts.snapshot_prefix + ".pvd");
-    {
-      std::FILE* f = std::fopen(out.temporary_path().c_str(), "w");
-      if (!f) return;
-      std::fprintf(f,
-                   "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n"
-                   "<Collection>\n");
-      const std::string base = std::filesystem::path(opts.snapshot_prefix).filename().string();
-      for (std::int64_t k = 0; k <= last; ++k)
-        std::fprintf(f, "<DataSet timestep=\"%.9g\" file=\"%s_%06lld.vtp\"/>\n",
-                     static_cast<double>(k * snap_every) * dt, base.c_str(),
-                     static_cast<long long>(k));
-      std::fprintf(f, "</Collection>\n</VTKFile>\n");
-      std::fclose(f);
-    }
-    out.publish();
+    write_snapshot_collection(opts.snapshot_prefix,
+                              (e.steps() - cell.shear_start_step()) / snap_every,
+                              static_cast<double>(snap_every) * dt);
+  };
+  // Live publication: the results file is re-published at the end of every output window, so
+  // a long run can be read while it goes and a killed run leaves every completed window.
+  std::size_t published_windows = cell.measurements().profile_t.size();
+  auto publish_window = [&] {
+    if (!opts.output || cell.measurements().profile_t.size() == published_windows) return;
+    published_windows = cell.measurements().profile_t.size();
+    RunInfo running = outcome.info;
+    running.status = "running";
+    running.wall_s = seconds_since(t_start);
+    publish_results(*opts.output, cell, running);
   };
   try {
     bool was_settling = cell.phase() == Phase::Settling;
@@ -140,6 +136,7 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
         if (snapshots)
           m = std::min(m, snap_every - (e.steps() - cell.shear_start_step()) % snap_every);
         k += cell.advance(m);
+        publish_window();
         if (e.steps() % ckpt_every == 0 && opts.checkpoint)
           write_checkpoint(*opts.checkpoint, cell, origin);
         if (snapshots && (e.steps() - cell.shear_start_step()) % snap_every == 0) snapshot();
@@ -212,6 +209,7 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
     write_collection();
     outcome.info.status = fmt::format("interrupted by signal {}", outcome.signal);
     outcome.summary = cell.summary();
+    if (opts.output && published_windows > 0) publish_results(*opts.output, cell, outcome.info);
     return outcome;
   }
   if (opts.checkpoint) write_checkpoint(*opts.checkpoint, cell, origin);

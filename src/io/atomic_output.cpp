@@ -50,6 +50,20 @@ void AtomicOutput::publish() {
   published_ = true;
 }
 
+void AtomicOutput::publish_copy() const {
+  const std::filesystem::path staging = temporary_.string() + ".copy";
+  std::error_code ec;
+  std::filesystem::copy_file(temporary_, staging, std::filesystem::copy_options::overwrite_existing,
+                             ec);
+  if (!ec) std::filesystem::rename(staging, target_, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(staging, ignored);
+    throw std::runtime_error(fmt::format("cannot publish {} as {}: {}", temporary_.string(),
+                                         target_.string(), ec.message()));
+  }
+}
+
 void check_output_path(const std::filesystem::path& target, const char* option) {
   const auto dir = target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
   std::error_code ec;

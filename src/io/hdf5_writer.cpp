@@ -134,6 +134,8 @@ void H5Writer::attribute(const std::string& object, const std::string& name,
   H5Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   check(H5Tset_size(type.get(), value.empty() ? 1 : value.size()), "H5Tset_size", name);
   check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "H5Tset_strpad", name);
+  // UTF-8 (ASCII is a subset) so that h5py returns str, not bytes.
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "H5Tset_cset", name);
   H5Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   H5Handle attr(check_id(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT,
                                     H5P_DEFAULT),

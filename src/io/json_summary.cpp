@@ -1,5 +1,7 @@
 #include "segmix/io/json_summary.hpp"
 
+#include "segmix/io/schema.hpp"
+
 namespace segmix::io {
 
 nlohmann::json case_summary(const config::Case& c) {
@@ -16,6 +18,7 @@ nlohmann::json case_summary(const config::Case& c) {
   j["lithostatic"] = c.lithostatic();
   j["D"] = c.diffusivity();
   j["case"] = nlohmann::json::parse(c.resolved_json);
+  j["software"] = provenance_json();
   return j;
 }
 

@@ -9,6 +9,7 @@
 
 #include "segmix/config/input_error.hpp"
 #include "segmix/io/atomic_output.hpp"
+#include "segmix/io/schema.hpp"
 
 namespace segmix::io {
 
@@ -18,6 +19,7 @@ Profile read_profile_csv(const std::filesystem::path& path) {
   Profile p;
   std::string line;
   int line_no = 0;
+  bool header_seen = false;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line[0] == '#') continue;
@@ -25,7 +27,10 @@ Profile read_profile_csv(const std::filesystem::path& path) {
     std::istringstream row(line);
     double y = 0.0, c = 0.0;
     if (!(row >> y >> c)) {
-      if (p.y.empty() && line_no == 1) continue;  // header line "y,c"
+      if (p.y.empty() && !header_seen) {  // header line "y,c"
+        header_seen = true;
+        continue;
+      }
       throw config::InputError(path.string(), fmt::format("line {}", line_no),
                                "expected two numbers \"y,c\"");
     }
@@ -49,6 +54,8 @@ void write_profile_csv(const std::filesystem::path& path, std::span<const double
   AtomicOutput out(path);
   {
     std::ofstream f(out.temporary_path());
+    f << "# " << provenance_line()
+      << "\n# units: y m, c 1 (volume fraction of the rising species)\n";
     f << "y,c\n";
     for (std::size_t i = 0; i < y.size(); ++i) f << fmt::format("{:.17g},{:.17g}\n", y[i], c[i]);
     if (!f) throw std::runtime_error(fmt::format("cannot write {}", out.temporary_path().string()));

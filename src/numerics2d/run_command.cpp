@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "segmix/io/json_summary.hpp"
+#include "segmix/io/xdmf.hpp"
 #include "segmix/numerics2d/continuum_2d.hpp"
 #include "segmix/numerics2d/output_2d.hpp"
 #include "segmix/numerics2d/petsc_runtime.hpp"
@@ -88,7 +89,7 @@ std::optional<std::string> run_2d_command(const config::Case& c, const Run2DComm
                r.wall_time, r.max_rss_mb, r.sum_rss_mb);
     if (cmd.h5_output) {
       fmt::print("  wrote {} and {}\n", cmd.h5_output->string(),
-                 Transient2DFiles::xdmf_path(*cmd.h5_output).string());
+                 io::xdmf_path(*cmd.h5_output).string());
     }
   }
   return r.failure;

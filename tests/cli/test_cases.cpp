@@ -51,13 +51,13 @@ TEST_P(ShippedCase, ReproducesExpectedSummaryAndPhysics) {
   }
 
   if (command == "steady") {
-    EXPECT_NEAR(got["yR_f"].get<double>(), got["yR_f_analytic"].get<double>(), 1e-4);
+    EXPECT_NEAR(got["yR_final"].get<double>(), got["yR_final_analytic"].get<double>(), 1e-4);
   } else {
     EXPECT_LT(got["mass_drift"].get<double>(), 1e-12);
     const auto steady =
         run_segmix("steady '" + (cases / (name + ".toml")).string() + "' --json", scratch_dir());
     ASSERT_EQ(steady.status, 0) << steady.err;
-    const double yR_f = nlohmann::json::parse(steady.out)["yR_f"];
+    const double yR_f = nlohmann::json::parse(steady.out)["yR_final"];
     // Approach to the common steady state: within 1e-3 after 50 s (slowest mode e-folds in
     // ~6.7 s at gdot = 25, MODEL.md E4; the end state does not remember the start).
     EXPECT_NEAR(got["yR_final"].get<double>(), yR_f, 1e-3);

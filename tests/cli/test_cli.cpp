@@ -170,8 +170,8 @@ TEST(CliOutputs, SteadyJsonFields) {
   const auto r = run_segmix("steady --json --set numerics.cells=100", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* k : {"yR_f", "mean_c", "cells", "pressure", "p_crit", "rho_B", "lithostatic",
-                        "y", "c", "yR_f_analytic"}) {
+  for (const char* k : {"yR_final", "mean_c", "cells", "pressure", "p_crit", "rho_B", "lithostatic",
+                        "y", "c", "yR_final_analytic"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_EQ(j["cells"], 100);
@@ -182,7 +182,7 @@ TEST(CliOutputs, SteadyJsonFields) {
   EXPECT_EQ(j["y"].size(), 100u);
   EXPECT_EQ(j["c"].size(), 100u);
   // mean mode, c0 = 1/2: the discrete steady state is E1 at the centres (test_convergence).
-  EXPECT_NEAR(j["yR_f"].get<double>(), j["yR_f_analytic"].get<double>(), 2e-4);
+  EXPECT_NEAR(j["yR_final"].get<double>(), j["yR_final_analytic"].get<double>(), 2e-4);
 }
 
 TEST(CliOutputs, SteadyHdf5AndCsv) {
@@ -191,12 +191,17 @@ TEST(CliOutputs, SteadyHdf5AndCsv) {
   ASSERT_EQ(r.status, 0) << r.err;
   const hid_t f = H5Fopen((dir / "s.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
-  for (const char* ds : {"/grid/y", "/c"}) EXPECT_GT(H5Lexists(f, ds, H5P_DEFAULT), 0) << ds;
+  for (const char* ds : {"/grid", "/grid/y", "/profiles", "/profiles/c"})
+    EXPECT_GT(H5Lexists(f, ds, H5P_DEFAULT), 0) << ds;
   EXPECT_GT(H5Aexists(f, "case"), 0);
   H5Fclose(f);
+  // Two comment lines (provenance, units), the header, then the rows.
   const auto csv = slurp(dir / "s.csv");
-  EXPECT_EQ(csv.substr(0, 4), "y,c\n");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 201);  // header + 200 cells
+  EXPECT_EQ(csv.substr(0, 9), "# segmix ");
+  const auto header = csv.find("\n# units: y m, c 1");
+  ASSERT_NE(header, std::string::npos) << csv.substr(0, 200);
+  EXPECT_EQ(csv.substr(csv.find('\n', header + 1) + 1, 4), "y,c\n");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 203);  // 2 comments + header + 200 cells
 }
 
 TEST(CliOutputs, RunHdf5LayoutAndJson) {
@@ -215,7 +220,7 @@ TEST(CliOutputs, RunHdf5LayoutAndJson) {
   EXPECT_GT(j["cvode"]["jac_evals"].get<long>(), 0);
   const hid_t f = H5Fopen((dir / "r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
-  const hid_t ds = H5Dopen2(f, "/c", H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(f, "/profiles/c", H5P_DEFAULT);
   const hid_t sp = H5Dget_space(ds);
   hsize_t dims[2] = {0, 0};
   EXPECT_EQ(H5Sget_simple_extent_ndims(sp), 2);
@@ -224,7 +229,8 @@ TEST(CliOutputs, RunHdf5LayoutAndJson) {
   EXPECT_EQ(dims[1], 40u);  // cells
   H5Sclose(sp);
   H5Dclose(ds);
-  for (const char* d : {"/grid/y", "/time", "/yR"}) EXPECT_GT(H5Lexists(f, d, H5P_DEFAULT), 0);
+  for (const char* d : {"/grid", "/grid/y", "/series", "/series/t", "/series/yR"})
+    EXPECT_GT(H5Lexists(f, d, H5P_DEFAULT), 0) << d;
   H5Fclose(f);
 }
 
@@ -240,7 +246,7 @@ TEST(CliOutputs, CvodeFailureKeepsValidPartialOutput) {
   EXPECT_NE(r.err.find("CV_TOO_MUCH_WORK"), std::string::npos) << r.err;
   const hid_t f = H5Fopen((dir / "fail.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0) << "the partial output must be a valid HDF5 file";
-  const hid_t ds = H5Dopen2(f, "/time", H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(f, "/series/t", H5P_DEFAULT);
   const hid_t sp = H5Dget_space(ds);
   hsize_t n = 0;
   H5Sget_simple_extent_dims(sp, &n, nullptr);
@@ -296,14 +302,14 @@ TEST(CliSweep, OverburdenSweepIsMonotoneAndMatchesSteady) {
       dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j["yR_f"].size(), 5u);
-  for (std::size_t i = 1; i < 5; ++i) EXPECT_LT(j["yR_f"][i], j["yR_f"][i - 1]);
+  ASSERT_EQ(j["yR_final"].size(), 5u);
+  for (std::size_t i = 1; i < 5; ++i) EXPECT_LT(j["yR_final"][i], j["yR_final"][i - 1]);
   EXPECT_NEAR(j["values"][2].get<double>(), std::sqrt(0.1 * 100.0), 1e-12);
   const auto s = nlohmann::json::parse(
       run_segmix("steady --json --set flow.overburden_lithostatic=10", dir).out);
   const auto p = nlohmann::json::parse(
       run_segmix("sweep --key flow.overburden_lithostatic --values 10 --json", dir).out);
-  EXPECT_DOUBLE_EQ(p["yR_f"][0].get<double>(), s["yR_f"].get<double>());
+  EXPECT_DOUBLE_EQ(p["yR_final"][0].get<double>(), s["yR_final"].get<double>());
   EXPECT_TRUE(std::filesystem::exists(dir / "s.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "s.h5"));
 }

@@ -3,7 +3,7 @@
 //  - a short run writes the HDF5 file and a --json summary with the required keys;
 //  - a run stopped at t1 (its final checkpoint) and continued with --restart to t2 gives
 //    exactly the summary of an uninterrupted run to t2;
-//  - SIGTERM writes a checkpoint and exits with 128 + 15;
+//  - SIGTERM writes a checkpoint, exits with 128 + 15 and leaves the completed output windows;
 //  - an unstable run (overlap limit exceeded) exits 3 with a clear message.
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -137,7 +137,7 @@ TEST(DemCli, RunWritesResultsAndJsonSummary) {
   EXPECT_GT(j["phi"].get<double>(), 0.4);
   EXPECT_TRUE(fs::exists(h5));
   EXPECT_TRUE(fs::exists(h5.string() + ".ckpt"));
-  // The HDF5 layout of docs/dem.md section 4.
+  // The HDF5 layout of docs/output.md.
   const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   double particles = 0.0;
@@ -203,7 +203,30 @@ TEST(DemCli, SigtermWritesACheckpointAndExitsCleanly) {
   EXPECT_EQ(WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, 128 + SIGTERM) << slurp(err);
   EXPECT_TRUE(fs::exists(h5.string() + ".ckpt"));
   EXPECT_NE(slurp(err).find("checkpoint written"), std::string::npos) << slurp(err);
-  EXPECT_FALSE(fs::exists(h5));  // an interrupted run publishes no results file
+  // Live publication (docs/output.md): the results file holds the output windows completed
+  // before the signal (0.01 s each; 1.5 s of wall time on the tiny cell is well past the first)
+  // and says why it stopped.
+  ASSERT_TRUE(fs::exists(h5));
+  const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t a = H5Aopen(f, "status", H5P_DEFAULT);
+  const hid_t type = H5Aget_type(a);
+  std::string status(H5Tget_size(type), '\0');
+  H5Aread(a, type, status.data());
+  H5Tclose(type);
+  H5Aclose(a);
+  EXPECT_EQ(status.substr(0, status.find('\0')), "interrupted by signal 15");
+  const hid_t ds = H5Dopen2(f, "/profiles/t", H5P_DEFAULT);
+  const hid_t sp = H5Dget_space(ds);
+  hsize_t windows = 0;
+  H5Sget_simple_extent_dims(sp, &windows, nullptr);
+  std::vector<double> t(windows);
+  if (windows > 0) H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data());
+  H5Sclose(sp);
+  H5Dclose(ds);
+  H5Fclose(f);
+  ASSERT_GE(windows, 1u);
+  for (hsize_t k = 0; k < windows; ++k) EXPECT_NEAR(t[k], 0.01 * static_cast<double>(k + 1), 1e-9);
 }
 
 TEST(DemCli, UnstableRunStopsWithAClearMessage) {

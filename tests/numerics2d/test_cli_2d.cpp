@@ -1,5 +1,6 @@
 // `segmix run` on 2D cases, end to end through the executable:
-// * -o FILE.h5 writes /grid/x [nx], /grid/y [ny], /time [nt], /c [nt, ny, nx] and FILE.xmf
+// * -o FILE.h5 writes /grid/x [nx], /grid/y [ny], /profiles/t [nt], /profiles/c [nt, ny, nx]
+//   and FILE.xmf (layout in docs/output.md)
 //   beside it (a temporal collection of 2DRectMesh grids whose hyperslabs read /c);
 // * `mpirun -n 2 segmix run` writes the same fields as one rank, to solver tolerance;
 // * PETSc options after CASE reach PETSc (-ksp_type, -pc_type, -segmix_pc); in a 1D run they
@@ -115,22 +116,25 @@ TEST(Cli2D, WritesHdf5AndXdmfAndTwoRanksAgree) {
   write_case(dir / "case.toml");
   const auto one = run("run case.toml -o one.h5", dir);
   ASSERT_EQ(one.status, 0) << one.err;
-  const auto c = read_dataset(dir / "one.h5", "/c");
+  const auto c = read_dataset(dir / "one.h5", "/profiles/c");
   EXPECT_EQ(c.dims, (std::vector<hsize_t>{3, 12, 20}));
   EXPECT_EQ(read_dataset(dir / "one.h5", "/grid/x").dims, std::vector<hsize_t>{20});
   EXPECT_EQ(read_dataset(dir / "one.h5", "/grid/y").dims, std::vector<hsize_t>{12});
-  EXPECT_EQ(read_dataset(dir / "one.h5", "/time").data, (std::vector<double>{0.0, 0.25, 0.5}));
+  EXPECT_EQ(read_dataset(dir / "one.h5", "/profiles/t").data,
+            (std::vector<double>{0.0, 0.25, 0.5}));
   ASSERT_TRUE(fs::exists(dir / "one.xmf"));
   const auto xmf = slurp(dir / "one.xmf");
   EXPECT_NE(xmf.find("CollectionType=\"Temporal\""), std::string::npos);
-  EXPECT_NE(xmf.find("one.h5:/c"), std::string::npos);
-  EXPECT_NE(xmf.find("TopologyType=\"2DRectMesh\" Dimensions=\"12 20\""), std::string::npos);
+  // Row 2 of the [3, 12, 20] dataset on a mesh of (12 + 1) x (20 + 1) nodes, one cell thick
+  // (tests/paraview opens it in ParaView and checks the cells and their extent).
+  EXPECT_NE(xmf.find("one.h5:/profiles/c|2 0 0:1 1 1:1 12 20:3 12 20"), std::string::npos) << xmf;
+  EXPECT_NE(xmf.find("TopologyType=\"3DCoRectMesh\" Dimensions=\"2 13 21\""), std::string::npos);
   EXPECT_NE(xmf.find("<Time Value=\"0.5\"/>"), std::string::npos);
 
   const auto two = run(kMpi2, "run case.toml -o two.h5 --json", dir);
   ASSERT_EQ(two.status, 0) << two.err;
   EXPECT_EQ(nlohmann::json::parse(two.out)["ranks"], 2);
-  EXPECT_LT(max_diff(c.data, read_dataset(dir / "two.h5", "/c").data), 1e-6);
+  EXPECT_LT(max_diff(c.data, read_dataset(dir / "two.h5", "/profiles/c").data), 1e-6);
 }
 
 TEST(Cli2D, PetscOptionsPassThrough) {
@@ -202,7 +206,7 @@ TEST(Cli2D, CvodeFailureKeepsTheRowsSoFarAndExits3) {
   EXPECT_NE(r.err.find("CVODE failed"), std::string::npos) << r.err;
   ASSERT_TRUE(fs::exists(dir / "part.h5"));
   ASSERT_TRUE(fs::exists(dir / "part.xmf"));
-  EXPECT_EQ(read_dataset(dir / "part.h5", "/c").dims, (std::vector<hsize_t>{1, 12, 20}));
+  EXPECT_EQ(read_dataset(dir / "part.h5", "/profiles/c").dims, (std::vector<hsize_t>{1, 12, 20}));
   for (const auto& e : fs::directory_iterator(dir)) {
     EXPECT_EQ(e.path().string().find(".partial-"), std::string::npos) << e.path();
   }

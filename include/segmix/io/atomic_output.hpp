@@ -25,6 +25,12 @@ class AtomicOutput {
   /// Rename the (closed) temporary file onto the target. Throws std::runtime_error on failure.
   void publish();
 
+  /// Publish a copy of the temporary file (flushed by the caller, still open for writing) onto
+  /// the target, atomically: a reader of the target sees the previous copy or this one, never
+  /// a half-written file. A long run calls it at each output interval, so its file can be read
+  /// while it goes and a killed run leaves every interval it completed.
+  void publish_copy() const;
+
  private:
   std::filesystem::path target_;
   std::filesystem::path temporary_;

@@ -10,7 +10,8 @@
 namespace segmix::io {
 
 /// Case-level fields every continuum summary carries: pressure mode, overburden, p_crit (Pa or
-/// null), rho_B, lithostatic (rho_B g h), cells, mean_c, and the resolved case itself.
+/// null), rho_B, lithostatic (rho_B g h), cells, mean_c, the resolved case itself and
+/// the software provenance (io::provenance_json()).
 nlohmann::json case_summary(const config::Case& c);
 
 inline nlohmann::json to_json_array(std::span<const double> v) {

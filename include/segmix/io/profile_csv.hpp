@@ -1,5 +1,6 @@
 #pragma once
-// Concentration profiles as CSV: "y,c" with a header line, y in m, c in [0, 1].
+// Concentration profiles as CSV: "y,c" with a header line, y in m, c in [0, 1]; lines starting
+// with '#' are comments (the writer puts the provenance and the units there).
 
 #include <filesystem>
 #include <span>
