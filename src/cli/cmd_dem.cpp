@@ -149,27 +149,9 @@ int run_dem(const DemOptions& o) {
     nlohmann::json j;
     j["command"] = "dem";
     j["status"] = out.info.status;
-    j["particles"] = s.particles;
-    j["steps"] = s.steps;
-    j["shear_steps"] = s.shear_steps;
-    j["wall_s"] = out.info.wall_s;
+    io::add_scalars(j, dem::summary_numbers(s, out.info));  // the results file's names
     j["shear_wall_s"] = out.info.shear_wall_s;
-    j["particle_steps_per_s"] = out.info.particle_steps_per_s;
-    j["threads"] = out.info.threads;
-    j["D_z"] = s.D_z;
-    j["C_D"] = s.C_D;
-    j["yR_final"] = s.yR_final;
-    j["phi"] = s.phi;
-    j["rho_B"] = s.rho_B;
-    j["height"] = s.height;
-    j["velocity_profile_max_dev"] = s.velocity_profile_max_dev;
-    j["velocity_profile_max_dev_local"] = s.velocity_profile_max_dev_local;
-    j["top_wall_pressure_mean"] = s.top_wall_pressure_mean;
     j["overburden"] = c.overburden();
-    j["bottom_pressure_mean"] = s.bottom_pressure_mean;
-    j["settle_time"] = s.settle_time;
-    j["settled_bottom_pressure"] = s.settled_bottom_pressure;
-    j["settled_expected_bottom_pressure"] = s.settled_expected_bottom_pressure;
     j["checkpoint"] = ro.checkpoint ? ro.checkpoint->string() : std::string();
     j["software"] = io::provenance_json();
     j["velocity_profile"] = {

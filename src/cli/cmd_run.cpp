@@ -45,10 +45,9 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& ext
         ++rows;
       });
   if (h5) {
-    std::vector<std::pair<std::string, double>> numbers{
-        {"yR_final", r.yR.back()},
-        {"mass_drift", r.mass_drift},
-        {"cvode_steps", static_cast<double>(r.stats.steps)}};
+    io::Numbers numbers{{"mass_drift", r.mass_drift},
+                        {"cvode_steps", static_cast<double>(r.stats.steps)}};
+    if (!r.yR.empty()) numbers.emplace_back("yR_final", r.yR.back());
     if (r.t_steady) numbers.emplace_back("t_steady", *r.t_steady);
     h5->finish(r.failure ? "failed: " + *r.failure : std::string("complete"), numbers);
   }

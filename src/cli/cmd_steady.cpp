@@ -42,11 +42,11 @@ void write_steady_h5(const std::filesystem::path& path, const config::Case& c,
     io::write_field(h5, "/grid/y_edges", edges);
     io::write_field(h5, "/profiles/c", s.c, {1, static_cast<hsize_t>(s.c.size())});
     h5.attribute("/", "status", std::string("complete"));
-    h5.attribute("/", "yR_final", s.yR);
-    h5.attribute("/", "yR_final_analytic", yR_analytic);
-    h5.attribute("/", "mean_c", c.initial.c0);
-    h5.attribute("/", "lithostatic", c.lithostatic());
-    h5.attribute("/", "overburden", c.overburden());
+    io::write_scalars(h5, {{"yR_final", s.yR},
+                           {"yR_final_analytic", yR_analytic},
+                           {"mean_c", c.initial.c0},
+                           {"lithostatic", c.lithostatic()},
+                           {"overburden", c.overburden()}});
   }
   out.publish();
   const std::vector<std::string> timed{"/profiles/c"};

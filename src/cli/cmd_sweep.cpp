@@ -134,6 +134,7 @@ int run_sweep(const SweepOptions& o) {
       io::write_field(h5, "/sweep/overburden_lithostatic", column(&Row::overburden_lithostatic));
       h5.attribute("/sweep/values", "key", o.key);
       h5.attribute("/", "status", std::string("complete"));
+      io::write_scalars(h5, {});  // no summary numbers: the table is the result
     }
     out.publish();
   }

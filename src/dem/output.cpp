@@ -15,6 +15,28 @@ constexpr const char* kTimedProfiles[] = {"/profiles/c", "/profiles/u_x", "/prof
                                           "/profiles/phi"};
 }  // namespace
 
+io::Numbers summary_numbers(const Summary& s, const RunInfo& info) {
+  return {{"particles", static_cast<double>(s.particles)},
+          {"steps", static_cast<double>(s.steps)},
+          {"shear_steps", static_cast<double>(s.shear_steps)},
+          {"D_z", s.D_z},
+          {"C_D", s.C_D},
+          {"yR_final", s.yR_final},
+          {"phi", s.phi},
+          {"rho_B", s.rho_B},
+          {"height", s.height},
+          {"velocity_profile_max_dev", s.velocity_profile_max_dev},
+          {"velocity_profile_max_dev_local", s.velocity_profile_max_dev_local},
+          {"top_wall_pressure_mean", s.top_wall_pressure_mean},
+          {"bottom_pressure_mean", s.bottom_pressure_mean},
+          {"settle_time", s.settle_time},
+          {"settled_bottom_pressure", s.settled_bottom_pressure},
+          {"settled_expected_bottom_pressure", s.settled_expected_bottom_pressure},
+          {"wall_s", info.wall_s},
+          {"particle_steps_per_s", info.particle_steps_per_s},
+          {"threads", static_cast<double>(info.threads)}};
+}
+
 void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, const Summary& s,
                       const RunInfo& info) {
   const Measurements& m = cell.measurements();
@@ -53,27 +75,9 @@ void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, 
   }
   io::write_field(h5, "/profiles/u_x_mean", umean);
   io::write_field(h5, "/profiles/y_particles", y_particles);
-  auto a = [&](const char* name, double v) { h5.attribute("/", name, v); };
-  a("particles", static_cast<double>(s.particles));
-  a("steps", static_cast<double>(s.steps));
-  a("shear_steps", static_cast<double>(s.shear_steps));
-  a("D_z", s.D_z);
-  a("C_D", s.C_D);
-  a("yR_final", s.yR_final);
-  a("phi", s.phi);
-  a("rho_B", s.rho_B);
-  a("height", s.height);
-  a("velocity_profile_max_dev", s.velocity_profile_max_dev);
-  a("velocity_profile_max_dev_local", s.velocity_profile_max_dev_local);
-  a("top_wall_pressure_mean", s.top_wall_pressure_mean);
-  a("bottom_pressure_mean", s.bottom_pressure_mean);
-  a("settle_time", s.settle_time);
-  a("settled_bottom_pressure", s.settled_bottom_pressure);
-  a("settled_expected_bottom_pressure", s.settled_expected_bottom_pressure);
-  a("bin_width", m.bins.width);
-  a("wall_s", info.wall_s);
-  a("particle_steps_per_s", info.particle_steps_per_s);
-  a("threads", info.threads);
+  auto numbers = summary_numbers(s, info);
+  numbers.emplace_back("bin_width", m.bins.width);
+  io::write_scalars(h5, numbers);
   h5.close();
 }
 

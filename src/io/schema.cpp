@@ -49,7 +49,69 @@ constexpr std::array kFields{
     Field{"/sweep/overburden_lithostatic", "[n_v]", "1", "P / (rho_B g h) for each value"},
 };
 
+// The summary numbers (root attributes). Counts are dimensionless ("1").
+constexpr std::array kScalars{
+    Scalar{"yR_final", "1", "segregation index at the end (steady: of the steady state)"},
+    Scalar{"yR_final_analytic", "1", "E1: the analytic steady yR at the mid-height pressure"},
+    Scalar{"mean_c", "1", "mean volume fraction of the rising species"},
+    Scalar{"lithostatic", "Pa", "rho_B g h"},
+    Scalar{"overburden", "Pa", "confining pressure P on the top of the bed"},
+    Scalar{"mass_drift", "1", "relative change of the integral of c over the run"},
+    Scalar{"t_steady", "s", "time the run reached the steady state (absent if it did not)"},
+    Scalar{"cvode_steps", "1", "CVODE internal steps", true},
+    Scalar{"ranks", "1", "MPI ranks of the 2D run", true},
+    Scalar{"krylov_iterations", "1", "linear iterations of the 2D run", true},
+    Scalar{"particles", "1", "DEM particles", true},
+    Scalar{"steps", "1", "DEM time steps, settling included", true},
+    Scalar{"shear_steps", "1", "DEM time steps of the sheared phase", true},
+    Scalar{"D_z", "m^2/s", "spanwise self-diffusivity from the MSD fit"},
+    Scalar{"C_D", "1", "D_z / (gdot d_bar^2)"},
+    Scalar{"phi", "1", "mean solid volume fraction while shearing"},
+    Scalar{"rho_B", "kg/m^3", "bulk density while shearing"},
+    Scalar{"height", "m", "mean top-wall height while shearing"},
+    Scalar{"velocity_profile_max_dev", "1", "max |u_x - gdot y| / (gdot h) over the interior bins"},
+    Scalar{"velocity_profile_max_dev_local", "1",
+           "max |u_x - gdot y_p| / (gdot y_p) over the interior bins"},
+    Scalar{"top_wall_pressure_mean", "Pa", "mean normal stress on the top wall while shearing"},
+    Scalar{"bottom_pressure_mean", "Pa", "mean normal stress on the bottom wall while shearing"},
+    Scalar{"settle_time", "s", "time the bed took to settle"},
+    Scalar{"settled_bottom_pressure", "Pa", "bottom-wall stress when settled"},
+    Scalar{"settled_expected_bottom_pressure", "Pa", "P + particle weight / area when settled"},
+    Scalar{"bin_width", "m", "width of the DEM profile bins"},
+    Scalar{"wall_s", "s", "wall-clock time of the process"},
+    Scalar{"particle_steps_per_s", "1/s", "particle time steps per second, sheared phase"},
+    Scalar{"threads", "1", "threads of the DEM time step", true},
+};
+
 }  // namespace
+
+std::span<const Scalar> scalars() { return kScalars; }
+
+const Scalar& scalar(std::string_view name) {
+  const auto it = std::find_if(kScalars.begin(), kScalars.end(),
+                               [&](const Scalar& s) { return s.name == name; });
+  if (it == kScalars.end())
+    throw std::logic_error(fmt::format("output schema: no scalar {} (src/io/schema.cpp)", name));
+  return *it;
+}
+
+void write_scalars(H5Writer& h5, const Numbers& numbers) {
+  nlohmann::json units = nlohmann::json::object();
+  for (const auto& [name, value] : numbers) {
+    units[name] = std::string(scalar(name).unit);
+    h5.attribute("/", name, value);
+  }
+  h5.attribute("/", "units", units.dump());
+}
+
+void add_scalars(nlohmann::json& j, const Numbers& numbers) {
+  for (const auto& [name, value] : numbers) {
+    if (scalar(name).count)  // the same names as the files; counts stay integers in JSON
+      j[name] = static_cast<long long>(value);
+    else
+      j[name] = value;
+  }
+}
 
 std::size_t Field::rank() const {
   const auto close = shape.find(']');

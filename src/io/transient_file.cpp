@@ -55,10 +55,9 @@ void TransientFile::append(double t, std::span<const double> c, double yR,
   publish_xdmf();
 }
 
-void TransientFile::finish(const std::string& status,
-                           const std::vector<std::pair<std::string, double>>& numbers) {
+void TransientFile::finish(const std::string& status, const Numbers& numbers) {
   h5_.attribute("/", "status", status);
-  for (const auto& [name, value] : numbers) h5_.attribute("/", name, value);
+  write_scalars(h5_, numbers);
   h5_.close();
   out_.publish();
   publish_xdmf();

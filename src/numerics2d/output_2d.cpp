@@ -15,12 +15,12 @@ void Transient2DFiles::append(double t, std::span<const double> c, double yR, do
 }
 
 void Transient2DFiles::finish(const Transient2DOutcome& r) {
-  file_.finish(r.failure ? "failed: " + *r.failure : std::string("complete"),
-               {{"yR_final", r.yR.back()},
-                {"mass_drift", r.mass_drift},
-                {"ranks", static_cast<double>(r.ranks)},
-                {"cvode_steps", static_cast<double>(r.stats.steps)},
-                {"krylov_iterations", static_cast<double>(r.stats.lin_iters)}});
+  io::Numbers numbers{{"mass_drift", r.mass_drift},
+                      {"ranks", static_cast<double>(r.ranks)},
+                      {"cvode_steps", static_cast<double>(r.stats.steps)},
+                      {"krylov_iterations", static_cast<double>(r.stats.lin_iters)}};
+  if (!r.yR.empty()) numbers.emplace_back("yR_final", r.yR.back());
+  file_.finish(r.failure ? "failed: " + *r.failure : std::string("complete"), numbers);
 }
 
 }  // namespace segmix::numerics2d

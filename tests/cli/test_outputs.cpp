@@ -2,6 +2,7 @@
 //  * every field of io::fields() is a row of the dataset table in docs/output.md, verbatim;
 //  * every dataset the commands write (steady, run 1D and 2D are covered by tests/paraview;
 //    here steady, run and sweep) is a field of the schema and carries its unit as "units";
+//  * every summary number is documented, and a file's root attribute "units" gives their units;
 //  * every file carries the provenance (schema_version 1, the segmix commit, library versions)
 //    and `segmix --version` prints the same line.
 #include <gtest/gtest.h>
@@ -63,6 +64,15 @@ TEST(OutputSchema, EveryFieldIsDocumented) {
   }
 }
 
+TEST(OutputSchema, EverySummaryNumberIsDocumented) {
+  const std::string doc = slurp(std::filesystem::path(SEGMIX_SOURCE_DIR) / "docs/output.md");
+  for (const auto& s : segmix::io::scalars()) {
+    const std::string row = "| `" + std::string(s.name) + "` | " + std::string(s.unit) + " | " +
+                            std::string(s.description) + " |";
+    EXPECT_NE(doc.find(row), std::string::npos) << "docs/output.md lacks the row\n" << row;
+  }
+}
+
 TEST(OutputSchema, FieldLookupAndRank) {
   const auto& c = segmix::io::field("/profiles/c");
   EXPECT_EQ(c.unit, "1");
@@ -111,6 +121,11 @@ TEST(OutputSchema, EveryDatasetHasItsSchemaUnitAndEveryFileItsProvenance) {
     H5Aread(a, H5T_NATIVE_DOUBLE, &version);
     H5Aclose(a);
     EXPECT_EQ(version, segmix::io::kSchemaVersion);
+    // Every number attribute is a schema scalar, with its unit in the root attribute "units".
+    const auto units = nlohmann::json::parse(string_attribute(f, "units"));
+    EXPECT_EQ(units.contains("yR_final"), job.kind != "sweep") << file;
+    for (const auto& [name, unit] : units.items())
+      EXPECT_EQ(unit.get<std::string>(), segmix::io::scalar(name).unit) << file << " " << name;
     const auto j = segmix::io::provenance_json();
     for (const char* key :
          {"segmix_version", "segmix_commit", "sundials_version", "petsc_version", "hdf5_version"})

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "segmix/dem/shear_cell.hpp"
+#include "segmix/io/schema.hpp"
 
 namespace segmix::dem {
 
@@ -28,8 +29,10 @@ struct RunInfo {
   std::string resolved_dem;         // TOML of the [dem] section as read
 };
 
-/// Write the results to `path` (directly; the caller wraps it in io::AtomicOutput) and the
-/// XDMF of its profiles to `xdmf_target` (beside the published name of the file).
+/// The summary numbers of the results file and of `segmix dem --json`, by their schema names.
+io::Numbers summary_numbers(const Summary& s, const RunInfo& info);
+
+/// Write the results to `path` (directly; the caller wraps it in io::AtomicOutput).
 void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, const Summary& s,
                       const RunInfo& info);
 /// Write the XDMF beside `h5_target` describing the profiles the results file holds.

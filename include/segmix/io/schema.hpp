@@ -36,11 +36,32 @@ struct Field {
   std::size_t rank() const;
 };
 
+/// A summary number, stored as a root attribute of the HDF5 file (and under the same name in
+/// the --json summaries).
+struct Scalar {
+  std::string_view name;
+  std::string_view unit;  // SI, "1" for dimensionless numbers and counts
+  std::string_view description;
+  bool count = false;  // an integer count (JSON writes it as an integer)
+};
+
 /// Every field of the schema, in the order docs/output.md lists them.
 std::span<const Field> fields();
 /// The field at `path`; throws std::logic_error for a path the schema does not describe (a
 /// writer that invents a dataset is a programming error, caught by the tests).
 const Field& field(std::string_view path);
+
+/// Every summary number of the schema, in the order docs/output.md lists them.
+std::span<const Scalar> scalars();
+/// The summary number `name`; throws std::logic_error for a name the schema does not describe.
+const Scalar& scalar(std::string_view name);
+
+using Numbers = std::vector<std::pair<std::string, double>>;
+/// Write each number as a root attribute, and their units as the root attribute "units" (a
+/// JSON object name -> unit). Call once per file; every name must be a schema scalar.
+void write_scalars(H5Writer& h5, const Numbers& numbers);
+/// The same numbers as members of a JSON object.
+void add_scalars(nlohmann::json& j, const Numbers& numbers);
 
 /// Write the dataset of `path` with its "units" and "description" attributes.
 void write_field(H5Writer& h5, std::string_view path, std::span<const double> data,

@@ -18,6 +18,7 @@
 
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/schema.hpp"
 
 namespace segmix::io {
 
