@@ -17,6 +17,7 @@
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
+#include "segmix/io/schema.hpp"
 
 namespace segmix::cli {
 
@@ -81,8 +82,7 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
     }
     h5.attribute("/dem/t", "units", std::string("s"));
     h5.attribute("/profile/y", "units", std::string("m"));
-    h5.attribute("/", "kind", std::string("compare"));
-    h5.attribute("/", "case", c.resolved_toml);
+    io::write_provenance(h5, "compare", c.resolved_toml);
     std::string sources;
     for (const auto& s : r.sources) sources += (sources.empty() ? "" : "\n") + s;
     h5.attribute("/", "dem_runs", sources);

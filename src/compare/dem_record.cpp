@@ -81,7 +81,8 @@ DemRecord read_dem_record(const std::filesystem::path& path) {
   r.wall_y = read_doubles(f, path, "/series/wall_y");
   r.msd_z = read_doubles(f, path, "/series/msd_z");
   r.profile_t = read_doubles(f, path, "/profiles/t");
-  r.profile_y = read_doubles(f, path, "/profiles/y");
+  // Bin centres: /grid/y since output schema 1 (docs/output.md), /profiles/y before.
+  r.profile_y = read_doubles(f, path, exists(f, "/grid/y") ? "/grid/y" : "/profiles/y");
   r.c = read_doubles(f, path, "/profiles/c");
   if (r.yR.size() != r.t.size() || r.wall_y.size() != r.t.size() || r.msd_z.size() != r.t.size())
     not_a_run(path, "the /series datasets have different lengths");
