@@ -3,7 +3,7 @@
 
     plot_compare.py COMPARE.h5 OUT.png
 
-COMPARE.h5 is the file `segmix compare ... -o` writes (docs/validation.md). Left: the DEM's
+COMPARE.h5 is the file `segmix compare ... -o` writes (docs/output.md, docs/validation.md). Left: the DEM's
 plateau profile (with its standard error) and its initial profile against the continuum's
 steady profiles with the case's and the measured C_D, over the bins inside the bed. Right:
 yR(t) of the DEM against the two continuum transients, with the plateau window shaded.
@@ -21,17 +21,17 @@ import numpy as np  # noqa: E402
 
 def main(path, out):
     with h5py.File(path, "r") as f:
-        y = f["profile/y"][()] * 1e3
-        inside = f["profile/inside_bed"][()] > 0
-        c_dem, c_err, c0 = f["dem/c"][()], f["dem/c_error"][()], f["dem/c_initial"][()]
-        t, yR = f["dem/t"][()], f["dem/yR"][()]
+        y = f["grid/y"][()] * 1e3
+        g = f["compare"]
+        inside = g["inside_bed"][()] > 0
+        c_dem, c_err, c0 = g["dem_c"][()], g["dem_c_error"][()], g["dem_c_initial"][()]
+        t, yR = f["series/t"][()], f["series/yR"][()]
         curves = []
-        for name, label in (("continuum_case_C_D", "case"), ("continuum_measured_C_D", "measured")):
-            g = f[name]
-            curves.append((f"continuum, {label} C_D = {g.attrs['C_D']:.4f}", g["c_steady"][()],
-                           g["yR"][()]))
-        t0, t1 = f.attrs["window_start_s"], f.attrs["window_end_s"]
-        yR_f, yR_f_err = f.attrs["yR_f_dem"], f.attrs["yR_f_dem_error"]
+        for k, label in enumerate(("case", "measured")):
+            curves.append((f"continuum, {label} C_D = {g['continuum_C_D'][k]:.4f}",
+                           g["continuum_c_steady"][k], g["continuum_yR"][k]))
+        t0, t1 = f.attrs["window_start"], f.attrs["window_end"]
+        yR_f, yR_f_err = f.attrs["yR_final"], f.attrs["yR_final_error"]
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     a.errorbar(c_dem[inside], y[inside], xerr=np.nan_to_num(c_err[inside]), fmt="o", ms=4,
                label="DEM, plateau mean")

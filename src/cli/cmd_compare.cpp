@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -51,6 +52,7 @@ std::pair<double, double> parse_window(const std::string& text) {
   return {t0, t1};
 }
 
+// The two continuum curves: the case's C_D, then the DEM's measured C_D.
 const char* kCurveNames[2] = {"case_C_D", "measured_C_D"};
 
 void write_h5(const std::filesystem::path& path, const config::Case& c,
@@ -58,43 +60,50 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
   io::AtomicOutput out(path);
   {
     io::H5Writer h5(out.temporary_path());
-    h5.write("/dem/t", r.t);
-    h5.write("/dem/yR", r.yR);
-    h5.write("/profile/y", r.profile_y);
-    std::vector<double> inside(r.inside.begin(), r.inside.end());
-    h5.write("/profile/inside_bed", inside);
-    h5.write("/dem/c", r.profile_c);
-    h5.write("/dem/c_error", r.profile_c_error);
-    h5.write("/dem/c_initial", r.initial_c);
-    for (int k = 0; k < 2; ++k) {
-      const auto& curve = r.continuum[static_cast<std::size_t>(k)];
-      const std::string g = std::string("/continuum_") + kCurveNames[k];
-      h5.write(g + "/yR", curve.yR);
-      h5.write(g + "/c_steady", curve.c_steady);
-      h5.attribute(g + "/yR", "units", std::string("1"));
-      h5.attribute(g, "C_D", curve.C_D);
-      h5.attribute(g, "yR_f", curve.yR_f);
-      h5.attribute(g, "tau_s", curve.relaxation.tau);
-      h5.attribute(g, "profile_rms", curve.profile_rms);
-      h5.attribute(g, "profile_max", curve.profile_max);
-      h5.attribute(g, "yR_f_relative_error", curve.yR_f_relative_error);
-      h5.attribute(g, "yR_t_rms", curve.yR_t_rms);
+    io::write_field(h5, "/grid/y", r.profile_y);
+    io::write_field(h5, "/series/t", r.t);
+    io::write_field(h5, "/series/yR", r.yR);
+    const std::vector<double> inside(r.inside.begin(), r.inside.end());
+    io::write_field(h5, "/compare/inside_bed", inside);
+    io::write_field(h5, "/compare/dem_c", r.profile_c);
+    io::write_field(h5, "/compare/dem_c_error", r.profile_c_error);
+    io::write_field(h5, "/compare/dem_c_initial", r.initial_c);
+    std::vector<double> yR, c_steady;
+    std::array<std::vector<double>, 7> per_curve;
+    for (const auto& curve : r.continuum) {
+      yR.insert(yR.end(), curve.yR.begin(), curve.yR.end());
+      c_steady.insert(c_steady.end(), curve.c_steady.begin(), curve.c_steady.end());
+      const double values[7] = {
+          curve.C_D,         curve.yR_f,        curve.relaxation.tau, curve.yR_f_relative_error,
+          curve.profile_rms, curve.profile_max, curve.yR_t_rms};
+      for (std::size_t k = 0; k < 7; ++k) per_curve[k].push_back(values[k]);
     }
-    h5.attribute("/dem/t", "units", std::string("s"));
-    h5.attribute("/profile/y", "units", std::string("m"));
+    const hsize_t curves = r.continuum.size();
+    io::write_field(h5, "/compare/continuum_yR", yR, {curves, r.t.size()});
+    io::write_field(h5, "/compare/continuum_c_steady", c_steady, {curves, r.profile_y.size()});
+    const char* names[7] = {"/compare/continuum_C_D", "/compare/continuum_yR_final",
+                            "/compare/continuum_tau", "/compare/yR_final_relative_error",
+                            "/compare/profile_rms",   "/compare/profile_max",
+                            "/compare/yR_t_rms"};
+    for (std::size_t k = 0; k < 7; ++k) io::write_field(h5, names[k], per_curve[k]);
     io::write_provenance(h5, "compare", c.resolved_toml);
     std::string sources;
     for (const auto& s : r.sources) sources += (sources.empty() ? "" : "\n") + s;
     h5.attribute("/", "dem_runs", sources);
-    h5.attribute("/", "yR_f_dem", r.yR_f.value);
-    h5.attribute("/", "yR_f_dem_error", r.yR_f.error);
-    h5.attribute("/", "tau_dem_s", r.relaxation.tau);
-    h5.attribute("/", "window_start_s", r.window_start);
-    h5.attribute("/", "window_end_s", r.window_end);
-    h5.attribute("/", "C_D_dem", r.C_D.value);
-    h5.attribute("/", "C_D_dem_error", r.C_D.error);
-    h5.attribute("/", "height_m", r.height);
-    h5.attribute("/", "phi", r.phi);
+    io::write_scalars(h5, {{"yR_final", r.yR_f.value},
+                           {"yR_final_error", r.yR_f.error},
+                           {"tau", r.relaxation.tau},
+                           {"window_start", r.window_start},
+                           {"window_end", r.window_end},
+                           {"C_D", r.C_D.value},
+                           {"C_D_error", r.C_D.error},
+                           {"D_z", r.D_z.value},
+                           {"D_z_error", r.D_z.error},
+                           {"D_z_predicted", r.D_z_predicted},
+                           {"height", r.height},
+                           {"phi", r.phi},
+                           {"rho_B", r.rho_B},
+                           {"overburden", r.overburden}});
   }
   out.publish();
 }
@@ -112,8 +121,8 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"D_z_error", r.D_z.error},
               {"C_D", r.C_D.value},
               {"C_D_error", r.C_D.error},
-              {"yR_f", r.yR_f.value},
-              {"yR_f_error", r.yR_f.error},
+              {"yR_final", r.yR_f.value},
+              {"yR_final_error", r.yR_f.error},
               {"tau", r.relaxation.tau},
               {"tau_error", r.relaxation.tau_error},
               {"relaxation_times_run", r.relaxation_times_run},
@@ -125,9 +134,9 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
     const auto& curve = r.continuum[static_cast<std::size_t>(k)];
     j[std::string("continuum_") + kCurveNames[k]] = {
         {"C_D", curve.C_D},
-        {"yR_f", curve.yR_f},
-        {"yR_f_relative_error", curve.yR_f_relative_error},
-        {"yR_f_significant", curve.yR_f_significant},
+        {"yR_final", curve.yR_f},
+        {"yR_final_relative_error", curve.yR_f_relative_error},
+        {"yR_final_significant", curve.yR_f_significant},
         {"profile_rms", curve.profile_rms},
         {"profile_max", curve.profile_max},
         {"yR_t_rms", curve.yR_t_rms},

@@ -47,6 +47,23 @@ constexpr std::array kFields{
     Field{"/sweep/yR_final_analytic", "[n_v]", "1",
           "E1 (analytic steady yR at the mid-height pressure) for each value"},
     Field{"/sweep/overburden_lithostatic", "[n_v]", "1", "P / (rho_B g h) for each value"},
+    // segmix compare: /grid/y are the DEM's bins, /series/{t, yR} the DEM's (mean over the
+    // runs); n_k = 2 continuum curves, [0] with the case's C_D, [1] with the measured one.
+    Field{"/compare/inside_bed", "[n_y]", "1", "1 where the bin lies entirely inside the bed"},
+    Field{"/compare/dem_c", "[n_y]", "1", "DEM plateau profile of the rising species"},
+    Field{"/compare/dem_c_error", "[n_y]", "1", "standard error of /compare/dem_c"},
+    Field{"/compare/dem_c_initial", "[n_y]", "1", "DEM profile of the first output window"},
+    Field{"/compare/continuum_yR", "[n_k, n_s]", "1", "continuum yR at the DEM's sample times"},
+    Field{"/compare/continuum_c_steady", "[n_k, n_y]", "1",
+          "continuum steady profile averaged over each DEM bin"},
+    Field{"/compare/continuum_C_D", "[n_k]", "1", "C_D of each continuum curve"},
+    Field{"/compare/continuum_yR_final", "[n_k]", "1", "steady yR of each continuum curve"},
+    Field{"/compare/continuum_tau", "[n_k]", "s", "relaxation time of each continuum curve"},
+    Field{"/compare/yR_final_relative_error", "[n_k]", "1",
+          "(continuum - DEM) / DEM of the steady yR"},
+    Field{"/compare/profile_rms", "[n_k]", "1", "RMS of continuum - DEM plateau profile"},
+    Field{"/compare/profile_max", "[n_k]", "1", "max abs of continuum - DEM plateau profile"},
+    Field{"/compare/yR_t_rms", "[n_k]", "1", "RMS of continuum - DEM yR(t) over the samples"},
 };
 
 // The summary numbers (root attributes). Counts are dimensionless ("1").
@@ -82,6 +99,13 @@ constexpr std::array kScalars{
     Scalar{"wall_s", "s", "wall-clock time of the process"},
     Scalar{"particle_steps_per_s", "1/s", "particle time steps per second, sheared phase"},
     Scalar{"threads", "1", "threads of the DEM time step", true},
+    Scalar{"yR_final_error", "1", "standard error of the DEM's plateau yR (compare)"},
+    Scalar{"D_z_error", "m^2/s", "standard error of the DEM's D_z (compare)"},
+    Scalar{"C_D_error", "1", "standard error of the DEM's C_D (compare)"},
+    Scalar{"D_z_predicted", "m^2/s", "C_D gdot d_bar^2 with the case's C_D (compare)"},
+    Scalar{"tau", "s", "relaxation time of the DEM's yR(t) (compare)"},
+    Scalar{"window_start", "s", "start of the plateau window, sheared time (compare)"},
+    Scalar{"window_end", "s", "end of the plateau window, sheared time (compare)"},
 };
 
 }  // namespace

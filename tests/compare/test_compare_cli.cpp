@@ -105,15 +105,16 @@ TEST(CompareCli, ContinuumDressedAsDemIsFoundEqualToTheContinuum) {
   const auto j = nlohmann::json::parse(r.out);
   const auto& cont = j["continuum_case_C_D"];
   std::printf("yR_f relative error %.4f, tau ratio %.4f, profile RMS %.4f\n",
-              cont["yR_f_relative_error"].get<double>(),
+              cont["yR_final_relative_error"].get<double>(),
               cont["tau_ratio_dem_over_continuum"].get<double>(),
               cont["profile_rms"].get<double>());
-  EXPECT_LT(std::fabs(cont["yR_f_relative_error"].get<double>()), 0.01) << r.out;
+  EXPECT_LT(std::fabs(cont["yR_final_relative_error"].get<double>()), 0.01) << r.out;
   EXPECT_NEAR(cont["tau_ratio_dem_over_continuum"].get<double>(), 1.0, 0.03) << r.out;
   EXPECT_LT(cont["profile_rms"].get<double>(), 0.01) << r.out;
   EXPECT_NEAR(j["dem"]["C_D"].get<double>(), 0.042, 1e-9);
   EXPECT_NEAR(j["D_z_relative_error"].get<double>(), 0.0, 1e-9);
-  EXPECT_NEAR(j["continuum_measured_C_D"]["yR_f"].get<double>(), cont["yR_f"].get<double>(), 1e-9);
+  EXPECT_NEAR(j["continuum_measured_C_D"]["yR_final"].get<double>(), cont["yR_final"].get<double>(),
+              1e-9);
   EXPECT_TRUE(std::filesystem::exists(dir / "cmp.h5"));
 }
 
@@ -167,12 +168,12 @@ overburden_lithostatic = 1.0
                             dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_NEAR(j["dem"]["yR_f"].get<double>(), 0.856, 0.002);
-  EXPECT_LT(j["dem"]["yR_f_error"].get<double>(), 0.006);
+  EXPECT_NEAR(j["dem"]["yR_final"].get<double>(), 0.856, 0.002);
+  EXPECT_LT(j["dem"]["yR_final_error"].get<double>(), 0.006);
   EXPECT_NEAR(j["dem"]["tau"].get<double>(), 9.37, 0.05);
   EXPECT_NEAR(j["dem"]["C_D"].get<double>(), 0.0444, 0.0001);
   const auto& cont = j["continuum_case_C_D"];
-  EXPECT_NEAR(cont["yR_f_relative_error"].get<double>(), 0.002, 0.005);
-  EXPECT_FALSE(cont["yR_f_significant"].get<bool>());
+  EXPECT_NEAR(cont["yR_final_relative_error"].get<double>(), 0.002, 0.005);
+  EXPECT_FALSE(cont["yR_final_significant"].get<bool>());
   EXPECT_NEAR(cont["tau_ratio_dem_over_continuum"].get<double>(), 0.54, 0.02);
 }
