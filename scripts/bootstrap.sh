@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-matplotlib
   paraview python3-paraview
+  lammps
 )
 missing=()
 for p in "${packages[@]}"; do

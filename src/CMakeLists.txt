@@ -15,6 +15,7 @@ add_library(segmix_core
   io/xdmf.cpp
   io/vtk_xml.cpp
   io/transient_file.cpp
+  io/dump_reader.cpp
   numerics/segregation_diffusion_1d.cpp
   numerics/steady_newton.cpp
   numerics/cvode_bdf.cpp
@@ -61,6 +62,7 @@ add_library(segmix_cli
   cli/cmd_sweep.cpp
   cli/cmd_dem.cpp
   cli/cmd_compare.cpp
+  cli/cmd_dem_export.cpp
 )
 add_library(segmix::cli ALIAS segmix_cli)
 set_target_properties(segmix_cli PROPERTIES EXPORT_NAME cli)

@@ -22,6 +22,9 @@ gtest_discover_tests(segmix_cli_tests PROPERTIES LABELS "cli" DISCOVERY_TIMEOUT 
 
 add_subdirectory(dem)
 
+# LAMMPS export and LAMMPS/LIGGGHTS dump readers (label "lammps").
+add_subdirectory(lammps)
+
 # The 2D solver's tests (label "2d"), including the 1-vs-2-rank agreement under mpirun.
 add_subdirectory(numerics2d)
 

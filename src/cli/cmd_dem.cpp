@@ -19,6 +19,7 @@
 #include <sstream>
 #include <utility>
 
+#include "dem_case.hpp"
 #include "segmix/cli/common.hpp"
 #include "segmix/config/case.hpp"
 #include "segmix/dem/run.hpp"
@@ -50,6 +51,40 @@ std::pair<std::string, std::vector<std::string>> dem_section(const dem::CaseOrig
   return {text.str(), overrides};
 }
 
+}  // namespace
+
+dem::CaseOrigin case_origin(const CommonOptions& o) {
+  dem::CaseOrigin origin;
+  if (o.case_path) {
+    std::ifstream in(*o.case_path);
+    if (!in) throw config::InputError(o.case_path->string(), "", "cannot open the case file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    origin.text = ss.str();
+    origin.source = o.case_path->string();
+  } else {
+    origin.text = std::string(config::default_case_toml());
+    origin.source = std::string(config::kDefaultCaseName);
+  }
+  origin.overrides = o.overrides;
+  return origin;
+}
+
+DemCase parse_dem_case(const dem::CaseOrigin& origin) {
+  auto r1 = config::CaseReader::from_string(origin.text, origin.source, origin.overrides);
+  DemCase out{config::parse_case(r1), {}, {}, {}};
+  const auto [dem_text, dem_overrides] = dem_section(origin);
+  auto r2 = config::CaseReader::from_string(dem_text, origin.source, dem_overrides);
+  out.d = dem::parse_dem_params(r2);
+  r2.finish();
+  dem::validate_for_dem(out.c, out.d, r1);
+  out.resolved_case = r1.resolved_toml();
+  out.resolved_dem = r2.resolved_toml();
+  return out;
+}
+
+namespace {
+
 int run_dem(const DemOptions& o) {
   dem::CaseOrigin origin;
   if (o.restart) {
@@ -60,30 +95,12 @@ int run_dem(const DemOptions& o) {
     origin = dem::read_checkpoint_origin(*o.restart);
     origin.overrides.insert(origin.overrides.end(), o.common.overrides.begin(),
                             o.common.overrides.end());
-  } else if (o.common.case_path) {
-    std::ifstream in(*o.common.case_path);
-    if (!in)
-      throw config::InputError(o.common.case_path->string(), "", "cannot open the case file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    origin.text = ss.str();
-    origin.source = o.common.case_path->string();
-    origin.overrides = o.common.overrides;
   } else {
-    origin.text = std::string(config::default_case_toml());
-    origin.source = std::string(config::kDefaultCaseName);
-    origin.overrides = o.common.overrides;
+    origin = case_origin(o.common);
   }
-  auto reader = [&] {
-    return config::CaseReader::from_string(origin.text, origin.source, origin.overrides);
-  };
-  auto r1 = reader();
-  const config::Case c = config::parse_case(r1);
-  const auto [dem_text, dem_overrides] = dem_section(origin);
-  auto r2 = config::CaseReader::from_string(dem_text, origin.source, dem_overrides);
-  dem::DemParams d = dem::parse_dem_params(r2);
-  r2.finish();
-  dem::validate_for_dem(c, d, r1);
+  DemCase dc = parse_dem_case(origin);
+  const config::Case& c = dc.c;
+  dem::DemParams& d = dc.d;
   if (o.threads < 0) throw config::InputError("--threads", "", "must be >= 0");
   if (o.threads > 0) d.threads = o.threads;
   if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
@@ -133,8 +150,8 @@ int run_dem(const DemOptions& o) {
       ro.snapshot_prefix = "segmix_dem_snap";
   }
   ro.progress = !o.quiet;
-  ro.resolved_case = r1.resolved_toml();
-  ro.resolved_dem = r2.resolved_toml();
+  ro.resolved_case = dc.resolved_case;
+  ro.resolved_dem = dc.resolved_dem;
 
   dem::RunOutcome out;
   try {
@@ -182,7 +199,11 @@ void register_dem(CLI::App& app, int& exit_status) {
   sub->add_flag("--dry-run", o->dry_run,
                 "Validate the case and fill the box, print the particle count and run size as "
                 "JSON, and stop");
-  sub->callback([o, &exit_status] { exit_status = guarded([o] { return run_dem(*o); }); });
+  register_dem_export(*sub, exit_status);
+  // `segmix dem export ...` runs only its own callback
+  sub->callback([o, sub, &exit_status] {
+    if (sub->get_subcommands().empty()) exit_status = guarded([o] { return run_dem(*o); });
+  });
 }
 
 }  // namespace segmix::cli

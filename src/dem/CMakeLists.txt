@@ -12,6 +12,7 @@ add_library(segmix_dem
   checkpoint.cpp
   output.cpp
   run.cpp
+  export_lammps.cpp
   detail/team.cpp
 )
 add_library(segmix::dem ALIAS segmix_dem)
