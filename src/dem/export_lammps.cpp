@@ -24,6 +24,7 @@
 
 #include "segmix/config/input_error.hpp"
 #include "segmix/dem/shear_cell.hpp"
+#include "segmix/io/dump_reader.hpp"
 
 namespace segmix::dem {
 
@@ -450,7 +451,7 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   meta["restitution_error"] = tm.restitution_error;
   meta["wall_collision_time_error"] = tm.wall_collision_time_error;
   meta["wall_restitution_error"] = tm.wall_restitution_error;
-  std::string type_map;
+  io::TypeMap type_map;
   for (const auto& t : tm.bins) {
     meta["types"].push_back({{"type", t.type},
                              {"species", t.species},
@@ -458,9 +459,9 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
                              {"d_hi", t.d_hi},
                              {"mass_mean", t.mass_mean},
                              {"count", t.count}});
-    type_map += fmt::format("{}{}={}", type_map.empty() ? "" : ",", t.type, t.species);
+    type_map.set(t.type, t.species);
   }
-  meta["type_map"] = type_map;
+  meta["type_map"] = type_map.to_string();
   meta["outputs"] = {
       {"dump", kLammpsDumpName}, {"profiles", kLammpsProfileName}, {"series", kLammpsSeriesName}};
   deck.meta = meta.dump(2) + "\n";
@@ -492,8 +493,9 @@ longer than dem.settle_max_time = {settle_max} s, as segmix does.
 - `{data}`: segmix's own fill (same seed, same positions, diameters and densities), atom IDs
   = segmix's particle ids + 1; atom {carrier} is the top wall's carrier (below).
 - `{input}`: the deck.
-- `segmix_export.json`: the type-to-species map (`type_map`, TYPE=SPECIES, 0 sinking, 1 rising),
-  the bins, dt, the box, the top-wall mass.
+- `segmix_export.json`: the type-to-species map (`type_map`, TYPE=SPECIES, 0 sinking, 1 rising;
+  here `{type_map}`, which segmix takes as `dem.type_map` when it reads the dumps back), the
+  bins, dt, the box, the top-wall mass.
 - Outputs of a run, all with steps counted from the start of shear (t = step dt):
   - `{dump}`: `dump custom` frames every {out_every} steps: id type radius x y z vx vy vz ix iy iz.
   - `{profiles}`: `fix ave/chunk` in y bins of width {bw} m from y = 0 ({bins} bins), each block
@@ -556,7 +558,8 @@ mass: wall contacts hold t_c within {wtce:.3g} % and e within {wee:.3g} %.
       fmt::arg("tce", 100.0 * tm.collision_time_error),
       fmt::arg("ee", 100.0 * tm.restitution_error),
       fmt::arg("tol", 100.0 * o.max_collision_time_error),
-      fmt::arg("maxwall", kMaxWallGroupsPerSpecies), fmt::arg("walls", tm.wall_groups.size()),
+      fmt::arg("type_map", type_map.to_string()), fmt::arg("maxwall", kMaxWallGroupsPerSpecies),
+      fmt::arg("walls", tm.wall_groups.size()),
       fmt::arg("wtce", 100.0 * tm.wall_collision_time_error),
       fmt::arg("wee", 100.0 * tm.wall_restitution_error), fmt::arg("table", types_table),
       fmt::arg("M", num(wall_mass)), fmt::arg("maxdrag", kMaxExplicitDrag), fmt::arg("drag", drag),

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "segmix/io/dump_reader.hpp"
+
 namespace segmix::dem {
 
 namespace {
@@ -60,6 +62,14 @@ DemParams parse_dem_params(config::CaseReader& r) {
   d.fit_start = non_negative(r, "dem.fit_start", r.get_double("dem.fit_start", 0.1));
   d.fit_end = positive(r, "dem.fit_end", r.get_double("dem.fit_end", 3.0));
   if (!(d.fit_end > d.fit_start)) r.fail("dem.fit_end", "must exceed dem.fit_start");
+  d.type_map = r.get_string("dem.type_map", "");
+  if (!d.type_map.empty()) {
+    try {
+      (void)io::TypeMap::parse(d.type_map, "dem.type_map");
+    } catch (const config::InputError& e) {
+      r.fail("dem.type_map", e.reason());
+    }
+  }
   return d;
 }
 

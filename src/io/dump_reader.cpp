@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -111,8 +112,18 @@ int TypeMap::species(int type) const {
 }
 
 std::string TypeMap::to_string() const {
+  // consecutive types of one species as a range, the form parse() reads
   std::string s;
-  for (const auto& [t, sp] : species_) s += fmt::format("{}{}={}", s.empty() ? "" : ",", t, sp);
+  for (auto it = species_.begin(); it != species_.end();) {
+    auto last = it;
+    for (auto nx = std::next(it);
+         nx != species_.end() && nx->first == last->first + 1 && nx->second == it->second; ++nx)
+      last = nx;
+    if (!s.empty()) s += ',';
+    s += last == it ? fmt::format("{}={}", it->first, it->second)
+                    : fmt::format("{}-{}={}", it->first, last->first, it->second);
+    it = std::next(last);
+  }
   return s;
 }
 

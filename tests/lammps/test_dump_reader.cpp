@@ -1,7 +1,8 @@
 // The LAMMPS / LIGGGHTS text readers (include/segmix/io/dump_reader.hpp) on samples written
 // here: a LIGGGHTS-layout dump (its usual column order, radius last, forces and spins that the
 // reader ignores), series in the `fix print` and `fix ave/time` forms, the type map's text
-// form, and every malformed input with its exact message (file:line: reason).
+// form and the dem.type_map case key, and every malformed input with its exact message
+// (file:line: reason).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +10,9 @@
 #include <fstream>
 #include <functional>
 
+#include "segmix/config/case_reader.hpp"
 #include "segmix/config/input_error.hpp"
+#include "segmix/dem/params.hpp"
 #include "segmix/io/dump_reader.hpp"
 
 using namespace segmix;
@@ -221,11 +224,24 @@ TEST(DumpReader, TypeMapTextForm) {
   EXPECT_EQ(m.species(2), 0);
   EXPECT_EQ(m.species(6), 1);
   EXPECT_EQ(m.species(7), -1);
-  EXPECT_EQ(m.to_string(), "1=0,2=0,3=0,4=1,5=1,6=1");
+  EXPECT_EQ(m.to_string(), "1-3=0,4-6=1");
+  EXPECT_EQ(io::TypeMap::parse("2=1,1=0,3=1", "x").to_string(), "1=0,2-3=1");
   EXPECT_EQ(message_of([] { io::TypeMap::parse("1=0,1=1", "--type-map"); }),
             "--type-map: \"1=1\": type 1 given twice (expected TYPE=SPECIES or "
             "FIRST-LAST=SPECIES, SPECIES 0 or 1, comma-separated)");
   EXPECT_EQ(message_of([] { io::TypeMap::parse("1=2", "--type-map"); }),
             "--type-map: \"1=2\": bad species (expected TYPE=SPECIES or FIRST-LAST=SPECIES, "
             "SPECIES 0 or 1, comma-separated)");
+}
+
+TEST(DumpReader, TypeMapAsACaseKey) {
+  const std::string dem = "[dem]\ntype_map = \"1-18=0,19-36=1\"\n";
+  auto r = config::CaseReader::from_string(dem, "case.toml", {});
+  const dem::DemParams d = dem::parse_dem_params(r);
+  EXPECT_EQ(io::TypeMap::parse(d.type_map, "dem.type_map").species(20), 1);
+  auto bad =
+      config::CaseReader::from_string("[dem]\ntype_map = \"1-18=0,19-36=2\"\n", "case.toml", {});
+  EXPECT_EQ(message_of([&] { dem::parse_dem_params(bad); }),
+            "case.toml: dem.type_map: \"19-36=2\": bad species (expected TYPE=SPECIES or "
+            "FIRST-LAST=SPECIES, SPECIES 0 or 1, comma-separated)");
 }
