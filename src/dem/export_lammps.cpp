@@ -359,16 +359,21 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   line("compute         bed_top grains reduce max v_top_of_particle");
   line("thermo_style    custom step time c_ke v_wall_y v_p_top v_p_bottom c_bed_top");
   line(fmt::format("thermo          {}", check_every));
-  line(fmt::format("variable        stage1_done equal (time>={})*v_calm", num(kStage1MinTime)));
-  line(fmt::format("fix             settle1 all halt {} v_stage1_done > 0.5 error continue",
-                   check_every));
-  line(fmt::format("run             {} upto", settle_max_steps));
-  line("unfix           settle1");
+  // A settling stage: run until `done` (checked every 0.01 s, as segmix) or the time limit,
+  // which stops the deck with exit status 3 as segmix does.
   const std::string not_settled = fmt::format(
       "if \"$(time) >= {}\" then \"print 'segmix deck: the bed did not settle within "
       "dem.settle_max_time = {} s'\" \"quit 3\"",
       num(d.settle_max_time - 0.5 * dt), num(d.settle_max_time));
-  line(not_settled);
+  auto settle_until = [&](const std::string& stage, const std::string& done) {
+    line(fmt::format("variable        {}_done equal {}", stage, done));
+    line(fmt::format("fix             {} all halt {} v_{}_done > 0.5 error continue", stage,
+                     check_every, stage));
+    line(fmt::format("run             {} upto", settle_max_steps));
+    line(fmt::format("unfix           {}", stage));
+    line(not_settled);
+  };
+  settle_until("settle1", fmt::format("(time>={})*v_calm", num(kStage1MinTime)));
   line("# stage 2: the wall at rest on the highest particle, released with a drag");
   line(fmt::format("set             atom {} y $(c_bed_top) vx 0.0 vy 0.0 vz 0.0", carrier_id));
   line(fmt::format("variable        wall_drag equal {}", num(kSettleWallDrag)));
@@ -377,13 +382,7 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   line("fix             wall_motion wall nve");
   line("fix             wall_force wall addforce 0.0 v_F_wall 0.0");
   line("variable        release_time equal $(time)");
-  line(fmt::format("variable        stage2_done equal (time>=v_release_time+{})*v_calm",
-                   num(kStage2MinTime)));
-  line(fmt::format("fix             settle2 all halt {} v_stage2_done > 0.5 error continue",
-                   check_every));
-  line(fmt::format("run             {} upto", settle_max_steps));
-  line("unfix           settle2");
-  line(not_settled);
+  settle_until("settle2", fmt::format("(time>=v_release_time+{})*v_calm", num(kStage2MinTime)));
   line(
       fmt::format("print           \"settled: time $(time) s, wall height $(v_wall_y) m, "
                   "bottom-wall pressure $(v_p_bottom) Pa (expected {} Pa)\"",
