@@ -50,6 +50,8 @@ std::int64_t steps_for(double seconds, double dt) {
 
 /// Number formatting that round-trips every double (the data file must hold segmix's fill).
 std::string num(double v) { return fmt::format("{:.17g}", v); }
+/// Six significant digits, for the README.
+std::string readable(double v) { return fmt::format("{:.6g}", v); }
 
 /// |t_c'/t_c - 1| and |e'/e - 1| for a contact of effective mass m under the stiffness of
 /// m_bar.
@@ -545,15 +547,16 @@ mass: wall contacts hold t_c within {wtce:.3g} % and e within {wee:.3g} %.
    by the deck; they follow from the dump frames.
 )",
       fmt::arg("case", case_source), fmt::arg("seed", d.seed), fmt::arg("mix", mix),
-      fmt::arg("n", n), fmt::arg("l", num(l)), fmt::arg("w", num(w)), fmt::arg("P", num(P)),
-      fmt::arg("gdot", num(gdot)), fmt::arg("t_end", num(c.run.t_end)), fmt::arg("dt", num(dt)),
-      fmt::arg("input", kLammpsInputName), fmt::arg("settle_max", num(d.settle_max_time)),
+      fmt::arg("n", n), fmt::arg("l", readable(l)), fmt::arg("w", readable(w)),
+      fmt::arg("P", readable(P)), fmt::arg("gdot", readable(gdot)),
+      fmt::arg("t_end", readable(c.run.t_end)), fmt::arg("dt", readable(dt)),
+      fmt::arg("input", kLammpsInputName), fmt::arg("settle_max", readable(d.settle_max_time)),
       fmt::arg("data", kLammpsDataName), fmt::arg("carrier", carrier_id),
       fmt::arg("dump", kLammpsDumpName), fmt::arg("out_every", output_every),
-      fmt::arg("profiles", kLammpsProfileName), fmt::arg("bw", num(bin_width)),
+      fmt::arg("profiles", kLammpsProfileName), fmt::arg("bw", readable(bin_width)),
       fmt::arg("bins", bin_count), fmt::arg("sample_every", sample_every),
-      fmt::arg("series", kLammpsSeriesName), fmt::arg("tc", num(d.law.collision_time)),
-      fmt::arg("e", num(d.law.restitution)), fmt::arg("types", grain_types),
+      fmt::arg("series", kLammpsSeriesName), fmt::arg("tc", readable(d.law.collision_time)),
+      fmt::arg("e", readable(d.law.restitution)), fmt::arg("types", grain_types),
       fmt::arg("tce", 100.0 * tm.collision_time_error),
       fmt::arg("ee", 100.0 * tm.restitution_error),
       fmt::arg("tol", 100.0 * o.max_collision_time_error),
@@ -561,8 +564,8 @@ mass: wall contacts hold t_c within {wtce:.3g} % and e within {wee:.3g} %.
       fmt::arg("walls", tm.wall_groups.size()),
       fmt::arg("wtce", 100.0 * tm.wall_collision_time_error),
       fmt::arg("wee", 100.0 * tm.wall_restitution_error), fmt::arg("table", types_table),
-      fmt::arg("M", num(wall_mass)), fmt::arg("maxdrag", kMaxExplicitDrag), fmt::arg("drag", drag),
-      fmt::arg("s1", kStage1MinTime), fmt::arg("s2", kStage2MinTime),
+      fmt::arg("M", readable(wall_mass)), fmt::arg("maxdrag", kMaxExplicitDrag),
+      fmt::arg("drag", drag), fmt::arg("s1", kStage1MinTime), fmt::arg("s2", kStage2MinTime),
       fmt::arg("drag_rate", kSettleWallDrag), fmt::arg("check", check_every));
   return deck;
 }
