@@ -56,6 +56,8 @@ int run_export(const ExportOptions& o) {
     j["atom_types"] = deck.types.bins.size();
     j["collision_time_error"] = deck.types.collision_time_error;
     j["restitution_error"] = deck.types.restitution_error;
+    j["wall_collision_time_error"] = deck.types.wall_collision_time_error;
+    j["wall_restitution_error"] = deck.types.wall_restitution_error;
     std::cout << j.dump(2) << '\n';
   } else {
     std::cout << fmt::format(
