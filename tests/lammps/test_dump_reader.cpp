@@ -8,6 +8,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+
+#include <unistd.h>
 #include <functional>
 
 #include "segmix/config/case_reader.hpp"
@@ -21,7 +23,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path write_sample(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("segmix_dump_" + name);
+  const fs::path p =
+      fs::temp_directory_path() / ("segmix_dump_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(p) << text;
   return p;
 }

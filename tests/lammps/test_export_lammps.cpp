@@ -24,6 +24,8 @@
 #include <regex>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "segmix/config/case_reader.hpp"
 #include "segmix/config/input_error.hpp"
 #include "segmix/dem/engine.hpp"
@@ -77,7 +79,9 @@ Loaded load(const std::string& toml, std::vector<std::string> overrides = {}) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("segmix_lammps_" + name);
+  // the process id keeps concurrent runs of the suite (several checkouts) apart
+  const fs::path d =
+      fs::temp_directory_path() / ("segmix_lammps_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -422,11 +426,11 @@ TEST(LammpsExport, ShearCellRunAgreesWithSegmixInWallPressureAndVelocityProfile)
 
 TEST(LammpsExport, CommandLineWritesTheDeckOnceAndRefusesToOverwrite) {
   const fs::path dir = fresh_dir("cli");
-  const fs::path case_file = fs::temp_directory_path() / "segmix_lammps_cli_case.toml";
+  const fs::path case_file = dir.string() + "_case.toml";
   { std::ofstream(case_file) << kSmallCell; }
   const std::string exe = SEGMIX_EXE;
   auto run = [&](const std::string& args, std::string& err) {
-    const fs::path err_file = fs::temp_directory_path() / "segmix_lammps_cli.err";
+    const fs::path err_file = dir.string() + ".err";
     const int rc = std::system(
         ("'" + exe + "' dem export " + args + " > /dev/null 2> '" + err_file.string() + "'")
             .c_str());
