@@ -8,9 +8,11 @@
 // DIR that already holds a deck or its outputs.
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "dem_case.hpp"
 #include "segmix/dem/export_lammps.hpp"
@@ -27,6 +29,17 @@ struct ExportOptions {
   double max_tc_error = dem::LammpsExportOptions{}.max_collision_time_error;
   bool json = false;
 };
+
+/// One TOML case: the shared sections as resolved, with the [dem] table as resolved (the first
+/// pass holds only the [dem] keys the user wrote).
+std::string merged_case(const DemCase& dc) {
+  toml::table all = toml::parse(dc.resolved_case);
+  const toml::table dem = toml::parse(dc.resolved_dem);
+  if (const auto* t = dem["dem"].as_table()) all.insert_or_assign("dem", *t);
+  std::ostringstream out;
+  out << all << '\n';
+  return out.str();
+}
 
 int run_export(const ExportOptions& o) {
   if (o.engine != "lammps")
@@ -45,7 +58,8 @@ int run_export(const ExportOptions& o) {
   const DemCase dc = parse_dem_case(origin);
   dem::LammpsExportOptions eo;
   eo.max_collision_time_error = o.max_tc_error;
-  const dem::LammpsDeck deck = dem::build_lammps_deck(dc.c, dc.d, origin.source, eo);
+  dem::LammpsDeck deck = dem::build_lammps_deck(dc.c, dc.d, origin.source, eo);
+  deck.resolved_case = merged_case(dc);
   dem::write_lammps_deck(deck, dir);
   if (o.json) {
     nlohmann::json j;

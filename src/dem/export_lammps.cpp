@@ -494,6 +494,7 @@ longer than dem.settle_max_time = {settle_max} s, as segmix does.
 - `{data}`: segmix's own fill (same seed, same positions, diameters and densities), atom IDs
   = segmix's particle ids + 1; atom {carrier} is the top wall's carrier (below).
 - `{input}`: the deck.
+- `segmix_case.toml`: the case as segmix resolved it (every key, defaults included).
 - `segmix_export.json`: the type-to-species map (`type_map`, TYPE=SPECIES, 0 sinking, 1 rising;
   here `{type_map}`, which segmix takes as `dem.type_map` when it reads the dumps back), the
   bins, dt, the box, the top-wall mass.
@@ -576,7 +577,8 @@ void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& dir)
       {kLammpsDataName, &deck.data},
       {kLammpsInputName, &deck.input},
       {"README.md", &deck.readme},
-      {"segmix_export.json", &deck.meta}};
+      {"segmix_export.json", &deck.meta},
+      {"segmix_case.toml", &deck.resolved_case}};
   // Outputs of an earlier run in the directory would be mixed with the new one's.
   for (const char* out : {kLammpsDumpName, kLammpsProfileName, kLammpsSeriesName})
     if (fs::exists(dir / out))
@@ -598,6 +600,7 @@ void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& dir)
   // half-written deck under the names LAMMPS reads.
   std::vector<fs::path> written;
   for (const auto& [name, text] : files) {
+    if (text->empty()) continue;
     const fs::path tmp = dir / (name + ".tmp");
     std::ofstream out(tmp, std::ios::binary);
     out << *text;

@@ -441,6 +441,15 @@ TEST(LammpsExport, CommandLineWritesTheDeckOnceAndRefusesToOverwrite) {
   ASSERT_EQ(run("--engine lammps " + case_file.string() + " " + dir.string(), err), 0) << err;
   const std::string input = slurp(dir / dem::kLammpsInputName);
   EXPECT_NE(input.find("pair_style      granular"), std::string::npos);
+  // the deck carries its resolved case, which reads back as the same case
+  {
+    const std::string toml = slurp(dir / "segmix_case.toml");
+    const Loaded a = load(kSmallCell), b = load(toml);
+    EXPECT_EQ(b.c.overburden(), a.c.overburden());
+    EXPECT_EQ(b.d.seed, a.d.seed);
+    EXPECT_EQ(b.d.law.collision_time, a.d.law.collision_time);
+    EXPECT_EQ(b.c.run.t_end, a.c.run.t_end);
+  }
   EXPECT_EQ(run("--engine lammps " + case_file.string() + " " + dir.string(), err), 2);
   EXPECT_EQ(err, "segmix: error: " + dir.string() +
                      ": already holds data.shear; choose an empty directory (an export never "

@@ -94,10 +94,12 @@ TypeMapping map_types(const Particles& p, const ContactLaw& law, const LammpsExp
 
 /// The text of every file of the deck (written by write_lammps_deck).
 struct LammpsDeck {
-  std::string data;    // data.shear: atoms (and the top-wall carrier)
-  std::string input;   // in.shear
-  std::string readme;  // README.md
-  std::string meta;    // segmix_export.json: type map, units, what the outputs hold
+  std::string data;           // data.shear: atoms (and the top-wall carrier)
+  std::string input;          // in.shear
+  std::string readme;         // README.md
+  std::string meta;           // segmix_export.json: type map, units, what the outputs hold
+  std::string resolved_case;  // segmix_case.toml: the case as resolved (set by the caller;
+                              // not written when empty), so the deck carries its own case
   TypeMapping types;
   std::size_t particles = 0;
 };

@@ -1,9 +1,9 @@
 #pragma once
 // DemSource: a DEM run seen from outside the engine that produced it, as frames of particles in
-// time order plus the run's time series and interval-averaged profiles. A comparison of a DEM
-// run with the continuum (docs/scale.md, "Bringing the results back") reads any run through this
-// interface: LAMMPS and LIGGGHTS dumps (io/dump_reader.hpp) today, segmix's own DEM HDF5 file
-// later. SI units throughout.
+// time order plus the run's time series and interval-averaged profiles (docs/scale.md,
+// "Bringing the results back"). LAMMPS and LIGGGHTS dumps implement it (io/dump_reader.hpp);
+// segmix's own DEM HDF5 file can too. The comparison's compare::DemRecord is meant to be filled
+// from any DemSource (yR and MSD_z from the frames, the series and profiles as read). SI units.
 
 #include <array>
 #include <cstdint>
