@@ -366,7 +366,7 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   const std::string not_settled = fmt::format(
       "if \"$(time) >= {}\" then \"print 'segmix deck: the bed did not settle within "
       "dem.settle_max_time = {} s'\" \"quit 3\"",
-      num(d.settle_max_time - 0.5 * dt), num(d.settle_max_time));
+      num(d.settle_max_time - 0.5 * dt), readable(d.settle_max_time));
   auto settle_until = [&](const std::string& stage, const std::string& done) {
     line(fmt::format("variable        {}_done equal {}", stage, done));
     line(fmt::format("fix             {} all halt {} v_{}_done > 0.5 error continue", stage,

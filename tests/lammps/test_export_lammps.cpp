@@ -13,6 +13,7 @@
 //    case: the mean top-wall pressure of each is P within the wall's momentum balance plus the
 //    sampling error (bounds below), and the time-averaged velocity profiles agree bin by bin.
 //  - The command line: the deck is written once, never over an existing one (exit 2).
+//  - A bed that does not settle within dem.settle_max_time stops the deck with status 3.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -466,4 +467,17 @@ TEST(LammpsExport, CommandLineWritesTheDeckOnceAndRefusesToOverwrite) {
   EXPECT_NE(err.find("dem.gain: the stabilising drag would have A dt / m ="), std::string::npos)
       << err;
   EXPECT_FALSE(fs::exists(dir.string() + "_3"));
+}
+
+TEST(LammpsExport, DeckStopsWithStatus3WhenTheBedDoesNotSettleInTime) {
+  REQUIRE_LMP();
+  // 0.06 s: past stage 1's minimum of 0.05 s, far too short for the bed to come to rest
+  auto [c, d] = load(kSmallCell, {"dem.settle_max_time=0.06"});
+  const fs::path dir = fresh_dir("unsettled");
+  dem::write_lammps_deck(dem::build_lammps_deck(c, d, "test", {}), dir);
+  EXPECT_EQ(run_lmp(dir, dem::kLammpsInputName), 3);
+  EXPECT_NE(slurp(dir / "lmp.out")
+                .find("segmix deck: the bed did not settle within dem.settle_max_time = 0.06 s"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / dem::kLammpsDumpName));  // no sheared output
 }
