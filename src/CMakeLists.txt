@@ -5,6 +5,7 @@ add_library(segmix_core
   physics/closures.cpp
   physics/segregation_field.cpp
   physics/exact_solutions.cpp
+  physics/segregation_index.cpp
   config/case_reader.cpp
   config/case.cpp
   io/atomic_output.cpp

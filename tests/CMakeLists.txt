@@ -8,6 +8,7 @@ add_executable(segmix_unit_tests
   unit/test_fv1d.cpp
   unit/test_convergence.cpp
   unit/test_transient.cpp
+  unit/test_segregation_index.cpp
 )
 target_link_libraries(segmix_unit_tests PRIVATE segmix_core GTest::gtest_main segmix_warnings)
 gtest_discover_tests(segmix_unit_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)

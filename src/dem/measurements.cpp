@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "segmix/physics/segregation_index.hpp"
+
 namespace segmix::dem {
 
 double sphere_slab_volume(double r, double yc, double a, double b) {
@@ -97,15 +99,11 @@ ProfileDeviation velocity_profile_deviation(const Bins& bins, std::span<const do
 
 double segregation_index(const Bins& bins, std::span<const double> vol_rising,
                          std::span<const double> vol_total, double h) {
-  double num = 0.0, den = 0.0;
-  for (int b = 0; b < bins.count; ++b) {
-    if (bins.centre(b) >= h || !(vol_total[b] > 0.0)) continue;
-    const double c = vol_rising[b] / vol_total[b];
-    num += bins.centre(b) * c;
-    den += c;
-  }
-  if (!(den > 0.0)) return std::numeric_limits<double>::quiet_NaN();
-  return (num / den - 0.5 * h) / (0.25 * h);
+  physics::RisingMoments m;
+  for (int b = 0; b < bins.count; ++b)
+    if (bins.centre(b) < h && vol_total[b] > 0.0)
+      m.add(bins.centre(b), vol_rising[b] / vol_total[b]);
+  return physics::segregation_index(m, h);
 }
 
 double msd_z(const Particles& p, double width) {

@@ -4,6 +4,7 @@
 #include <cassert>
 
 #include "segmix/physics/closures.hpp"
+#include "segmix/physics/segregation_index.hpp"
 
 namespace segmix::numerics {
 
@@ -94,13 +95,9 @@ double total_amount(const Grid1D& grid, std::span<const double> c) {
 }
 
 double segregation_index(const Grid1D& grid, std::span<const double> c) {
-  double m0 = 0.0, m1 = 0.0;
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    m0 += c[i];
-    m1 += c[i] * grid.center(i);
-  }
-  const double h = grid.height;
-  return (m1 / m0 - 0.5 * h) / (0.25 * h);
+  physics::RisingMoments m;
+  for (std::size_t i = 0; i < c.size(); ++i) m.add(grid.center(i), c[i]);
+  return physics::segregation_index(m, grid.height);
 }
 
 }  // namespace segmix::numerics

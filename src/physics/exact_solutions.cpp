@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 #include "segmix/physics/closures.hpp"
+#include "segmix/physics/segregation_index.hpp"
 
 namespace segmix::exact {
 
@@ -75,7 +76,7 @@ double SteadyConstantS::c(double yt) const { return physics::logistic(yt / lam_ 
 double SteadyConstantS::segregation_index() const {
   const double m1 = gauss_legendre([&](double y) { return y * c(y); }, 0.0, 1.0, 256);
   const double m0 = gauss_legendre([&](double y) { return c(y); }, 0.0, 1.0, 256);
-  return (m1 / m0 - 0.5) / 0.25;
+  return physics::segregation_index({m0, m1}, 1.0);  // in yt = y/h: h = 1
 }
 
 // ---- E2 -------------------------------------------------------------------------------------
@@ -132,7 +133,7 @@ double SteadyVariableS::segregation_index() const {
   };
   const double m1 = m([&](double y) { return y * c(y); });
   const double m0 = m([&](double y) { return c(y); });
-  return (m1 / m0 - 0.5 * p_.h) / (0.25 * p_.h);
+  return physics::segregation_index({m0, m1}, p_.h);
 }
 
 // ---- E3 -------------------------------------------------------------------------------------

@@ -24,6 +24,7 @@
 #include "segmix/numerics2d/limiter.hpp"
 #include "segmix/numerics2d/velocity_field.hpp"
 #include "segmix/physics/segregation_field.hpp"
+#include "segmix/physics/segregation_index.hpp"
 
 namespace segmix::numerics2d {
 
@@ -92,8 +93,9 @@ struct Moments {
 Moments moments(const Grid2D& grid, const double* c_owned, const Box& owned);
 
 /// yR = (yR_bar - h/2) / (h/4) with yR_bar = int y c dA / int c dA (MODEL.md section 4).
+/// An empty bed (sum_c <= 0) reads 0.
 inline double segregation_index(double sum_c, double sum_yc, double h) {
-  return sum_c > 0.0 ? (sum_yc / sum_c - 0.5 * h) / (0.25 * h) : 0.0;
+  return sum_c > 0.0 ? physics::segregation_index({sum_c, sum_yc}, h) : 0.0;
 }
 
 }  // namespace segmix::numerics2d
