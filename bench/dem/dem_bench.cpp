@@ -99,9 +99,9 @@ double contacts_per_particle(const dem::Engine& e) {
   for (std::size_t i = 0; i < p.size(); ++i)
     for (auto k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
-      const double dx = e.wrap_dx(p.x[i] - p.x[j]), dy = p.y[i] - p.y[j],
-                   dz = e.wrap_dz(p.z[i] - p.z[j]);
-      if (dx * dx + dy * dy + dz * dz < std::pow(p.radius[i] + p.radius[j], 2)) ++cnt;
+      if (dem::spheres_touch(e.box().branch(p.x[i], p.y[i], p.z[i], p.x[j], p.y[j], p.z[j]),
+                             p.radius[i] + p.radius[j]))
+        ++cnt;
     }
   return static_cast<double>(cnt) / static_cast<double>(p.size());
 }

@@ -5,6 +5,9 @@ option(SEGMIX_DEM_NATIVE "Compile the DEM hot loops for the build machine (-marc
 
 add_library(segmix_dem
   particles.cpp
+  forces.cpp
+  neighbours.cpp
+  scheduler.cpp
   engine.cpp
   params.cpp
   measurements.cpp

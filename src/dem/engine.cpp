@@ -11,10 +11,6 @@
 namespace segmix::dem {
 
 namespace {
-// Steps of busy time accumulated before the blocks are rebalanced: long enough that timer
-// jitter and a stray interrupt average out (a few ms of work on the standard cell), short
-// enough to follow the bed's slow changes.
-constexpr int kRebalanceInterval = 32;
 // Bits of Engine::wall_springs_.
 constexpr std::uint8_t kBottomSpring = 1;
 constexpr std::uint8_t kTopSpring = 2;
@@ -25,51 +21,29 @@ Engine::Engine(EngineParams params, Particles particles, TopWall wall)
       coef_(make_coefficients(params.law)),
       p_(std::move(particles)),
       wall_(wall),
-      half_l_(0.5 * params.length),
-      half_w_(0.5 * params.width) {
+      box_(params.length, params.width),
+      neighbours_(params.skin),
+      scheduler_(params.threads) {
   if (!(params_.dt > 0.0)) throw std::invalid_argument("dem::Engine: dt must be > 0");
   if (!(params_.skin > 0.0)) throw std::invalid_argument("dem::Engine: skin must be > 0");
   if (params_.threads < 1) params_.threads = 1;
 }
 
-void Engine::set_threads(int threads) { params_.threads = std::max(1, threads); }
-
-TeamSlot::TeamSlot() = default;
-TeamSlot::TeamSlot(const TeamSlot&) {}
-TeamSlot& TeamSlot::operator=(const TeamSlot&) {
-  team.reset();
-  return *this;
+void Engine::set_threads(int threads) {
+  params_.threads = std::max(1, threads);
+  scheduler_.set_threads(params_.threads);
 }
-TeamSlot::TeamSlot(TeamSlot&&) noexcept = default;
-TeamSlot& TeamSlot::operator=(TeamSlot&&) noexcept = default;
-TeamSlot::~TeamSlot() = default;
 
 // ---- time loop ------------------------------------------------------------------------------
 //
-// A region of steps s = 1..K runs on the team without a barrier. Thread t owns particles
-// [b, e) for both passes. With a half list (pair (i, j) stored under i < j) its data flow is:
-//   pass A of t reads the state of its own particles and of higher blocks (the j), and writes
-//     the pair forces of its own rows;
-//   pass B of t reads the pair forces of its rows and of lower blocks' rows that name its
-//     particles, and writes the state of its own particles.
-// So a thread waits only for:
-//   (1) before the part of pass A(s) whose rows reach past e (owners >= outer_begin): the
-//       higher blocks' pass B(s-1) (their state is current, and they have read the forces
-//       about to be overwritten);
-//   (2) before pass B(s): every block's pass B(s-1), for the top wall (each thread advances
-//       its own bitwise-equal copy of the wall from the summed forces of step s-1) and for the
-//       rebuild trigger;
-//   (3) before the part of pass B(s) whose particles are named by lower rows (indices below
-//       boundary_end): the lower blocks' pass A(s).
-// Cell-sorted with y slowest, the "outer" rows of a block are its top cell layer and its
-// boundary particles its bottom one; the rest of each pass overlaps the other threads'
-// progress, so a thread waits only when the blocks drift out of balance within a step.
-//
-// Rebuilds: pass B(s) flags a particle that has moved more than kRebuildTrigger skin since the
-// last build. By then another thread may already be in pass A(s+1), whose spring updates
-// cannot be undone, so every thread finishes step s+1 with the old list and the region ends.
-// A contact can be missed only if a particle moved beyond skin/2 by step s+1; pass B(s)
-// checks this (kSkinLimit) and the run stops with an InstabilityError if it happened.
+// The steps run in regions on the scheduler (scheduler.hpp): pass A is the pair pass
+// (pair_forces), pass B the gather and integration (gather_and_integrate), the exact sum of a
+// step is the particles' push on the top wall, and the flag of a pass B is the rebuild
+// trigger: a particle that has moved more than kRebuildTrigger skin since the last build. The
+// region then ends one step later (another thread may already be in pass A(s+1), whose spring
+// updates cannot be undone). A contact can be missed only if a particle moved beyond skin/2
+// by step s+1; pass B(s) raises the alarm for this (kSkinLimit) and the run stops with an
+// InstabilityError if it happened with the first trigger.
 
 namespace {
 // Fraction of the skin a particle may move before the list is rebuilt (after the next step),
@@ -91,115 +65,51 @@ inline FixedForce to_fixed(double f) {
 void Engine::run(std::int64_t n) {
   while (n > 0) {
     if (need_rebuild_) rebuild();
-    if (list_.rev_offset.size() != p_.size() + 1 ||
-        list_.rev_entry.size() != list_.neighbour.size() || wall_springs_.size() != p_.size())
+    const NeighbourList& nl = neighbours_.list();
+    if (nl.rev_offset.size() != p_.size() + 1 || nl.rev_entry.size() != nl.neighbour.size() ||
+        wall_springs_.size() != p_.size())
       rebuild_reverse_index();
-    const int threads = team().size();
+    scheduler_.team(static_cast<std::int64_t>(p_.size()));
     std::int64_t len = n;
     if (params_.check_interval > 0)
       len = std::min(len, params_.check_interval - steps_ % params_.check_interval);
-    if (threads > 1) len = std::min<std::int64_t>(len, kRebalanceInterval - steps_since_rebalance_);
-    len = std::min<std::int64_t>(len, std::int64_t{1} << 30);  // region steps are 32-bit
+    len = scheduler_.region_limit(len);
     if (rebuild_after_step_) len = 1;
-    const std::int64_t done = run_region(std::max<std::int64_t>(1, len));
-    n -= done;
-    if (threads > 1 && (steps_since_rebalance_ += static_cast<int>(done)) >= kRebalanceInterval)
-      rebalance();
+    n -= run_region(std::max<std::int64_t>(1, len));
     if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
   }
 }
 
-std::int64_t Engine::run_region(std::int64_t max_steps) {
-  detail::Team& tm = team();
-  const int T = tm.size();
-  detail::Lane* lanes = team_.lanes.get();
-  if (region_bounds_dirty_) prepare_region_bounds();
-  for (int t = 0; t < T; ++t) {
-    lanes[t].pairs_done.store(0, std::memory_order_relaxed);
-    lanes[t].gather_done.store(0, std::memory_order_relaxed);
-    lanes[t].moved_first.store(0, std::memory_order_relaxed);
-    lanes[t].skin_exceeded_first.store(0, std::memory_order_relaxed);
-  }
-  const bool single_step = rebuild_after_step_;
-  const auto K = static_cast<std::uint32_t>(max_steps);
-  auto total_top_force = [&](std::uint32_t s) {
-    FixedForce f = 0;
-    for (int u = 0; u < T; ++u) f += lanes[u].top_force[s & 1u];
-    return f;
-  };
-  auto job = [&](int t) {
-    using clock = std::chrono::steady_clock;
-    const auto t_begin = clock::now();
-    double waited = 0.0;
-    detail::Lane& me = lanes[t];
-    const std::int64_t b = split_[t], e = split_[t + 1];
-    const std::int64_t outer = outer_begin_[t], boundary = boundary_end_[t];
-    TopWall wall = wall_;
-    std::uint32_t s = 1;
-    for (;; ++s) {
-      // pass A(s)
-      pair_pass(b, outer);
-      if (outer < e) {
-        for (int u = t + 1; u < T; ++u) waited += tm.wait_at_least(lanes[u].gather_done, s - 1);
-        pair_pass(outer, e);
-      }
-      detail::Team::publish(me.pairs_done, s);
-      // pass B(s)
-      if (s > 1) {
-        for (int u = 0; u < T; ++u)
-          if (u != t) waited += tm.wait_at_least(lanes[u].gather_done, s - 1);
-        advance_top_wall(wall, total_top_force(s - 1));
-      }
-      GatherResult r;
-      gather_and_integrate(boundary, e, wall, r);
-      if (boundary > b) {
-        for (int u = 0; u < t; ++u) waited += tm.wait_at_least(lanes[u].pairs_done, s);
-        gather_and_integrate(b, boundary, wall, r);
-      }
-      me.top_force[s & 1u] = r.top_force;
-      if (r.moved && me.moved_first.load(std::memory_order_relaxed) == 0)
-        me.moved_first.store(s, std::memory_order_relaxed);
-      if (r.skin_exceeded && me.skin_exceeded_first.load(std::memory_order_relaxed) == 0)
-        me.skin_exceeded_first.store(s, std::memory_order_relaxed);
-      detail::Team::publish(me.gather_done, s);
-      // End of the region: its length, or a rebuild trigger in step s-1 (every B(s-1) is done,
-      // so all threads see the same flags and stop at the same step).
-      if (s >= K || single_step) break;
-      bool trigger = false;
-      for (int u = 0; u < T; ++u) {
-        const std::uint32_t m = lanes[u].moved_first.load(std::memory_order_relaxed);
-        trigger = trigger || (m != 0 && m < s);
-      }
-      if (trigger) break;
-    }
-    me.busy += std::chrono::duration<double>(clock::now() - t_begin).count() - waited;
-    if (t == 0) {
-      region_steps_ = s;
-      region_wall_ = wall;
-    }
-  };
-  tm.run(job);
+void Engine::pass_a(int, std::int64_t begin, std::int64_t end) {
+  pair_forces(coef_, params_.dt, box_, p_, neighbours_.list(), begin, end);
+}
 
-  const auto steps = static_cast<std::uint32_t>(region_steps_);
-  wall_ = region_wall_;
-  advance_top_wall(wall_, total_top_force(steps));
+void Engine::before_pass_b(int t, ExactSum previous_total) {
+  // every thread advances its own bitwise-equal copy of the wall from the exact sum
+  advance_top_wall(thread_walls_[static_cast<std::size_t>(t)].wall, previous_total);
+}
+
+void Engine::pass_b(int t, std::int64_t begin, std::int64_t end, PassReport& report) {
+  gather_and_integrate(begin, end, thread_walls_[static_cast<std::size_t>(t)].wall, report);
+}
+
+std::int64_t Engine::run_region(std::int64_t max_steps) {
+  const bool single_step = rebuild_after_step_;
+  thread_walls_.resize(static_cast<std::size_t>(scheduler_.threads()));
+  for (auto& w : thread_walls_) w.wall = wall_;
+  const RegionResult r =
+      scheduler_.run_region(static_cast<std::uint32_t>(max_steps), single_step, *this);
+  const std::uint32_t steps = r.steps;
+  wall_ = thread_walls_[0].wall;
+  advance_top_wall(wall_, r.last_total);
   for (std::uint32_t k = 0; k < steps; ++k) time_ += params_.dt;
   steps_ += steps;
-  std::uint32_t first_move = 0;
-  bool exceeded = false;
-  for (int u = 0; u < T; ++u) {
-    const std::uint32_t m = lanes[u].moved_first.load(std::memory_order_relaxed);
-    if (m != 0 && (first_move == 0 || m < first_move)) first_move = m;
-  }
-  for (int u = 0; u < T; ++u)
-    exceeded = exceeded || (first_move != 0 && lanes[u].skin_exceeded_first.load(
-                                                   std::memory_order_relaxed) == first_move);
   if (single_step) {
     // The step after a trigger: its own flags do not matter, the list is rebuilt now.
     rebuild_after_step_ = false;
     need_rebuild_ = true;
-  } else if (first_move != 0) {
-    if (exceeded) {
+  } else if (r.first_flag != 0) {
+    if (r.alarm) {
       std::ostringstream m;
       m << "dem: when the neighbour-list rebuild trigger (" << kRebuildTrigger
         << " skin) was first passed, a particle was already more than " << kSkinLimit
@@ -208,7 +118,7 @@ std::int64_t Engine::run_region(std::int64_t max_steps) {
            "the run blew up";
       throw InstabilityError(m.str());
     }
-    if (first_move < steps)
+    if (r.first_flag < steps)
       need_rebuild_ = true;
     else
       rebuild_after_step_ = true;
@@ -216,112 +126,10 @@ std::int64_t Engine::run_region(std::int64_t max_steps) {
   return steps;
 }
 
-void Engine::prepare_region_bounds() {
-  const int T = static_cast<int>(split_.size()) - 1;
-  outer_begin_.assign(static_cast<std::size_t>(T), 0);
-  boundary_end_.assign(static_cast<std::size_t>(T), 0);
-  for (int t = 0; t < T; ++t) {
-    const std::int64_t b = split_[t], e = split_[t + 1];
-    std::int64_t outer = e, boundary = b;
-    for (std::int64_t i = b; i < e; ++i) {
-      if (outer == e && row_max_neighbour_[i] >= e) outer = i;
-      if (min_reverse_owner_[i] < b) boundary = i + 1;
-    }
-    outer_begin_[t] = outer;
-    boundary_end_[t] = boundary;
-  }
-  region_bounds_dirty_ = false;
-}
-
-// ---- threads and load balance ----------------------------------------------------------------
-
-detail::Team& Engine::team() {
-  if (!team_.team || team_.team->size() != params_.threads) {
-    team_.team = std::make_unique<detail::Team>(params_.threads);
-    team_.lanes = std::make_unique<detail::Lane[]>(static_cast<std::size_t>(params_.threads));
-  }
-  const auto n = static_cast<std::int64_t>(p_.size());
-  const auto blocks = static_cast<std::size_t>(params_.threads) + 1;
-  if (split_.size() != blocks || split_.back() != n) reset_partition(params_.threads, n);
-  return *team_.team;
-}
-
-void Engine::reset_partition(int threads, std::int64_t n) {
-  const auto t_count = static_cast<std::size_t>(threads);
-  split_.assign(t_count + 1, 0);
-  for (int t = 0; t < threads; ++t) {
-    std::int64_t b = 0, e = 0;
-    detail::Team::split(n, t, threads, b, e);
-    split_[static_cast<std::size_t>(t) + 1] = e;
-  }
-  for (std::size_t t = 0; t < t_count; ++t) team_.lanes[t].busy = 0.0;
-  steps_since_rebalance_ = 0;
-  region_bounds_dirty_ = true;
-}
-
-void Engine::rebalance() {
-  const std::size_t t_count = split_.size() - 1;
-  std::vector<double>& busy = scratch_busy_;  // no allocation once grown
-  busy.resize(t_count);
-  for (std::size_t t = 0; t < t_count; ++t) {
-    busy[t] = team_.lanes[t].busy;
-    team_.lanes[t].busy = 0.0;
-  }
-  detail::rebalance_blocks(split_, busy);
-  steps_since_rebalance_ = 0;
-  region_bounds_dirty_ = true;
-}
-
 // ---- forces and integration ----------------------------------------------------------------
 
-void Engine::pair_pass(std::int64_t begin, std::int64_t end) {
-  const ContactCoefficients c = coef_;
-  const double dt = params_.dt;
-  const double* __restrict X = p_.x.data();
-  const double* __restrict Y = p_.y.data();
-  const double* __restrict Z = p_.z.data();
-  const double* __restrict VX = p_.vx.data();
-  const double* __restrict VY = p_.vy.data();
-  const double* __restrict VZ = p_.vz.data();
-  const double* __restrict WX = p_.wx.data();
-  const double* __restrict WY = p_.wy.data();
-  const double* __restrict WZ = p_.wz.data();
-  const double* __restrict R = p_.radius.data();
-  const double* __restrict M = p_.mass.data();
-  const std::int64_t* __restrict OFF = list_.offset.data();
-  const std::int32_t* __restrict NB = list_.neighbour.data();
-  Vec3* __restrict SP = list_.spring.data();
-  PairForce* __restrict PF = list_.pair.data();
-
-  for (std::int64_t i = begin; i < end; ++i) {
-    const double xi = X[i], yi = Y[i], zi = Z[i];
-    const double ri = R[i], mi = M[i];
-    for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
-      const std::int32_t j = NB[k];
-      const double dx = wrap_dx(xi - X[j]);
-      const double dy = yi - Y[j];
-      const double dz = wrap_dz(zi - Z[j]);
-      const double rs = ri + R[j];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 >= rs * rs) {
-        PF[k] = PairForce{};
-        if (SP[k].x != 0.0 || SP[k].y != 0.0 || SP[k].z != 0.0) SP[k] = Vec3{};
-        continue;
-      }
-      const double d = std::sqrt(d2);
-      const double inv_d = 1.0 / d;
-      const Vec3 nrm{dx * inv_d, dy * inv_d, dz * inv_d};
-      const Vec3 vrel = contact_velocity({VX[i], VY[i], VZ[i]}, {WX[i], WY[i], WZ[i]}, ri,
-                                         {VX[j], VY[j], VZ[j]}, {WX[j], WY[j], WZ[j]}, R[j], nrm);
-      const double meff = effective_mass(mi, M[j]);
-      const ContactForce cf = contact_force(c, rs - d, nrm, vrel, meff, dt, SP[k]);
-      PF[k] = PairForce{cf.force, cross(nrm, cf.tangential)};
-    }
-  }
-}
-
 void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const TopWall& wall,
-                                  GatherResult& out) {
+                                  PassReport& out) {
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
   const double g = params_.gravity;
@@ -333,7 +141,7 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
   const double y_top = wall.y;
   const Vec3 v_top{wall.ux, wall.vy, 0.0};
   const Stabiliser st = stab_;
-  const double stab_scale = st.active ? st.gain / (st.shear_rate * st.d_bar) : 0.0;
+  const double stab_scale = st.active ? stabilising_scale(st.gain, st.shear_rate, st.d_bar) : 0.0;
   const double p_ref = st.p_top + st.rho_B_g * st.height;
 
   double* __restrict X = p_.x.data();
@@ -356,13 +164,14 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
   std::int32_t* __restrict IZ = p_.image_z.data();
   double* __restrict TOPF = p_.top_force.data();
   double* __restrict BOTF = p_.bottom_force.data();
-  const std::int64_t* __restrict OFF = list_.offset.data();
-  const std::int64_t* __restrict ROFF = list_.rev_offset.data();
-  const std::int64_t* __restrict RENT = list_.rev_entry.data();
-  const PairForce* __restrict PF = list_.pair.data();
+  const NeighbourList& nl = neighbours_.list();
+  const std::int64_t* __restrict OFF = nl.offset.data();
+  const std::int64_t* __restrict ROFF = nl.rev_offset.data();
+  const std::int64_t* __restrict RENT = nl.rev_entry.data();
+  const PairForce* __restrict PF = nl.pair.data();
   std::uint8_t* __restrict WALL = wall_springs_.data();
   double max_disp2 = 0.0;
-  FixedForce top_force = out.top_force;
+  FixedForce top_force = out.sum;
 
   for (std::int64_t i = begin; i < end; ++i) {
     const double ri = R[i], mi = M[i];
@@ -384,47 +193,36 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
     const Vec3 vi{VX[i], VY[i], VZ[i]};
     const Vec3 wi{WX[i], WY[i], WZ[i]};
     // Walls: flat frictional planes, same law with m_eff = m_i, r_wall = 0.
-    double fb = 0.0;
-    if (bottom) {
-      const double delta = ri - yi;
+    // One wall: its contact if touching, else its spring goes once the contact has ended (the
+    // flag spares reading the spring arrays of the particles away from the walls).
+    auto touch_wall = [&](double delta, Vec3 nrm, Vec3 v_wall, double* SX, double* SY, double* SZ,
+                          std::uint8_t bit, Vec3& fw) {
       if (delta > 0.0) {
-        const Vec3 nrm{0.0, 1.0, 0.0};
-        const Vec3 vrel = contact_velocity(vi, wi, ri, Vec3{}, Vec3{}, 0.0, nrm);
-        Vec3 s{p_.sbx[i], p_.sby[i], p_.sbz[i]};
-        const ContactForce cf = contact_force(c, delta, nrm, vrel, mi, dt, s);
-        p_.sbx[i] = s.x;
-        p_.sby[i] = s.y;
-        p_.sbz[i] = s.z;
-        f += cf.force;
-        t += contact_torque(ri, nrm, cf.tangential);
-        fb = cf.force.y;  // load carried by the bottom wall (upward on the particle)
-        WALL[i] |= kBottomSpring;
-      } else if (WALL[i] & kBottomSpring) {  // the contact just ended: its spring goes
-        p_.sbx[i] = p_.sby[i] = p_.sbz[i] = 0.0;
-        WALL[i] &= static_cast<std::uint8_t>(~kBottomSpring);
+        Vec3 s{SX[i], SY[i], SZ[i]};
+        fw = wall_contact(c, dt, delta, nrm, v_wall, vi, wi, ri, mi, s, f, t);
+        SX[i] = s.x;
+        SY[i] = s.y;
+        SZ[i] = s.z;
+        WALL[i] |= bit;
+        return true;
       }
-    }
+      if (WALL[i] & bit) {
+        SX[i] = SY[i] = SZ[i] = 0.0;
+        WALL[i] &= static_cast<std::uint8_t>(~bit);
+      }
+      return false;
+    };
+    Vec3 fw;
+    double fb = 0.0;  // load carried by the bottom wall (upward on the particle)
+    if (bottom && touch_wall(wall_overlap(ri, yi), Vec3{0.0, 1.0, 0.0}, Vec3{}, p_.sbx.data(),
+                             p_.sby.data(), p_.sbz.data(), kBottomSpring, fw))
+      fb = fw.y;
     BOTF[i] = fb;
-    double ft = 0.0;
-    if (top) {
-      const double delta = ri - (y_top - yi);
-      if (delta > 0.0) {
-        const Vec3 nrm{0.0, -1.0, 0.0};
-        const Vec3 vrel = contact_velocity(vi, wi, ri, v_top, Vec3{}, 0.0, nrm);
-        Vec3 s{p_.stx[i], p_.sty[i], p_.stz[i]};
-        const ContactForce cf = contact_force(c, delta, nrm, vrel, mi, dt, s);
-        p_.stx[i] = s.x;
-        p_.sty[i] = s.y;
-        p_.stz[i] = s.z;
-        f += cf.force;
-        t += contact_torque(ri, nrm, cf.tangential);
-        ft = -cf.force.y;  // push of the particle on the top wall (upward)
-        top_force += to_fixed(ft);
-        WALL[i] |= kTopSpring;
-      } else if (WALL[i] & kTopSpring) {
-        p_.stx[i] = p_.sty[i] = p_.stz[i] = 0.0;
-        WALL[i] &= static_cast<std::uint8_t>(~kTopSpring);
-      }
+    double ft = 0.0;  // push of the particle on the top wall (upward)
+    if (top && touch_wall(wall_overlap(ri, y_top - yi), Vec3{0.0, -1.0, 0.0}, v_top, p_.stx.data(),
+                          p_.sty.data(), p_.stz.data(), kTopSpring, fw)) {
+      ft = -fw.y;
+      top_force += to_fixed(ft);
     }
     TOPF[i] = ft;
     // Symplectic Euler: v(n+1) = v(n) + F(x(n), v(n)) dt / m, x(n+1) = x(n) + v(n+1) dt.
@@ -435,7 +233,7 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
     double vx;
     if (st.active) {
       // A_i = k_A P(y) d_i^2 / (gdot d_bar) with d_i = 2 r_i.
-      const double A = stab_scale * (p_ref - st.rho_B_g * yi) * (4.0 * ri * ri);
+      const double A = stabilising_coefficient(stab_scale, p_ref - st.rho_B_g * yi, 2.0 * ri);
       vx = (vi.x + (f.x + A * st.shear_rate * yi) * a) / (1.0 + A * a);
       f.x += stabilising_force(A, st.shear_rate, yi, vx);
     } else {
@@ -474,9 +272,9 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
     const double ddz = wrap_dz(z - ZR[i]);
     max_disp2 = std::max(max_disp2, ddx * ddx + ddy * ddy + ddz * ddz);
   }
-  out.moved = out.moved || max_disp2 > trigger2;
-  out.skin_exceeded = out.skin_exceeded || max_disp2 > limit2;
-  out.top_force = top_force;
+  out.flag = out.flag || max_disp2 > trigger2;  // rebuild after the next step
+  out.alarm = out.alarm || max_disp2 > limit2;  // ... which may miss contacts
+  out.sum = top_force;
 }
 
 void Engine::advance_top_wall(TopWall& wall, FixedForce top_force) const {
@@ -494,29 +292,9 @@ void Engine::advance_top_wall(TopWall& wall, FixedForce top_force) const {
 
 void Engine::rebuild_reverse_index() {
   const std::size_t n = p_.size();
-  const std::size_t m = list_.neighbour.size();
-  list_.rev_offset.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k)
-    ++list_.rev_offset[static_cast<std::size_t>(list_.neighbour[k]) + 1];
-  for (std::size_t j = 0; j < n; ++j) list_.rev_offset[j + 1] += list_.rev_offset[j];
-  list_.rev_entry.resize(m);
-  scratch_rev_.assign(list_.rev_offset.begin(), list_.rev_offset.end() - 1);
-  for (std::size_t k = 0; k < m; ++k)
-    list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] =
-        static_cast<std::int64_t>(k);
-  list_.pair.resize(m);
-  // Region bookkeeping (see run_region): the reach of each row and of each particle's
-  // reverse entries in index order.
-  row_max_neighbour_.assign(n, -1);
-  min_reverse_owner_.resize(n);
-  for (std::size_t j = 0; j < n; ++j) min_reverse_owner_[j] = static_cast<std::int32_t>(j);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::int64_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
-      const std::int32_t j = list_.neighbour[k];
-      row_max_neighbour_[i] = std::max(row_max_neighbour_[i], j);
-      min_reverse_owner_[j] = std::min(min_reverse_owner_[j], static_cast<std::int32_t>(i));
-    }
-  region_bounds_dirty_ = true;
+  neighbours_.index_reverse(n);
+  const NeighbourList& nl = neighbours_.list();
+  scheduler_.set_dependencies(nl.offset, nl.neighbour);
   wall_springs_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const bool bottom = p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0;
@@ -526,168 +304,16 @@ void Engine::rebuild_reverse_index() {
   }
 }
 
-// ---- neighbour list --------------------------------------------------------------------------
-
 void Engine::rebuild() {
-  const std::size_t n = p_.size();
   need_rebuild_ = false;
   rebuild_after_step_ = false;
   ++rebuilds_;
-  if (n == 0) {
-    list_.offset.assign(1, 0);
+  if (p_.size() == 0) {
+    neighbours_.list().offset.assign(1, 0);
     return;
   }
-  detail::Team& tm = team();
-  const double rmax = *std::max_element(p_.radius.begin(), p_.radius.end());
-  const double skin = params_.skin;
-  const double cs = 2.0 * rmax + skin;
-  const int nx = static_cast<int>(std::floor(params_.length / cs));
-  const int nz = static_cast<int>(std::floor(params_.width / cs));
-  if (nx < 3 || nz < 3) {
-    std::ostringstream m;
-    m << "dem: the periodic box (" << params_.length << " x " << params_.width
-      << " m) must be at least 3 cells of 2 r_max + skin = " << cs << " m in x and z";
-    throw std::invalid_argument(m.str());
-  }
-  const double csx = params_.length / nx, csz = params_.width / nz;
-  const auto [ymin_it, ymax_it] = std::minmax_element(p_.y.begin(), p_.y.end());
-  const double ymin = *ymin_it;
-  const int ny = std::max(1, static_cast<int>(std::floor((*ymax_it - ymin) / cs)) + 1);
-  const int ncell = nx * ny * nz;
-
-  // Cell index = (iy nz + iz) nx + ix: y slowest. (Measured: ordering the long axis slowest,
-  // which shortens the index distance to the neighbours on the manuscript's long cell, ran
-  // 25 % slower there, although callgrind's cache model counted fewer misses.)
-  const int sx = 1, sz = nx, sy = nx * nz;
-  auto cell_index = [&](std::size_t i) {
-    const int ix = std::min(nx - 1, std::max(0, static_cast<int>(p_.x[i] / csx)));
-    const int iz = std::min(nz - 1, std::max(0, static_cast<int>(p_.z[i] / csz)));
-    const int iy = std::min(ny - 1, std::max(0, static_cast<int>((p_.y[i] - ymin) / cs)));
-    return ix * sx + iy * sy + iz * sz;
-  };
-
-  // Counting sort of the particles by cell.
-  cell_of_.resize(n);
-  cell_start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const int cell = cell_index(i);
-    cell_of_[i] = cell;
-    ++cell_start_[cell + 1];
-  }
-  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
-  order_.resize(n);
-  {
-    // stable placement: scratch_i_ used as the running cursor per cell
-    scratch_i_.assign(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      order_[scratch_i_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
-  }
-  // Reorder the particles by cell; the old list keeps old indices, order_ maps new -> old.
-  p_.permute(order_, scratch_d_, scratch_i_);
-  for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(i);
-  std::swap(old_list_, list_);
-  const bool have_old = old_list_.offset.size() == n + 1;
-
-  // Candidate pairs: every j != i in the 27 surrounding cells closer than r_i + r_j + skin.
-  bool overflow = true;
-  while (overflow) {
-    overflow = false;
-    tmp_neigh_.resize(n * capacity_);
-    tmp_count_.assign(n, 0);
-    const std::size_t cap = capacity_;
-    std::atomic<int> over{0};
-    auto find_candidates = [&](int t) {
-      int o = 0;
-      for (std::int64_t ii = split_[t]; ii < split_[t + 1]; ++ii) {
-        const std::size_t i = static_cast<std::size_t>(ii);
-        const int cell = cell_of_[i];
-        const int ix = (cell / sx) % nx;
-        const int iy = (cell / sy) % ny;
-        const int iz = (cell / sz) % nz;
-        const double xi = p_.x[i], yi = p_.y[i], zi = p_.z[i], ri = p_.radius[i];
-        std::int32_t cnt = 0;
-        for (int oy = -1; oy <= 1; ++oy) {
-          const int jy = iy + oy;
-          if (jy < 0 || jy >= ny) continue;
-          for (int oz = -1; oz <= 1; ++oz) {
-            const int jz = (iz + oz + nz) % nz;
-            for (int ox = -1; ox <= 1; ++ox) {
-              const int jx = (ix + ox + nx) % nx;
-              const int c2 = jx * sx + jy * sy + jz * sz;
-              for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
-                const std::size_t j = static_cast<std::size_t>(jj);
-                if (j <= i) continue;  // half list: each pair under its lower index
-                const double dx = wrap_dx(xi - p_.x[j]);
-                const double dy = yi - p_.y[j];
-                const double dz = wrap_dz(zi - p_.z[j]);
-                const double cut = ri + p_.radius[j] + skin;
-                if (dx * dx + dy * dy + dz * dz < cut * cut) {
-                  if (static_cast<std::size_t>(cnt) < cap) tmp_neigh_[i * cap + cnt] = jj;
-                  ++cnt;
-                }
-              }
-            }
-          }
-        }
-        tmp_count_[i] = cnt;
-        if (static_cast<std::size_t>(cnt) > cap) o = 1;
-      }
-      if (o) over.store(1, std::memory_order_relaxed);
-    };
-    tm.run(find_candidates);
-    if (over.load(std::memory_order_relaxed)) {
-      capacity_ *= 2;
-      overflow = true;
-    }
-  }
-  // Cell-sorted order above placed particles of one cell contiguously: recompute the cell
-  // ranges in the new order (needed only for the next pass, done).
-  list_.offset.resize(n + 1);
-  list_.offset[0] = 0;
-  for (std::size_t i = 0; i < n; ++i) list_.offset[i + 1] = list_.offset[i] + tmp_count_[i];
-  const std::size_t total = static_cast<std::size_t>(list_.offset[n]);
-  list_.neighbour.resize(total);
-  list_.spring.resize(total);
-  const std::size_t cap = capacity_;
-  auto carry_springs = [&](int t) {
-    for (std::int64_t ii = split_[t]; ii < split_[t + 1]; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const std::int64_t base = list_.offset[i];
-      const std::int32_t oi = order_[i];
-      for (std::int32_t k = 0; k < tmp_count_[i]; ++k) {
-        const std::int32_t j = tmp_neigh_[i * cap + k];
-        list_.neighbour[base + k] = j;
-        Vec3 s{};
-        if (have_old) {
-          // Carry the spring of the same pair from the old list (old indices). The pair was
-          // stored under the lower OLD index: under oi with the same orientation, or under oj
-          // with n reversed (spring negated).
-          const std::int32_t oj = order_[j];
-          bool found = false;
-          for (std::int64_t q = old_list_.offset[oi]; q < old_list_.offset[oi + 1]; ++q) {
-            if (old_list_.neighbour[q] == oj) {
-              s = old_list_.spring[q];
-              found = true;
-              break;
-            }
-          }
-          for (std::int64_t q = old_list_.offset[oj]; q < old_list_.offset[oj + 1] && !found; ++q) {
-            if (old_list_.neighbour[q] == oi) {
-              s = -old_list_.spring[q];
-              found = true;
-            }
-          }
-        }
-        list_.spring[base + k] = s;
-      }
-    }
-  };
-  tm.run(carry_springs);
-  for (std::size_t i = 0; i < n; ++i) {
-    p_.x_ref[i] = p_.x[i];
-    p_.y_ref[i] = p_.y[i];
-    p_.z_ref[i] = p_.z[i];
-  }
+  detail::Team& tm = scheduler_.team(static_cast<std::int64_t>(p_.size()));
+  neighbours_.rebuild(p_, box_, tm, scheduler_.split());
   rebuild_reverse_index();
 }
 
@@ -695,6 +321,7 @@ void Engine::rebuild() {
 
 void Engine::check_stability() const {
   const std::size_t n = p_.size();
+  const NeighbourList& nl = neighbours_.list();
   for (std::size_t i = 0; i < n; ++i) {
     const bool finite = std::isfinite(p_.x[i]) && std::isfinite(p_.y[i]) &&
                         std::isfinite(p_.z[i]) && std::isfinite(p_.vx[i]) &&
@@ -710,12 +337,13 @@ void Engine::check_stability() const {
         << " m, top wall at " << wall_.y << " m) at t = " << time_ << " s";
       throw InstabilityError(m.str());
     }
-    for (std::int64_t k = list_.offset[i]; k < list_.offset[i + 1]; ++k) {
-      const std::size_t j = static_cast<std::size_t>(list_.neighbour[k]);
-      const double dx = wrap_dx(p_.x[i] - p_.x[j]);
-      const double dy = p_.y[i] - p_.y[j];
-      const double dz = wrap_dz(p_.z[i] - p_.z[j]);
-      const double delta = p_.radius[i] + p_.radius[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+    for (std::int64_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
+      ContactGeometry g;
+      if (!sphere_contact(box_.branch(p_.x[i], p_.y[i], p_.z[i], p_.x[j], p_.y[j], p_.z[j]),
+                          p_.radius[i] + p_.radius[j], g))
+        continue;
+      const double delta = g.overlap;
       const double rmin = std::min(p_.radius[i], p_.radius[j]);
       if (delta > params_.max_overlap * rmin) {
         m << "dem: overlap of particles " << p_.id[i] << " and " << p_.id[j] << " is "
@@ -740,20 +368,7 @@ std::size_t Engine::memory_bytes() const {
   pp.for_each_array(
       [&](std::vector<double>& a) { b += a.capacity() * sizeof(double); },
       [&](std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
-  b += list_.offset.capacity() * sizeof(std::int64_t) +
-       list_.neighbour.capacity() * sizeof(std::int32_t) + list_.spring.capacity() * sizeof(Vec3);
-  b += list_.rev_offset.capacity() * sizeof(std::int64_t) +
-       list_.rev_entry.capacity() * sizeof(std::int64_t) +
-       list_.pair.capacity() * sizeof(PairForce) + wall_springs_.capacity() +
-       (row_max_neighbour_.capacity() + min_reverse_owner_.capacity()) * sizeof(std::int32_t) +
-       scratch_rev_.capacity() * sizeof(std::int64_t);
-  b += old_list_.offset.capacity() * sizeof(std::int64_t) +
-       old_list_.neighbour.capacity() * sizeof(std::int32_t) +
-       old_list_.spring.capacity() * sizeof(Vec3);
-  b += (tmp_neigh_.capacity() + tmp_count_.capacity() + cell_of_.capacity() +
-        cell_start_.capacity() + order_.capacity() + scratch_i_.capacity()) *
-           sizeof(std::int32_t) +
-       scratch_d_.capacity() * sizeof(double);
+  b += neighbours_.memory_bytes() + wall_springs_.capacity() + scheduler_.memory_bytes();
   return b;
 }
 

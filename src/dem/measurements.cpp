@@ -44,32 +44,18 @@ void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double>
   }
 }
 
-void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double> force_y) {
-  const Particles& p = e.particles();
-  const NeighbourList& nl = e.neighbours();
-  const ContactCoefficients c = make_coefficients(e.params().law);
-  const double dt = e.params().dt;
+void accumulate_plane_forces(const Particles& p, const NeighbourList& nl, const Bins& bins,
+                             std::span<double> force_y) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::int64_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      // the force the last step applied (zero for a pair not in contact)
+      const Vec3 f = nl.pair[static_cast<std::size_t>(k)].force;
+      if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) continue;
       const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
-      const double dx = e.wrap_dx(p.x[i] - p.x[j]);
-      const double dy = p.y[i] - p.y[j];
-      const double dz = e.wrap_dz(p.z[i] - p.z[j]);
-      const double rs = p.radius[i] + p.radius[j];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 >= rs * rs) continue;
-      const double d = std::sqrt(d2);
-      const Vec3 n{dx / d, dy / d, dz / d};
-      const Vec3 vrel = contact_velocity({p.vx[i], p.vy[i], p.vz[i]}, {p.wx[i], p.wy[i], p.wz[i]},
-                                         p.radius[i], {p.vx[j], p.vy[j], p.vz[j]},
-                                         {p.wx[j], p.wy[j], p.wz[j]}, p.radius[j], n);
-      Vec3 s = nl.spring[k];
-      const ContactForce f =
-          contact_force(c, rs - d, n, vrel, effective_mass(p.mass[i], p.mass[j]), dt, s);
       // planes between the two centres carry the y-force on the upper particle from the lower
       const bool i_upper = p.y[i] > p.y[j];
       const double y_lo = i_upper ? p.y[j] : p.y[i], y_hi = i_upper ? p.y[i] : p.y[j];
-      const double fy = i_upper ? f.force.y : -f.force.y;
+      const double fy = i_upper ? f.y : -f.y;
       const int b0 = std::max(0, static_cast<int>(std::ceil(y_lo / bins.width - 0.5)));
       const int b1 =
           std::min(bins.count - 1, static_cast<int>(std::floor(y_hi / bins.width - 0.5)));

@@ -98,21 +98,15 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
                          return a.radius < b.radius;
                        })->radius;
 
+  const PeriodicBox box(l, w);
   double H = h * m.phi / d.fill_fraction;
   for (int attempt = 0; attempt < 12; ++attempt, H *= 1.15) {
     const double split = layered ? H * vol_region0 / vol_all : H;
-    // hash grid of cell 2 r_max for overlap tests
-    const double cs = 2.0 * r_max;
-    const int nx = std::max(1, static_cast<int>(l / cs)),
-              nz = std::max(1, static_cast<int>(w / cs));
-    const int ny = static_cast<int>(H / cs) + 1;
-    std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nx) * ny * nz);
-    auto cell_index = [&](double x, double y, double z) {
-      const int ix = std::min(nx - 1, static_cast<int>(x / l * nx));
-      const int iz = std::min(nz - 1, static_cast<int>(z / w * nz));
-      const int iy = std::min(ny - 1, std::max(0, static_cast<int>(y / cs)));
-      return std::array<int, 3>{ix, iy, iz};
-    };
+    // The neighbour search's cell grid with cells of 2 r_max: two overlapping spheres are in
+    // adjacent cells. Each cell chains the particles placed in it (head, then next).
+    const CellGrid grid(l, w, 0.0, H, 2.0 * r_max);
+    std::vector<std::int32_t> head(static_cast<std::size_t>(grid.cells()), -1), next;
+    next.reserve(spec.size());
     std::vector<double> px, py, pz;
     px.reserve(spec.size());
     py.reserve(spec.size());
@@ -130,33 +124,16 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
       for (int t = 0; t < 20000 && !placed; ++t) {
         const double x = l * u01(rng), z = w * u01(rng);
         const double y = y_lo + s.radius + (y_hi - y_lo - 2.0 * s.radius) * u01(rng);
-        const auto cidx = cell_index(x, y, z);
+        const int cell = grid.index(x, y, z);
         bool free = true;
-        for (int oy = -1; oy <= 1 && free; ++oy) {
-          const int jy = cidx[1] + oy;
-          if (jy < 0 || jy >= ny) continue;
-          for (int oz = -1; oz <= 1 && free; ++oz) {
-            const int jz = (cidx[2] + oz + nz) % nz;
-            for (int ox = -1; ox <= 1 && free; ++ox) {
-              const int jx = (cidx[0] + ox + nx) % nx;
-              for (const std::int32_t k :
-                   grid[(static_cast<std::size_t>(jy) * nz + jz) * nx + jx]) {
-                double dx = std::fabs(x - px[k]), dz = std::fabs(z - pz[k]);
-                dx = std::min(dx, l - dx);
-                dz = std::min(dz, w - dz);
-                const double dy = y - py[k];
-                const double rs = s.radius + spec[order[k]].radius;
-                if (dx * dx + dy * dy + dz * dz < rs * rs) {
-                  free = false;
-                  break;
-                }
-              }
-            }
-          }
-        }
+        grid.for_each_adjacent(cell, [&](int c2) {
+          for (std::int32_t k = head[c2]; k >= 0 && free; k = next[k])
+            free = !spheres_touch(box.branch(x, y, z, px[k], py[k], pz[k]),
+                                  s.radius + spec[order[k]].radius);
+        });
         if (!free) continue;
-        grid[(static_cast<std::size_t>(cidx[1]) * nz + cidx[2]) * nx + cidx[0]].push_back(
-            static_cast<std::int32_t>(px.size()));
+        next.push_back(head[cell]);
+        head[cell] = static_cast<std::int32_t>(px.size());
         px.push_back(x);
         py.push_back(y);
         pz.push_back(z);
@@ -326,7 +303,7 @@ void ShearCell::sample() {
   for (auto& v : scratch_) v.assign(nb, 0.0);
   accumulate_volumes(p, meas_.bins, vr, vt);
   accumulate_velocity(p, meas_.bins, ms, mo, my);
-  accumulate_plane_forces(engine_, meas_.bins, fy);
+  accumulate_plane_forces(p, engine_.neighbours(), meas_.bins, fy);
   double fb = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) fb += p.bottom_force[i];
   meas_.t.push_back(t);

@@ -11,50 +11,14 @@
 #include "segmix/config/input_error.hpp"
 #include "segmix/dem/checkpoint.hpp"
 #include "segmix/dem/shear_cell.hpp"
+#include "tiny_cell.hpp"
 
 using namespace segmix;
 
 namespace {
 
-const char* kCell = R"(
-[mixture]
-kind = "density"
-d = 0.003
-rho_L = 1000.0
-rho_H = 4000.0
-[flow]
-shear_rate = 5.0
-height = 0.010
-length = 0.013
-width = 0.013
-overburden_lithostatic = 2.0
-[initial]
-kind = "rising_bottom"
-[run]
-t_end = 0.03
-output_interval = 0.01
-[dem]
-seed = 5
-threads = 1
-settle_tolerance = 1e3
-sample_interval = 0.005
-fit_start = 0.0
-fit_end = 0.03
-)";
-
-struct Loaded {
-  config::Case c;
-  dem::DemParams d;
-};
-
-Loaded load(int threads) {
-  std::vector<std::string> ov{"dem.threads=" + std::to_string(threads)};
-  auto r1 = config::CaseReader::from_string(kCell, "test", ov);
-  Loaded out{config::parse_case(r1), {}};
-  auto r2 = config::CaseReader::from_string(kCell, "test", ov);
-  out.d = dem::parse_dem_params(r2);
-  return out;
-}
+using dem::test::kTinyCell;
+auto load(int threads) { return dem::test::load_tiny_cell(threads); }
 
 void expect_same(const dem::ShearCell& a, const dem::ShearCell& b) {
   auto& pa = const_cast<dem::Particles&>(a.engine().particles());
@@ -98,7 +62,7 @@ TEST(DemRestart, RestartEqualsUninterruptedRunBitwise) {
   dem::ShearCell first(c, d);
   while (first.phase() == dem::Phase::Settling) first.step();
   for (int k = 0; k < 3001; ++k) first.step();  // mid-shear, between samples
-  dem::write_checkpoint(path, first, {kCell, "test", {}});
+  dem::write_checkpoint(path, first, {kTinyCell, "test", {}});
 
   for (int threads : {1, 2}) {
     auto [c2, d2] = load(threads);
@@ -124,7 +88,7 @@ TEST(DemRestart, PendingRebuildSurvivesTheCheckpoint) {
   int guard = 0;
   while (!first.engine().rebuild_after_next_step() && ++guard < 100000) first.step();
   ASSERT_TRUE(first.engine().rebuild_after_next_step());
-  dem::write_checkpoint(path, first, {kCell, "test", {}});
+  dem::write_checkpoint(path, first, {kTinyCell, "test", {}});
   const auto rebuilds_at_checkpoint = first.engine().rebuilds();
 
   for (int threads : {1, 2}) {
@@ -146,8 +110,8 @@ TEST(DemRestart, CorruptCheckpointIsRejected) {
   auto [c, d] = load(1);
   dem::ShearCell cell(c, d);
   for (int k = 0; k < 10; ++k) cell.step();
-  dem::write_checkpoint(path, cell, {kCell, "test", {}});
-  EXPECT_EQ(dem::read_checkpoint_origin(path).text, kCell);
+  dem::write_checkpoint(path, cell, {kTinyCell, "test", {}});
+  EXPECT_EQ(dem::read_checkpoint_origin(path).text, kTinyCell);
   {
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(100);

@@ -1,5 +1,5 @@
 #pragma once
-// Pointwise DEM kernels (MODEL.md section 6; manuscript appendix): the linear spring-dashpot
+// Pointwise DEM kernels (docs/dem.md section 1; manuscript appendix): the linear spring-dashpot
 // contact with Cundall-Strack tangential spring history, the wall contact (same law, flat
 // frictional plane, m_eff = m_particle) and the streamwise stabilising force. Plain scalars and
 // Vec3 in, forces out: the engine calls them in its hot loop and the tests call them alone.
@@ -119,10 +119,22 @@ inline ContactForce contact_force(const ContactCoefficients& c, double delta, Ve
 /// Torque on i (N m) from the tangential force f_t acting at -r_i n from its centre.
 inline Vec3 contact_torque(double r_i, Vec3 n, Vec3 f_t) { return cross((-r_i) * n, f_t); }
 
-/// Stabilising-force coefficient A_i = k_A P(y) d_i^2 / (gdot d_bar) in N s/m (MODEL.md 6).
+/// The particle-independent factor k_A / (gdot d_bar) of the stabilising coefficient, in s/m
+/// (computed once per step, outside the particle loop).
+inline double stabilising_scale(double gain, double shear_rate, double d_bar) {
+  return gain / (shear_rate * d_bar);
+}
+
+/// Stabilising-force coefficient A_i = [k_A / (gdot d_bar)] P(y) d_i^2 in N s/m, from its
+/// scale (stabilising_scale), the local pressure P(y) (Pa) and the diameter d_i (m).
+inline double stabilising_coefficient(double scale, double local_pressure, double d_i) {
+  return scale * local_pressure * (d_i * d_i);
+}
+
+/// A_i = k_A P(y) d_i^2 / (gdot d_bar) in N s/m (docs/dem.md section 1).
 inline double stabilising_coefficient(double gain, double local_pressure, double d_i,
                                       double shear_rate, double d_bar) {
-  return gain * local_pressure * d_i * d_i / (shear_rate * d_bar);
+  return stabilising_coefficient(stabilising_scale(gain, shear_rate, d_bar), local_pressure, d_i);
 }
 
 /// Streamwise stabilising force F_x = A (gdot y - u_x) in N.

@@ -5,8 +5,9 @@
 //   - mass-weighted streamwise velocity u_x(y) (by particle centre);
 //   - vertical normal stress sigma_yy(y) by the plane-crossing (Irving-Kirkwood) rule: the sum
 //     of the y-forces of all contacts whose branch vector crosses the plane y, over l w
-//     (the kinetic part, of order rho u'^2, is three orders smaller here and left out);
-//   - yR (MODEL.md section 4) from a c(y) profile;
+//     (the kinetic part, of order rho u'^2, is three orders smaller here and left out), with
+//     the contact forces the step applied (as the wall pressures are);
+//   - yR (docs/model.md) from a c(y) profile, through physics::segregation_index;
 //   - MSD_z from unwrapped z, and D_z = slope / 2 of a straight-line fit of MSD_z(t).
 
 #include <span>
@@ -36,8 +37,11 @@ void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double>
                          std::span<double> momentum_x, std::span<double> mass_y);
 
 /// Add the plane-crossing contact force (N) through each bin centre plane to `force_y`
-/// (divide by l w for the pressure). Springs are not modified.
-void accumulate_plane_forces(const Engine& e, const Bins& bins, std::span<double> force_y);
+/// (divide by l w for the pressure): the pair forces the last step applied (stored in the
+/// list's entries by pass A, so nothing is evaluated again), across the planes between the
+/// pair's current centres.
+void accumulate_plane_forces(const Particles& p, const NeighbourList& nl, const Bins& bins,
+                             std::span<double> force_y);
 
 /// yR = (yR_bar - h/2)/(h/4), yR_bar = sum y c / sum c over bins with centre < h whose total
 /// volume is positive (c = vol_rising / vol_total).

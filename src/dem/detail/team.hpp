@@ -11,8 +11,8 @@
 // with the OpenMP default against 5-8 M with this team. These waits spin for a bounded time
 // (200 us: enough to absorb the load imbalance of a pass) and then block.
 //
-// The caller splits the work into contiguous blocks (Engine keeps the boundaries and moves
-// them with rebalance_blocks); the partition decides only who computes what.
+// The caller splits the work into contiguous blocks (the Scheduler keeps the boundaries and
+// moves them with rebalance_blocks); the partition decides only who computes what.
 
 #include <atomic>
 #include <chrono>
@@ -21,7 +21,7 @@
 #include <thread>
 #include <vector>
 
-#include "segmix/dem/engine.hpp"  // FixedForce
+#include "segmix/dem/scheduler.hpp"  // ExactSum
 
 namespace segmix::dem::detail {
 
@@ -76,16 +76,16 @@ class Team {
   std::atomic<bool> stop_{false};
 };
 
-/// One team member's progress through a multi-step region of the engine, read by the others
+/// One team member's progress through a multi-step region of the scheduler, read by the others
 /// (point-to-point dependencies instead of barriers). Each counter has its own cache line, so
 /// that polling one never steals the line its owner is about to write.
 struct alignas(64) Lane {
-  alignas(64) std::atomic<std::uint32_t> pairs_done{0};   // last region step whose pass A is done
-  alignas(64) std::atomic<std::uint32_t> gather_done{0};  // ... whose pass B is done
-  alignas(64) std::atomic<std::uint32_t> moved_first{0};  // first step with a rebuild trigger
-  std::atomic<std::uint32_t> skin_exceeded_first{0};      // first step beyond the hard limit
-  FixedForce top_force[2] = {0, 0};  // exact top-wall force of its block, by step parity
-  double busy = 0.0;                 // s, time not spent waiting since the last rebalance
+  alignas(64) std::atomic<std::uint32_t> a_done{0};      // last region step whose pass A is done
+  alignas(64) std::atomic<std::uint32_t> b_done{0};      // ... whose pass B is done
+  alignas(64) std::atomic<std::uint32_t> flag_first{0};  // first step with a flag (region end)
+  std::atomic<std::uint32_t> alarm_first{0};             // first step with an alarm
+  ExactSum sum[2] = {0, 0};  // its block's share of the step's exact sum, by step parity
+  double busy = 0.0;         // s, time not spent waiting since the last rebalance
 };
 
 /// Move the boundaries of contiguous blocks (bounds[0] = 0 < ... < bounds[T] = n) towards an

@@ -1,0 +1,123 @@
+#pragma once
+// Neighbour search of the DEM (docs/dem.md section 3): one cell grid, used by the random fill
+// and by the Verlet list, and the half Verlet list with its tangential-spring history.
+//
+//   cell grid  periodic in x (l) and z (w), bounded in y: n_x = floor(l / a) cells of side
+//              l / n_x >= a (likewise z), and cells of side a in y from y_0; index
+//              (i_y n_z + i_z) n_x + i_x, y slowest. Two spheres closer than a are in the same
+//              or adjacent cells (the 27 around one, fewer in y at the ends).
+//   Verlet     with a = 2 r_max + skin, particle i lists every j > i with
+//              |x_i - x_j| < r_i + r_j + skin (minimum image). No contact is missed while every
+//              particle is within skin/2 of where it was at the build.
+//   history    at a rebuild the particles are re-sorted by cell, and each pair of the new list
+//              takes the spring of the same pair in the old list (looked up by old indices: under
+//              the lower old index, with its sign flipped when the new owner is the old
+//              neighbour, since n is from j to i); a new pair starts with none. Periodic wraps
+//              do not touch the springs: the list is keyed by particles, not images.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "segmix/dem/forces.hpp"
+#include "segmix/dem/particles.hpp"
+#include "segmix/dem/vec3.hpp"
+
+namespace segmix::dem {
+
+namespace detail {
+class Team;
+}
+
+/// The cell grid of the box (periodic in x and z, bounded in y), cells of side >= min_side.
+struct CellGrid {
+  int nx = 1, ny = 1, nz = 1;              // -, cells per direction (each >= 1)
+  double csx = 0.0, csy = 0.0, csz = 0.0;  // m, cell sides
+  double y0 = 0.0;                         // m, bottom of the first cell layer
+
+  CellGrid() = default;
+  /// Cells of side >= min_side over [0, l) x [y0, y1] x [0, w).
+  CellGrid(double l, double w, double y_lo, double y_hi, double min_side);
+
+  int cells() const noexcept { return nx * ny * nz; }
+  /// Cell of a point (coordinates outside the grid are clamped to its edge cells).
+  int index(double x, double y, double z) const noexcept {
+    const int ix = clamp_index(static_cast<int>(x / csx), nx);
+    const int iz = clamp_index(static_cast<int>(z / csz), nz);
+    const int iy = clamp_index(static_cast<int>((y - y0) / csy), ny);
+    return ix + iy * nx * nz + iz * nx;
+  }
+  /// Visit the cells adjacent to `cell` (itself included): y outermost, then z, x innermost;
+  /// periodic in x and z, clipped in y. With fewer than 3 cells in x or z a cell is visited
+  /// more than once.
+  template <class F>
+  void for_each_adjacent(int cell, F&& visit) const {
+    const int ix = cell % nx;
+    const int iy = (cell / (nx * nz)) % ny;
+    const int iz = (cell / nx) % nz;
+    for (int oy = -1; oy <= 1; ++oy) {
+      const int jy = iy + oy;
+      if (jy < 0 || jy >= ny) continue;
+      for (int oz = -1; oz <= 1; ++oz) {
+        const int jz = (iz + oz + nz) % nz;
+        for (int ox = -1; ox <= 1; ++ox) {
+          const int jx = (ix + ox + nx) % nx;
+          visit(jx + jy * nx * nz + jz * nx);
+        }
+      }
+    }
+  }
+
+ private:
+  static int clamp_index(int i, int n) noexcept { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
+};
+
+/// Half neighbour list (CSR): particle i lists the j > i within r_i + r_j + skin, each entry
+/// with its tangential spring (oriented with n from j to i). The reverse index lists, for
+/// each j, the entries that name it, in entry order.
+struct NeighbourList {
+  std::vector<std::int64_t> offset;     // size N+1
+  std::vector<std::int32_t> neighbour;  // j of each entry
+  std::vector<Vec3> spring;             // m, tangential spring beta of entry (i, j)
+  // derived from the above (rebuilt by Neighbours::index_reverse), not state:
+  std::vector<std::int64_t> rev_offset;  // size N+1
+  std::vector<std::int64_t> rev_entry;   // entries k with neighbour[k] == j, by j
+  std::vector<PairForce> pair;           // per entry, the pair force of the current step
+};
+
+/// The Verlet list of a particle set and its rebuild (re-sort by cell, candidate search,
+/// spring carry-over). Owns the list and the scratch buffers of the rebuild, so the time loop
+/// allocates nothing once they have grown.
+class Neighbours {
+ public:
+  explicit Neighbours(double skin) : skin_(skin) {}
+
+  double skin() const noexcept { return skin_; }
+  const NeighbourList& list() const noexcept { return list_; }
+  NeighbourList& list() noexcept { return list_; }
+
+  /// Re-sort the particles by cell and rebuild the list, carrying the springs over; the
+  /// reference positions (x_ref) become the current ones. The candidate search and the spring
+  /// transfer run on `team`, member t over the particles [split[t], split[t+1]).
+  void rebuild(Particles& p, const PeriodicBox& box, detail::Team& team,
+               std::span<const std::int64_t> split);
+  /// Recompute the reverse index and size the pair-force buffer from offset/neighbour (after
+  /// a rebuild or a restore).
+  void index_reverse(std::size_t particles);
+
+  std::size_t memory_bytes() const;
+
+ private:
+  double skin_;
+  NeighbourList list_;
+  NeighbourList old_list_;  // the previous list, for the spring transfer
+  // scratch buffers of the rebuild
+  std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_neigh_, tmp_count_;
+  std::vector<double> scratch_d_;
+  std::vector<std::int32_t> scratch_i_;
+  std::vector<std::int64_t> scratch_rev_;
+  std::size_t capacity_ = 48;  // candidate slots per particle (doubled on overflow)
+};
+
+}  // namespace segmix::dem

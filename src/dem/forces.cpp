@@ -1,0 +1,56 @@
+// Pass A of a DEM step (include/segmix/dem/forces.hpp): every pair of the half neighbour list,
+// once, through the one contact geometry (minimum image, overlap, normal) and the
+// spring-dashpot kernel of contact_kernels.hpp:
+//
+//   d = wrap(x_i - x_j),  delta = r_i + r_j - |d|,  n = d/|d|,
+//   v_ij = (v_i - v_j) - (r_i w_i + r_j w_j) x n,  m_eff = m_i m_j/(m_i + m_j),
+//   F = contact_force(delta, n, v_ij, m_eff),  stored with n x F_t in the pair's list entry.
+//
+// Each entry is written by the thread that owns its row and by no one else, so the pass has
+// no write conflicts; the sums per particle are pass B's (engine.cpp).
+#include "segmix/dem/forces.hpp"
+
+#include "segmix/dem/engine.hpp"
+
+namespace segmix::dem {
+
+void pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& box,
+                 const Particles& p, NeighbourList& list, std::int64_t begin, std::int64_t end) {
+  const double* __restrict X = p.x.data();
+  const double* __restrict Y = p.y.data();
+  const double* __restrict Z = p.z.data();
+  const double* __restrict VX = p.vx.data();
+  const double* __restrict VY = p.vy.data();
+  const double* __restrict VZ = p.vz.data();
+  const double* __restrict WX = p.wx.data();
+  const double* __restrict WY = p.wy.data();
+  const double* __restrict WZ = p.wz.data();
+  const double* __restrict R = p.radius.data();
+  const double* __restrict M = p.mass.data();
+  const std::int64_t* __restrict OFF = list.offset.data();
+  const std::int32_t* __restrict NB = list.neighbour.data();
+  Vec3* __restrict SP = list.spring.data();
+  PairForce* __restrict PF = list.pair.data();
+
+  for (std::int64_t i = begin; i < end; ++i) {
+    const double xi = X[i], yi = Y[i], zi = Z[i];
+    const double ri = R[i], mi = M[i];
+    for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
+      const std::int32_t j = NB[k];
+      ContactGeometry g;
+      if (!sphere_contact(box.branch(xi, yi, zi, X[j], Y[j], Z[j]), ri + R[j], g)) {
+        PF[k] = PairForce{};
+        if (SP[k].x != 0.0 || SP[k].y != 0.0 || SP[k].z != 0.0) SP[k] = Vec3{};
+        continue;
+      }
+      const Vec3 vrel =
+          contact_velocity({VX[i], VY[i], VZ[i]}, {WX[i], WY[i], WZ[i]}, ri, {VX[j], VY[j], VZ[j]},
+                           {WX[j], WY[j], WZ[j]}, R[j], g.normal);
+      const double meff = effective_mass(mi, M[j]);
+      const ContactForce cf = contact_force(c, g.overlap, g.normal, vrel, meff, dt, SP[k]);
+      PF[k] = PairForce{cf.force, cross(g.normal, cf.tangential)};
+    }
+  }
+}
+
+}  // namespace segmix::dem

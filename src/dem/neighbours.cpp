@@ -1,0 +1,193 @@
+// Neighbour search (include/segmix/dem/neighbours.hpp): the cell grid, the half Verlet list
+// and the spring carry-over at each rebuild.
+//
+//   candidates of i: every j > i in the cells adjacent to i's cell with
+//                    |wrap(x_i - x_j)| < r_i + r_j + skin, in cell-visit order
+//   springs:         beta_new(i, j) = beta_old(o_i, o_j) if the old list stored the pair under
+//                    o_i, -beta_old(o_j, o_i) if under o_j, 0 otherwise (o = old index)
+//
+// The order of the entries (cells visited y, z, x; particles in cell order) fixes the order of
+// every force sum of the step, so it must not depend on the threads: each member fills the
+// rows of its own block, and the result is the same list whatever the partition.
+#include "segmix/dem/neighbours.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "detail/team.hpp"
+
+namespace segmix::dem {
+
+CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side)
+    : nx(std::max(1, static_cast<int>(std::floor(l / min_side)))),
+      ny(std::max(1, static_cast<int>(std::floor((y_hi - y_lo) / min_side)) + 1)),
+      nz(std::max(1, static_cast<int>(std::floor(w / min_side)))),
+      csx(l / nx),
+      csy(min_side),
+      csz(w / nz),
+      y0(y_lo) {}
+
+void Neighbours::index_reverse(std::size_t n) {
+  const std::size_t m = list_.neighbour.size();
+  list_.rev_offset.assign(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k)
+    ++list_.rev_offset[static_cast<std::size_t>(list_.neighbour[k]) + 1];
+  for (std::size_t j = 0; j < n; ++j) list_.rev_offset[j + 1] += list_.rev_offset[j];
+  list_.rev_entry.resize(m);
+  scratch_rev_.assign(list_.rev_offset.begin(), list_.rev_offset.end() - 1);
+  for (std::size_t k = 0; k < m; ++k)
+    list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] =
+        static_cast<std::int64_t>(k);
+  list_.pair.resize(m);
+}
+
+void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
+                         std::span<const std::int64_t> split) {
+  const std::size_t n = p.size();
+  if (n == 0) {
+    list_.offset.assign(1, 0);
+    return;
+  }
+  const double rmax = *std::max_element(p.radius.begin(), p.radius.end());
+  const double skin = skin_;
+  const double cs = 2.0 * rmax + skin;
+  if (std::floor(box.length / cs) < 3 || std::floor(box.width / cs) < 3) {
+    std::ostringstream m;
+    m << "dem: the periodic box (" << box.length << " x " << box.width
+      << " m) must be at least 3 cells of 2 r_max + skin = " << cs << " m in x and z";
+    throw std::invalid_argument(m.str());
+  }
+  const auto [ymin_it, ymax_it] = std::minmax_element(p.y.begin(), p.y.end());
+  // (Measured: ordering the long axis slowest, which shortens the index distance to the
+  // neighbours on the manuscript's long cell, ran 25 % slower there, although callgrind's cache
+  // model counted fewer misses: y stays the slowest axis.)
+  const CellGrid grid(box.length, box.width, *ymin_it, *ymax_it, cs);
+  const int ncell = grid.cells();
+  auto cell_index = [&](std::size_t i) { return grid.index(p.x[i], p.y[i], p.z[i]); };
+
+  // Counting sort of the particles by cell.
+  cell_of_.resize(n);
+  cell_start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int cell = cell_index(i);
+    cell_of_[i] = cell;
+    ++cell_start_[cell + 1];
+  }
+  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  order_.resize(n);
+  {
+    // stable placement: scratch_i_ used as the running cursor per cell
+    scratch_i_.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      order_[scratch_i_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
+  }
+  // Reorder the particles by cell; the old list keeps old indices, order_ maps new -> old.
+  p.permute(order_, scratch_d_, scratch_i_);
+  for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(i);
+  std::swap(old_list_, list_);
+  const bool have_old = old_list_.offset.size() == n + 1;
+
+  // Candidate pairs: every j > i in the adjacent cells closer than r_i + r_j + skin.
+  bool overflow = true;
+  while (overflow) {
+    overflow = false;
+    tmp_neigh_.resize(n * capacity_);
+    tmp_count_.assign(n, 0);
+    const std::size_t cap = capacity_;
+    std::atomic<int> over{0};
+    auto find_candidates = [&](int t) {
+      int o = 0;
+      for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
+        const std::size_t i = static_cast<std::size_t>(ii);
+        const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+        std::int32_t cnt = 0;
+        grid.for_each_adjacent(cell_of_[i], [&](int c2) {
+          for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
+            const std::size_t j = static_cast<std::size_t>(jj);
+            if (j <= i) continue;  // half list: each pair under its lower index
+            // closer than the skin: a candidate contact
+            if (spheres_touch(box.branch(xi, yi, zi, p.x[j], p.y[j], p.z[j]),
+                              ri + p.radius[j] + skin)) {
+              if (static_cast<std::size_t>(cnt) < cap) tmp_neigh_[i * cap + cnt] = jj;
+              ++cnt;
+            }
+          }
+        });
+        tmp_count_[i] = cnt;
+        if (static_cast<std::size_t>(cnt) > cap) o = 1;
+      }
+      if (o) over.store(1, std::memory_order_relaxed);
+    };
+    tm.run(find_candidates);
+    if (over.load(std::memory_order_relaxed)) {
+      capacity_ *= 2;
+      overflow = true;
+    }
+  }
+  list_.offset.resize(n + 1);
+  list_.offset[0] = 0;
+  for (std::size_t i = 0; i < n; ++i) list_.offset[i + 1] = list_.offset[i] + tmp_count_[i];
+  const std::size_t total = static_cast<std::size_t>(list_.offset[n]);
+  list_.neighbour.resize(total);
+  list_.spring.resize(total);
+  const std::size_t cap = capacity_;
+  auto carry_springs = [&](int t) {
+    for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const std::int64_t base = list_.offset[i];
+      const std::int32_t oi = order_[i];
+      for (std::int32_t k = 0; k < tmp_count_[i]; ++k) {
+        const std::int32_t j = tmp_neigh_[i * cap + k];
+        list_.neighbour[base + k] = j;
+        Vec3 s{};
+        if (have_old) {
+          // Carry the spring of the same pair from the old list (old indices). The pair was
+          // stored under the lower OLD index: under oi with the same orientation, or under oj
+          // with n reversed (spring negated).
+          const std::int32_t oj = order_[j];
+          bool found = false;
+          for (std::int64_t q = old_list_.offset[oi]; q < old_list_.offset[oi + 1]; ++q) {
+            if (old_list_.neighbour[q] == oj) {
+              s = old_list_.spring[q];
+              found = true;
+              break;
+            }
+          }
+          for (std::int64_t q = old_list_.offset[oj]; q < old_list_.offset[oj + 1] && !found; ++q) {
+            if (old_list_.neighbour[q] == oi) {
+              s = -old_list_.spring[q];
+              found = true;
+            }
+          }
+        }
+        list_.spring[base + k] = s;
+      }
+    }
+  };
+  tm.run(carry_springs);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x_ref[i] = p.x[i];
+    p.y_ref[i] = p.y[i];
+    p.z_ref[i] = p.z[i];
+  }
+  index_reverse(n);
+}
+
+std::size_t Neighbours::memory_bytes() const {
+  auto bytes = [](const NeighbourList& l) {
+    return l.offset.capacity() * sizeof(std::int64_t) +
+           l.neighbour.capacity() * sizeof(std::int32_t) + l.spring.capacity() * sizeof(Vec3) +
+           l.rev_offset.capacity() * sizeof(std::int64_t) +
+           l.rev_entry.capacity() * sizeof(std::int64_t) + l.pair.capacity() * sizeof(PairForce);
+  };
+  return bytes(list_) + bytes(old_list_) + scratch_rev_.capacity() * sizeof(std::int64_t) +
+         (tmp_neigh_.capacity() + tmp_count_.capacity() + cell_of_.capacity() +
+          cell_start_.capacity() + order_.capacity() + scratch_i_.capacity()) *
+             sizeof(std::int32_t) +
+         scratch_d_.capacity() * sizeof(double);
+}
+
+}  // namespace segmix::dem
