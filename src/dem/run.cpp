@@ -65,6 +65,27 @@ void publish_results(const std::filesystem::path& path, const ShearCell& cell, R
 
 }  // namespace
 
+std::string progress_line(const ShearCell& cell, double t_end, double steps_per_s) {
+  const Engine& e = cell.engine();
+  const double n = static_cast<double>(e.particles().size());
+  const std::string speed =
+      fmt::format("{:.0f} steps/s  {:.3g} M particle-steps/s", steps_per_s, steps_per_s * n * 1e-6);
+  if (cell.phase() == Phase::Settling)
+    return fmt::format("segmix dem: settling  step {}  t {:.6g} s  KE/N {:.6g} J  |  {}  ETA -",
+                       e.steps(), e.time(), e.kinetic_energy() / n, speed);
+  // The physics of the latest sample, exactly the numbers of the run's series at that time.
+  const Measurements& m = cell.measurements();
+  const std::size_t k = m.t.size() - 1;
+  const double remaining =
+      static_cast<double>(cell.shear_steps_total() - (e.steps() - cell.shear_start_step())) /
+      steps_per_s;
+  return fmt::format(
+      "segmix dem: shearing  step {}  t {:.6g} / {:.6g} s  yR {:.6g}  P_top {:.6g} Pa  phi {:.6g}  "
+      "KE/N {:.6g} J  |  {}  ETA {}",
+      e.steps(), m.t[k], t_end, m.yR[k], m.wall_pressure[k], m.phi[k], m.kinetic_energy[k] / n,
+      speed, hms(remaining));
+}
+
 RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseOrigin& origin,
                           const RunOptions& opts) {
   const auto t_start = Clock::now();
@@ -161,18 +182,7 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
         const double rate = static_cast<double>(e.steps() - steps_at_progress) / el;
         last_progress = Clock::now();
         steps_at_progress = e.steps();
-        const char* phase = cell.phase() == Phase::Settling ? "settling" : "shearing";
-        const double remaining = cell.phase() == Phase::Settling
-                                     ? -1.0
-                                     : static_cast<double>(cell.shear_steps_total() -
-                                                           (e.steps() - cell.shear_start_step())) /
-                                           rate;
-        const std::string line = fmt::format(
-            "segmix dem: {} t = {:.4g} s{}  {:.0f} steps/s ({:.3g} M particle-steps/s)  ETA {}",
-            phase, cell.phase() == Phase::Settling ? e.time() : cell.sheared_time(),
-            cell.phase() == Phase::Settling ? "" : fmt::format(" / {:.4g} s", c.run.t_end), rate,
-            rate * static_cast<double>(n) * 1e-6,
-            remaining < 0 ? std::string("-") : hms(remaining));
+        const std::string line = progress_line(cell, c.run.t_end, rate);
         if (tty)
           std::fprintf(stderr, "\r\033[K%s", line.c_str());
         else

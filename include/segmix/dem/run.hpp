@@ -31,6 +31,15 @@ struct RunOutcome {
   int signal = 0;  // SIGINT/SIGTERM number when the run was interrupted, else 0
 };
 
+/// The progress line of a run, like a LAMMPS thermo line. While shearing: the engine's step,
+/// then the physics of the latest sample (sheared time t with the end time, yR, top-wall
+/// pressure P_top, phi, kinetic energy per particle KE/N: the run's series at t, six
+/// significant digits), then the speed (steps/s, particle-steps/s) and the time left:
+///   segmix dem: shearing  step 41234  t 0.02 / 0.03 s  yR 0.123456  P_top 367.512 Pa
+///   phi 0.564123  KE/N 1.23456e-09 J  |  1234 steps/s  0.123 M particle-steps/s  ETA 8s
+/// (one line). While settling: step, simulated time and KE/N of the current state.
+std::string progress_line(const ShearCell& cell, double t_end, double steps_per_s);
+
 /// Run the shear cell of (c, d) from scratch or from opts.restart. Throws InstabilityError
 /// (after publishing the partial results and keeping the last checkpoint) when the run blows up.
 RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseOrigin& origin,
