@@ -140,9 +140,8 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
   const bool top = params_.top_wall;
   const double y_top = wall.y;
   const Vec3 v_top{wall.ux, wall.vy, 0.0};
-  const Stabiliser st = stab_;
-  const double stab_scale = st.active ? stabilising_scale(st.gain, st.shear_rate, st.d_bar) : 0.0;
-  const double p_ref = st.p_top + st.rho_B_g * st.height;
+  const bool drag = stab_.active;
+  const Stabiliser::Pass st = stab_.pass();
 
   double* __restrict X = p_.x.data();
   double* __restrict Y = p_.y.data();
@@ -231,11 +230,9 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
     // overburden and lowest shear rate, where the explicit update would diverge for k_A > 2/3.
     const double a = IM[i] * dt;
     double vx;
-    if (st.active) {
+    if (drag) {
       // A_i = k_A P(y) d_i^2 / (gdot d_bar) with d_i = 2 r_i.
-      const double A = stabilising_coefficient(stab_scale, p_ref - st.rho_B_g * yi, 2.0 * ri);
-      vx = (vi.x + (f.x + A * st.shear_rate * yi) * a) / (1.0 + A * a);
-      f.x += stabilising_force(A, st.shear_rate, yi, vx);
+      vx = st.implicit_velocity(vi.x, f.x, st.coefficient(yi, ri), yi, a);
     } else {
       vx = vi.x + f.x * a;
     }
@@ -280,14 +277,7 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
 void Engine::advance_top_wall(TopWall& wall, FixedForce top_force) const {
   // The top wall: its weight against the particles' push (summed exactly, see to_fixed).
   if (!params_.top_wall) return;
-  wall.force = static_cast<double>(top_force) / kTopForceScale;
-  if (wall.mass > 0.0 && !wall.fixed) {
-    const double fy = wall.force - wall.mass * params_.gravity;
-    const double dt = params_.dt;
-    // Symplectic Euler; the optional settling drag -M damping vy is taken implicitly.
-    wall.vy = (wall.vy + fy / wall.mass * dt) / (1.0 + wall.damping * dt);
-    wall.y += wall.vy * dt;
-  }
+  wall.advance(static_cast<double>(top_force) / kTopForceScale, params_.gravity, params_.dt);
 }
 
 void Engine::rebuild_reverse_index() {

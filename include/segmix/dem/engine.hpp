@@ -30,6 +30,7 @@
 
 #include "segmix/dem/contact_kernels.hpp"
 #include "segmix/dem/forces.hpp"
+#include "segmix/dem/forcing.hpp"
 #include "segmix/dem/neighbours.hpp"
 #include "segmix/dem/particles.hpp"
 #include "segmix/dem/scheduler.hpp"
@@ -58,29 +59,6 @@ struct EngineParams {
   int threads = 1;            // -, worker threads >= 1; default 1
   double max_overlap = 0.2;   // -, instability limit on delta / min(r_i, r_j); default 0.2
   long check_interval = 500;  // steps between instability checks; default 500
-};
-
-/// The top wall: a flat frictional plane of mass M, free in y, translating at ux in x.
-struct TopWall {
-  double y = 0.0;        // m, position
-  double vy = 0.0;       // m/s, vertical velocity
-  double ux = 0.0;       // m/s, imposed streamwise velocity
-  double mass = 0.0;     // kg, M = P l w / g
-  double force = 0.0;    // N, y-force of the particles on the wall at the last evaluation
-  bool fixed = false;    // held in place (not integrated), e.g. while the bed first settles
-  double damping = 0.0;  // 1/s, drag rate on vy (implicit), used only while settling; default 0
-};
-
-/// Streamwise stabilising force F_x = A_i (gdot y - u_x), A_i = k_A P(y) d_i^2/(gdot d_bar),
-/// P(y) = P_top + rho_B g (h - y) (docs/dem.md section 1).
-struct Stabiliser {
-  bool active = false;      // applied only while shearing
-  double gain = 0.0;        // -, k_A
-  double shear_rate = 0.0;  // 1/s, gdot
-  double d_bar = 0.0;       // m
-  double p_top = 0.0;       // Pa, overburden P
-  double rho_B_g = 0.0;     // Pa/m, rho_B g
-  double height = 0.0;      // m, h
 };
 
 class Engine : private StepPasses {
