@@ -136,10 +136,14 @@ Reader open_checkpoint(const std::filesystem::path& path) {
   std::uint32_t version;
   std::memcpy(&version, all.data() + 8, 4);
   if (version != kCheckpointVersion)
-    throw config::InputError(src, "",
-                             "checkpoint version " + std::to_string(version) +
-                                 ", this build reads version " +
-                                 std::to_string(kCheckpointVersion));
+    throw config::InputError(
+        src, "",
+        "checkpoint version " + std::to_string(version) +
+            " was written by another segmix; this "
+            "build reads version " +
+            std::to_string(kCheckpointVersion) +
+            " only: continue the run with the segmix that wrote it, or run the case again "
+            "from its file (segmix dem CASE)");
   std::uint64_t size;
   std::memcpy(&size, all.data() + 16, 8);
   if (all.size() != 24 + size + 8) throw config::InputError(src, "", "checkpoint is truncated");
@@ -222,20 +226,44 @@ CaseOrigin read_checkpoint_origin(const std::filesystem::path& path) {
   return get_origin(r);
 }
 
-void restore_checkpoint(const std::filesystem::path& path, ShearCell& cell) {
-  Reader r = open_checkpoint(path);
+namespace {
+
+// The part of a checkpoint before the particle arrays.
+struct EngineHead {
+  double time = 0.0;
+  std::int64_t steps = 0, rebuilds = 0;
+  std::uint8_t rebuild_flags = 0;
+  TopWall wall;
+  Stabiliser stabiliser;
+};
+
+EngineHead read_head(Reader& r) {
   (void)get_origin(r);
+  EngineHead h;
+  h.time = r.get<double>();
+  h.steps = r.get<std::int64_t>();
+  h.rebuilds = r.get<std::int64_t>();
+  h.rebuild_flags = r.get<std::uint8_t>();
+  h.wall = r.get<TopWall>();
+  h.stabiliser = r.get<Stabiliser>();
+  return h;
+}
+
+void read_particles(Reader& r, Particles& p) {
+  p.for_each_array([&](std::vector<double>& a) { r.get_vec(a); },
+                   [&](std::vector<std::int32_t>& a) { r.get_vec(a); });
+}
+
+// Everything after the particle arrays, into a cell that holds them.
+void read_rest(Reader& r, const EngineHead& h, ShearCell& cell) {
   Engine& e = cell.engine();
-  e.set_time(r.get<double>());
-  e.set_steps(r.get<std::int64_t>());
-  e.set_rebuilds(r.get<std::int64_t>());
-  const auto rebuild_flags = r.get<std::uint8_t>();
-  e.set_needs_rebuild((rebuild_flags & 1) != 0);
-  e.set_rebuild_after_next_step((rebuild_flags & 2) != 0);
-  e.top_wall() = r.get<TopWall>();
-  e.stabiliser() = r.get<Stabiliser>();
-  e.particles().for_each_array([&](std::vector<double>& a) { r.get_vec(a); },
-                               [&](std::vector<std::int32_t>& a) { r.get_vec(a); });
+  e.set_time(h.time);
+  e.set_steps(h.steps);
+  e.set_rebuilds(h.rebuilds);
+  e.set_needs_rebuild((h.rebuild_flags & 1) != 0);
+  e.set_rebuild_after_next_step((h.rebuild_flags & 2) != 0);
+  e.top_wall() = h.wall;
+  e.stabiliser() = h.stabiliser;
   NeighbourList& nl = e.neighbours();
   r.get_vec(nl.offset);
   r.get_vec(nl.neighbour);
@@ -250,6 +278,26 @@ void restore_checkpoint(const std::filesystem::path& path, ShearCell& cell) {
   m.settled_bottom_pressure = r.get<double>();
   m.settled_height = r.get<double>();
   visit_measurements(m, [&](std::vector<double>& a) { r.get_vec(a); });
+}
+
+}  // namespace
+
+void restore_checkpoint(const std::filesystem::path& path, ShearCell& cell) {
+  Reader r = open_checkpoint(path);
+  const EngineHead h = read_head(r);
+  read_particles(r, cell.engine().particles());
+  read_rest(r, h, cell);
+}
+
+ShearCell restore_shear_cell(const std::filesystem::path& path, const config::Case& c,
+                             const DemParams& d) {
+  Reader r = open_checkpoint(path);
+  const EngineHead h = read_head(r);
+  Particles p;
+  read_particles(r, p);
+  ShearCell cell(c, d, std::move(p));  // no fill: the particles are the checkpoint's
+  read_rest(r, h, cell);
+  return cell;
 }
 
 }  // namespace segmix::dem

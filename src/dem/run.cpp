@@ -89,9 +89,9 @@ std::string progress_line(const ShearCell& cell, double t_end, double steps_per_
 RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseOrigin& origin,
                           const RunOptions& opts) {
   const auto t_start = Clock::now();
-  ShearCell cell(c, d);
+  // A restart builds the cell from the checkpoint directly (no throw-away random fill).
+  ShearCell cell = opts.restart ? restore_shear_cell(*opts.restart, c, d) : ShearCell(c, d);
   if (opts.restart) {
-    restore_checkpoint(*opts.restart, cell);
     if (opts.progress)
       std::fprintf(stderr, "segmix dem: restarted from %s at step %lld (sheared t = %.4g s)\n",
                    opts.restart->c_str(), static_cast<long long>(cell.engine().steps()),

@@ -154,11 +154,19 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
 }
 
 ShearCell::ShearCell(const config::Case& c, const DemParams& d)
+    : ShearCell(c, d, Particles{}, 0.0, true) {}
+
+ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles particles)
+    : ShearCell(c, d, std::move(particles), 0.0, false) {}
+
+ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles particles,
+                     double fill_height, bool fill)
     : case_(c),
       dem_(d),
       length_(box_length(c)),
       width_(box_width(c)),
-      engine_(engine_params(c, d), fill_box(c, d, fill_height_)) {
+      fill_height_(fill_height),
+      engine_(engine_params(c, d), fill ? fill_box(c, d, fill_height_) : std::move(particles)) {
   const double dt = engine_.params().dt;
   TopWall& wall = engine_.top_wall();
   wall.y = fill_height_;

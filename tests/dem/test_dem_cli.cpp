@@ -181,6 +181,28 @@ TEST(DemCli, RestartContinuesExactlyAsAnUninterruptedRun) {
     EXPECT_EQ(ja[key], jc[key]) << key;
 }
 
+// A checkpoint of another format version is refused: exit status 2, a message naming the
+// version and what to do, and no results file.
+TEST(DemCli, RestartFromAnotherCheckpointVersionExitsTwo) {
+  const auto b = dir() / "v.h5", c = dir() / "v2.h5";
+  const Result first =
+      run(tiny() + " --json --quiet --set run.t_end=0.005 --set run.output_interval=0.005 -o " +
+          b.string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  {
+    std::fstream f(b.string() + ".ckpt", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(8);  // the u32 version follows the 8-byte magic
+    const std::uint32_t old_version = 4;
+    f.write(reinterpret_cast<const char*>(&old_version), 4);
+  }
+  const Result r = run("--restart " + b.string() + ".ckpt --json --quiet -o " + c.string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("checkpoint version 4 was written by another segmix"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("segmix dem CASE"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(c));
+}
+
 TEST(DemCli, SigtermWritesACheckpointAndExitsCleanly) {
   const auto h5 = dir() / "sig.h5";
   const auto err = dir() / "sig_err.txt";

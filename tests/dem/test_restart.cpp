@@ -122,3 +122,50 @@ TEST(DemRestart, CorruptCheckpointIsRejected) {
   EXPECT_THROW(dem::read_checkpoint_origin(path), config::InputError);
   std::filesystem::remove(path);
 }
+
+TEST(DemRestart, CellBuiltFromTheCheckpointEqualsUninterruptedRunBitwise) {
+  // restore_shear_cell builds the cell from the checkpoint's particles (no random fill first)
+  const auto path = std::filesystem::temp_directory_path() / "segmix_dem_direct_test.ckpt";
+  auto [c, d] = load(1);
+  dem::ShearCell full(c, d);
+  while (!full.done()) full.step();
+
+  dem::ShearCell first(c, d);
+  while (first.phase() == dem::Phase::Settling) first.step();
+  for (int k = 0; k < 3001; ++k) first.step();
+  dem::write_checkpoint(path, first, {kTinyCell, "test", {}});
+
+  auto [c2, d2] = load(2);
+  dem::ShearCell second = dem::restore_shear_cell(path, c2, d2);
+  EXPECT_EQ(second.engine().steps(), first.engine().steps());
+  while (!second.done()) second.step();
+  expect_same(full, second);
+  std::filesystem::remove(path);
+}
+
+TEST(DemRestart, OtherVersionIsRefusedSayingWhatToDo) {
+  const auto path = std::filesystem::temp_directory_path() / "segmix_dem_version_test.ckpt";
+  auto [c, d] = load(1);
+  dem::ShearCell cell(c, d);
+  cell.step();
+  dem::write_checkpoint(path, cell, {kTinyCell, "test", {}});
+  {
+    // the u32 version follows the 8-byte magic
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(8);
+    const std::uint32_t old_version = 4;
+    f.write(reinterpret_cast<const char*>(&old_version), 4);
+  }
+  try {
+    (void)dem::read_checkpoint_origin(path);
+    FAIL() << "an older checkpoint was accepted";
+  } catch (const config::InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("checkpoint version 4 was written by another segmix"), std::string::npos) << m;
+    EXPECT_NE(m.find("reads version " + std::to_string(dem::kCheckpointVersion) + " only"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("run the case again from its file (segmix dem CASE)"), std::string::npos) << m;
+  }
+  std::filesystem::remove(path);
+}

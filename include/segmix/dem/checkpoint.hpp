@@ -40,10 +40,16 @@ void write_checkpoint(const std::filesystem::path& path, const ShearCell& cell,
                       const CaseOrigin& origin);
 
 /// Read the case origin of a checkpoint (to rebuild the parameters before restore).
-/// Throws config::InputError (source = path) if the file is missing, torn or of another version.
+/// Throws config::InputError (source = path) if the file is missing, torn or of another
+/// version (the message names the version and what to do).
 CaseOrigin read_checkpoint_origin(const std::filesystem::path& path);
 
 /// Restore the state saved in `path` into `cell` (constructed from the same case).
 void restore_checkpoint(const std::filesystem::path& path, ShearCell& cell);
+
+/// The cell of (c, d) built directly from the checkpoint `path` (no random fill first), ready
+/// to continue. Throws config::InputError like read_checkpoint_origin.
+ShearCell restore_shear_cell(const std::filesystem::path& path, const config::Case& c,
+                             const DemParams& d);
 
 }  // namespace segmix::dem

@@ -86,6 +86,9 @@ class ShearCell {
   /// Fill the box and set up the engine (no step taken). Throws InputError-free
   /// std::invalid_argument only for internal misuse; case validation happens before.
   ShearCell(const config::Case& c, const DemParams& d);
+  /// The cell of (c, d) holding the given particles, without a fill: for a restore, which
+  /// then sets every other part of the state (restore_shear_cell in checkpoint.hpp).
+  ShearCell(const config::Case& c, const DemParams& d, Particles particles);
 
   Engine& engine() noexcept { return engine_; }
   const Engine& engine() const noexcept { return engine_; }
@@ -124,6 +127,8 @@ class ShearCell {
   void restore(const State& s);
 
  private:
+  ShearCell(const config::Case& c, const DemParams& d, Particles particles, double fill_height,
+            bool fill);
   void check_settled();
   void start_shear();
   void sample();
