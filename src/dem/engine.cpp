@@ -169,6 +169,13 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
   const std::int64_t* __restrict RENT = nl.rev_entry.data();
   const PairForce* __restrict PF = nl.pair.data();
   std::uint8_t* __restrict WALL = wall_springs_.data();
+  // wall springs (bottom, top)
+  double* __restrict SBX = p_.sbx.data();
+  double* __restrict SBY = p_.sby.data();
+  double* __restrict SBZ = p_.sbz.data();
+  double* __restrict STX = p_.stx.data();
+  double* __restrict STY = p_.sty.data();
+  double* __restrict STZ = p_.stz.data();
   double max_disp2 = 0.0;
   FixedForce top_force = out.sum;
 
@@ -194,8 +201,9 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
     // Walls: flat frictional planes, same law with m_eff = m_i, r_wall = 0.
     // One wall: its contact if touching, else its spring goes once the contact has ended (the
     // flag spares reading the spring arrays of the particles away from the walls).
+    // (always inlined: as a call it cost 20 % more instructions in this pass, callgrind)
     auto touch_wall = [&](double delta, Vec3 nrm, Vec3 v_wall, double* SX, double* SY, double* SZ,
-                          std::uint8_t bit, Vec3& fw) {
+                          std::uint8_t bit, Vec3& fw) __attribute__((always_inline)) {
       if (delta > 0.0) {
         Vec3 s{SX[i], SY[i], SZ[i]};
         fw = wall_contact(c, dt, delta, nrm, v_wall, vi, wi, ri, mi, s, f, t);
@@ -213,13 +221,13 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
     };
     Vec3 fw;
     double fb = 0.0;  // load carried by the bottom wall (upward on the particle)
-    if (bottom && touch_wall(wall_overlap(ri, yi), Vec3{0.0, 1.0, 0.0}, Vec3{}, p_.sbx.data(),
-                             p_.sby.data(), p_.sbz.data(), kBottomSpring, fw))
+    if (bottom && touch_wall(wall_overlap(ri, yi), Vec3{0.0, 1.0, 0.0}, Vec3{}, SBX, SBY, SBZ,
+                             kBottomSpring, fw))
       fb = fw.y;
     BOTF[i] = fb;
     double ft = 0.0;  // push of the particle on the top wall (upward)
-    if (top && touch_wall(wall_overlap(ri, y_top - yi), Vec3{0.0, -1.0, 0.0}, v_top, p_.stx.data(),
-                          p_.sty.data(), p_.stz.data(), kTopSpring, fw)) {
+    if (top && touch_wall(wall_overlap(ri, y_top - yi), Vec3{0.0, -1.0, 0.0}, v_top, STX, STY, STZ,
+                          kTopSpring, fw)) {
       ft = -fw.y;
       top_force += to_fixed(ft);
     }

@@ -14,8 +14,9 @@
 
 namespace segmix::dem {
 
-void pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& box,
+void pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& periodic_box,
                  const Particles& p, NeighbourList& list, std::int64_t begin, std::int64_t end) {
+  const PeriodicBox box = periodic_box;  // a local copy stays in registers through the loop
   const double* __restrict X = p.x.data();
   const double* __restrict Y = p.y.data();
   const double* __restrict Z = p.z.data();

@@ -127,6 +127,7 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
         const int cell = grid.index(x, y, z);
         bool free = true;
         grid.for_each_adjacent(cell, [&](int c2) {
+          if (!free) return;
           for (std::int32_t k = head[c2]; k >= 0 && free; k = next[k])
             free = !spheres_touch(box.branch(x, y, z, px[k], py[k], pz[k]),
                                   s.radius + spec[order[k]].radius);
