@@ -1,4 +1,4 @@
-# segmix_dem: the companion discrete-element module (issue 3): contact kernels, the engine
+# segmix_dem: the companion discrete-element module (docs/dem.md): contact kernels, the engine
 # (SoA particles, cell lists + Verlet skin, contact history, symplectic Euler), the shear cell
 # (fill, settle, shear, measurements) and its I/O (HDF5, VTP snapshots, checkpoints).
 option(SEGMIX_DEM_NATIVE "Compile the DEM hot loops for the build machine (-march=native)" OFF)

@@ -1,4 +1,4 @@
-# DEM tests with textbook answers (issue 3, item 9). Small systems: the DEM share of CTest stays
+# DEM tests with textbook answers (docs/dem.md section 6). Small systems: the DEM share of CTest stays
 # well under five minutes on two cores.
 add_executable(segmix_dem_tests
   test_contact_kernels.cpp

@@ -1,4 +1,4 @@
-// Textbook checks of the engine (MODEL.md section 6) with the manuscript's law
+// Textbook checks of the engine (docs/dem.md section 1) with the manuscript's law
 // (t_c = 1.25e-4 s, e = 0.8, mu = 0.4, dt = t_c/40):
 //  - head-on collision of two unequal spheres: restitution e and duration t_c (2 %), because
 //    k_n uses the pair's m_eff;

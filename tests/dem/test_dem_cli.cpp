@@ -1,4 +1,4 @@
-// End-to-end tests of `segmix dem` (issue 3, items 7 and 11) on a tiny cell (~100 particles):
+// End-to-end tests of `segmix dem` (docs/dem.md sections 4-5) on a tiny cell (~100 particles):
 //  - bad input: one clear message naming the key, exit status 2, no output file;
 //  - a short run writes the HDF5 file and a --json summary with the required keys;
 //  - a run stopped at t1 (its final checkpoint) and continued with --restart to t2 gives

@@ -1,5 +1,5 @@
-// Checkpoint/restart (issue 3, item 7): a run checkpointed mid-shear and restored into a fresh
-// ShearCell continues bitwise identically to the uninterrupted run (particle state, neighbour
+// Checkpoint/restart (docs/dem.md section 5): a run checkpointed mid-shear and restored into a
+// fresh ShearCell continues bitwise identically to the uninterrupted run (particle state, neighbour
 // list, springs, walls and every measurement), and with a different thread count too. A torn
 // or foreign checkpoint is rejected with an InputError.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Shear-cell tests on a small bed (about 200 particles, l = w = 15 mm, h = 12 mm):
-//  - settled bed: the bottom-wall pressure equals P + rho_B g h (MODEL.md section 1) within a
+//  - settled bed: the bottom-wall pressure equals P + rho_B g h (docs/model.md) within a
 //    few percent, with rho_B = phi rho_bar measured (total mass over l w h);
 //  - the fill is reproducible from the seed and respects the initial arrangement;
 //  - a short shear run keeps the top-wall pressure at P on average;

@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoints of a DEM shear-cell run (issue 3, item 7). Binary, little-endian host format:
+// Checkpoints of a DEM shear-cell run (docs/dem.md section 5). Binary, little-endian host format:
 //
 //   "SGMXDEM\0"  8 bytes magic
 //   u32 version (kCheckpointVersion), u32 reserved (0)

@@ -1,5 +1,6 @@
 #pragma once
-// Measurement kernels of the shear cell (issue 3, item 5), free functions on the particle state:
+// Measurement kernels of the shear cell (docs/dem.md section 4), free functions on the particle
+// state:
 //   - volume-based profiles: each sphere's volume is split exactly between horizontal bins
 //     (sphere-slab intersection), giving c(y) = V_rising / V_total and phi(y) = V / (l w dy);
 //   - mass-weighted streamwise velocity u_x(y) (by particle centre);

@@ -1,9 +1,9 @@
 #pragma once
-// ShearCell: the manuscript's planar shear cell (MODEL.md sections 1 and 6) on top of the
-// engine: bidisperse particles from a seed, random insertion, settling under gravity and the
+// ShearCell: the manuscript's planar shear cell (docs/model.md; docs/dem.md section 2) on top of
+// the engine: bidisperse particles from a seed, random insertion, settling under gravity and the
 // top wall's weight, then shear with the top wall moving at gdot h and the stabilising force,
-// with the measurements of issue 3 item 5 sampled on a fixed step schedule (so a restarted run
-// samples at exactly the same steps as an uninterrupted one).
+// with the measurements (docs/dem.md section 4) sampled on a fixed step schedule (so a restarted
+// run samples at exactly the same steps as an uninterrupted one).
 //
 //   Settling, in two stages: (1) the particles settle under gravity with the top wall held at
 //   the fill height; (2) the wall is placed at rest on the highest particle and released with
@@ -11,7 +11,7 @@
 //   bed settles again. Dropping a wall of mass M = P l w / g from the
 //   fill height instead would hit the bed at ~0.7 m/s; at P = 20 rho_B g h that impact
 //   overlaps particles by more than a quarter of their radius (the wall contact's stiffness
-//   is set by the particle's mass, MODEL.md section 6).
+//   is set by the particle's mass, docs/dem.md section 1).
 //
 //   Box: periodic in x (l) and z (w); bottom wall fixed at y = 0; top wall of mass
 //   M = P l w / g, free in y, translating at U = gdot h_s in x, where h_s is the wall height
