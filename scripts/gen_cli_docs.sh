@@ -15,7 +15,7 @@ out="$here/docs/cli.md"
   echo "bare words are strings), \`--json\` for one JSON object on stdout, \`-o FILE.h5\` for HDF5."
   echo "Exit status: 0 success; 2 bad input (case file, override, command line); 3 numerical failure"
   echo "(the output computed so far is kept, valid); 4 internal or I/O error."
-  for sub in "" steady run sweep dem "dem export" compare; do
+  for sub in "" steady run sweep dem "dem export" compare keys; do
     echo
     if [ -z "$sub" ]; then echo "## segmix"; else echo "## segmix $sub"; fi
     echo

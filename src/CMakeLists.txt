@@ -7,6 +7,7 @@ add_library(segmix_core
   physics/exact_solutions.cpp
   physics/segregation_index.cpp
   config/case_reader.cpp
+  config/key_table.cpp
   config/case.cpp
   io/atomic_output.cpp
   io/hdf5_writer.cpp
@@ -64,6 +65,7 @@ add_library(segmix_cli
   cli/cmd_dem.cpp
   cli/cmd_compare.cpp
   cli/cmd_dem_export.cpp
+  cli/cmd_keys.cpp
 )
 add_library(segmix::cli ALIAS segmix_cli)
 set_target_properties(segmix_cli PROPERTIES EXPORT_NAME cli)

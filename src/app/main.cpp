@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <iostream>
+
 #include "segmix/cli/common.hpp"
 #include "segmix/io/schema.hpp"
 
@@ -17,13 +19,25 @@ int main(int argc, char** argv) {
   // The version, its git commit, the output schema and the libraries it was built with.
   app.set_version_flag("--version", segmix::io::provenance_line());
   int exit_status = 0;
+  // PETSc's options (-options_left, -log_view, -ksp_type gmres, ...) bypass CLI11, which would
+  // read -options_left as "-o ptions_left"; only `segmix run` (2D) hands them to PETSc.
+  const auto line = segmix::cli::split_command_line(argc, argv);
+  if (!line.petsc.empty() && segmix::cli::subcommand_of(line) != "run") {
+    std::cerr << "segmix: error: command line: " << line.petsc.front()
+              << ": unknown option (PETSc options are only accepted by segmix run with "
+                 "numerics.dimension = 2)\n";
+    return segmix::config::kExitBadInput;
+  }
   segmix::cli::register_steady(app, exit_status);
-  segmix::cli::register_run(app, exit_status);
+  segmix::cli::register_run(app, exit_status, line.petsc);
   segmix::cli::register_sweep(app, exit_status);
   segmix::cli::register_dem(app, exit_status);
   segmix::cli::register_compare(app, exit_status);
+  segmix::cli::register_keys(app, exit_status);
+  std::vector<const char*> args;
+  for (const auto& a : line.segmix) args.push_back(a.c_str());
   try {
-    app.parse(argc, argv);
+    app.parse(static_cast<int>(args.size()), args.data());
   } catch (const CLI::ParseError& e) {
     // Help and --version exit 0; every malformed command line is bad input: status 2.
     return app.exit(e) == 0 ? 0 : segmix::config::kExitBadInput;

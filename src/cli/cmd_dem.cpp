@@ -3,25 +3,23 @@
 //   segmix dem [CASE.toml] [--set K=V]... [-o FILE.h5] [--json] [--threads N]
 //              [--checkpoint FILE] [--restart FILE] [--quiet] [--dry-run]
 //
-// The case's shared sections (mixture, flow, initial, run) are parsed by config::parse_case
-// exactly as for the continuum solver; the [dem] section by dem::parse_dem_params on a second
-// reader over the [dem] table alone (and the dem.* overrides), which rejects unknown [dem] keys.
+// The case is parsed once (dem::load_dem_case): the shared sections as for the continuum solver
+// and the [dem] section from the same reader; a key of neither is an error.
 // Exit statuses as for every subcommand (common.hpp); an interrupted run (SIGINT/SIGTERM) exits
 // with 128 + signal after writing its checkpoint.
 #include <fmt/format.h>
 
-#include <toml++/toml.h>
 #include <array>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <utility>
 
 #include "dem_case.hpp"
 #include "segmix/cli/common.hpp"
 #include "segmix/config/case.hpp"
+#include "segmix/dem/params.hpp"
 #include "segmix/dem/run.hpp"
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/schema.hpp"
@@ -38,18 +36,6 @@ struct DemOptions {
   bool quiet = false;
   bool dry_run = false;
 };
-
-/// The [dem] table of a case alone, as TOML text, with the --set overrides that address it:
-/// the second pass reads only these, so it never has to know the continuum's sections.
-std::pair<std::string, std::vector<std::string>> dem_section(const dem::CaseOrigin& origin) {
-  std::ostringstream text;
-  const toml::table all = toml::parse(origin.text);  // already validated by the first pass
-  if (const auto* t = all["dem"].as_table()) text << "[dem]\n" << *t << '\n';
-  std::vector<std::string> overrides;
-  for (const auto& o : origin.overrides)
-    if (o.starts_with("dem.")) overrides.push_back(o);
-  return {text.str(), overrides};
-}
 
 }  // namespace
 
@@ -71,15 +57,9 @@ dem::CaseOrigin case_origin(const CommonOptions& o) {
 }
 
 DemCase parse_dem_case(const dem::CaseOrigin& origin) {
-  auto r1 = config::CaseReader::from_string(origin.text, origin.source, origin.overrides);
-  DemCase out{config::parse_case(r1), {}, {}, {}};
-  const auto [dem_text, dem_overrides] = dem_section(origin);
-  auto r2 = config::CaseReader::from_string(dem_text, origin.source, dem_overrides);
-  out.d = dem::parse_dem_params(r2);
-  r2.finish();
-  dem::validate_for_dem(out.c, out.d, r1);
-  out.resolved_case = r1.resolved_toml();
-  out.resolved_dem = r2.resolved_toml();
+  auto loaded = dem::load_dem_case(origin.text, origin.source, origin.overrides);
+  DemCase out{std::move(loaded.shared), std::move(loaded.dem), {}, std::move(loaded.resolved_dem)};
+  out.resolved_case = out.c.resolved_toml;
   return out;
 }
 

@@ -20,18 +20,22 @@ namespace segmix::cli {
 
 namespace {
 
-int run_transient(const CommonOptions& opts, const std::vector<std::string>& extras) {
-  const auto c = load_case(opts);
-  if (c.numerics.dimension == 2) {  // numerics2d/run_command.hpp; extras go to PETSc
-    const auto failure = numerics2d::run_2d_command(c, {opts.json, opts.h5_output, extras});
+int run_transient(const CommonOptions& opts, const std::vector<std::string>& petsc_options) {
+  auto loaded = load_continuum_case(opts.case_path, opts.overrides);
+  if (opts.h5_output) io::check_output_path(*opts.h5_output, "-o");
+  if (const auto* c2 = std::get_if<numerics2d::Case2D>(&loaded)) {
+    // numerics2d/run_command.hpp; the PETSc options go to PETSc.
+    const auto failure =
+        numerics2d::run_2d_command(*c2, {opts.json, opts.h5_output, petsc_options});
     if (failure) throw NumericalFailure(*failure + "; the output rows so far are kept");
     return 0;
   }
-  if (!extras.empty()) {
+  const auto& c = std::get<config::Case>(loaded);
+  if (!petsc_options.empty()) {
     throw config::InputError("command line", "",
                              fmt::format("unexpected argument '{}' (PETSc options are only "
                                          "accepted with numerics.dimension = 2)",
-                                         extras.front()));
+                                         petsc_options.front()));
   }
   const auto grid = numerics::grid_of(c);
   std::optional<io::TransientFile> h5;
@@ -92,17 +96,18 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& ext
 
 }  // namespace
 
-void register_run(CLI::App& app, int& exit_status) {
+void register_run(CLI::App& app, int& exit_status, const std::vector<std::string>& petsc_options) {
   auto opts = std::make_shared<CommonOptions>();
   auto* sub = app.add_subcommand(
       "run",
       "Transient from [initial] (mixed, rising_top, rising_bottom or a profile) to run.t_end");
   add_common_options(*sub, *opts);
-  // Arguments CLI11 does not know (PETSc's -ksp_type gmres, -log_view, ...) are kept for
-  // PETSc: give them after CASE.
-  sub->allow_extras();
-  sub->callback([opts, sub, &exit_status] {
-    exit_status = guarded([&] { return run_transient(*opts, sub->remaining()); });
+  sub->footer(
+      "PETSc options (2D cases only): after CASE, e.g. -ksp_type gmres -pc_type jacobi "
+      "-log_view -options_left -options_file FILE -help; PETSc prints to stderr. The 2D "
+      "solver's own settings are case keys ([solver], `segmix keys 2d`).");
+  sub->callback([opts, &petsc_options, &exit_status] {
+    exit_status = guarded([&] { return run_transient(*opts, petsc_options); });
   });
 }
 

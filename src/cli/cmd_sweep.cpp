@@ -86,7 +86,7 @@ int run_sweep(const SweepOptions& o) {
   for (double v : values) {
     auto overrides = o.common.overrides;
     overrides.push_back(fmt::format("{}={}", o.key, config::format_value(v)));
-    cases.push_back(config::load_case(o.common.case_path, overrides));
+    cases.push_back(load_shared_case(o.common.case_path, overrides));
   }
   std::vector<Row> rows;
   rows.reserve(cases.size());

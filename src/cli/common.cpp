@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <iostream>
 #include <string_view>
@@ -22,10 +23,57 @@ void add_common_options(CLI::App& sub, CommonOptions& opts) {
       ->type_name("FILE.h5");
 }
 
+std::variant<config::Case, numerics2d::Case2D> load_continuum_case(
+    const std::optional<std::filesystem::path>& path, std::span<const std::string> overrides) {
+  auto reader = config::open_case(path, overrides);
+  auto shared = config::read_case(reader);
+  reader.ignore_section("dem");
+  if (shared.numerics.dimension == 2) {
+    auto c = numerics2d::read_case_2d(reader, std::move(shared));
+    config::finish_case(reader, c);
+    return c;
+  }
+  numerics2d::reject_2d_keys(reader, shared);
+  config::finish_case(reader, shared);
+  return shared;
+}
+
+config::Case load_shared_case(const std::optional<std::filesystem::path>& path,
+                              std::span<const std::string> overrides) {
+  return std::visit([](auto&& c) -> config::Case { return std::move(c); },
+                    load_continuum_case(path, overrides));
+}
+
 config::Case load_case(const CommonOptions& opts) {
-  auto c = config::load_case(opts.case_path, opts.overrides);
+  auto c = load_shared_case(opts.case_path, opts.overrides);
   if (opts.h5_output) io::check_output_path(*opts.h5_output, "-o");
   return c;
+}
+
+namespace {
+bool is_petsc_option(std::string_view a) {
+  return a.size() >= 3 && a[0] == '-' && std::isalpha(static_cast<unsigned char>(a[1]));
+}
+}  // namespace
+
+CommandLine split_command_line(int argc, const char* const* argv) {
+  CommandLine line;
+  for (int k = 0; k < argc; ++k) {
+    const std::string_view a = argv[k];
+    if (k == 0 || !is_petsc_option(a)) {
+      line.segmix.emplace_back(a);
+      continue;
+    }
+    line.petsc.emplace_back(a);
+    if (k + 1 < argc && argv[k + 1][0] != '-') line.petsc.emplace_back(argv[++k]);
+  }
+  return line;
+}
+
+std::string subcommand_of(const CommandLine& line) {
+  for (std::size_t k = 1; k < line.segmix.size(); ++k)
+    if (!line.segmix[k].starts_with('-')) return line.segmix[k];
+  return "";
 }
 
 namespace {

@@ -1,7 +1,6 @@
 #pragma once
-// The DEM case as both `segmix dem` and `segmix dem export` read it: the shared sections through
-// config::parse_case, the [dem] section through dem::parse_dem_params on a second reader over
-// the [dem] table alone (and the dem.* overrides), which rejects unknown [dem] keys.
+// The DEM case as both `segmix dem` and `segmix dem export` read it: once, by
+// dem::load_dem_case (the shared key table and the DEM's, one reader; unknown keys rejected).
 
 #include <string>
 

@@ -321,4 +321,13 @@ std::string CaseReader::resolved_json() const {
   return os.str();
 }
 
+std::string CaseReader::resolved_section_toml(std::string_view section) const {
+  toml::table out;
+  if (const auto* sec = impl_->resolved.get_as<toml::table>(section))
+    out.insert_or_assign(section, *sec);
+  std::ostringstream os;
+  os << out;
+  return os.str();
+}
+
 }  // namespace segmix::config

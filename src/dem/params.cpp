@@ -9,60 +9,162 @@
 namespace segmix::dem {
 
 namespace {
-double positive(config::CaseReader& r, std::string_view key, double v) {
-  if (!(v > 0.0)) r.fail(key, fmt::format("must be positive, got {}", config::format_value(v)));
-  return v;
-}
-double non_negative(config::CaseReader& r, std::string_view key, double v) {
-  if (!(v >= 0.0)) r.fail(key, fmt::format("must be >= 0, got {}", config::format_value(v)));
-  return v;
-}
+
+using config::KeySpec;
+using enum config::KeyType;
+using enum config::Presence;
+
+// Defaults come from DemParams' initialisers (params.hpp, contact_kernels.hpp).
+const DemParams kDem{};
+
+const KeySpec kDemKeys[] = {
+    {.name = "dem.seed",
+     .type = Integer,
+     .int_default = static_cast<long>(kDem.seed),
+     .bounds = config::kNonNegative,
+     .help = "RNG seed of the fill (the same seed gives the same run)"},
+    {.name = "dem.polydispersity",
+     .presence = Optional,
+     .bounds = config::interval(0.0, true, 0.5, false),
+     .default_note = "0.1 size, 0.2 density",
+     .help = "half-width of the uniform diameter spread, as a fraction of the diameter"},
+    {.name = "dem.gain",
+     .real_default = kDem.gain,
+     .bounds = config::kNonNegative,
+     .help = "stabilising gain `k_A` (docs/dem.md)"},
+    {.name = "dem.threads",
+     .type = Integer,
+     .int_default = kDem.threads,
+     .bounds = config::interval(0, true, 1024, true),
+     .bounds_note = "(0 = all cores)",
+     .help = "worker threads of the time step (`--threads` overrides)"},
+    {.name = "dem.collision_time",
+     .unit = "s",
+     .real_default = kDem.law.collision_time,
+     .bounds = config::kPositive,
+     .help = "binary collision time `t_c`"},
+    {.name = "dem.restitution",
+     .real_default = kDem.law.restitution,
+     .bounds = config::interval(0.0, false, 1.0, true),
+     .help = "normal restitution coefficient `e`"},
+    {.name = "dem.friction",
+     .real_default = kDem.law.friction,
+     .bounds = config::kNonNegative,
+     .help = "Coulomb friction coefficient `mu`"},
+    {.name = "dem.timestep_fraction",
+     .real_default = kDem.timestep_fraction,
+     .bounds = config::at_least(10.0),
+     .bounds_note = "(dt = t_c / timestep_fraction)",
+     .help = "time step `dt = t_c / timestep_fraction`"},
+    {.name = "dem.skin",
+     .real_default = kDem.skin,
+     .bounds = config::interval(0.0, false, 1.0, true),
+     .bounds_note = "(units of d_bar)",
+     .help = "Verlet skin in units of `d_bar`"},
+    {.name = "dem.bin_width",
+     .unit = "m",
+     .real_default = kDem.bin_width,
+     .bounds = config::kNonNegative,
+     .help = "profile bin width; 0 = `d_bar/2`"},
+    {.name = "dem.sample_interval",
+     .unit = "s",
+     .real_default = kDem.sample_interval,
+     .bounds = config::kPositive,
+     .help = "interval of the MSD, yR and profile samples"},
+    {.name = "dem.checkpoint_interval",
+     .unit = "s",
+     .real_default = kDem.checkpoint_interval,
+     .bounds = config::kPositive,
+     .help = "simulated time between checkpoints"},
+    {.name = "dem.checkpoint",
+     .type = String,
+     .text_default = kDem.checkpoint,
+     .help = "checkpoint file (`--checkpoint` overrides); \"\" = `FILE.h5.ckpt` beside `-o`, else none"},
+    {.name = "dem.snapshot_interval",
+     .unit = "s",
+     .real_default = kDem.snapshot_interval,
+     .bounds = config::kNonNegative,
+     .help = "time between VTP particle snapshots; 0 = none"},
+    {.name = "dem.snapshot_prefix",
+     .type = String,
+     .text_default = kDem.snapshot_prefix,
+     .help = "path prefix of the snapshots; \"\" = `<-o stem>_snap`"},
+    {.name = "dem.fill_fraction",
+     .real_default = kDem.fill_fraction,
+     .bounds = config::interval(0.0, false, 0.45, true),
+     .bounds_note = "(random insertion jams above)",
+     .help = "solid fraction of the random insertion"},
+    {.name = "dem.settle_tolerance",
+     .real_default = kDem.settle_tolerance,
+     .bounds = config::kPositive,
+     .help = "settled when the kinetic energy per particle < tol m g d_bar"},
+    {.name = "dem.settle_max_time",
+     .unit = "s",
+     .real_default = kDem.settle_max_time,
+     .bounds = config::kPositive,
+     .help = "settling longer than this is an error"},
+    {.name = "dem.max_overlap",
+     .real_default = kDem.max_overlap,
+     .bounds = config::interval(0.0, false, 1.0, false),
+     .bounds_note = "(fraction of the radius)",
+     .help = "instability when an overlap exceeds this fraction of the smaller radius"},
+    {.name = "dem.fit_start",
+     .unit = "s",
+     .real_default = kDem.fit_start,
+     .bounds = config::kNonNegative,
+     .help = "start of the `D_z` fit window, after the shear starts"},
+    {.name = "dem.fit_end",
+     .unit = "s",
+     .real_default = kDem.fit_end,
+     .bounds = config::kPositive,
+     .rule = "> `dem.fit_start`",
+     .help = "end of the `D_z` fit window, after the shear starts"},
+    {.name = "dem.type_map",
+     .type = String,
+     .text_default = kDem.type_map,
+     .rule = "\"TYPE=SPECIES,...\", ranges \"1-16=0\"",
+     .help = "species (0 sinking, 1 rising) of another engine's atom types, for reading its "
+             "dumps back; \"\" = none"},
+};
+
+const config::KeyTable kDemTable{
+    "dem", "DEM keys",
+    "Read by `segmix dem` only (docs/dem.md), together with the shared keys: the species from "
+    "[mixture], the box from `flow.length`, `flow.width`, `flow.height`, the top wall from the "
+    "overburden (> 0), the fill from `initial.kind` (mixed, rising_top, rising_bottom) and "
+    "`initial.c0`, the sheared time from `run.t_end`.",
+    kDemKeys};
+
 }  // namespace
 
+const config::KeyTable& dem_keys() { return kDemTable; }
+
 DemParams parse_dem_params(config::CaseReader& r) {
+  const auto& t = kDemTable;
   DemParams d;
-  const long seed = r.get_int("dem.seed", 1);
-  if (seed < 0) r.fail("dem.seed", "must be >= 0");
-  d.seed = static_cast<std::uint64_t>(seed);
-  if (auto p = r.optional_double("dem.polydispersity")) {
-    if (!(*p >= 0.0 && *p < 0.5)) r.fail("dem.polydispersity", "must be in [0, 0.5)");
-    d.polydispersity = *p;
-  }
-  d.gain = non_negative(r, "dem.gain", r.get_double("dem.gain", kDefaultStabilisingGain));
-  const long threads = r.get_int("dem.threads", 0);
-  if (threads < 0 || threads > 1024) r.fail("dem.threads", "must be in [0, 1024] (0 = all cores)");
-  d.threads = static_cast<int>(threads);
-  d.law.collision_time =
-      positive(r, "dem.collision_time", r.get_double("dem.collision_time", 1.25e-4));
-  d.law.restitution = r.get_double("dem.restitution", 0.8);
-  if (!(d.law.restitution > 0.0 && d.law.restitution <= 1.0))
-    r.fail("dem.restitution", "must be in (0, 1]");
-  d.law.friction = non_negative(r, "dem.friction", r.get_double("dem.friction", 0.4));
-  d.timestep_fraction = r.get_double("dem.timestep_fraction", 40.0);
-  if (!(d.timestep_fraction >= 10.0))
-    r.fail("dem.timestep_fraction", "must be >= 10 (dt = t_c / timestep_fraction)");
-  d.skin = positive(r, "dem.skin", r.get_double("dem.skin", 0.1));
-  if (d.skin > 1.0) r.fail("dem.skin", "must be <= 1 (units of d_bar)");
-  d.bin_width = non_negative(r, "dem.bin_width", r.get_double("dem.bin_width", 0.0));
-  d.sample_interval = positive(r, "dem.sample_interval", r.get_double("dem.sample_interval", 0.01));
-  d.checkpoint_interval =
-      positive(r, "dem.checkpoint_interval", r.get_double("dem.checkpoint_interval", 0.5));
-  d.checkpoint = r.get_string("dem.checkpoint", "");
-  d.snapshot_interval =
-      non_negative(r, "dem.snapshot_interval", r.get_double("dem.snapshot_interval", 0.0));
-  d.snapshot_prefix = r.get_string("dem.snapshot_prefix", "");
-  d.fill_fraction = positive(r, "dem.fill_fraction", r.get_double("dem.fill_fraction", 0.3));
-  if (d.fill_fraction > 0.45)
-    r.fail("dem.fill_fraction", "must be <= 0.45 (random insertion jams)");
-  d.settle_tolerance =
-      positive(r, "dem.settle_tolerance", r.get_double("dem.settle_tolerance", 1e-6));
-  d.settle_max_time = positive(r, "dem.settle_max_time", r.get_double("dem.settle_max_time", 3.0));
-  d.max_overlap = positive(r, "dem.max_overlap", r.get_double("dem.max_overlap", 0.2));
-  if (d.max_overlap >= 1.0) r.fail("dem.max_overlap", "must be < 1 (fraction of the radius)");
-  d.fit_start = non_negative(r, "dem.fit_start", r.get_double("dem.fit_start", 0.1));
-  d.fit_end = positive(r, "dem.fit_end", r.get_double("dem.fit_end", 3.0));
+  d.seed = static_cast<std::uint64_t>(config::read_int(r, t["dem.seed"]));
+  if (auto p = config::read_optional_real(r, t["dem.polydispersity"])) d.polydispersity = *p;
+  d.gain = config::read_real(r, t["dem.gain"]);
+  d.threads = static_cast<int>(config::read_int(r, t["dem.threads"]));
+  d.law.collision_time = config::read_real(r, t["dem.collision_time"]);
+  d.law.restitution = config::read_real(r, t["dem.restitution"]);
+  d.law.friction = config::read_real(r, t["dem.friction"]);
+  d.timestep_fraction = config::read_real(r, t["dem.timestep_fraction"]);
+  d.skin = config::read_real(r, t["dem.skin"]);
+  d.bin_width = config::read_real(r, t["dem.bin_width"]);
+  d.sample_interval = config::read_real(r, t["dem.sample_interval"]);
+  d.checkpoint_interval = config::read_real(r, t["dem.checkpoint_interval"]);
+  d.checkpoint = config::read_string(r, t["dem.checkpoint"]);
+  d.snapshot_interval = config::read_real(r, t["dem.snapshot_interval"]);
+  d.snapshot_prefix = config::read_string(r, t["dem.snapshot_prefix"]);
+  d.fill_fraction = config::read_real(r, t["dem.fill_fraction"]);
+  d.settle_tolerance = config::read_real(r, t["dem.settle_tolerance"]);
+  d.settle_max_time = config::read_real(r, t["dem.settle_max_time"]);
+  d.max_overlap = config::read_real(r, t["dem.max_overlap"]);
+  d.fit_start = config::read_real(r, t["dem.fit_start"]);
+  d.fit_end = config::read_real(r, t["dem.fit_end"]);
   if (!(d.fit_end > d.fit_start)) r.fail("dem.fit_end", "must exceed dem.fit_start");
-  d.type_map = r.get_string("dem.type_map", "");
+  d.type_map = config::read_string(r, t["dem.type_map"]);
   if (!d.type_map.empty()) {
     try {
       (void)io::TypeMap::parse(d.type_map, "dem.type_map");
@@ -71,6 +173,18 @@ DemParams parse_dem_params(config::CaseReader& r) {
     }
   }
   return d;
+}
+
+DemCase load_dem_case(std::string_view text, std::string source,
+                      std::span<const std::string> overrides) {
+  auto reader = config::CaseReader::from_string(text, std::move(source), overrides);
+  DemCase out;
+  out.shared = config::read_case(reader);
+  out.dem = parse_dem_params(reader);
+  validate_for_dem(out.shared, out.dem, reader);
+  config::finish_case(reader, out.shared);
+  out.resolved_dem = reader.resolved_section_toml("dem");
+  return out;
 }
 
 double box_length(const config::Case& c) { return c.flow.length.value_or(kDefaultBoxSide); }

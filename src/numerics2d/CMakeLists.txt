@@ -2,6 +2,7 @@
 # Physics (transport_2d, velocity_field) is plain C++; petsc_runtime and cvode_petsc are the
 # adapters; continuum_2d is the case driver and output_2d the HDF5/XDMF writer.
 add_library(segmix_2d
+  case_2d.cpp
   velocity_field.cpp
   transport_2d.cpp
   petsc_runtime.cpp

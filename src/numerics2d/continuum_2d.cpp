@@ -15,24 +15,24 @@
 
 namespace segmix::numerics2d {
 
-Grid2D grid_of(const config::Case& c) {
-  return Grid2D{c.numerics.cells_x, c.numerics.cells, c.flow.length.value_or(0.0), c.flow.height,
-                c.numerics.x_boundary};
+Grid2D grid_of(const Case2D& c) {
+  return Grid2D{c.numerics_2d.cells_x, c.numerics.cells, c.flow.length.value_or(0.0), c.flow.height,
+                c.numerics_2d.x_boundary};
 }
 
-Transport2DParams transport_params_of(const config::Case& c) {
-  return {c.flow.shear_rate, c.diffusivity(), c.numerics.limiter};
+Transport2DParams transport_params_of(const Case2D& c) {
+  return {c.flow.shear_rate, c.diffusivity(), c.numerics_2d.limiter};
 }
 
 namespace {
 
-[[noreturn]] void bad_file(const config::Case& c, const std::string& reason) {
+[[noreturn]] void bad_file(const Case2D& c, const std::string& reason) {
   throw config::InputError(c.source, "velocity.file",
                            fmt::format("{}: {}", c.velocity.file.string(), reason));
 }
 
 // CSV: ny rows (bottom row j = 0 first) of nx comma-separated u values; '#' lines are comments.
-std::vector<double> read_csv_cells(const config::Case& c, const Grid2D& g) {
+std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
   std::ifstream in(c.velocity.file);
   if (!in) bad_file(c, "cannot be opened");
   std::vector<double> u;
@@ -65,7 +65,7 @@ std::vector<double> read_csv_cells(const config::Case& c, const Grid2D& g) {
 }
 
 // HDF5: 2D double datasets /u and optionally /v of shape [ny, nx].
-std::vector<double> read_h5_cells(const config::Case& c, const Grid2D& g, hid_t file,
+std::vector<double> read_h5_cells(const Case2D& c, const Grid2D& g, hid_t file,
                                   const char* name, bool required) {
   if (H5Lexists(file, name, H5P_DEFAULT) <= 0) {
     if (required) bad_file(c, fmt::format("has no dataset {}", name));
@@ -96,7 +96,7 @@ double overlap(double a, double b, double lo, double hi) {
 
 }  // namespace
 
-FaceVelocity velocity_of(const config::Case& c, const Grid2D& grid) {
+FaceVelocity velocity_of(const Case2D& c, const Grid2D& grid) {
   if (c.velocity.kind != VelocityKind::File) {
     return FaceVelocity::analytic(c.velocity.kind, c.flow.shear_rate, c.velocity.speed, grid);
   }
@@ -111,11 +111,11 @@ FaceVelocity velocity_of(const config::Case& c, const Grid2D& grid) {
   return FaceVelocity::from_cell_values(std::move(u), std::move(v), grid);
 }
 
-double initial_cell_value(const config::Case& c, const Grid2D& g, long i, long j) {
+double initial_cell_value(const Case2D& c, const Grid2D& g, long i, long j) {
   const double x0 = g.xf(i), x1 = g.xf(i + 1), y0 = g.yf(j), y1 = g.yf(j + 1);
   const double h = g.height, l = g.length, c0 = c.initial.c0;
-  const auto& in = c.initial;
-  switch (in.kind) {
+  const auto& p = c.patch;
+  switch (c.initial.kind) {
     case config::InitialKind::Mixed:
       return c0;
     case config::InitialKind::RisingTop:
@@ -126,9 +126,9 @@ double initial_cell_value(const config::Case& c, const Grid2D& g, long i, long j
       return overlap(x0, x1, 0.0, c0 * l);
     case config::InitialKind::Patch: {
       const double f =
-          overlap(x0, x1, in.patch_x - 0.5 * in.patch_width, in.patch_x + 0.5 * in.patch_width) *
-          overlap(y0, y1, in.patch_y - 0.5 * in.patch_height, in.patch_y + 0.5 * in.patch_height);
-      return f * in.patch_c + (1.0 - f) * c0;
+          overlap(x0, x1, p.x - 0.5 * p.width, p.x + 0.5 * p.width) *
+          overlap(y0, y1, p.y - 0.5 * p.height, p.y + 0.5 * p.height);
+      return f * p.c + (1.0 - f) * c0;
     }
     case config::InitialKind::Profile:
       break;  // rejected by the parser in 2D
@@ -136,36 +136,8 @@ double initial_cell_value(const config::Case& c, const Grid2D& g, long i, long j
   throw std::logic_error("initial.kind not available in 2D");
 }
 
-CvodePetscOptions cvode_options_of(const config::Case& c) {
-  CvodePetscOptions o;
-  o.rtol = c.numerics.rtol;
-  o.atol = c.numerics.atol;
-  o.max_steps = c.numerics.max_steps;
-  PetscBool set = PETSC_FALSE, pc = PETSC_TRUE;
-  petsc_check(PetscOptionsGetBool(nullptr, nullptr, "-segmix_pc", &pc, &set),
-              "PetscOptionsGetBool");
-  o.precondition = pc == PETSC_TRUE;
-  PetscInt maxl = o.krylov_dim;
-  petsc_check(PetscOptionsGetInt(nullptr, nullptr, "-segmix_maxl", &maxl, &set),
-              "PetscOptionsGetInt");
-  o.krylov_dim = static_cast<int>(maxl);
-  PetscReal eps = o.eps_lin;
-  petsc_check(PetscOptionsGetReal(nullptr, nullptr, "-segmix_eps_lin", &eps, &set),
-              "PetscOptionsGetReal");
-  o.eps_lin = eps;
-  PetscBool cgs = o.classical_gs ? PETSC_TRUE : PETSC_FALSE;
-  petsc_check(PetscOptionsGetBool(nullptr, nullptr, "-segmix_classical_gs", &cgs, &set),
-              "PetscOptionsGetBool");
-  o.classical_gs = cgs == PETSC_TRUE;
-  PetscBool sld = o.stability_limit_detection ? PETSC_TRUE : PETSC_FALSE;
-  petsc_check(PetscOptionsGetBool(nullptr, nullptr, "-segmix_stldet", &sld, &set),
-              "PetscOptionsGetBool");
-  o.stability_limit_detection = sld == PETSC_TRUE;
-  PetscInt order = o.max_order;
-  petsc_check(PetscOptionsGetInt(nullptr, nullptr, "-segmix_maxord", &order, &set),
-              "PetscOptionsGetInt");
-  o.max_order = static_cast<int>(order);
-  return o;
+CvodePetscOptions cvode_options_of(const Case2D& c) {
+  return {c.numerics.rtol, c.numerics.atol, c.numerics.max_steps, c.solver};
 }
 
 namespace {
@@ -203,7 +175,7 @@ FieldSummary summarize_field(const Grid2D& grid, std::span<const double> c) {
   return f;
 }
 
-Transient2DOutcome run_transient_2d(const config::Case& c, MPI_Comm comm,
+Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
                                     const FieldObserver2D& observer) {
   ensure_petsc();
   const Grid2D grid = grid_of(c);

@@ -223,12 +223,12 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   check_flag(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   // Advection puts eigenvalues near the imaginary axis, where BDF orders 3-5 are not stable:
   // let CVODE detect it and lower the order.
-  check_flag(CVodeSetStabLimDet(mem, options.stability_limit_detection ? SUNTRUE : SUNFALSE),
+  check_flag(CVodeSetStabLimDet(mem, options.solver.stability_limit_detection ? SUNTRUE : SUNFALSE),
              "CVodeSetStabLimDet");
-  check_flag(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
+  check_flag(CVodeSetMaxOrd(mem, options.solver.max_order), "CVodeSetMaxOrd");
 
-  m.LS.reset(SUNLinSol_SPGMR(m.y.get(), options.precondition ? SUN_PREC_LEFT : SUN_PREC_NONE,
-                             options.krylov_dim, ctx));
+  m.LS.reset(SUNLinSol_SPGMR(m.y.get(), options.solver.precondition ? SUN_PREC_LEFT : SUN_PREC_NONE,
+                             options.solver.krylov_dim, ctx));
   if (!m.LS) throw numerics::IntegrationFailure("SUNLinSol_SPGMR failed", t0);
   // Classical Gram-Schmidt uses NVECTOR_PETSC's fused dot products (VecMDot, enabled above on y
   // and inherited by every clone): one reduction per Krylov iteration instead of one per basis
@@ -236,18 +236,18 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   // iterations per Newton iteration), and with BDF order <= 2 the two measured the same on
   // 2 ranks (400 x 100, 0-10 s: 3575 vs 3677 steps, 5.4-6.8 s either way; docs/numerics2d.md).
   check_flag(SUNLinSol_SPGMRSetGSType(m.LS.get(),
-                                      options.classical_gs ? SUN_CLASSICAL_GS : SUN_MODIFIED_GS),
+                                      options.solver.gram_schmidt == GramSchmidt::Classical ? SUN_CLASSICAL_GS : SUN_MODIFIED_GS),
              "SUNLinSol_SPGMRSetGSType");
   check_flag(CVodeSetLinearSolver(mem, m.LS.get(), nullptr), "CVodeSetLinearSolver");
-  check_flag(CVodeSetEpsLin(mem, options.eps_lin), "CVodeSetEpsLin");
-  if (options.precondition) {
+  check_flag(CVodeSetEpsLin(mem, options.solver.eps_lin), "CVodeSetEpsLin");
+  if (options.solver.precondition) {
     petsc_check(DMCreateMatrix(grid.matrix_dm(), m.J.out()), "DMCreateMatrix");
     // Every rank sets its own rows only: assembly then skips the exchange of off-process values
     // (a two-sided handshake at each of the ~60 assemblies).
     petsc_check(MatSetOption(m.J.get(), MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE), "MatSetOption");
     petsc_check(KSPCreate(grid.comm(), m.ksp.out()), "KSPCreate");
     petsc_check(KSPSetType(m.ksp.get(), KSPPREONLY), "KSPSetType");
-    petsc_check(KSPSetFromOptions(m.ksp.get()), "KSPSetFromOptions");
+    petsc_check_options(KSPSetFromOptions(m.ksp.get()), "KSPSetFromOptions");
     check_flag(CVodeSetPreconditioner(mem, &Impl::psetup, &Impl::psolve), "CVodeSetPreconditioner");
   }
   m.t = t0;

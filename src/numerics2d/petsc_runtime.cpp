@@ -2,19 +2,47 @@
 
 #include <fmt/format.h>
 
+#include <cstdarg>
+#include <cstdio>
 #include <cstdlib>
+
+#include "segmix/config/input_error.hpp"
 
 namespace segmix::numerics2d {
 
-void petsc_check(PetscErrorCode ierr, const char* call) {
-  if (ierr == 0) return;
-  const char* text = nullptr;
-  PetscErrorMessage(ierr, &text, nullptr);
-  throw PetscFailure(fmt::format("PETSc: {} failed (error {}: {})", call, static_cast<int>(ierr),
-                                 text ? text : "?"));
+namespace {
+
+// The command line's PETSc options (for naming the one at fault) and the first message of the
+// last PETSc error (our handler keeps it instead of printing PETSc's traceback).
+std::vector<std::string>& user_options() {
+  static std::vector<std::string> options;
+  return options;
+}
+std::string& last_error_message() {
+  static std::string message;
+  return message;
 }
 
-namespace {
+PetscErrorCode keep_message(MPI_Comm, int, const char*, const char*, PetscErrorCode n,
+                            PetscErrorType p, const char* mess, void*) {
+  if (p == PETSC_ERROR_INITIAL) last_error_message() = mess ? mess : "";
+  return n;
+}
+
+// PETSc prints its reports (-log_view, -options_left, -help) through PetscVFPrintf to
+// PETSC_STDOUT; stdout belongs to segmix (--json must stay one JSON object), so everything PETSc
+// would write there goes to stderr.
+PetscErrorCode (*petsc_vfprintf)(FILE*, const char[], va_list) = nullptr;
+PetscErrorCode vfprintf_to_stderr(FILE* fd, const char format[], va_list args) {
+  return petsc_vfprintf(fd == stdout ? stderr : fd, format, args);
+}
+
+std::string error_text(PetscErrorCode ierr) {
+  if (!last_error_message().empty()) return last_error_message();
+  const char* text = nullptr;
+  PetscErrorMessage(ierr, &text, nullptr);
+  return text ? text : "?";
+}
 
 void finalize_petsc() {
   PetscBool finalized = PETSC_FALSE;
@@ -24,15 +52,49 @@ void finalize_petsc() {
 
 }  // namespace
 
+void petsc_check(PetscErrorCode ierr, const char* call) {
+  if (ierr == 0) return;
+  throw PetscFailure(fmt::format("PETSc: {} failed (error {}: {})", call, static_cast<int>(ierr),
+                                 error_text(ierr)));
+}
+
+void petsc_check_options(PetscErrorCode ierr, const char* call) {
+  if (ierr == 0) return;
+  const std::string message = error_text(ierr);
+  // Name the option whose value PETSc rejected ("-ksp_type bogus": the message quotes
+  // "bogus"), else every PETSc option of the command line.
+  const auto& opts = user_options();
+  std::string culprit;
+  for (std::size_t k = 0; k + 1 < opts.size(); ++k) {
+    if (opts[k].starts_with('-') && !opts[k + 1].starts_with('-') &&
+        message.find(opts[k + 1]) != std::string::npos) {
+      culprit = opts[k] + " " + opts[k + 1];
+      break;
+    }
+  }
+  if (culprit.empty()) {
+    for (const auto& o : opts) culprit += (culprit.empty() ? "" : " ") + o;
+  }
+  throw config::InputError("command line",
+                           culprit.empty() ? fmt::format("PETSc {}", call) : culprit,
+                           fmt::format("PETSc: {}", message));
+}
+
 void ensure_petsc(std::span<const std::string> options) {
   PetscBool up = PETSC_FALSE;
   petsc_check(PetscInitialized(&up), "PetscInitialized");
+  auto& kept = user_options();
+  kept.insert(kept.end(), options.begin(), options.end());
   if (up) {
     std::string joined;
     for (const auto& o : options) joined += o + " ";
     if (!joined.empty())
       petsc_check(PetscOptionsInsertString(nullptr, joined.c_str()), "PetscOptionsInsertString");
     return;
+  }
+  if (!petsc_vfprintf) {
+    petsc_vfprintf = PetscVFPrintf;
+    PetscVFPrintf = vfprintf_to_stderr;
   }
   // PetscInitialize keeps argv: it must outlive PETSc, hence static storage.
   static std::vector<std::string> args;
@@ -44,7 +106,9 @@ void ensure_petsc(std::span<const std::string> options) {
   argv.push_back(nullptr);
   int argc = static_cast<int>(args.size());
   char** p = argv.data();
-  petsc_check(PetscInitialize(&argc, &p, nullptr, nullptr), "PetscInitialize");
+  petsc_check_options(PetscInitialize(&argc, &p, nullptr, nullptr), "PetscInitialize");
+  PETSC_STDOUT = stderr;
+  petsc_check(PetscPushErrorHandler(keep_message, nullptr), "PetscPushErrorHandler");
   std::atexit(finalize_petsc);
 }
 
@@ -60,7 +124,7 @@ DistributedGrid::DistributedGrid(MPI_Comm comm, const Grid2D& grid, long stencil
         DMDACreate2d(comm, bx, DM_BOUNDARY_NONE, DMDA_STENCIL_STAR, static_cast<PetscInt>(grid.nx),
                      static_cast<PetscInt>(grid.ny), m, n, 1, width, lx, ly, dm.out()),
         "DMDACreate2d");
-    if (!lx) petsc_check(DMSetFromOptions(dm.get()), "DMSetFromOptions");
+    if (!lx) petsc_check_options(DMSetFromOptions(dm.get()), "DMSetFromOptions");
     petsc_check(DMSetUp(dm.get()), "DMSetUp");
   };
   make(dm_, static_cast<PetscInt>(stencil_width), PETSC_DECIDE, PETSC_DECIDE, nullptr, nullptr);

@@ -12,7 +12,7 @@
 
 namespace segmix::numerics2d {
 
-std::optional<std::string> run_2d_command(const config::Case& c, const Run2DCommand& cmd) {
+std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& cmd) {
   ensure_petsc(cmd.petsc_options);
   MPI_Comm comm = PETSC_COMM_WORLD;
   int rank = 0;
@@ -38,7 +38,7 @@ std::optional<std::string> run_2d_command(const config::Case& c, const Run2DComm
     j["cells_x"] = grid.nx;
     j["x_boundary"] = std::string(to_string(grid.x_boundary));
     j["velocity"] = std::string(to_string(c.velocity.kind));
-    j["limiter"] = std::string(to_string(c.numerics.limiter));
+    j["limiter"] = std::string(to_string(c.numerics_2d.limiter));
     j["initial"] = std::string(config::to_string(c.initial.kind));
     j["t"] = r.times;
     j["yR"] = r.yR;
@@ -55,7 +55,7 @@ std::optional<std::string> run_2d_command(const config::Case& c, const Run2DComm
     j["wall_time"] = r.wall_time;
     j["max_rss_mb"] = r.max_rss_mb;
     j["sum_rss_mb"] = r.sum_rss_mb;
-    j["preconditioned"] = opts.precondition;
+    j["preconditioned"] = opts.solver.precondition;
     j["cvode"] = {{"steps", s.steps},
                   {"rhs_evals", s.rhs_evals},
                   {"lin_rhs_evals", s.lin_rhs_evals},
@@ -84,7 +84,7 @@ std::optional<std::string> run_2d_command(const config::Case& c, const Run2DComm
         "  CVODE: {} steps, {} RHS evaluations, {} Newton and {} Krylov iterations, {} "
         "preconditioner setups, {} solves{}\n",
         s.steps, s.rhs_evals, s.nonlin_iters, s.lin_iters, s.prec_evals, s.prec_solves,
-        opts.precondition ? "" : " (unpreconditioned)");
+        opts.solver.precondition ? "" : " (unpreconditioned)");
     fmt::print("  wall time {:.3f} s, peak memory {:.1f} MB per rank (max), {:.1f} MB in all\n",
                r.wall_time, r.max_rss_mb, r.sum_rss_mb);
     if (cmd.h5_output) {

@@ -9,15 +9,16 @@
 
 #include "../support/convergence.hpp"
 #include "segmix/config/case.hpp"
+#include "segmix/numerics2d/case_2d.hpp"
 #include "segmix/numerics2d/petsc_runtime.hpp"
 
 namespace segmix::test2d {
 
 /// The built-in default case (size mixture, P = rho_B g h, gdot = 5) made 2D, plus overrides.
-inline config::Case make_case_2d(std::vector<std::string> overrides) {
+inline numerics2d::Case2D make_case_2d(std::vector<std::string> overrides) {
   std::vector<std::string> o{"numerics.dimension=2", "numerics.cells_x=8", "flow.length=0.1"};
   o.insert(o.end(), overrides.begin(), overrides.end());
-  return config::load_case(std::nullopt, o);
+  return numerics2d::load_case_2d(std::nullopt, o);
 }
 
 /// The built-in default case (1D) plus overrides.

@@ -3,8 +3,8 @@
 //   and FILE.xmf (layout in docs/output.md)
 //   beside it (a temporal collection of 2DRectMesh grids whose hyperslabs read /c);
 // * `mpirun -n 2 segmix run` writes the same fields as one rank, to solver tolerance;
-// * PETSc options after CASE reach PETSc (-ksp_type, -pc_type, -segmix_pc); in a 1D run they
-//   are bad input (exit 2);
+// * PETSc options after CASE reach PETSc (-ksp_type, -pc_type); solver.precondition = false
+//   runs unpreconditioned to the same yR; in a 1D run PETSc options are bad input (exit 2);
 // * a CVODE failure exits with status 3 and publishes the rows so far (HDF5 and XDMF);
 // * velocity.kind = "file": a CSV or HDF5 file with u = gdot y_j in every cell gives the same
 //   run as the analytic simple shear; a file of the wrong shape is bad input naming the key.
@@ -142,7 +142,7 @@ TEST(Cli2D, PetscOptionsPassThrough) {
   write_case(dir / "case.toml");
   const auto a = run("run case.toml --json -ksp_type preonly -pc_type jacobi", dir);
   ASSERT_EQ(a.status, 0) << a.err;
-  const auto b = run("run case.toml --json -segmix_pc 0", dir);
+  const auto b = run("run case.toml --json --set solver.precondition=false", dir);
   ASSERT_EQ(b.status, 0) << b.err;
   const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
   EXPECT_TRUE(ja["preconditioned"].get<bool>());

@@ -1,6 +1,10 @@
 #pragma once
-// The case: one parameter struct per component, every field with its unit and default.
-// parse_case() reads and validates them from a CaseReader (TOML + --set overrides).
+// The case: the shared sections every component reads ([mixture], [flow], [model], [numerics],
+// [initial], [run]; the 1D continuum solver reads nothing else), one parameter struct each.
+// The member initialisers are the defaults; the key table (shared_keys(), key_table.hpp) takes
+// them from there and adds unit, constraint and help, so docs/cases.md and the resolved case
+// are generated, never written by hand. The 2D solver (numerics2d/case_2d.hpp) and the DEM
+// (dem/params.hpp) declare their own keys and extend this case.
 // Derived quantities (d_bar, rho_B, the overburden in Pa, ...) are member functions, computed
 // from the stored inputs each time: nothing cached can go stale.
 
@@ -10,21 +14,21 @@
 #include <string_view>
 
 #include "segmix/config/case_reader.hpp"
-#include "segmix/numerics2d/choices.hpp"
+#include "segmix/config/key_table.hpp"
+#include "segmix/physics/closures.hpp"
 #include "segmix/physics/segregation_field.hpp"
 
 namespace segmix::config {
 
 enum class MixtureKind { Size, Density };
 using physics::PressureMode;
-enum class InitialKind {
-  Mixed,
-  RisingTop,
-  RisingBottom,
-  Profile,
-  Patch,
-  LateralHalf
-};  // last two: 2D
+// Every component validates the kinds it can start from: "profile" is 1D only, "patch" and
+// "lateral_half" are 2D only (numerics2d/case_2d.hpp), the DEM takes the first three.
+enum class InitialKind { Mixed, RisingTop, RisingBottom, Profile, Patch, LateralHalf };
+inline constexpr std::string_view kMixtureKindNames[] = {"size", "density"};
+inline constexpr std::string_view kPressureModeNames[] = {"mean", "local"};
+inline constexpr std::string_view kInitialKindNames[] = {
+    "mixed", "rising_top", "rising_bottom", "profile", "patch", "lateral_half"};
 
 std::string_view to_string(MixtureKind k);
 std::string_view to_string(PressureMode m);
@@ -62,7 +66,7 @@ struct FlowParams {
 
 /// [model]: closures of the continuum model.
 struct ModelParams {
-  double C_D = 0.042;                          // -, D = C_D gdot d_bar^2; default 0.042
+  double C_D = physics::kDefaultDiffusionPrefactor;  // -, D = C_D gdot d_bar^2; default 0.042
   PressureMode pressure = PressureMode::Mean;  // "mean" | "local"; default "mean"
   std::optional<double> p_crit;                // Pa; absent = no cutoff
   std::optional<double> p_crit_lithostatic;    // multiples of rho_B g h; absent = no cutoff
@@ -74,34 +78,14 @@ struct NumericsParams {
   double rtol = 1e-6;       // -, CVODE relative tolerance, in (0, 0.1); default 1e-6
   double atol = 1e-9;       // -, CVODE absolute tolerance on c, > 0; default 1e-9
   long dimension = 1;       // -, 1 (depth-wise) or 2 (x-y); default 1
-  long cells_x = 0;         // -, streamwise cells for dimension 2 (>= 3 there)
   long max_steps = 100000;  // -, CVODE internal steps allowed between two outputs; default 1e5
-  // dimension 2 only (errors otherwise):
-  numerics2d::XBoundary x_boundary = numerics2d::XBoundary::Periodic;  // "periodic" | "walled"
-  numerics2d::Limiter limiter =
-      numerics2d::Limiter::VanLeer;  // "van_leer"|"koren"|"minmod"|"upwind"
-};
-
-/// [velocity] (dimension 2 only): the prescribed steady velocity (numerics2d/velocity_field.hpp).
-struct VelocityParams {
-  numerics2d::VelocityKind kind =
-      numerics2d::VelocityKind::SimpleShear;  // default: u = (gdot y, 0)
-  double speed = 0.0;  // m/s, U of "uniform" (u = U) and "cellular" (max |u|); required there
-  std::filesystem::path file;  // "file": .h5 (/u, optional /v, [ny, nx]) or .csv (ny rows of nx u)
 };
 
 /// [initial]: initial condition of transient runs.
 struct InitialParams {
   InitialKind kind = InitialKind::Mixed;  // "mixed"|"rising_top"|"rising_bottom"|"profile"
   double c0 = 0.5;                        // -, mean concentration of the rising species, [0, 1]
-  std::filesystem::path file;             // CSV "y,c" profile for kind = "profile"
-  // 2D kinds. "patch": c = patch_c in the rectangle, c0 elsewhere (cell averages, exact mass);
-  // "lateral_half": c = 1 for x < c0 l, 0 beyond (mean c0).
-  double patch_x = 0.0;       // m, patch centre; default l/2
-  double patch_y = 0.0;       // m, patch centre; default h/2
-  double patch_width = 0.0;   // m, along x, > 0, patch inside [0, l] (required for "patch")
-  double patch_height = 0.0;  // m, along y, > 0, patch inside [0, h] (required for "patch")
-  double patch_c = 1.0;       // -, concentration in the patch, [0, 1]; default 1
+  std::filesystem::path file;             // CSV "y,c" profile for kind = "profile" (1D)
 };
 
 /// [run]: transient run control.
@@ -119,9 +103,8 @@ struct Case {
   NumericsParams numerics;
   InitialParams initial;
   RunParams run;
-  VelocityParams velocity;    // dimension 2 only
-  std::string resolved_toml;  // the fully resolved case, stored with every output
-  std::string resolved_json;
+  std::string resolved_toml;  // the fully resolved case (every component's keys, defaults
+  std::string resolved_json;  // included), stored with every output; set by finish_case()
 
   double rho_B() const { return mixture.rho_B(); }
   double lithostatic() const;            // Pa, rho_B g h
@@ -133,15 +116,30 @@ struct Case {
   physics::SegregationFieldParams segregation_field_params() const;
 };
 
-/// Read every continuum section from `reader`, validate, and finish() (unknown keys are errors).
-/// The [dem] section is left to the DEM command (ignore_section). Throws InputError.
+/// The table of the shared keys (docs/cases.md lists it first).
+const KeyTable& shared_keys();
+
+/// Read and validate the shared sections; does not finish(), so that a component can read its
+/// own keys from the same reader next. Throws InputError.
+Case read_case(CaseReader& reader);
+
+/// Reject unread keys (finish()) and store the resolved case in `c` (resolved_toml / _json).
+void finish_case(const CaseReader& reader, Case& c);
+
+/// The 1D continuum case: read_case, the [dem] section left aside (ignore_section: a DEM case
+/// file runs in the continuum too), finish_case. Throws InputError.
 Case parse_case(CaseReader& reader);
 
-/// The built-in default case (MODEL.md section 4: size mixture d = 2/4 mm, P = rho_B g h).
+/// The built-in default case: the size mixture d = 2/4 mm at P = rho_B g h; only the required
+/// keys, every other key takes its table default.
 std::string_view default_case_toml();
 inline constexpr std::string_view kDefaultCaseName = "<built-in default case>";
 
-/// Load `path` (or the built-in case when empty) with overrides, parse and validate.
+/// A reader over `path` (or the built-in case when empty) with the overrides applied.
+CaseReader open_case(const std::optional<std::filesystem::path>& path,
+                     std::span<const std::string> overrides);
+
+/// Load `path` (or the built-in case when empty) with overrides, parse_case and validate.
 Case load_case(const std::optional<std::filesystem::path>& path,
                std::span<const std::string> overrides);
 

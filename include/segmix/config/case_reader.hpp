@@ -75,6 +75,8 @@ class CaseReader {
   std::string resolved_toml() const;
   /// The same, as a JSON object string.
   std::string resolved_json() const;
+  /// The resolved TOML of one section alone (e.g. "[dem]" with its defaults).
+  std::string resolved_section_toml(std::string_view section) const;
 
  private:
   struct Impl;

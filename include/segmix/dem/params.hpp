@@ -13,10 +13,13 @@
 //   run.t_end          sheared time after settling; run.output_interval profile interval
 
 #include <cstdint>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include "segmix/config/case.hpp"
 #include "segmix/config/case_reader.hpp"
+#include "segmix/config/key_table.hpp"
 #include "segmix/dem/contact_kernels.hpp"
 
 namespace segmix::dem {
@@ -58,8 +61,23 @@ struct DemParams {
   }
 };
 
+/// The [dem] table (docs/cases.md "DEM keys"); defaults from DemParams' initialisers.
+const config::KeyTable& dem_keys();
+
 /// Read and validate the [dem] section (keys "dem.*"). Does not call finish().
 DemParams parse_dem_params(config::CaseReader& reader);
+
+/// A DEM case read once: the shared sections and [dem] from one reader, validate_for_dem, then
+/// finish (a key of neither is an error). `shared.resolved_toml` / `resolved_json` hold the
+/// whole resolved case (defaults included); resolved_dem the [dem] part alone.
+struct DemCase {
+  config::Case shared;
+  DemParams dem;
+  std::string resolved_dem;  // TOML of the [dem] section (defaults included)
+};
+/// `text`: the case's TOML, `source`: its name in messages, then the --set overrides.
+DemCase load_dem_case(std::string_view text, std::string source,
+                      std::span<const std::string> overrides);
 
 /// Check the shared keys the DEM needs (P > 0, initial.kind not "profile", box large enough);
 /// throws InputError through `reader.fail`.

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "segmix/config/case.hpp"
+#include "segmix/numerics2d/case_2d.hpp"
 #include "segmix/numerics2d/cvode_petsc.hpp"
 #include "segmix/numerics2d/grid2d.hpp"
 #include "segmix/numerics2d/transport_2d.hpp"
@@ -26,21 +26,14 @@
 
 namespace segmix::numerics2d {
 
-Grid2D grid_of(const config::Case& c);
-Transport2DParams transport_params_of(const config::Case& c);
+Grid2D grid_of(const Case2D& c);
+Transport2DParams transport_params_of(const Case2D& c);
 /// The case's velocity; reads velocity.file and checks its shape against the grid (InputError).
-FaceVelocity velocity_of(const config::Case& c, const Grid2D& grid);
+FaceVelocity velocity_of(const Case2D& c, const Grid2D& grid);
 /// Cell average of the initial condition over cell (i, j) (so the discrete mass is exact).
-double initial_cell_value(const config::Case& c, const Grid2D& grid, long i, long j);
-/// Tolerances from the case; solver switches from the PETSc options database:
-///   -segmix_pc <bool>     precondition SPGMR with the PETSc KSP/PC (default true)
-///   -segmix_maxl <int>    SPGMR Krylov dimension (default 30)
-///   -segmix_eps_lin <r>   CVODE linear solve tolerance factor (default 0.05)
-///   -segmix_maxord <int>  highest BDF order (default 2, cvode_petsc.hpp says why)
-///   -segmix_stldet <bool> CVODE's BDF stability limit detection (default true)
-///   -segmix_classical_gs <bool>  SPGMR classical Gram-Schmidt, fused (default false:
-///                         modified; measured 1.4x faster at 200 x 50 on one rank)
-CvodePetscOptions cvode_options_of(const config::Case& c);
+double initial_cell_value(const Case2D& c, const Grid2D& grid, long i, long j);
+/// Tolerances ([numerics]) and integrator switches ([solver]) of the case.
+CvodePetscOptions cvode_options_of(const Case2D& c);
 
 struct Transient2DOutcome {
   Grid2D grid;
@@ -71,7 +64,7 @@ using FieldObserver2D =
 
 /// Integrate from the case's initial condition to run.t_end, reporting every
 /// run.output_interval. Initialises PETSc if needed. A CVODE failure is returned in `failure`.
-Transient2DOutcome run_transient_2d(const config::Case& c, MPI_Comm comm,
+Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
                                     const FieldObserver2D& observer = {});
 
 }  // namespace segmix::numerics2d

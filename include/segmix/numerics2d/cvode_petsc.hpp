@@ -7,12 +7,13 @@
 // assembled 5-point matrix P = I - gamma J_1, J_1 the operator's approximate Jacobian (first-
 // order upwind advection, exact fitted-flux and diffusion derivatives): by default -ksp_type
 // preonly with PETSc's default PC (ILU(0) on one rank, block Jacobi/ILU(0) on several); any
-// -ksp_* / -pc_* option changes it. Use a linear (fixed) preconditioner: an inner Krylov solve
+// -ksp_* / -pc_* option changes it (solver.precondition = false turns it off). Use a linear (fixed) preconditioner: an inner Krylov solve
 // (-ksp_type gmres) makes it nonlinear, which SPGMR does not support; choose -ksp_rtol small or
 // keep preonly.
 
 #include <functional>
 #include <memory>
+#include <string_view>
 
 #include "segmix/numerics/cvode_bdf.hpp"  // IntegrationFailure
 #include "segmix/numerics2d/petsc_runtime.hpp"
@@ -20,19 +21,30 @@
 
 namespace segmix::numerics2d {
 
-struct CvodePetscOptions {
-  double rtol = 1e-8;         // -, relative tolerance
-  double atol = 1e-10;        // -, absolute tolerance on c
-  long max_steps = 100000;    // -, internal steps allowed between two outputs
-  bool precondition = true;   // -, false: SPGMR without preconditioner (for comparison)
-  int krylov_dim = 30;        // -, SPGMR maximum Krylov dimension (maxl)
-  double eps_lin = 0.05;      // -, CVODE's linear-to-nonlinear tolerance ratio (eplifac)
-  bool classical_gs = false;  // -, SPGMR Gram-Schmidt: classical (fused) or modified
+/// SPGMR's Gram-Schmidt orthogonalisation: modified (stable) or classical (fused reductions).
+enum class GramSchmidt { Modified, Classical };
+inline constexpr std::string_view kGramSchmidtNames[] = {"modified", "classical"};
+
+/// The integrator's switches; the [solver] keys of a 2D case (numerics2d/case_2d.cpp) take
+/// their defaults from here.
+struct SolverSettings {
+  bool precondition = true;  // -, false: SPGMR without preconditioner (for comparison)
+  int krylov_dim = 30;       // -, SPGMR maximum Krylov dimension (maxl)
+  double eps_lin = 0.05;     // -, CVODE's linear-to-nonlinear tolerance ratio (eplifac)
+  // -, modified by default: measured 1.4x faster than classical at 200 x 50 on one rank.
+  GramSchmidt gram_schmidt = GramSchmidt::Modified;
   bool stability_limit_detection = true;  // -, CVODE's BDF stability limit detection
   // -, highest BDF order, 1..5. Default 2: BDF1/2 are A-stable, BDF3-5 are not near the
   // imaginary axis where the advection eigenvalues lie. Measured (400 x 100, 0-10 s, 1 rank):
   // order 5 took 4895 steps, 15343 Krylov iterations, 31.9 s; order 2: 3649, 6451, 14.6 s.
   int max_order = 2;
+};
+
+struct CvodePetscOptions {
+  double rtol = 1e-8;       // -, relative tolerance
+  double atol = 1e-10;      // -, absolute tolerance on c
+  long max_steps = 100000;  // -, internal steps allowed between two outputs
+  SolverSettings solver;
 };
 
 struct CvodePetscStats {

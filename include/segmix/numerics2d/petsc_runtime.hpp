@@ -26,13 +26,18 @@ class PetscFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-/// Throw PetscFailure unless ierr == 0.
+/// Throw PetscFailure unless ierr == 0 (the message is PETSc's own, not its traceback).
 void petsc_check(PetscErrorCode ierr, const char* call);
+/// For calls that read the PETSc options (KSPSetFromOptions, ...): a failure is bad input, an
+/// InputError naming the command-line option PETSc rejected (exit status 2).
+void petsc_check_options(PetscErrorCode ierr, const char* call);
 
 /// Initialise PETSc (and MPI, if nobody has) once per process, with `options` as if given on the
 /// command line after the program name (e.g. {"-ksp_type", "gmres", "-log_view"}); PETSc is
 /// finalised at exit (so -log_view prints its report then). If PETSc is already initialised the
-/// options are inserted into its database. Collective on MPI_COMM_WORLD.
+/// options are inserted into its database. Collective on MPI_COMM_WORLD. PETSc's printed output
+/// (-log_view, -options_left, -help) goes to stderr, stdout is segmix's; PETSc errors are not
+/// printed but carried by the exceptions of petsc_check / petsc_check_options.
 void ensure_petsc(std::span<const std::string> options = {});
 
 /// Owner of one PETSc object: Destroy(&obj) on scope exit.

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "segmix/config/case.hpp"
+#include "segmix/numerics2d/case_2d.hpp"
 
 namespace segmix::numerics2d {
 
@@ -25,6 +25,6 @@ struct Run2DCommand {
 
 /// Run the case; returns the CVODE failure message (the output so far is kept), if any.
 /// Throws config::InputError for bad input (e.g. a velocity file of the wrong shape).
-std::optional<std::string> run_2d_command(const config::Case& c, const Run2DCommand& cmd);
+std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& cmd);
 
 }  // namespace segmix::numerics2d
