@@ -96,6 +96,8 @@ void ensure_petsc(std::span<const std::string> options) {
     petsc_vfprintf = PetscVFPrintf;
     PetscVFPrintf = vfprintf_to_stderr;
   }
+  // Before PetscInitialize, so that a bad -options_file is one message too.
+  petsc_check(PetscPushErrorHandler(keep_message, nullptr), "PetscPushErrorHandler");
   // PetscInitialize keeps argv: it must outlive PETSc, hence static storage.
   static std::vector<std::string> args;
   static std::vector<char*> argv;
@@ -108,7 +110,6 @@ void ensure_petsc(std::span<const std::string> options) {
   char** p = argv.data();
   petsc_check_options(PetscInitialize(&argc, &p, nullptr, nullptr), "PetscInitialize");
   PETSC_STDOUT = stderr;
-  petsc_check(PetscPushErrorHandler(keep_message, nullptr), "PetscPushErrorHandler");
   std::atexit(finalize_petsc);
 }
 

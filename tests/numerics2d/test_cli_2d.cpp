@@ -19,7 +19,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <utility>
 
 #include "segmix/io/hdf5_writer.hpp"
 
@@ -156,6 +158,111 @@ TEST(Cli2D, PetscOptionsPassThrough) {
   const auto c = run("run one_d.toml -ksp_type gmres", dir);
   EXPECT_EQ(c.status, 2) << c.err;
   EXPECT_NE(c.err.find("numerics.dimension = 2"), std::string::npos) << c.err;
+}
+
+// PETSc's own options reach PETSc untouched and PETSc acts on them: -options_left prints its
+// report, -log_view its log, -options_file F applies F's options (here -log_view), -help its
+// option list; all of that goes to stderr, so --json stays one JSON object, and nothing lands in
+// the working folder (segmix's parser once read -options_left as "-o ptions_left"). A PETSc
+// error from a bad option is one line naming it, exit 2.
+TEST(Cli2D, PetscOwnOptionsActAndPrintToStderr) {
+  const auto dir = scratch();
+  write_case(dir / "case.toml");
+  std::ofstream(dir / "petsc.opts") << "-log_view\n";
+  const std::set<std::string> before = {"case.toml", "petsc.opts"};
+  auto files_now = [&] {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+    names.erase("stdout.txt");
+    names.erase("stderr.txt");
+    return names;
+  };
+  const std::pair<std::string, std::string> runs[] = {
+      {"-options_left", "There are no unused options."},
+      {"-log_view", "PETSc Performance Summary"},
+      {"-options_file petsc.opts", "PETSc Performance Summary"},
+      {"-help", "-ksp_type <now preonly"}};
+  double yR = 0.0;
+  for (const auto& [option, report] : runs) {
+    const auto r = run("run case.toml --json " + option, dir);
+    ASSERT_EQ(r.status, 0) << option << ": " << r.err;
+    EXPECT_NE(r.err.find(report), std::string::npos) << option << ": " << r.err;
+    EXPECT_EQ(r.out.find("PETSc"), std::string::npos) << option;
+    const auto j = nlohmann::json::parse(r.out);  // throws unless stdout is one JSON object
+    if (yR == 0.0) yR = j["yR_final"].get<double>();
+    EXPECT_EQ(j["yR_final"].get<double>(), yR) << option;  // reports only: the same run
+    EXPECT_EQ(files_now(), before) << option;
+  }
+
+  const auto bad = run("run case.toml --json -ksp_type bogus", dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err,
+            "segmix: error: command line: -ksp_type bogus: PETSc: Unable to find requested KSP "
+            "type bogus\n");
+  EXPECT_EQ(bad.out, "");
+  const auto missing = run("run case.toml -options_file nowhere.opts", dir);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_EQ(missing.err,
+            "segmix: error: command line: -options_file nowhere.opts: PETSc: Unable to open "
+            "options file nowhere.opts\n");
+
+  // Other subcommands take no PETSc options, and never read them as their own short options.
+  const auto steady = run("steady -options_left", dir);
+  EXPECT_EQ(steady.status, 2);
+  EXPECT_EQ(steady.err,
+            "segmix: error: command line: -options_left: unknown option (PETSc options are only "
+            "accepted by segmix run with numerics.dimension = 2)\n");
+  EXPECT_EQ(files_now(), before);
+}
+
+// The 2D solver's switches are case keys ([solver]): validated, stored in the resolved case,
+// and acting (solver.max_order = 1 keeps CVODE at BDF1); in 1D they are errors naming the key.
+TEST(Cli2D, SolverKeysAreValidatedStoredAndAct) {
+  const auto dir = scratch();
+  write_case(dir / "case.toml");
+  const auto def = run("run case.toml --json", dir);
+  ASSERT_EQ(def.status, 0) << def.err;
+  const auto jd = nlohmann::json::parse(def.out);
+  EXPECT_EQ(jd["case"]["solver"]["krylov_dim"], 30);
+  EXPECT_EQ(jd["case"]["solver"]["max_order"], 2);
+  EXPECT_EQ(jd["case"]["solver"]["gram_schmidt"], "modified");
+  EXPECT_EQ(jd["case"]["solver"]["precondition"], true);
+  EXPECT_EQ(jd["cvode"]["last_order"], 2);
+
+  const auto bdf1 = run("run case.toml --json --set solver.max_order=1", dir);
+  ASSERT_EQ(bdf1.status, 0) << bdf1.err;
+  const auto j1 = nlohmann::json::parse(bdf1.out);
+  EXPECT_EQ(j1["cvode"]["last_order"], 1);
+  EXPECT_EQ(j1["case"]["solver"]["max_order"], 1);
+  EXPECT_GT(j1["cvode"]["steps"].get<long>(), jd["cvode"]["steps"].get<long>());
+
+  const auto cgs = run("run case.toml --json --set solver.gram_schmidt=classical", dir);
+  ASSERT_EQ(cgs.status, 0) << cgs.err;
+  EXPECT_NEAR(nlohmann::json::parse(cgs.out)["yR_final"].get<double>(),
+              jd["yR_final"].get<double>(), 1e-6);
+
+  const std::pair<std::string, std::string> bad[] = {
+      {"solver.max_order=6", "solver.max_order (from --set): must lie in [1, 5], got 6"},
+      {"solver.krylov_dim=0", "solver.krylov_dim (from --set): must be at least 1, got 0"},
+      {"solver.gram_schmidt=fused",
+       "solver.gram_schmidt (from --set): \"fused\" is not one of \"modified\" or \"classical\""},
+      {"solver.precondition=1",
+       "solver.precondition (from --set): expected a boolean (true or false), got an integer 1"},
+      {"solver.eps_lin=0", "solver.eps_lin (from --set): must be positive, got 0"}};
+  for (const auto& [set, message] : bad) {
+    const auto r = run("run case.toml --set " + set + " -o bad.h5", dir);
+    EXPECT_EQ(r.status, 2) << set;
+    EXPECT_EQ(r.err, "segmix: error: case.toml: " + message + "\n") << set;
+    EXPECT_FALSE(fs::exists(dir / "bad.h5"));
+  }
+  std::ofstream(dir / "one_d.toml") << "[mixture]\nkind = \"size\"\nd_S = 0.002\nd_L = 0.004\n"
+                                       "rho = 2500.0\n[flow]\nshear_rate = 5.0\nheight = 0.025\n"
+                                       "overburden = 100.0\n[solver]\nkrylov_dim = 10\n";
+  const auto one_d = run("run one_d.toml", dir);
+  EXPECT_EQ(one_d.status, 2);
+  EXPECT_EQ(one_d.err,
+            "segmix: error: one_d.toml: solver.krylov_dim: is only used with numerics.dimension "
+            "= 2\n");
 }
 
 TEST(Cli2D, VelocityFromCsvAndHdf5FilesMatchesAnalyticShear) {
