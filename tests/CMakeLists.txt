@@ -21,6 +21,13 @@ target_compile_definitions(segmix_cli_tests PRIVATE
 add_dependencies(segmix_cli_tests segmix)
 gtest_discover_tests(segmix_cli_tests PROPERTIES LABELS "cli" DISCOVERY_TIMEOUT 60)
 
+# docs/cases.md's key tables are generated from the code's (scripts/gen_case_docs.sh).
+add_test(NAME Docs.CaseKeysUpToDate
+         COMMAND ${CMAKE_COMMAND} -DSEGMIX=$<TARGET_FILE:segmix>
+                 -DDOC=${PROJECT_SOURCE_DIR}/docs/cases.md
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_case_docs.cmake)
+set_tests_properties(Docs.CaseKeysUpToDate PROPERTIES LABELS "cli")
+
 add_subdirectory(dem)
 
 # LAMMPS export and LAMMPS/LIGGGHTS dump readers (label "lammps").

@@ -34,7 +34,7 @@ ap.add_argument("--nx", type=int, default=400)
 ap.add_argument("--ny", type=int, default=100)
 ap.add_argument("--t-end", type=float, default=10.0)
 ap.add_argument("--ranks", default="1,2")
-ap.add_argument("--pc", default="1,0", help="-segmix_pc values to run (1 = PETSc PC, 0 = none)")
+ap.add_argument("--pc", default="1,0", help="solver.precondition values to run (1 = PETSc PC, 0 = none)")
 ap.add_argument("--extra", default="", help="more PETSc options for every run")
 ap.add_argument("--repeat", type=int, default=1, help="runs of each configuration (medians)")
 ap.add_argument("--mpirun-options", default="--bind-to none --mca mpi_yield_when_idle 1",
@@ -50,7 +50,7 @@ for rep in range(args.repeat):
     for ranks, pc in configs:
         cmd = [mpirun, "-n", str(ranks)] + args.mpirun_options.split() + [args.exe, "run", args.case,
                "--set", f"numerics.cells_x={args.nx}", "--set", f"numerics.cells={args.ny}",
-               "--set", f"run.t_end={args.t_end}", "--json", "-segmix_pc", str(pc)]
+               "--set", f"run.t_end={args.t_end}", "--json", "--set", f"solver.precondition={'true' if str(pc) == '1' else 'false'}"]
         cmd += args.extra.split()
         load = os.getloadavg()[0]
         start = time.perf_counter()

@@ -1,0 +1,22 @@
+# Docs.CaseKeysUpToDate: the key tables in docs/cases.md are exactly what `segmix keys
+# --markdown` prints (the tables the reader uses). Regenerate with scripts/gen_case_docs.sh.
+# Usage: cmake -DSEGMIX=... -DDOC=docs/cases.md -P check_case_docs.cmake
+execute_process(COMMAND "${SEGMIX}" keys --markdown OUTPUT_VARIABLE tables RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "segmix keys --markdown failed (${rc})")
+endif()
+file(READ "${DOC}" doc)
+set(begin "<!-- BEGIN KEY TABLES (scripts/gen_case_docs.sh writes this part from `segmix keys --markdown`) -->\n")
+set(end "<!-- END KEY TABLES -->")
+string(FIND "${doc}" "${begin}" b)
+string(FIND "${doc}" "${end}" e)
+if(b LESS 0 OR e LESS 0)
+  message(FATAL_ERROR "${DOC}: the KEY TABLES markers are missing")
+endif()
+string(LENGTH "${begin}" begin_length)
+math(EXPR start "${b} + ${begin_length}")
+math(EXPR length "${e} - ${start}")
+string(SUBSTRING "${doc}" ${start} ${length} generated)
+if(NOT generated STREQUAL "\n${tables}\n")
+  message(FATAL_ERROR "${DOC} is out of date with the key tables; run scripts/gen_case_docs.sh")
+endif()
