@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(segmix_unit_tests
   unit/test_closures.cpp
   unit/test_case_reader.cpp
+  unit/test_key_tables.cpp
   unit/test_exact_solutions.cpp
   unit/test_fv1d.cpp
   unit/test_convergence.cpp

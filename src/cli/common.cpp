@@ -14,8 +14,10 @@ namespace segmix::cli {
 void add_common_options(CLI::App& sub, CommonOptions& opts) {
   sub.add_option("CASE", opts.case_path,
                  "Case file (TOML, SI units); without it the built-in default case is used");
-  sub.add_option("--set", opts.overrides,
-                 "Override a case key, SECTION.KEY=VALUE (repeatable, applied in order)")
+  sub.add_option(
+         "--set", opts.overrides,
+         "Override a case key, SECTION.KEY=VALUE (repeatable, applied in order; `segmix keys` "
+         "lists every key)")
       ->type_name("SECTION.KEY=VALUE")
       ->allow_extra_args(false);
   sub.add_flag("--json", opts.json, "Print one JSON object with the results on stdout");

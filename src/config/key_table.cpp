@@ -162,8 +162,8 @@ std::string constraint_text(const KeySpec& k, bool markdown) {
     s += part;
   };
   if (has_bounds(k.bounds)) {
-    add(describe(k.bounds, false) +
-        (k.bounds_note.empty() ? "" : " " + std::string(k.bounds_note)));
+    add(describe(k.bounds, false));
+    if (!k.bounds_note.empty()) s += fmt::format(" {}", k.bounds_note);
   }
   if (k.type == KeyType::Choice) add(quoted_choices(k, markdown));
   add(k.rule);
@@ -189,8 +189,8 @@ std::string markdown(const KeyTable& table) {
   s += "| --- | --- | --- | --- | --- | --- |\n";
   for (const auto& k : table.keys) {
     s += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.name, type_name(k.type),
-                     cell(std::string(k.unit)), cell(default_text(k, true)), cell(constraint_text(k, true)),
-                     cell(meaning_text(k)));
+                     cell(std::string(k.unit)), cell(default_text(k, true)),
+                     cell(constraint_text(k, true)), cell(meaning_text(k)));
   }
   return s;
 }

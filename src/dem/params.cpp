@@ -79,7 +79,8 @@ const KeySpec kDemKeys[] = {
     {.name = "dem.checkpoint",
      .type = String,
      .text_default = kDem.checkpoint,
-     .help = "checkpoint file (`--checkpoint` overrides); \"\" = `FILE.h5.ckpt` beside `-o`, else none"},
+     .help = "checkpoint file (`--checkpoint` overrides); \"\" = `FILE.h5.ckpt` beside `-o`, else "
+             "none"},
     {.name = "dem.snapshot_interval",
      .unit = "s",
      .real_default = kDem.snapshot_interval,

@@ -157,9 +157,8 @@ void read_velocity(config::CaseReader& r, Case2D& c) {
 
 void read_patch(config::CaseReader& r, Case2D& c) {
   const auto& t = kTable2D;
-  constexpr const char* kPatchKeys[] = {"initial.patch_x", "initial.patch_y",
-                                        "initial.patch_width", "initial.patch_height",
-                                        "initial.patch_c"};
+  constexpr const char* kPatchKeys[] = {"initial.patch_x", "initial.patch_y", "initial.patch_width",
+                                        "initial.patch_height", "initial.patch_c"};
   if (c.initial.kind != config::InitialKind::Patch) {
     for (auto k : kPatchKeys)
       if (r.has(k)) r.fail(k, "is only used with initial.kind = \"patch\"");

@@ -65,8 +65,8 @@ std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
 }
 
 // HDF5: 2D double datasets /u and optionally /v of shape [ny, nx].
-std::vector<double> read_h5_cells(const Case2D& c, const Grid2D& g, hid_t file,
-                                  const char* name, bool required) {
+std::vector<double> read_h5_cells(const Case2D& c, const Grid2D& g, hid_t file, const char* name,
+                                  bool required) {
   if (H5Lexists(file, name, H5P_DEFAULT) <= 0) {
     if (required) bad_file(c, fmt::format("has no dataset {}", name));
     return {};
@@ -125,9 +125,8 @@ double initial_cell_value(const Case2D& c, const Grid2D& g, long i, long j) {
     case config::InitialKind::LateralHalf:
       return overlap(x0, x1, 0.0, c0 * l);
     case config::InitialKind::Patch: {
-      const double f =
-          overlap(x0, x1, p.x - 0.5 * p.width, p.x + 0.5 * p.width) *
-          overlap(y0, y1, p.y - 0.5 * p.height, p.y + 0.5 * p.height);
+      const double f = overlap(x0, x1, p.x - 0.5 * p.width, p.x + 0.5 * p.width) *
+                       overlap(y0, y1, p.y - 0.5 * p.height, p.y + 0.5 * p.height);
       return f * p.c + (1.0 - f) * c0;
     }
     case config::InitialKind::Profile:

@@ -235,9 +235,11 @@ CvodePetsc::CvodePetsc(const Transport2D& op, const DistributedGrid& grid, Vec c
   // vector. Modified Gram-Schmidt is the default: the solves are short (about 1.8 Krylov
   // iterations per Newton iteration), and with BDF order <= 2 the two measured the same on
   // 2 ranks (400 x 100, 0-10 s: 3575 vs 3677 steps, 5.4-6.8 s either way; docs/numerics2d.md).
-  check_flag(SUNLinSol_SPGMRSetGSType(m.LS.get(),
-                                      options.solver.gram_schmidt == GramSchmidt::Classical ? SUN_CLASSICAL_GS : SUN_MODIFIED_GS),
-             "SUNLinSol_SPGMRSetGSType");
+  check_flag(
+      SUNLinSol_SPGMRSetGSType(m.LS.get(), options.solver.gram_schmidt == GramSchmidt::Classical
+                                               ? SUN_CLASSICAL_GS
+                                               : SUN_MODIFIED_GS),
+      "SUNLinSol_SPGMRSetGSType");
   check_flag(CVodeSetLinearSolver(mem, m.LS.get(), nullptr), "CVodeSetLinearSolver");
   check_flag(CVodeSetEpsLin(mem, options.solver.eps_lin), "CVodeSetEpsLin");
   if (options.solver.precondition) {

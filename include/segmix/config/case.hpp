@@ -27,8 +27,8 @@ using physics::PressureMode;
 enum class InitialKind { Mixed, RisingTop, RisingBottom, Profile, Patch, LateralHalf };
 inline constexpr std::string_view kMixtureKindNames[] = {"size", "density"};
 inline constexpr std::string_view kPressureModeNames[] = {"mean", "local"};
-inline constexpr std::string_view kInitialKindNames[] = {
-    "mixed", "rising_top", "rising_bottom", "profile", "patch", "lateral_half"};
+inline constexpr std::string_view kInitialKindNames[] = {"mixed",   "rising_top", "rising_bottom",
+                                                         "profile", "patch",      "lateral_half"};
 
 std::string_view to_string(MixtureKind k);
 std::string_view to_string(PressureMode m);
@@ -67,9 +67,9 @@ struct FlowParams {
 /// [model]: closures of the continuum model.
 struct ModelParams {
   double C_D = physics::kDefaultDiffusionPrefactor;  // -, D = C_D gdot d_bar^2; default 0.042
-  PressureMode pressure = PressureMode::Mean;  // "mean" | "local"; default "mean"
-  std::optional<double> p_crit;                // Pa; absent = no cutoff
-  std::optional<double> p_crit_lithostatic;    // multiples of rho_B g h; absent = no cutoff
+  PressureMode pressure = PressureMode::Mean;        // "mean" | "local"; default "mean"
+  std::optional<double> p_crit;                      // Pa; absent = no cutoff
+  std::optional<double> p_crit_lithostatic;          // multiples of rho_B g h; absent = no cutoff
 };
 
 /// [numerics]: discretisation and tolerances.

@@ -54,7 +54,7 @@ struct KeySpec {
   double real_default = 0.0;
   long int_default = 0;
   bool bool_default = false;
-  std::string_view text_default{};                // String / Choice default
+  std::string_view text_default{};              // String / Choice default
   std::span<const std::string_view> choices{};  // accepted names of a Choice, in enum order
   Bounds bounds{};                              // checked by the readers (Real, Integer)
   std::string_view bounds_note{};  // why, appended to the message and the docs ("(units of d_bar)")

@@ -7,7 +7,8 @@
 // assembled 5-point matrix P = I - gamma J_1, J_1 the operator's approximate Jacobian (first-
 // order upwind advection, exact fitted-flux and diffusion derivatives): by default -ksp_type
 // preonly with PETSc's default PC (ILU(0) on one rank, block Jacobi/ILU(0) on several); any
-// -ksp_* / -pc_* option changes it (solver.precondition = false turns it off). Use a linear (fixed) preconditioner: an inner Krylov solve
+// -ksp_* / -pc_* option changes it (solver.precondition = false turns it off). Use a linear (fixed)
+// preconditioner: an inner Krylov solve
 // (-ksp_type gmres) makes it nonlinear, which SPGMR does not support; choose -ksp_rtol small or
 // keep preonly.
 
