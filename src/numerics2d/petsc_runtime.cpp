@@ -134,10 +134,11 @@ DistributedGrid::DistributedGrid(MPI_Comm comm, const Grid2D& grid, long stencil
                           nullptr, nullptr, nullptr, nullptr),
               "DMDAGetInfo");
   if (M != grid.nx || N != grid.ny) {  // e.g. -da_grid_x or -da_refine on the command line
-    throw PetscFailure(
-        fmt::format("PETSc options resized the grid to {} x {}; the case sets "
-                    "numerics.cells_x = {}, numerics.cells = {}",
-                    M, N, grid.nx, grid.ny));
+    // Bad input, not a PETSc failure: the grid is the case's (numerics.cells_x, cells).
+    throw config::InputError("command line", "PETSc options",
+                             fmt::format("resized the grid to {} x {}; the case sets "
+                                         "numerics.cells_x = {}, numerics.cells = {}",
+                                         M, N, grid.nx, grid.ny));
   }
   const PetscInt *lx = nullptr, *ly = nullptr;
   petsc_check(DMDAGetOwnershipRanges(dm_.get(), &lx, &ly, nullptr), "DMDAGetOwnershipRanges");

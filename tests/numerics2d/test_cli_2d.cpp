@@ -206,6 +206,12 @@ TEST(Cli2D, PetscOwnOptionsActAndPrintToStderr) {
             "segmix: error: command line: -options_file nowhere.opts: PETSc: Unable to open "
             "options file nowhere.opts\n");
 
+  const auto resized = run("run case.toml -da_grid_x 10", dir);  // the grid is the case's
+  EXPECT_EQ(resized.status, 2);
+  EXPECT_EQ(resized.err,
+            "segmix: error: command line: PETSc options: resized the grid to 10 x 12; the case "
+            "sets numerics.cells_x = 20, numerics.cells = 12\n");
+
   // Other subcommands take no PETSc options, and never read them as their own short options.
   const auto steady = run("steady -options_left", dir);
   EXPECT_EQ(steady.status, 2);

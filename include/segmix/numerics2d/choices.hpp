@@ -1,7 +1,7 @@
 #pragma once
-// The named choices of the 2D solver, parsed from strings by the case reader (STYLE: enums
-// from strings, never integers). Header-only and dependency-free so that config/case.hpp can
-// hold them without linking the 2D library.
+// The named choices of the 2D solver, parsed from strings through the 2D key table
+// (case_2d.cpp; enums from strings, never integers). Header-only and dependency-free: the
+// physics kernels (grid2d.hpp, limiter.hpp) use them without PETSc.
 
 #include <string_view>
 
