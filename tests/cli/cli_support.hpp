@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -29,7 +30,8 @@ inline std::string slurp(const std::filesystem::path& p) {
 inline std::filesystem::path scratch_dir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   auto dir = std::filesystem::temp_directory_path() /
-             (std::string("segmix_test_") + info->test_suite_name() + "_" + info->name());
+             (std::string("segmix_test_") + info->test_suite_name() + "_" + info->name() + "_" +
+              std::to_string(::getpid()));  // other checkouts may run the same test at once
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

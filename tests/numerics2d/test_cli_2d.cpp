@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -43,7 +44,9 @@ std::string slurp(const fs::path& p) {
 
 fs::path scratch() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  auto dir = fs::temp_directory_path() / (std::string("segmix_2d_cli_") + info->name());
+  // The pid: other checkouts may run the same test at once.
+  auto dir = fs::temp_directory_path() /
+             (std::string("segmix_2d_cli_") + info->name() + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
