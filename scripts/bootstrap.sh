@@ -14,6 +14,7 @@ packages=(
   python3-h5py python3-matplotlib
   paraview python3-paraview
   lammps
+  libhdf5-openmpi-dev help2man man-db clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

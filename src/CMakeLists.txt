@@ -31,9 +31,10 @@ target_include_directories(segmix_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(segmix_core PRIVATE ${SEGMIX_GENERATED_DIR})
-target_include_directories(segmix_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+# hdf5::hdf5 is the MPI build (see the top-level find), whose hdf5.h includes mpi.h: MPI::MPI_C.
 target_link_libraries(segmix_core
-  PUBLIC fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES}
+  PUBLIC fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+         hdf5::hdf5 MPI::MPI_C
          SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunlinsolband_shared
          SUNDIALS::sunmatrixband_shared
   PRIVATE $<BUILD_INTERFACE:segmix_warnings>)

@@ -42,3 +42,6 @@ add_subdirectory(compare)
 
 # Real clients (pvpython, h5py) open the outputs (labels "paraview" and "live").
 add_subdirectory(paraview)
+
+# The installed tree and the man pages (label "packaging").
+add_subdirectory(packaging)
