@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "segmix/config/input_error.hpp"
@@ -31,6 +32,24 @@ namespace {
                            fmt::format("{}: {}", c.velocity.file.string(), reason));
 }
 
+// Largest cell speed accepted: a face takes the mean of its two cells, 0.5 (a + b), which is
+// finite for any two values of at most half the largest double.
+constexpr double kMaxCellSpeed = 0.5 * std::numeric_limits<double>::max();  // m/s
+
+// Every value of a velocity file is finite and at most kMaxCellSpeed in magnitude.
+void check_cell_values(const config::Case& c, const char* name, const std::vector<double>& v,
+                       const Grid2D& g) {
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (!(std::fabs(v[k]) <= kMaxCellSpeed)) {
+      const long j = static_cast<long>(k) / g.nx, i = static_cast<long>(k) % g.nx;
+      bad_file(c, fmt::format("{}[{}, {}] = {} must be finite and at most {} m/s in magnitude "
+                              "(a face takes the mean of its two cells)",
+                              name, j, i, config::format_value(v[k]),
+                              config::format_value(kMaxCellSpeed)));
+    }
+  }
+}
+
 // CSV: ny rows (bottom row j = 0 first) of nx comma-separated u values; '#' lines are comments.
 std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
   std::ifstream in(c.velocity.file);
@@ -44,12 +63,16 @@ std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
     std::string cell;
     long cols = 0;
     while (std::getline(ss, cell, ',')) {
+      // The whole cell is the number (blanks around it allowed, e.g. the '\r' of CRLF files):
+      // "0&1" is not read as 0.
+      std::size_t used = 0;
       try {
-        std::size_t used = 0;
         u.push_back(std::stod(cell, &used));
       } catch (const std::exception&) {
-        bad_file(c, fmt::format("row {}: '{}' is not a number", rows + 1, cell));
+        used = 0;
       }
+      if (used == 0 || cell.find_first_not_of(" \t\r", used) != std::string::npos)
+        bad_file(c, fmt::format("row {}: '{}' is not a number", rows + 1, cell));
       ++cols;
     }
     if (cols != g.nx) {
@@ -61,6 +84,7 @@ std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
   if (rows != g.ny) {
     bad_file(c, fmt::format("has {} rows, the grid has numerics.cells = {}", rows, g.ny));
   }
+  check_cell_values(c, "u", u, g);
   return u;
 }
 
@@ -86,6 +110,7 @@ std::vector<double> read_h5_cells(const Case2D& c, const Grid2D& g, hid_t file, 
   if (H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) {
     bad_file(c, fmt::format("{} could not be read as doubles", name));
   }
+  check_cell_values(c, name, v, g);
   return v;
 }
 

@@ -6,6 +6,7 @@ add_executable(segmix_2d_tests
   test_convergence_2d.cpp
   test_driver_2d.cpp
   test_case_2d.cpp
+  test_velocity_file.cpp
 )
 target_link_libraries(segmix_2d_tests PRIVATE segmix_2d GTest::gtest segmix_warnings)
 gtest_discover_tests(segmix_2d_tests PROPERTIES LABELS "2d" DISCOVERY_TIMEOUT 60)
