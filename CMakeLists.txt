@@ -28,6 +28,7 @@ find_package(SUNDIALS 6 REQUIRED CONFIG)
 # that same build; with the serial one as well the process would load two HDF5 libraries.
 set(HDF5_PREFER_PARALLEL TRUE)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # segmix_compare's least squares
 find_package(fmt REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(tomlplusplus REQUIRED CONFIG)
