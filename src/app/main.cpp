@@ -10,6 +10,10 @@
 #include "segmix/cli/common.hpp"
 #include "segmix/io/schema.hpp"
 
+// An exception escaping here comes from building the option tables (a programming error, not
+// input: the subcommands map every failure to an exit status in cli::guarded); terminating with
+// its message is the right end.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 int main(int argc, char** argv) {
   CLI::App app{
       "segmix: predicts whether a bidisperse granular bed segregates or mixes under shear and "

@@ -178,7 +178,7 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
 // The plot is drawn by a Python script (matplotlib, h5py) from the comparison's HDF5 file.
 std::filesystem::path plot_script() {
   for (const std::filesystem::path dir : {SEGMIX_SCRIPT_DIR, SEGMIX_INSTALLED_SCRIPT_DIR}) {
-    const auto p = dir / "plot_compare.py";
+    auto p = dir / "plot_compare.py";
     if (std::filesystem::is_regular_file(p)) return p;
   }
   throw std::runtime_error("plot_compare.py not found (looked in " SEGMIX_SCRIPT_DIR

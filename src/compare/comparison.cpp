@@ -207,6 +207,7 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     plateau.push_back(block_average(window));
     for (std::size_t b = 0; b < bins; ++b) {
       std::vector<double> values;
+      values.reserve(rows.size());
       for (const std::size_t k : rows) values.push_back(r.c_at(k, b));
       bin_estimates[b].push_back(values.size() >= 2 ? block_average(values)
                                                     : Estimate{values[0], kNaN});

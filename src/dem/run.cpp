@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 
@@ -50,13 +51,14 @@ double seconds_since(Clock::time_point t0) {
 
 std::string hms(double s) {
   if (!(s >= 0.0) || s > 1e7) return "?";
-  const long t = static_cast<long>(s + 0.5);
+  const long t = std::lround(s);
   if (t >= 3600) return fmt::format("{}h{:02d}m", t / 3600, static_cast<int>(t % 3600 / 60));
   if (t >= 60) return fmt::format("{}m{:02d}s", t / 60, static_cast<int>(t % 60));
   return fmt::format("{}s", t);
 }
 
-void publish_results(const std::filesystem::path& path, const ShearCell& cell, RunInfo info) {
+void publish_results(const std::filesystem::path& path, const ShearCell& cell,
+                     const RunInfo& info) {
   io::AtomicOutput out(path);
   write_results_h5(out.temporary_path(), cell, cell.summary(), info);
   out.publish();
