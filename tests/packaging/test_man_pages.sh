@@ -14,7 +14,7 @@ mapfile -t subs < <("$exe" --help | awk '/^Subcommands:/ { on = 1; next } on && 
 main=$(render "$dir/segmix.1")
 grep -q "^NAME" <<< "$main" || { echo "segmix.1 does not render (no NAME section)"; fail=1; }
 for s in "${subs[@]}"; do
-  grep -qE "^ +$s +" <<< "$main" || { echo "segmix.1 does not name subcommand '$s'"; fail=1; }
+  grep -qE "^ +$s( |$)" <<< "$main" || { echo "segmix.1 does not name subcommand '$s'"; fail=1; }
   grep -q "segmix-$s(1)" <<< "$main" || { echo "segmix.1 SEE ALSO lacks segmix-$s(1)"; fail=1; }
   page="$dir/segmix-$s.1"
   [ -f "$page" ] || { echo "no man page $page"; fail=1; continue; }
