@@ -9,6 +9,7 @@
 
 #include "fuzz_support.hpp"
 #include "segmix/config/case.hpp"
+#include "segmix/numerics2d/case_2d.hpp"
 #include "segmix/numerics2d/continuum_2d.hpp"
 
 namespace segmix::fuzz {
@@ -16,12 +17,12 @@ namespace segmix::fuzz {
 // A 4 x 3 grid (cells_x x cells) keeps the seed files small; walled x exercises the wall faces.
 inline int fuzz_velocity_file(const std::uint8_t* data, std::size_t size, const std::string& ext) {
   const InputFile file(data, size, ext);
-  static const config::Case base = config::load_case(
+  static const numerics2d::Case2D base = numerics2d::load_case_2d(
       std::nullopt, std::vector<std::string>{
                         "numerics.dimension=2", "numerics.cells=3", "numerics.cells_x=4",
                         "flow.length=0.1", "numerics.x_boundary=walled", "velocity.kind=file",
                         "velocity.file=segmix-fuzz-velocity" + ext, "initial.kind=mixed"});
-  config::Case c = base;
+  numerics2d::Case2D c = base;
   c.velocity.file = file.path();
   const numerics2d::Grid2D grid = numerics2d::grid_of(c);
   try {

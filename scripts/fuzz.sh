@@ -56,7 +56,7 @@ for t in $targets; do
   case $t in *_csv) extra=(-dict=fuzz/csv.dict) ;; esac
   if [ "$t" = fuzz_velocity_h5 ]; then
     extra=(-detect_leaks=0)
-    asan="allocator_may_return_null=1${asan:+:$asan}"
+    asan="allocator_may_return_null=1:detect_leaks=0${asan:+:$asan}"
   fi
   # -timeout: an input taking longer than 10 s is a finding (readers are linear in their input).
   if ! ASAN_OPTIONS=$asan "$build/bin/segmix_$t" "${extra[@]}" -max_total_time="$seconds" \

@@ -142,8 +142,8 @@ TransientOutcome run_transient_case(const config::Case& c, std::vector<double> i
   TransientOutcome out;
   out.grid = op.grid();
   if (initial.size() != out.grid.cells) {
-    throw std::invalid_argument(fmt::format("initial profile has {} values for {} cells",
-                                            initial.size(), out.grid.cells));
+    throw std::invalid_argument(
+        fmt::format("initial profile has {} values for {} cells", initial.size(), out.grid.cells));
   }
   std::vector<double> state = std::move(initial);
   const double mass0 = total_amount(out.grid, state);

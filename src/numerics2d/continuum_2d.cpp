@@ -37,7 +37,7 @@ namespace {
 constexpr double kMaxCellSpeed = 0.5 * std::numeric_limits<double>::max();  // m/s
 
 // Every value of a velocity file is finite and at most kMaxCellSpeed in magnitude.
-void check_cell_values(const config::Case& c, const char* name, const std::vector<double>& v,
+void check_cell_values(const Case2D& c, const char* name, const std::vector<double>& v,
                        const Grid2D& g) {
   for (std::size_t k = 0; k < v.size(); ++k) {
     if (!(std::fabs(v[k]) <= kMaxCellSpeed)) {

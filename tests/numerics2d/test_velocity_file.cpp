@@ -25,7 +25,7 @@ using namespace segmix;
 namespace {
 
 // A 4 x 3 (cells_x x cells) walled grid, velocity.file replaced by `file`.
-config::Case case_reading(const std::filesystem::path& file) {
+numerics2d::Case2D case_reading(const std::filesystem::path& file) {
   auto c =
       test2d::make_case_2d({"numerics.cells=3", "numerics.cells_x=4", "numerics.x_boundary=walled",
                             "velocity.kind=file", "velocity.file=" + file.filename().string()});
