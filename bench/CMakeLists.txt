@@ -1,4 +1,4 @@
-# segmix-bench: the continuum solver's speed goals (issue 2, item 10), as benchmarks.
+# segmix-bench: the continuum solver's speed goals, as benchmarks.
 add_executable(segmix-bench segmix_bench.cpp)
 target_link_libraries(segmix-bench PRIVATE segmix_core benchmark::benchmark segmix_warnings)
 

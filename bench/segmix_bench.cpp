@@ -1,4 +1,4 @@
-// segmix-bench: the continuum solver's speed goals (issue 2, item 10), as benchmarks.
+// segmix-bench: the continuum solver's speed goals, as benchmarks.
 //
 // Default case (size mixture d = 2/4 mm, P = rho_B g h), N = 400 cells:
 //   BM_Steady400     Newton steady solve, goal < 0.2 ms;

@@ -31,7 +31,7 @@ def segmix(*args):
 
 
 def e1(yt, lam, c0):
-    """E1 in log form (MODEL.md section 3)."""
+    """E1 in log form (docs/model.md section 3)."""
     log_a = (1 / lam + math.log1p(-math.exp((c0 - 1) / lam))) - (
         c0 / lam + math.log1p(-math.exp(-c0 / lam)))
     x = yt / lam - log_a

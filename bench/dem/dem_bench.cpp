@@ -1,5 +1,5 @@
 // segmix-dem-bench: throughput of the DEM engine on the manuscript's standard shear cell
-// (issue 3, item 10). Not a timed test: run it by hand on a quiet machine.
+// Not a timed test: run it by hand on a quiet machine.
 //
 //   Standard cell: size mixture d = 2/4 mm (+-10 %), rho = 2500 kg/m^3, l = w = 35 mm,
 //   h = 25 mm (about 2,430 particles), P = rho_B g h, gdot = 5 1/s, the manuscript's contact

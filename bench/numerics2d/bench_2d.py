@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark of the 2D solver (issue 4, item 7): a 400 x 100 grid, 0-10 s, on 1 and 2 MPI ranks,
+"""Benchmark of the 2D solver: a 400 x 100 grid, 0-10 s, on 1 and 2 MPI ranks,
 with the PETSc-preconditioned SPGMR and without a preconditioner.
 
     dc/dt + div(u c) + d/dy[S gdot c (1 - c)] = div(D grad c),   u = (gdot y, 0)

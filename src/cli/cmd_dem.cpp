@@ -1,4 +1,4 @@
-// segmix dem: the companion discrete-element shear cell (issue 3; docs/dem.md).
+// segmix dem: the companion discrete-element shear cell (docs/dem.md).
 //
 //   segmix dem [CASE.toml] [--set K=V]... [-o FILE.h5] [--json] [--threads N]
 //              [--checkpoint FILE] [--restart FILE] [--quiet] [--dry-run]

@@ -110,7 +110,7 @@ double SteadyVariableS::phi(double y) const {
     return scale * p_.K / std::sqrt(P_bar) * (y - y_cut_);
   }
   auto P = [&](double yy) { return p_.P_top + p_.rho_B * p_.g * (p_.h - yy); };
-  // integral_{y_cut}^{y} P^{-1/2} = (2/(rho_B g)) (sqrt(P(y_cut)) - sqrt(P(y)))  (MODEL.md E2)
+  // integral_{y_cut}^{y} P^{-1/2} = (2/(rho_B g)) (sqrt(P(y_cut)) - sqrt(P(y)))  (docs/model.md E2)
   return scale * p_.K * 2.0 / (p_.rho_B * p_.g) * (std::sqrt(P(y_cut_)) - std::sqrt(P(y)));
 }
 

@@ -59,7 +59,7 @@ TEST_P(ShippedCase, ReproducesExpectedSummaryAndPhysics) {
     ASSERT_EQ(steady.status, 0) << steady.err;
     const double yR_f = nlohmann::json::parse(steady.out)["yR_final"];
     // Approach to the common steady state: within 1e-3 after 50 s (slowest mode e-folds in
-    // ~6.7 s at gdot = 25, MODEL.md E4; the end state does not remember the start).
+    // ~6.7 s at gdot = 25, docs/model.md E4; the end state does not remember the start).
     EXPECT_NEAR(got["yR_final"].get<double>(), yR_f, 1e-3);
     EXPECT_LT(std::fabs(got["yR_final"].get<double>()), 0.5);  // high overburden: mixed-ish
   }

@@ -1,5 +1,5 @@
 // End-to-end checks of the segmix executable:
-//  * bad input (issue 2, item 8): one message naming the file, the key and the reason, exit
+//  * bad input: one message naming the file, the key and the reason, exit
 //    status 2, and no output file created or left behind;
 //  * --json, -o (HDF5) and --csv outputs carry the documented fields and layouts;
 //  * a CVODE failure reports the time reached, exits 3, and leaves a valid HDF5 file with the

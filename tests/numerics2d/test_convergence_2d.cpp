@@ -110,7 +110,7 @@ struct Mms {
   double P(double y) const { return 1.0 + (h - y); }  // P_top = 1 Pa, rho_B g = 1 Pa/m
   double Sg(double y) const { return local ? K_p / std::sqrt(P(y)) : K; }
   double dSg(double y) const { return local ? 0.5 * K_p * std::pow(P(y), -1.5) : 0.0; }
-  // Phi(y) = (1/D) int_0^y S gdot dy' (MODEL.md E2), in closed form.
+  // Phi(y) = (1/D) int_0^y S gdot dy' (docs/model.md E2), in closed form.
   double Phi(double y) const {
     return local ? (K_p / D) * 2.0 * (std::sqrt(P(0.0)) - std::sqrt(P(y))) : K * y / D;
   }

@@ -1,4 +1,4 @@
-// Closures of MODEL.md section 2 against hand-computed values (python3, math module, recorded
+// Closures of docs/model.md section 2 against hand-computed values (python3, math module, recorded
 // in the comments), and the exact integral of S(y) used by the face Peclet numbers.
 //   S_size    = 0.26  d_S ln(d_L/d_S) sqrt(rho_bar g d_bar / P)
 //   S_density = 0.081 d_bar ln(rho_H/rho_L) sqrt(rho_bar g d_bar / P)

@@ -116,7 +116,7 @@ TEST(SteadyConvergence, E2LocalModeWithCutoffInsideTheBed) {
 }
 
 TEST(SteadyConvergence, SegregationIndexMatchesManuscriptScale) {
-  // MODEL.md section 4 sanity numbers: yR_f ~ 0.84 at P = rho_B g h, ~ 0.49 at 10 rho_B g h.
+  // docs/model.md section 4 sanity numbers: yR_f ~ 0.84 at P = rho_B g h, ~ 0.49 at 10 rho_B g h.
   const auto c1 = test_support::make_case({"numerics.cells=400"});
   const auto c10 =
       test_support::make_case({"numerics.cells=400", "flow.overburden_lithostatic=10"});

@@ -1,4 +1,4 @@
-// The exact solutions themselves (MODEL.md section 3), before anything is compared with them:
+// The exact solutions themselves (docs/model.md section 3), before anything is compared with them:
 // E1 holds the mean concentration and satisfies the zero-flux ODE lam c' = c (1 - c);
 // E1's log form survives lam = 0.002 (where e^{1/lam} overflows); E2 holds c0 with a cutoff.
 

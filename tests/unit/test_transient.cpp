@@ -75,8 +75,9 @@ TEST(TransientConvergence, E3Lambda005SecondOrderInSpace) {
   for (std::size_t k = 0; k < times.size(); ++k) {
     EXPECT_GT(test_support::fitted_order(n, err[k]), 1.9)
         << "t = " << times[k] << ::testing::PrintToString(err[k]);
-    // MODEL.md quotes ~5e-5 for "a 200-cell second-order scheme"; this flux gives 1.0e-4 at
-    // t = 1 in the max norm (reported in the notes; the order, the real check, is 2.0).
+    // docs/model.md section 3 quotes about 1e-4 for "a 200-cell second-order scheme"; this flux
+    // gives 1.0e-4 at t = 1 in the max norm (reported in the notes; the order, the real check,
+    // is 2.0).
     EXPECT_LT(err[k].back(), 1.5e-4) << "t = " << times[k];
   }
 }
@@ -122,7 +123,7 @@ TEST(TransientConvergence, E4PureDiffusionDecayRate) {
     const double rate_exact = -std::log(exact::diffusion_mode_decay(c.diffusivity(), h, 1, t)) / t;
     n.push_back(static_cast<double>(cells));
     err.push_back(std::fabs(rate_num - rate_exact) / rate_exact);
-    // Seed numbers: first-mode e-folding time h^2/(D pi^2) ~ 6.7 s at gdot = 25 (MODEL.md E4).
+    // Seed numbers: first-mode e-folding time h^2/(D pi^2) ~ 6.7 s at gdot = 25 (docs/model.md E4).
     EXPECT_NEAR(1.0 / rate_exact, 6.70, 0.01);
   }
   EXPECT_LT(err.back(), 1e-4);

@@ -34,7 +34,7 @@ std::string_view to_string(MixtureKind k);
 std::string_view to_string(PressureMode m);
 std::string_view to_string(InitialKind k);
 
-/// [mixture]: a bidisperse equal-volume mixture (MODEL.md section 1).
+/// [mixture]: a bidisperse equal-volume mixture (docs/model.md section 1).
 struct MixtureParams {
   MixtureKind kind = MixtureKind::Size;  // "size" | "density" (required)
   // size mixtures
@@ -45,7 +45,8 @@ struct MixtureParams {
   double d = 0.0;      // m, particle diameter (required for density)
   double rho_L = 0.0;  // kg/m^3, light-particle density (required for density)
   double rho_H = 0.0;  // kg/m^3, heavy-particle density, > rho_L (required for density)
-  double phi = 0.6;    // -, solid fraction, in (0, 1); default 0.6 (MODEL.md: not in the paper)
+  double phi =
+      0.6;  // -, solid fraction, in (0, 1); default 0.6 (docs/model.md section 1: not in the paper)
 
   double d_bar() const;                             // m: (d_S + d_L)/2 or d
   double rho_bar() const;                           // kg/m^3: rho or (rho_L + rho_H)/2

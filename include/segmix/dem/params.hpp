@@ -24,7 +24,7 @@
 
 namespace segmix::dem {
 
-/// Default stabilising gain k_A (dimensionless, MODEL.md section 6). Chosen by measurement
+/// Default stabilising gain k_A (dimensionless, docs/model.md section 6). Chosen by measurement
 /// (docs/dem.md "Choice of the stabilising gain"): it keeps the time-averaged u_x(y) within 5 %
 /// of gdot y over the interior of the standard cell.
 inline constexpr double kDefaultStabilisingGain = 2.0;

@@ -50,7 +50,7 @@ std::vector<double> rising_bottom_profile(const Grid1D& grid, double c0);
 
 /// Depth-integrated quantities.
 double total_amount(const Grid1D& grid, std::span<const double> c);  // m, integral of c dy
-/// yR = (yR_bar - h/2)/(h/4), yR_bar = integral y c dy / integral c dy (MODEL.md section 4).
+/// yR = (yR_bar - h/2)/(h/4), yR_bar = integral y c dy / integral c dy (docs/model.md section 4).
 double segregation_index(const Grid1D& grid, std::span<const double> c);
 
 }  // namespace segmix::numerics

@@ -9,7 +9,7 @@ namespace segmix::numerics2d {
 
 /// How the streamwise ends x = 0, l behave.
 enum class XBoundary {
-  Periodic,  // c(x + l, y) = c(x, y): the shear cell of MODEL.md
+  Periodic,  // c(x + l, y) = c(x, y): the shear cell of docs/model.md
   Walled,    // zero total normal flux at x = 0 and x = l (a closed box)
 };
 

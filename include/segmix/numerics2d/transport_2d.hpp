@@ -1,5 +1,6 @@
 #pragma once
-// Semi-discrete finite-volume operator of the 2D transport equation (MODEL.md eq. 3)
+// Semi-discrete finite-volume operator of the 2D transport equation (docs/model.md section 2, eq.
+// 3)
 //
 //   dc/dt + div(u c) + d/dy[S(y) gdot c (1 - c)] = div(D grad c),   0 < x < l, 0 < y < h,
 //   zero total normal flux at y = 0, h (and at x = 0, l when x is walled), periodic in x else,
@@ -92,7 +93,7 @@ struct Moments {
 };
 Moments moments(const Grid2D& grid, const double* c_owned, const Box& owned);
 
-/// yR = (yR_bar - h/2) / (h/4) with yR_bar = int y c dA / int c dA (MODEL.md section 4).
+/// yR = (yR_bar - h/2) / (h/4) with yR_bar = int y c dA / int c dA (docs/model.md section 4).
 /// An empty bed (sum_c <= 0) reads 0.
 inline double segregation_index(double sum_c, double sum_yc, double h) {
   return sum_c > 0.0 ? physics::segregation_index({sum_c, sum_yc}, h) : 0.0;

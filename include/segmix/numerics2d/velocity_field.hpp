@@ -7,7 +7,7 @@
 //   u_face = (psi(x_i, y_{j+1/2}) - psi(x_i, y_{j-1/2})) / dy,
 // so the discrete divergence of every cell is zero to round-off (a uniform c stays uniform and
 // the limited advection keeps c in [0, 1]).
-//   simple_shear: psi = gdot y^2 / 2                       u = gdot y, v = 0     (MODEL.md)
+//   simple_shear: psi = gdot y^2 / 2                       u = gdot y, v = 0     (docs/model.md)
 //   uniform:      psi = U y                               u = U,      v = 0
 //   cellular:     psi = U (h/pi) sin(2 pi x/l) sin(pi y/h)  u = U sin(2 pi x/l) cos(pi y/h),
 //                                                         v = -2 U (h/l) cos(2 pi x/l) sin(pi y/h)

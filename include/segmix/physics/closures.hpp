@@ -1,5 +1,5 @@
 #pragma once
-// Pointwise physics closures of the segregation-diffusion model (MODEL.md sections 1-2).
+// Pointwise physics closures of the segregation-diffusion model (docs/model.md sections 1-2).
 //
 // All functions take and return SI units and plain scalars so that they can be unit-tested
 // alone and reused by the 1D solver, the 2D solver, the exact solutions and the DEM.

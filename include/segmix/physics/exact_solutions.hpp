@@ -1,7 +1,7 @@
 #pragma once
-// Exact solutions of the 1D segregation-diffusion equation (MODEL.md section 3), used by the
-// tests and by the CLI's analytic comparison. Written from MODEL.md's formulas independently of
-// the solver's discretisation (they share no code with numerics/, only the pointwise logistic).
+// Exact solutions of the 1D segregation-diffusion equation (docs/model.md section 3), used by the
+// tests and by the CLI's analytic comparison. Written from docs/model.md's formulas independently
+// of the solver's discretisation (they share no code with numerics/, only the pointwise logistic).
 //
 // Nondimensional form: yt = y/h, tt = t S gdot / h, lam = C_D d_bar^2 / (S h):
 //   c_t + d/dyt[c (1 - c)] = lam c_yt yt,   zero total flux at yt = 0, 1.
@@ -19,7 +19,7 @@ class SteadyConstantS {
   SteadyConstantS(double lam, double c0);
   double c(double yt) const;
   double log_A() const { return log_A_; }
-  /// yR of this profile (MODEL.md section 4), by 16-point Gauss-Legendre on 256 panels.
+  /// yR of this profile (docs/model.md section 4), by 16-point Gauss-Legendre on 256 panels.
   double segregation_index() const;
 
  private:
