@@ -17,6 +17,7 @@ add_library(segmix_dem
   run.cpp
   export_lammps.cpp
   detail/team.cpp
+  detail/pair_forces_avx512.cpp
 )
 add_library(segmix::dem ALIAS segmix_dem)
 # Installed as segmix::dem, the same name as the in-tree alias.
@@ -32,6 +33,12 @@ target_link_libraries(segmix_dem
 # bitwise thread-count independence and restart equality rely on strict IEEE arithmetic).
 target_compile_options(segmix_dem PRIVATE $<$<CONFIG:Release>:-O3>
                        $<$<BOOL:${SEGMIX_DEM_NATIVE}>:-march=native>)
+
+# GCC 12's own AVX-512 intrinsics (_mm512_sqrt_pd and others start from _mm512_undefined_pd, a
+# self-initialised variable) trip -Wmaybe-uninitialized once inlined; nothing of ours, and a
+# pragma does not reach the header's inlined code.
+set_source_files_properties(detail/pair_forces_avx512.cpp PROPERTIES
+                            COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")
 
 install(TARGETS segmix_dem EXPORT segmixTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

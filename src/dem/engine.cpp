@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "detail/team.hpp"
@@ -27,6 +28,9 @@ Engine::Engine(EngineParams params, Particles particles, TopWall wall)
   if (!(params_.dt > 0.0)) throw std::invalid_argument("dem::Engine: dt must be > 0");
   if (!(params_.skin > 0.0)) throw std::invalid_argument("dem::Engine: skin must be > 0");
   if (params_.threads < 1) params_.threads = 1;
+  pair_kernel_ = resolve(params_.pair_kernel);
+  if (pair_kernel_ == PairKernel::avx512 && !avx512_available())
+    throw std::invalid_argument("dem::Engine: the AVX-512 pair kernel needs a CPU with AVX-512");
 }
 
 void Engine::set_threads(int threads) {
@@ -67,7 +71,7 @@ void Engine::run(std::int64_t n) {
     if (need_rebuild_) rebuild();
     const NeighbourList& nl = neighbours_.list();
     if (nl.rev_offset.size() != p_.size() + 1 || nl.rev_entry.size() != nl.neighbour.size() ||
-        wall_springs_.size() != p_.size())
+        nl.owner.size() != nl.neighbour.size() || wall_springs_.size() != p_.size())
       rebuild_reverse_index();
     scheduler_.team(static_cast<std::int64_t>(p_.size()));
     std::int64_t len = n;
@@ -81,7 +85,7 @@ void Engine::run(std::int64_t n) {
 }
 
 void Engine::pass_a(int, std::int64_t begin, std::int64_t end) {
-  pair_forces(coef_, params_.dt, box_, p_, neighbours_.list(), begin, end);
+  pair_forces(pair_kernel_, coef_, params_.dt, box_, p_, neighbours_.list(), begin, end);
 }
 
 void Engine::before_pass_b(int t, ExactSum previous_total) {
@@ -128,8 +132,35 @@ std::int64_t Engine::run_region(std::int64_t max_steps) {
 
 // ---- forces and integration ----------------------------------------------------------------
 
-void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const TopWall& wall,
-                                  PassReport& out) {
+namespace {
+// Short vectors (GCC vector extensions) for the per-particle sums of pass B: plain SSE2 code in
+// the default build, one instruction each where the AVX-512 clone runs (SEGMIX_CLONES).
+typedef double V4 __attribute__((vector_size(32)));
+typedef double V2 __attribute__((vector_size(16)));
+static_assert(sizeof(PairForce) == 6 * sizeof(double), "PairForce is force.xyz, arm.xyz");
+// acc4 += s * (e[0..3]), acc2 += e[4..5]: one PairForce (memcpy: unaligned, no aliasing
+// questions); by reference, so that no vector crosses a function boundary.
+inline void add_pair(V4& acc4, V2& acc2, const double* e, const V4& s) {
+  V4 v4;
+  V2 v2;
+  std::memcpy(&v4, e, sizeof v4);
+  std::memcpy(&v2, e + 4, sizeof v2);
+  acc4 += s * v4;
+  acc2 += v2;
+}
+}  // namespace
+
+// Pass B is compiled twice, for the baseline x86-64 and for AVX-512 (no FMA, so the arithmetic
+// is the same IEEE operations in both: only the sums above use wider registers), and the
+// loader picks the clone for the CPU.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SEGMIX_CLONES __attribute__((target_clones("avx512f", "default")))
+#else
+#define SEGMIX_CLONES
+#endif
+
+SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end,
+                                                const TopWall& wall, PassReport& out) {
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
   const double g = params_.gravity;
@@ -182,18 +213,24 @@ void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end, const To
   for (std::int64_t i = begin; i < end; ++i) {
     const double ri = R[i], mi = M[i];
     const double yi = Y[i];
-    Vec3 f{0.0, 0.0, 0.0};
-    Vec3 arm{0.0, 0.0, 0.0};  // sum of n x F_t with i's orientation; torque = -r_i arm
+    // The sums of F and of n x F_t (arm; torque = -r_i arm) over i's entries, the six
+    // components side by side in two short vectors (F, arm_x | arm_y, arm_z): the same additions
+    // in the same order as one component at a time, so bitwise the same sums in fewer
+    // instructions.
+    V4 fa4{0.0, 0.0, 0.0, 0.0};
+    V2 fa2{0.0, 0.0};
+    const V4 keep{1.0, 1.0, 1.0, 1.0};
     for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
-      f += PF[k].force;
-      arm += PF[k].arm;
+      add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[k]), keep);
     }
+    // i is the j of these entries: force -F (x - y is x + (-y) exactly), and n x F_t is
+    // unchanged under n -> -n, F_t -> -F_t
+    const V4 flip{-1.0, -1.0, -1.0, 1.0};
     for (std::int64_t q = ROFF[i]; q < ROFF[i + 1]; ++q) {
-      // i is the j of entry k: force -F, and n x F_t is unchanged under n -> -n, F_t -> -F_t
-      const PairForce& pf = PF[RENT[q]];
-      f -= pf.force;
-      arm += pf.arm;
+      add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[RENT[q]]), flip);
     }
+    Vec3 f{fa4[0], fa4[1], fa4[2]};
+    const Vec3 arm{fa4[3], fa2[0], fa2[1]};
     Vec3 t = (-ri) * arm;
     f.y -= mi * g;
     const Vec3 vi{VX[i], VY[i], VZ[i]};

@@ -10,12 +10,35 @@
 // no write conflicts; the sums per particle are pass B's (engine.cpp).
 #include "segmix/dem/forces.hpp"
 
+#include "detail/pair_force_passes.hpp"
 #include "segmix/dem/engine.hpp"
 
 namespace segmix::dem {
 
-void pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& periodic_box,
-                 const Particles& p, NeighbourList& list, std::int64_t begin, std::int64_t end) {
+bool avx512_available() {
+  static const bool available = detail::avx512_pair_forces_available();
+  return available;
+}
+
+PairKernel resolve(PairKernel k) {
+  if (k != PairKernel::automatic) return k;
+  return avx512_available() ? PairKernel::avx512 : PairKernel::scalar;
+}
+
+void pair_forces(PairKernel kernel, const ContactCoefficients& c, double dt,
+                 const PeriodicBox& periodic_box, const Particles& p, NeighbourList& list,
+                 std::int64_t begin, std::int64_t end) {
+  if (kernel == PairKernel::avx512)
+    detail::avx512_pair_forces(c, dt, periodic_box, p, list, begin, end);
+  else
+    detail::scalar_pair_forces(c, dt, periodic_box, p, list, begin, end);
+}
+
+namespace detail {
+
+void scalar_pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& periodic_box,
+                        const Particles& p, NeighbourList& list, std::int64_t begin,
+                        std::int64_t end) {
   const PeriodicBox box = periodic_box;  // a local copy stays in registers through the loop
   const double* __restrict X = p.x.data();
   const double* __restrict Y = p.y.data();
@@ -53,5 +76,7 @@ void pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& per
     }
   }
 }
+
+}  // namespace detail
 
 }  // namespace segmix::dem

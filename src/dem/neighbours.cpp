@@ -42,6 +42,10 @@ void Neighbours::index_reverse(std::size_t n) {
     list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] =
         static_cast<std::int64_t>(k);
   list_.pair.resize(m);
+  list_.owner.resize(m);
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(list_.owner.begin() + list_.offset[i], list_.owner.begin() + list_.offset[i + 1],
+              static_cast<std::int32_t>(i));
 }
 
 void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
@@ -181,7 +185,8 @@ std::size_t Neighbours::memory_bytes() const {
     return l.offset.capacity() * sizeof(std::int64_t) +
            l.neighbour.capacity() * sizeof(std::int32_t) + l.spring.capacity() * sizeof(Vec3) +
            l.rev_offset.capacity() * sizeof(std::int64_t) +
-           l.rev_entry.capacity() * sizeof(std::int64_t) + l.pair.capacity() * sizeof(PairForce);
+           l.rev_entry.capacity() * sizeof(std::int64_t) + l.pair.capacity() * sizeof(PairForce) +
+           l.owner.capacity() * sizeof(std::int32_t);
   };
   return bytes(list_) + bytes(old_list_) + scratch_rev_.capacity() * sizeof(std::int64_t) +
          (tmp_neigh_.capacity() + tmp_count_.capacity() + cell_of_.capacity() +

@@ -38,6 +38,12 @@ const KeySpec kDemKeys[] = {
      .bounds = config::interval(0, true, 1024, true),
      .bounds_note = "(0 = all cores)",
      .help = "worker threads of the time step (`--threads` overrides)"},
+    {.name = "dem.pair_kernel",
+     .type = Choice,
+     .text_default = kPairKernelNames[static_cast<int>(kDem.pair_kernel)],
+     .choices = kPairKernelNames,
+     .help = "pair-force kernel: `auto` (AVX-512 where the CPU has it), `scalar` or `avx512`; "
+             "the same physics, not the same bits (docs/dem.md section 7)"},
     {.name = "dem.collision_time",
      .unit = "s",
      .real_default = kDem.law.collision_time,
@@ -147,6 +153,11 @@ DemParams parse_dem_params(config::CaseReader& r) {
   if (auto p = config::read_optional_real(r, t["dem.polydispersity"])) d.polydispersity = *p;
   d.gain = config::read_real(r, t["dem.gain"]);
   d.threads = static_cast<int>(config::read_int(r, t["dem.threads"]));
+  d.pair_kernel = config::read_enum<PairKernel>(r, t["dem.pair_kernel"]);
+  if (d.pair_kernel == PairKernel::avx512 && !avx512_available())
+    r.fail("dem.pair_kernel",
+           "is \"avx512\", but this CPU has no AVX-512 (use \"auto\" or "
+           "\"scalar\")");
   d.law.collision_time = config::read_real(r, t["dem.collision_time"]);
   d.law.restitution = config::read_real(r, t["dem.restitution"]);
   d.law.friction = config::read_real(r, t["dem.friction"]);

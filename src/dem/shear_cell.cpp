@@ -45,6 +45,7 @@ EngineParams engine_params(const config::Case& c, const DemParams& d) {
   e.threads = d.threads > 0 ? d.threads
                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   e.max_overlap = d.max_overlap;
+  e.pair_kernel = d.pair_kernel;
   return e;
 }
 

@@ -123,6 +123,13 @@ TEST(DemShearCell, VelocityProfileIsComparedAtTheParticlesMeanHeight) {
 TEST(DemTimeStepStudy, ShearedBedTrajectoriesConvergeAtFirstOrder) {
   auto [c, d] = load(kSmallCell,
                      {"run.t_end=0.005", "run.output_interval=0.005", "dem.settle_tolerance=1e-4"});
+  // The eight states come from the scalar pair kernel, so that they are the same sample on every
+  // machine; the levels run the default kernel (AVX-512 where the CPU has it). The sample
+  // matters: the observed order is a statistic over a few contact events, and another
+  // realisation of the sheared bed (the same pre-shear in the AVX-512 kernel, whose roundings
+  // differ) gave 5.07e-8, 2.07e-8, 1.49e-8 m, order 0.88; from the scalar states the two kernels
+  // give the same differences to four digits (4.09e-8, 2.02e-8, 1.04e-8 m, order 0.986).
+  d.pair_kernel = dem::PairKernel::scalar;
   dem::ShearCell cell(c, d);
   while (!cell.done()) cell.step();
   const std::vector<double> levels{20.0, 40.0, 80.0, 160.0};
@@ -140,6 +147,7 @@ TEST(DemTimeStepStudy, ShearedBedTrajectoriesConvergeAtFirstOrder) {
       dem::EngineParams prm = sheared.params();
       prm.dt = tc / levels[lv];
       prm.threads = 1;
+      prm.pair_kernel = dem::PairKernel::automatic;
       dem::Engine e(prm, sheared.particles(), sheared.top_wall());
       e.stabiliser() = sheared.stabiliser();
       e.run(static_cast<std::int64_t>(std::llround(horizon / prm.dt)));

@@ -59,6 +59,7 @@ struct EngineParams {
   int threads = 1;            // -, worker threads >= 1; default 1
   double max_overlap = 0.2;   // -, instability limit on delta / min(r_i, r_j); default 0.2
   long check_interval = 500;  // steps between instability checks; default 500
+  PairKernel pair_kernel = PairKernel::automatic;  // pass A's implementation; default automatic
 };
 
 class Engine : private StepPasses {
@@ -128,6 +129,7 @@ class Engine : private StepPasses {
  private:
   EngineParams params_;
   ContactCoefficients coef_;
+  PairKernel pair_kernel_ = PairKernel::scalar;  // params_.pair_kernel resolved for this CPU
   Particles p_;
   TopWall wall_;
   Stabiliser stab_;

@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 #include "segmix/dem/contact_kernels.hpp"
@@ -84,10 +85,23 @@ struct PairForce {
   Vec3 arm;    // N, n x F_t: the torque on i is -r_i arm, on j -r_j arm
 };
 
+/// Implementation of pass A (the key dem.pair_kernel, docs/dem.md section 7): `automatic`
+/// takes AVX-512 where the CPU has it, else scalar. The two give the same physics but not the
+/// same bits (fused multiply-adds): each is bitwise reproducible on its own.
+enum class PairKernel { automatic, scalar, avx512 };
+inline constexpr std::string_view kPairKernelNames[] = {"auto", "scalar", "avx512"};
+
+/// True when this CPU can run PairKernel::avx512 (AVX-512 F, DQ, VL and FMA).
+bool avx512_available();
+
+/// The kernel `k` resolves to on this CPU (automatic -> avx512 or scalar).
+PairKernel resolve(PairKernel k);
+
 /// Pass A over the rows [begin, end) of the half list: each entry's contact force at the current
 /// positions and velocities, stored in list.pair, with its tangential spring advanced by dt
 /// (zeroed once the pair has separated).
-void pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& box,
+/// `kernel` is scalar or avx512 (resolved), the latter only where avx512_available().
+void pair_forces(PairKernel kernel, const ContactCoefficients& c, double dt, const PeriodicBox& box,
                  const Particles& p, NeighbourList& list, std::int64_t begin, std::int64_t end);
 
 /// The contact of particle i (radius ri, mass mi, velocity vi, spin wi) with a flat wall of

@@ -84,6 +84,7 @@ struct NeighbourList {
   std::vector<std::int64_t> rev_offset;  // size N+1
   std::vector<std::int64_t> rev_entry;   // entries k with neighbour[k] == j, by j
   std::vector<PairForce> pair;           // per entry, the pair force of the current step
+  std::vector<std::int32_t> owner;       // per entry, its row i (for passes over flat entries)
 };
 
 /// The Verlet list of a particle set and its rebuild (re-sort by cell, candidate search,

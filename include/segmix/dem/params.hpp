@@ -21,6 +21,7 @@
 #include "segmix/config/case_reader.hpp"
 #include "segmix/config/key_table.hpp"
 #include "segmix/dem/contact_kernels.hpp"
+#include "segmix/dem/forces.hpp"
 
 namespace segmix::dem {
 
@@ -35,24 +36,25 @@ struct DemParams {
                                           //    0.1 for size, 0.2 for density mixtures (see below)
   double gain = kDefaultStabilisingGain;  // -, stabilising gain k_A >= 0; default above
   int threads = 0;                        // -, worker threads; 0 = all cores; default 0
-  ContactLaw law;                         // collision_time (s), restitution (-), friction (-)
-  double timestep_fraction = 40.0;        // -, dt = t_c / timestep_fraction; default 40
-  double skin = 0.1;                      // -, Verlet skin in units of d_bar; default 0.1
-  double bin_width = 0.0;                 // m, profile bin width; 0 = d_bar/2; default 0
-  double sample_interval = 0.01;          // s, interval of MSD/yR/profile samples; default 0.01
-  double checkpoint_interval = 0.5;       // s of simulated time between checkpoints; default 0.5
-  std::string checkpoint;                 // path; "" = "<-o>.ckpt" when -o is given, else none
-  double snapshot_interval = 0.0;         // s between VTP snapshots; 0 = none; default 0
-  std::string snapshot_prefix;            // path prefix of snapshots; default "<-o stem>_snap"
-  double fill_fraction = 0.3;             // -, solid fraction of the random insertion; default 0.3
-  double settle_tolerance = 1e-6;         // -, settled when KE per particle < tol * m g d_bar
-  double settle_max_time = 3.0;           // s, settling longer than this is an error; default 3
-  double max_overlap = 0.2;               // -, instability when delta > this * smaller radius
-  double fit_start = 0.1;                 // s after shear start, D_z fit window; default 0.1
-  double fit_end = 3.0;                   // s after shear start, D_z fit window; default 3
-  std::string type_map;                   // -, "TYPE=SPECIES,..." (ranges "1-16=0"): species of
-                                          //    another engine's atom types, for reading its
-                                          //    dumps back (docs/scale.md); "" = none; default ""
+  PairKernel pair_kernel = PairKernel::automatic;  // pass A's implementation; default auto
+  ContactLaw law;                    // collision_time (s), restitution (-), friction (-)
+  double timestep_fraction = 40.0;   // -, dt = t_c / timestep_fraction; default 40
+  double skin = 0.1;                 // -, Verlet skin in units of d_bar; default 0.1
+  double bin_width = 0.0;            // m, profile bin width; 0 = d_bar/2; default 0
+  double sample_interval = 0.01;     // s, interval of MSD/yR/profile samples; default 0.01
+  double checkpoint_interval = 0.5;  // s of simulated time between checkpoints; default 0.5
+  std::string checkpoint;            // path; "" = "<-o>.ckpt" when -o is given, else none
+  double snapshot_interval = 0.0;    // s between VTP snapshots; 0 = none; default 0
+  std::string snapshot_prefix;       // path prefix of snapshots; default "<-o stem>_snap"
+  double fill_fraction = 0.3;        // -, solid fraction of the random insertion; default 0.3
+  double settle_tolerance = 1e-6;    // -, settled when KE per particle < tol * m g d_bar
+  double settle_max_time = 3.0;      // s, settling longer than this is an error; default 3
+  double max_overlap = 0.2;          // -, instability when delta > this * smaller radius
+  double fit_start = 0.1;            // s after shear start, D_z fit window; default 0.1
+  double fit_end = 3.0;              // s after shear start, D_z fit window; default 3
+  std::string type_map;              // -, "TYPE=SPECIES,..." (ranges "1-16=0"): species of
+                                     //    another engine's atom types, for reading its
+                                     //    dumps back (docs/scale.md); "" = none; default ""
 
   /// The effective polydispersity for a mixture kind (default 0.1 size, 0.2 density).
   double effective_polydispersity(config::MixtureKind k) const {

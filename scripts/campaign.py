@@ -1,0 +1,173 @@
+#!/usr/bin/python3
+"""The reference DEM campaign (docs/validation.md section 3): run every entry of a manifest
+with segmix's DEM until its own yR(t) has relaxed for at least five relaxation times, with
+checkpoints, resumable after any interruption.
+
+    scripts/campaign.py [--manifest dem_reference/campaign/runs.toml] [--segmix build/bin/segmix]
+                        [--only NAME,...] [--threads 1] [--dry-run]
+
+For each run not yet complete:
+  1. `segmix dem CASE --set ... --set run.t_end=T -o WIP/NAME.h5 --checkpoint WIP/NAME.ckpt`
+     (with `--restart WIP/NAME.ckpt` when a checkpoint exists); the first T is the manifest's
+     `t_first`;
+  2. `segmix compare CASE --set ... --dem WIP/NAME.h5 --window T/2:T --json` gives the DEM's
+     fitted relaxation time tau of yR(t) = a + (b - a) exp(-t/tau);
+  3. while T < 5 tau (plus the margin of `min_tau`), T = max(1.25 T, 6 tau) rounded up to the
+     output interval, and the run continues from its checkpoint;
+  4. the finished HDF5 moves to dem_reference/campaign/NAME.h5 with NAME.json beside it: the
+     case, the overrides, every command run, the commit, the seed, the wall time, the
+     particle-steps per second, tau and the relaxation times covered.
+WIP (dem_reference/wip/NAME/) keeps the checkpoint and the partial output of an unfinished
+run; commit it before a session ends so that the next one resumes from it.
+SIGTERM or SIGINT: forwarded to segmix, which checkpoints and exits 143; the driver then stops.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+stop_requested = False
+child = None
+
+
+def on_signal(signum, _frame):
+    global stop_requested
+    stop_requested = True
+    if child is not None and child.poll() is None:
+        child.send_signal(signum)
+
+
+def segmix_commit(segmix):
+    """The commit segmix was built from, as its --version says (the binary may be older than
+    the working tree: copy it aside for a long campaign)."""
+    out = subprocess.run([str(segmix), "--version"], capture_output=True, text=True).stdout
+    m = re.search(r"\(commit ([0-9a-f]+(?:-dirty)?)\)", out)
+    return m.group(1) if m else "unknown"
+
+
+def run_logged(cmd, log):
+    """Run cmd with stdout captured, stderr appended to log; returns (status, stdout)."""
+    global child
+    with open(log, "a") as err:
+        err.write(f"\n$ {' '.join(cmd)}\n")
+        err.flush()
+        child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True,
+                                 preexec_fn=lambda: os.nice(19))
+        out, _ = child.communicate()
+        status = child.returncode
+        child = None
+    return status, out
+
+
+def round_up(t, step):
+    return math.ceil(t / step - 1e-9) * step
+
+
+def campaign_run(name, spec, defaults, args, out_dir, wip_root):
+    case = ROOT / spec["case"]
+    sets = [f"{k}={v}" for k, v in {**defaults.get("set", {}), **spec.get("set", {})}.items()]
+    set_args = [a for s in sets for a in ("--set", s)]
+    interval = float(spec.get("output_interval", defaults.get("output_interval", 0.5)))
+    wip = wip_root / name
+    wip.mkdir(parents=True, exist_ok=True)
+    h5, ckpt, log, state_file = wip / f"{name}.h5", wip / f"{name}.ckpt", wip / "log.txt", wip / "state.json"
+    state = json.loads(state_file.read_text()) if state_file.exists() else {
+        "t_end": float(spec.get("t_first", defaults.get("t_first", 10.0))), "segments": []}
+    while not stop_requested:
+        t_end = state["t_end"]
+        cmd = [args.segmix_name, "dem", str(case.relative_to(ROOT)), *set_args,
+               "--set", f"run.t_end={t_end:g}", "--set", f"run.output_interval={interval:g}",
+               "-o", str(h5.relative_to(ROOT)), "--checkpoint", str(ckpt.relative_to(ROOT)),
+               "--threads", str(args.threads), "--json", "--quiet"]
+        if ckpt.exists():
+            cmd += ["--restart", str(ckpt.relative_to(ROOT))]
+        if args.dry_run:
+            print(" ".join(cmd))
+            return
+        print(f"[{time.strftime('%H:%M:%S')}] {name}: shearing to t = {t_end:g} s", flush=True)
+        t0 = time.time()
+        status, out = run_logged([str(args.segmix)] + cmd[1:], log)
+        wall = time.time() - t0
+        if status != 0:
+            print(f"{name}: segmix dem exit {status} after {wall:.0f} s (log {log})", flush=True)
+            if status in (130, 143):
+                state["segments"].append({"command": " ".join(cmd), "wall_s": wall,
+                                          "interrupted": True, "commit": segmix_commit(args.segmix)})
+                state_file.write_text(json.dumps(state, indent=1))
+            return
+        summary = json.loads(out)
+        state["segments"].append({"command": " ".join(cmd), "wall_s": wall, "commit": segmix_commit(args.segmix),
+                                  "particle_steps_per_s": summary.get("particle_steps_per_s"),
+                                  "particles": summary.get("particles")})
+        state["summary"] = summary
+        state_file.write_text(json.dumps(state, indent=1))
+        # The DEM's own relaxation time, fitted by segmix compare over the whole series.
+        ccmd = [args.segmix_name, "compare", str(case.relative_to(ROOT)), *set_args, "--dem",
+                str(h5.relative_to(ROOT)), "--window", f"{t_end / 2:g}:{t_end:g}", "--json"]
+        status, out = run_logged([str(args.segmix)] + ccmd[1:], log)
+        if status != 0:
+            print(f"{name}: segmix compare exit {status} (log {log})", flush=True)
+            return
+        dem = json.loads(out)["dem"]
+        tau, covered = dem["tau"], dem["relaxation_times_run"]
+        state["tau"], state["relaxation_times_run"] = tau, covered
+        print(f"  tau = {tau:.3g} s, the run covers {covered:.2f} tau", flush=True)
+        if covered >= 5.0 and t_end >= float(spec.get("t_min", 0.0)):
+            break
+        state["t_end"] = round_up(max(1.25 * t_end, 6.0 * tau), interval)
+        state_file.write_text(json.dumps(state, indent=1))
+    if stop_requested:
+        return
+    out_dir.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(h5, out_dir / f"{name}.h5")
+    record = {"name": name, "case": spec["case"], "set": sets, "output_interval": interval,
+              "note": spec.get("note", ""), "seed": state["summary"].get("seed"),
+              "threads": args.threads, "segments": state["segments"],
+              "wall_s": sum(s["wall_s"] for s in state["segments"]),
+              "tau": state["tau"], "relaxation_times_run": state["relaxation_times_run"],
+              "summary": state["summary"]}
+    (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
+    shutil.rmtree(wip)
+    print(f"{name}: complete ({record['wall_s']:.0f} s wall)", flush=True)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--manifest", type=Path, default=ROOT / "dem_reference/campaign/runs.toml")
+    p.add_argument("--segmix", type=Path, default=ROOT / "build/bin/segmix")
+    p.add_argument("--only", default="")
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--dry-run", action="store_true")
+    args = p.parse_args()
+    args.segmix = args.segmix.resolve()
+    args.segmix_name = "segmix"  # as the commands are recorded
+    os.chdir(ROOT)
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    manifest = tomllib.loads(args.manifest.read_text())
+    defaults = manifest.get("defaults", {})
+    out_dir = args.manifest.parent
+    wip_root = ROOT / "dem_reference/wip"
+    only = set(filter(None, args.only.split(",")))
+    for name, spec in manifest["run"].items():
+        if stop_requested:
+            break
+        if only and name not in only:
+            continue
+        if (out_dir / f"{name}.json").exists():
+            continue
+        campaign_run(name, spec, defaults, args, out_dir, wip_root)
+    return 143 if stop_requested else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
