@@ -25,6 +25,7 @@ add_library(segmix_core
   numerics/continuum_1d.cpp
 )
 add_library(segmix::core ALIAS segmix_core)
+add_dependencies(segmix_core segmix_version)
 # Installed as segmix::core, the same name as the in-tree alias.
 set_target_properties(segmix_core PROPERTIES EXPORT_NAME core)
 target_include_directories(segmix_core PUBLIC
