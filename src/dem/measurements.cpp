@@ -18,6 +18,13 @@ double sphere_slab_volume(double r, double yc, double a, double b) {
   return std::numbers::pi * (F(s1) - F(s0));
 }
 
+WindowBin window_bin(double vol_rising, double vol_total, double mass, double momentum_x,
+                     double samples, double area, double bin_width) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  return {vol_total > 0.0 ? vol_rising / vol_total : nan, mass > 0.0 ? momentum_x / mass : nan,
+          vol_total / samples / (area * bin_width)};
+}
+
 void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,
                         std::span<double> vol_total) {
   const double w = bins.width;

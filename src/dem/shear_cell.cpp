@@ -49,6 +49,22 @@ EngineParams engine_params(const config::Case& c, const DemParams& d) {
   return e;
 }
 
+Schedule schedule_of(const config::Case& c, const DemParams& d) {
+  Schedule s;
+  s.dt = engine_params(c, d).dt;
+  s.shear_steps = steps_for(c.run.t_end, s.dt);
+  s.sample_every = steps_for(d.sample_interval, s.dt);
+  s.output_every = std::max(s.sample_every, steps_for(c.run.output_interval, s.dt));
+  return s;
+}
+
+Bins profile_bins(const config::Case& c, const DemParams& d) {
+  Bins b;
+  b.width = d.bin_width > 0.0 ? d.bin_width : 0.5 * c.mixture.d_bar();
+  b.count = static_cast<int>(std::ceil(1.15 * c.flow.height / b.width));
+  return b;
+}
+
 Particles fill_box(const config::Case& c, const DemParams& d, double& fill_height) {
   const auto& m = c.mixture;
   const double l = box_length(c), w = box_width(c), h = c.flow.height;
@@ -177,13 +193,12 @@ ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles partic
   wall.ux = 0.0;
   wall.fixed = true;  // settling stage 1
   recompute_totals();
-  shear_steps_total_ = steps_for(c.run.t_end, dt);
-  sample_every_ = steps_for(d.sample_interval, dt);
-  output_every_ = std::max(sample_every_, steps_for(c.run.output_interval, dt));
+  const Schedule schedule = schedule_of(c, d);
+  shear_steps_total_ = schedule.shear_steps;
+  sample_every_ = schedule.sample_every;
+  output_every_ = schedule.output_every;
   settle_check_every_ = steps_for(0.01, dt);
-  const double bw = d.bin_width > 0.0 ? d.bin_width : 0.5 * c.mixture.d_bar();
-  meas_.bins.width = bw;
-  meas_.bins.count = static_cast<int>(std::ceil(1.15 * c.flow.height / bw));
+  meas_.bins = profile_bins(c, d);
   const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
   for (auto* v : {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom,
                   &meas_.w_force, &meas_.dev_mass, &meas_.dev_mom, &meas_.dev_mass_y})
@@ -346,14 +361,14 @@ void ShearCell::flush_window() {
   if (meas_.w_samples == 0) return;
   const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
   const double ns = static_cast<double>(meas_.w_samples);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
   meas_.profile_t.push_back(sheared_time());
   for (std::size_t b = 0; b < nb; ++b) {
-    const double vt = meas_.w_vol_total[b];
-    meas_.c.push_back(vt > 0.0 ? meas_.w_vol_rising[b] / vt : nan);
-    meas_.ux.push_back(meas_.w_mass[b] > 0.0 ? meas_.w_mom[b] / meas_.w_mass[b] : nan);
+    const WindowBin v = window_bin(meas_.w_vol_rising[b], meas_.w_vol_total[b], meas_.w_mass[b],
+                                   meas_.w_mom[b], ns, area(), meas_.bins.width);
+    meas_.c.push_back(v.c);
+    meas_.ux.push_back(v.ux);
     meas_.pressure.push_back(meas_.w_force[b] / ns / area());
-    meas_.phi_y.push_back(vt / ns / (area() * meas_.bins.width));
+    meas_.phi_y.push_back(v.phi);
   }
   for (auto* v :
        {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom, &meas_.w_force})

@@ -28,6 +28,17 @@ struct Bins {
   double centre(int b) const { return (b + 0.5) * width; }
 };
 
+/// The profile values of one bin over an output window, from the window's sums over its
+/// `samples` samples: c = V_rising / V and u_x = p_x / m (NaN when no particle visited the bin),
+/// phi = V / (samples l w dy), `area` = l w (m^2).
+struct WindowBin {
+  double c = 0.0;    // -, volume fraction of the rising species
+  double ux = 0.0;   // m/s, mass-weighted streamwise velocity
+  double phi = 0.0;  // -, solid fraction
+};
+WindowBin window_bin(double vol_rising, double vol_total, double mass, double momentum_x,
+                     double samples, double area, double bin_width);
+
 /// Add each particle's volume, split between bins, to vol_total and (rising species) to
 /// vol_rising. Spans have bins.count entries.
 void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,

@@ -36,6 +36,21 @@ enum class Phase : std::int32_t { Settling = 0, Shearing = 1, Done = 2 };
 /// overlap in the box 0 <= y <= fill height (returned), in the arrangement of initial.kind.
 Particles fill_box(const config::Case& c, const DemParams& d, double& fill_height);
 
+/// The sampling schedule of a case in steps of dt = t_c / timestep_fraction (from the start of
+/// shear): a sample every dem.sample_interval, an output window every run.output_interval (at
+/// least one sample), run.t_end of shear. Readers of other engines' frames use the same one.
+struct Schedule {
+  double dt = 0.0;                // s
+  std::int64_t sample_every = 1;  // steps between samples
+  std::int64_t output_every = 1;  // steps per output window
+  std::int64_t shear_steps = 0;   // steps of the sheared phase
+};
+Schedule schedule_of(const config::Case& c, const DemParams& d);
+
+/// The profile bins of a case: width dem.bin_width (0 = d_bar / 2) from y = 0, as many as cover
+/// 1.15 h (the bed dilates under shear).
+Bins profile_bins(const config::Case& c, const DemParams& d);
+
 /// Everything measured, kept in memory (small) so that a checkpoint carries it whole.
 struct Measurements {
   Bins bins;
