@@ -163,6 +163,7 @@ bool DumpReader::next(DemFrame& f) {
     }
   };
   expect_item("ITEM: TIMESTEP");
+  frame_line_ = line_no_;
   require_line("the timestep");
   {
     const auto t = split(line);
@@ -287,6 +288,8 @@ bool DumpReader::next(DemFrame& f) {
   return true;
 }
 
+std::string DumpReader::frame_location() const { return where(file_, frame_line_); }
+
 // ---- series and profiles ----
 
 namespace {
@@ -326,6 +329,7 @@ const std::vector<double>* DemSeries::find(const std::string& name) const {
 DemSeries read_series(const std::filesystem::path& file) {
   const auto lines = read_lines(file, "series file");
   DemSeries s;
+  s.source = file.string();
   std::vector<std::string_view> header;
   for (std::size_t k = 0; k < lines.size(); ++k) {
     const auto tok = split(lines[k]);
@@ -448,6 +452,7 @@ bool DumpSource::next(DemFrame& frame) {
   while (current_ < dumps_.size()) {
     if (!reader_) reader_ = std::make_unique<DumpReader>(dumps_[current_], types_);
     if (reader_->next(frame)) {
+      last_frame_ = reader_->frame_location();
       frame.time = dt_ > 0.0 ? static_cast<double>(frame.step) * dt_
                              : std::numeric_limits<double>::quiet_NaN();
       return true;
@@ -457,6 +462,8 @@ bool DumpSource::next(DemFrame& frame) {
   }
   return false;
 }
+
+std::string DumpSource::where() const { return last_frame_.empty() ? describe() : last_frame_; }
 
 std::string DumpSource::describe() const {
   std::string s = "dump files";

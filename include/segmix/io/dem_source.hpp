@@ -32,6 +32,7 @@ struct DemFrame {
 
 /// Named columns of equal length, e.g. step, t, wall_y, wall_pressure, bottom_pressure.
 struct DemSeries {
+  std::string source;  // the file it was read from, for messages
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;  // columns[k] belongs to names[k]
 
@@ -61,6 +62,8 @@ class DemSource {
   virtual const DemProfiles& profiles() const = 0;
   /// What the source reads, for messages.
   virtual std::string describe() const = 0;
+  /// Where the frame last read begins ("FILE:LINE" for a text file), for messages about it.
+  virtual std::string where() const { return describe(); }
 };
 
 }  // namespace segmix::io

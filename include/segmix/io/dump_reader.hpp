@@ -49,6 +49,8 @@ class DumpReader {
   /// Read the next frame; false at the end of the file. Throws config::InputError.
   bool next(DemFrame& frame);
   const std::filesystem::path& path() const noexcept { return file_; }
+  /// "FILE:LINE" of the ITEM: TIMESTEP line of the frame last read.
+  std::string frame_location() const;
 
  private:
   bool next_line(std::string& line);
@@ -58,6 +60,7 @@ class DumpReader {
   TypeMap types_;
   std::ifstream in_;
   std::int64_t line_no_ = 0;
+  std::int64_t frame_line_ = 0;  // line of the last frame's ITEM: TIMESTEP
   std::int64_t frames_ = 0;
 };
 
@@ -78,12 +81,14 @@ class DumpSource final : public DemSource {
   const DemSeries& series() const override { return series_; }
   const DemProfiles& profiles() const override { return profiles_; }
   std::string describe() const override;
+  std::string where() const override;
 
  private:
   std::vector<std::filesystem::path> dumps_;
   TypeMap types_;
   std::size_t current_ = 0;
   std::unique_ptr<DumpReader> reader_;
+  std::string last_frame_;  // frame_location() of the last frame read
   DemSeries series_;
   DemProfiles profiles_;
   double dt_ = 0.0;
