@@ -31,11 +31,15 @@ struct ExportOptions {
 };
 
 /// One TOML case: the shared sections as resolved, with the [dem] table as resolved (the first
-/// pass holds only the [dem] keys the user wrote).
-std::string merged_case(const DemCase& dc) {
+/// pass holds only the [dem] keys the user wrote) and dem.type_map set to the deck's types, so
+/// that `segmix compare` reads the run's dumps with the directory's own case.
+std::string merged_case(const DemCase& dc, const std::string& type_map) {
   toml::table all = toml::parse(dc.resolved_case);
-  const toml::table dem = toml::parse(dc.resolved_dem);
-  if (const auto* t = dem["dem"].as_table()) all.insert_or_assign("dem", *t);
+  toml::table dem = toml::parse(dc.resolved_dem);
+  if (auto* t = dem["dem"].as_table()) {
+    t->insert_or_assign("type_map", type_map);
+    all.insert_or_assign("dem", *t);
+  }
   std::ostringstream out;
   out << all << '\n';
   return out.str();
@@ -59,7 +63,7 @@ int run_export(const ExportOptions& o) {
   dem::LammpsExportOptions eo;
   eo.max_collision_time_error = o.max_tc_error;
   dem::LammpsDeck deck = dem::build_lammps_deck(dc.c, dc.d, origin.source, eo);
-  deck.resolved_case = merged_case(dc);
+  deck.resolved_case = merged_case(dc, deck.type_map);
   dem::write_lammps_deck(deck, dir);
   if (o.json) {
     nlohmann::json j;

@@ -463,6 +463,7 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
     type_map.set(t.type, t.species);
   }
   meta["type_map"] = type_map.to_string();
+  deck.type_map = type_map.to_string();
   meta["outputs"] = {
       {"dump", kLammpsDumpName}, {"profiles", kLammpsProfileName}, {"series", kLammpsSeriesName}};
   deck.meta = meta.dump(2) + "\n";
@@ -494,7 +495,8 @@ longer than dem.settle_max_time = {settle_max} s, as segmix does.
 - `{data}`: segmix's own fill (same seed, same positions, diameters and densities), atom IDs
   = segmix's particle ids + 1; atom {carrier} is the top wall's carrier (below).
 - `{input}`: the deck.
-- `segmix_case.toml`: the case as segmix resolved it (every key, defaults included).
+- `segmix_case.toml`: the case as segmix resolved it (every key, defaults included, and
+  dem.type_map the types below), which `segmix compare CASE --dem {dump}` reads the run with.
 - `segmix_export.json`: the type-to-species map (`type_map`, TYPE=SPECIES, 0 sinking, 1 rising;
   here `{type_map}`, which segmix takes as `dem.type_map` when it reads the dumps back), the
   bins, dt, the box, the top-wall mass.

@@ -101,6 +101,7 @@ struct LammpsDeck {
   std::string resolved_case;  // segmix_case.toml: the case as resolved (set by the caller;
                               // not written when empty), so the deck carries its own case
   TypeMapping types;
+  std::string type_map;  // TYPE=SPECIES,... of the grain types (io::TypeMap's text form)
   std::size_t particles = 0;
 };
 
