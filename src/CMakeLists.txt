@@ -51,6 +51,7 @@ add_library(segmix_compare
   compare/least_squares.cpp
   compare/statistics.cpp
   compare/dem_record.cpp
+  compare/source_record.cpp
   compare/comparison.cpp
 )
 add_library(segmix::compare ALIAS segmix_compare)

@@ -3,8 +3,12 @@
 //
 //   segmix compare CASE.toml --dem RUN.h5 [RUN2.h5 ...] [--window T0:T1] [--json] [-o OUT.h5]
 //                  [--plot FILE.png]
+//   segmix compare CASE.toml --dem DUMP... [--dem DUMP...] ...
 //
-// Several runs are seeds of one case: their scatter is the DEM's uncertainty.
+// Several runs are seeds of one case: their scatter is the DEM's uncertainty. Each --dem
+// names segmix DEM HDF5 files (each a run) or the dump files of one LAMMPS/LIGGGHTS run (files
+// or quoted glob patterns, frames measured by compare/source_record.hpp); the reader is chosen
+// by the file's content.
 
 #include <fmt/format.h>
 
@@ -15,6 +19,7 @@
 
 #include "segmix/cli/common.hpp"
 #include "segmix/compare/comparison.hpp"
+#include "segmix/compare/source_record.hpp"
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
@@ -26,7 +31,7 @@ namespace {
 
 struct CompareCliOptions {
   CommonOptions common;
-  std::vector<std::filesystem::path> dem;
+  std::vector<std::vector<std::string>> dem;  // one group per --dem
   std::optional<std::string> window;
   std::optional<std::filesystem::path> plot;
 };
@@ -191,7 +196,9 @@ int run_compare(const CompareCliOptions& o) {
   compare::CompareOptions options;
   if (o.window) options.window = parse_window(*o.window);
   std::vector<compare::DemRecord> runs;
-  for (const auto& p : o.dem) runs.push_back(compare::read_dem_record(p));
+  for (const auto& group : o.dem)
+    for (auto& r : compare::read_dem_runs(group, c.resolved_toml, c.source))
+      runs.push_back(std::move(r));
   compare::Comparison r;
   try {
     r = compare::compare_runs(c, runs, options);
@@ -229,10 +236,12 @@ void register_compare(CLI::App& app, int& exit_status) {
       "DEM figure with its uncertainty");
   add_common_options(*sub, opts->common);
   sub->add_option("--dem", opts->dem,
-                  "DEM run(s) of the case (segmix dem -o output; several "
-                  "files = seeds, their scatter is the uncertainty)")
+                  "DEM run(s) of the case, told apart by content: segmix dem -o files (each a "
+                  "run), or the dump files of one LAMMPS/LIGGGHTS run (files or quoted glob "
+                  "patterns; repeat --dem for another run; type map from dem.type_map; "
+                  "docs/scale.md). Several runs = seeds, their scatter is the uncertainty")
       ->required()
-      ->type_name("RUN.h5 ...");
+      ->type_name("RUN.h5|DUMP");
   sub->add_option("--window", opts->window,
                   "Plateau window in sheared time (default: from 4 relaxation times to the end)")
       ->type_name("T0:T1");

@@ -22,17 +22,8 @@ bool same(double a, double b) {
   return std::fabs(a - b) <= 1e-9 * std::max(std::fabs(a), std::fabs(b));
 }
 
-struct RunCase {
-  config::Case c;
-  dem::DemParams d;
-};
-
 RunCase run_case(const DemRecord& r) {
-  auto r1 = config::CaseReader::from_string(r.case_toml, r.source + " (stored case)");
-  RunCase out{config::parse_case(r1), {}};
-  auto r2 = config::CaseReader::from_string(r.case_toml, r.source + " (stored case)");
-  out.d = dem::parse_dem_params(r2);
-  return out;
+  return parse_run_case(r.case_toml, r.source + " (stored case)");
 }
 
 // The case must describe the run's mixture and flow: the comparison would otherwise answer

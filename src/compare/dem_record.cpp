@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "segmix/config/case_reader.hpp"
 #include "segmix/config/input_error.hpp"
 #include "segmix/io/hdf5_writer.hpp"
 
@@ -57,6 +58,14 @@ std::string read_string(hid_t file, const std::filesystem::path& path, const cha
 
 }  // namespace
 
+RunCase parse_run_case(const std::string& toml, const std::string& source) {
+  auto r1 = config::CaseReader::from_string(toml, source);
+  RunCase out{config::parse_case(r1), {}};
+  auto r2 = config::CaseReader::from_string(toml, source);
+  out.d = dem::parse_dem_params(r2);
+  return out;
+}
+
 DemRecord read_dem_record(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
@@ -84,9 +93,15 @@ DemRecord read_dem_record(const std::filesystem::path& path) {
   // Bin centres: /grid/y since output schema 1 (docs/output.md), /profiles/y before.
   r.profile_y = read_doubles(f, path, exists(f, "/grid/y") ? "/grid/y" : "/profiles/y");
   r.c = read_doubles(f, path, "/profiles/c");
+  // u_x(y) and phi(y) since the first DEM output; held for readers, not compared
+  if (exists(f, "/profiles/u_x")) r.ux = read_doubles(f, path, "/profiles/u_x");
+  if (exists(f, "/profiles/phi")) r.phi_y = read_doubles(f, path, "/profiles/phi");
   if (r.yR.size() != r.t.size() || r.wall_y.size() != r.t.size() || r.msd_z.size() != r.t.size())
     not_a_run(path, "the /series datasets have different lengths");
   if (r.c.size() != r.rows() * r.bins()) not_a_run(path, "/profiles/c is not [t, y]");
+  for (const auto* v : {&r.ux, &r.phi_y})
+    if (!v->empty() && v->size() != r.c.size())
+      not_a_run(path, "/profiles/u_x or /profiles/phi is not [t, y]");
   if (r.t.size() < 2) not_a_run(path, "fewer than two samples of the sheared phase");
   return r;
 }

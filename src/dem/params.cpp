@@ -131,7 +131,7 @@ const KeySpec kDemKeys[] = {
      .text_default = kDem.type_map,
      .rule = "\"TYPE=SPECIES,...\", ranges \"1-16=0\"",
      .help = "species (0 sinking, 1 rising) of another engine's atom types, for reading its "
-             "dumps back; \"\" = none"},
+             "dumps back (`segmix compare --dem`); \"\" = none"},
 };
 
 const config::KeyTable kDemTable{

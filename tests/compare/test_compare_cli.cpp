@@ -127,7 +127,8 @@ TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
   };
   const std::vector<Bad> bad{
       {"compare case.toml --dem case.toml -o out.h5",
-       "segmix: error: case.toml: --dem: not a segmix DEM run: not an HDF5 file\n"},
+       "segmix: error: case.toml:1: --dem: neither a segmix DEM run (HDF5) nor a "
+       "LAMMPS/LIGGGHTS dump (text whose first line is \"ITEM: TIMESTEP\")\n"},
       {"compare case.toml --dem nothing.h5 -o out.h5",
        "segmix: error: nothing.h5: --dem: no such file (or not a regular file)\n"},
       {"compare case.toml --set mixture.d_L=0.005 --dem run.h5 -o out.h5",

@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "segmix/config/case.hpp"
+#include "segmix/dem/params.hpp"
+
 namespace segmix::compare {
 
 struct DemRecord {
@@ -26,10 +29,19 @@ struct DemRecord {
   // profiles: one row per output window ending at profile_t, bins centred at profile_y
   std::vector<double> profile_t, profile_y;  // s, m
   std::vector<double> c;                     // -, rising species' volume fraction [rows x bins]
+  std::vector<double> ux, phi_y;  // m/s, -: u_x(y) and phi(y) [rows x bins] (empty if not held)
   std::size_t bins() const { return profile_y.size(); }
   std::size_t rows() const { return profile_t.size(); }
   double c_at(std::size_t row, std::size_t bin) const { return c[row * bins() + bin]; }
 };
+
+/// A run's case as the comparison needs it: the shared sections and [dem].
+struct RunCase {
+  config::Case c;
+  dem::DemParams d;
+};
+/// Parse a run's resolved case (`source` names it in messages). Throws config::InputError.
+RunCase parse_run_case(const std::string& toml, const std::string& source);
 
 /// Read segmix's DEM HDF5 output. A file that is not one (not HDF5, or without the DEM
 /// datasets) is bad input: config::InputError naming the file and what is missing.
