@@ -33,6 +33,7 @@
 #include "segmix/dem/export_lammps.hpp"
 #include "segmix/dem/shear_cell.hpp"
 #include "segmix/io/dump_reader.hpp"
+#include "small_cell.hpp"
 
 using namespace segmix;
 namespace fs = std::filesystem;
@@ -41,30 +42,7 @@ namespace {
 
 const std::string kLmp = SEGMIX_LMP;
 
-// 219 particles (as the DEM tests' small cell); the collision time is 4x the manuscript's so
-// that the LAMMPS run (settling + 0.2 s of shear) takes few steps.
-const char* kSmallCell = R"(
-[mixture]
-kind = "size"
-d_S = 0.002
-d_L = 0.004
-rho = 2500.0
-[flow]
-shear_rate = 5.0
-height = 0.012
-length = 0.015
-width = 0.015
-overburden_lithostatic = 1.0
-[initial]
-kind = "mixed"
-[run]
-t_end = 0.2
-output_interval = 0.05
-[dem]
-seed = 3
-threads = 1
-collision_time = 5.0e-4
-)";
+using test_support::kSmallCell;
 
 struct Loaded {
   config::Case c;
