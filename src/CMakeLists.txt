@@ -53,6 +53,7 @@ add_library(segmix_compare
   compare/dem_record.cpp
   compare/source_record.cpp
   compare/comparison.cpp
+  compare/calibration.cpp
 )
 add_library(segmix::compare ALIAS segmix_compare)
 set_target_properties(segmix_compare PROPERTIES EXPORT_NAME compare)
@@ -67,6 +68,7 @@ add_library(segmix_cli
   cli/cmd_sweep.cpp
   cli/cmd_dem.cpp
   cli/cmd_compare.cpp
+  cli/cmd_calibrate.cpp
   cli/cmd_dem_export.cpp
   cli/cmd_keys.cpp
 )

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   segmix::cli::register_sweep(app, exit_status);
   segmix::cli::register_dem(app, exit_status);
   segmix::cli::register_compare(app, exit_status);
+  segmix::cli::register_calibrate(app, exit_status);
   segmix::cli::register_keys(app, exit_status);
   std::vector<const char*> args;
   for (const auto& a : line.segmix) args.push_back(a.c_str());

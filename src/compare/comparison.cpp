@@ -26,32 +26,23 @@ RunCase run_case(const DemRecord& r) {
   return parse_run_case(r.case_toml, r.source + " (stored case)");
 }
 
+// InputError naming `key` of case c when the run `file` has another value.
+void check_same(const config::Case& c, const std::string& file, std::string_view key, double mine,
+                double theirs) {
+  if (same(mine, theirs)) return;
+  throw config::InputError(
+      c.source, std::string(key),
+      fmt::format("= {} does not match the DEM run {} ({})", config::format_value(mine), file,
+                  config::format_value(theirs)));
+}
+
 // The case must describe the run's mixture and flow: the comparison would otherwise answer
 // another question than the user asked.
 void check_matches(const config::Case& c, const config::Case& run, const std::string& file) {
+  check_mixture_matches(c, run, file);
   auto mismatch = [&](std::string_view key, double mine, double theirs) {
-    if (same(mine, theirs)) return;
-    throw config::InputError(
-        c.source, std::string(key),
-        fmt::format("= {} does not match the DEM run {} ({})", config::format_value(mine), file,
-                    config::format_value(theirs)));
+    check_same(c, file, key, mine, theirs);
   };
-  if (c.mixture.kind != run.mixture.kind) {
-    throw config::InputError(
-        c.source, "mixture.kind",
-        fmt::format("= \"{}\" does not match the DEM run {} (\"{}\")",
-                    config::to_string(c.mixture.kind), file, config::to_string(run.mixture.kind)));
-  }
-  if (c.mixture.kind == config::MixtureKind::Size) {
-    mismatch("mixture.d_S", c.mixture.d_S, run.mixture.d_S);
-    mismatch("mixture.d_L", c.mixture.d_L, run.mixture.d_L);
-    mismatch("mixture.rho", c.mixture.rho, run.mixture.rho);
-  } else {
-    mismatch("mixture.d", c.mixture.d, run.mixture.d);
-    mismatch("mixture.rho_L", c.mixture.rho_L, run.mixture.rho_L);
-    mismatch("mixture.rho_H", c.mixture.rho_H, run.mixture.rho_H);
-  }
-  mismatch("initial.c0", c.initial.c0, run.initial.c0);
   mismatch("flow.shear_rate", c.flow.shear_rate, run.flow.shear_rate);
   mismatch("flow.gravity", c.flow.gravity, run.flow.gravity);
   mismatch("flow.overburden", c.overburden(), run.overburden());
@@ -78,8 +69,8 @@ Estimate diffusion_of(const DemRecord& r, const dem::DemParams& d) {
   return {r.D_z, std::sqrt(ss / 2.0 / 3.0)};
 }
 
-// Combine per-run estimates: the mean, with the larger of the runs' scatter (n >= 2) and the
-// runs' own errors propagated through the mean.
+}  // namespace
+
 Estimate combine(std::span<const Estimate> e) {
   const double n = static_cast<double>(e.size());
   double mean = 0.0, own = 0.0;
@@ -92,6 +83,8 @@ Estimate combine(std::span<const Estimate> e) {
   }
   return out;
 }
+
+namespace {
 
 // Mean of the continuum cells over [lo, hi] (overlap-weighted), the cells of grid g.
 double cell_average(const numerics::Grid1D& g, std::span<const double> c, double lo, double hi) {
@@ -107,7 +100,32 @@ double cell_average(const numerics::Grid1D& g, std::span<const double> c, double
 
 }  // namespace
 
-Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
+void check_mixture_matches(const config::Case& c, const config::Case& run,
+                           const std::string& file) {
+  auto mismatch = [&](std::string_view key, double mine, double theirs) {
+    check_same(c, file, key, mine, theirs);
+  };
+  if (c.mixture.kind != run.mixture.kind) {
+    throw config::InputError(
+        c.source, "mixture.kind",
+        fmt::format("= \"{}\" does not match the DEM run {} (\"{}\")",
+                    config::to_string(c.mixture.kind), file, config::to_string(run.mixture.kind)));
+  }
+  if (c.mixture.kind == config::MixtureKind::Size) {
+    mismatch("mixture.d_S", c.mixture.d_S, run.mixture.d_S);
+    mismatch("mixture.d_L", c.mixture.d_L, run.mixture.d_L);
+    mismatch("mixture.rho", c.mixture.rho, run.mixture.rho);
+  } else {
+    mismatch("mixture.d", c.mixture.d, run.mixture.d);
+    mismatch("mixture.rho_L", c.mixture.rho_L, run.mixture.rho_L);
+    mismatch("mixture.rho_H", c.mixture.rho_H, run.mixture.rho_H);
+  }
+  mismatch("initial.c0", c.initial.c0, run.initial.c0);
+}
+
+config::Case stored_case(const DemRecord& r) { return run_case(r).c; }
+
+Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
                         const CompareOptions& options) {
   if (runs.empty()) throw std::invalid_argument("compare_runs needs at least one DEM run");
   Comparison out;
@@ -215,7 +233,11 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     for (const auto& r : runs) out.initial_c[b] += r.c_at(0, b) / n_runs;
   }
 
-  // ---- the continuum on the DEM's bed ----
+  return out;
+}
+
+BedSetup continuum_on_bed(const config::Case& c, const Comparison& out) {
+  const std::size_t bins = out.profile_y.size();
   config::Case bed = c;
   bed.flow.height = out.height;
   bed.mixture.phi = out.phi;
@@ -231,7 +253,7 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     if (out.inside[b] && std::isfinite(out.initial_c[b]))
       yb.push_back(out.profile_y[b]), cb.push_back(out.initial_c[b]);
   if (yb.size() < 2) {
-    throw config::InputError(first.source, "--dem",
+    throw config::InputError(out.sources.front(), "--dem",
                              "fewer than two profile bins lie inside the bed: no initial profile");
   }
   std::vector<double> initial(grid.cells);
@@ -251,7 +273,15 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
   double mean = 0.0;
   for (const double v : initial) mean += v / static_cast<double>(grid.cells);
   for (double& v : initial) v = std::clamp(v * bed.initial.c0 / mean, 0.0, 1.0);
+  return {std::move(bed), std::move(initial)};
+}
 
+Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
+                        const CompareOptions& options) {
+  Comparison out = measure_runs(c, runs, options);
+  const auto [bed, initial] = continuum_on_bed(c, out);
+  const std::size_t bins = out.profile_y.size();
+  const double bin_width = runs[0].bin_width;
   const double C_Ds[2] = {c.model.C_D, out.C_D.value};
   for (int k = 0; k < 2; ++k) {
     ContinuumCurve& curve = out.continuum[static_cast<std::size_t>(k)];
@@ -270,7 +300,7 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     double ss = 0.0, worst = 0.0;
     std::size_t compared = 0;
     for (std::size_t b = 0; b < bins; ++b) {
-      const double lo = out.profile_y[b] - 0.5 * first.bin_width, hi = lo + first.bin_width;
+      const double lo = out.profile_y[b] - 0.5 * bin_width, hi = lo + bin_width;
       curve.c_steady[b] = cell_average(steady.grid, steady.c, lo, std::min(hi, out.height));
       if (!out.inside[b]) continue;
       const double diff = curve.c_steady[b] - out.profile_c[b];

@@ -12,12 +12,13 @@ double LeastSquaresFit::error(Eigen::Index j) const {
 
 namespace {
 
-Eigen::MatrixXd jacobian(const Residuals& r, const Eigen::VectorXd& p, Eigen::Index m) {
+Eigen::MatrixXd jacobian(const Residuals& r, const Eigen::VectorXd& p, Eigen::Index m,
+                         const LeastSquaresOptions& o) {
   Eigen::MatrixXd J(m, p.size());
   for (Eigen::Index j = 0; j < p.size(); ++j) {
-    // Central differences with a step scaled to the parameter (cbrt(eps) balances truncation
-    // against round-off for a second-order difference).
-    const double h = std::cbrt(std::numeric_limits<double>::epsilon()) * (std::fabs(p[j]) + 1e-8);
+    // Central differences with a step scaled to the parameter (cbrt(eps), the default, balances
+    // truncation against round-off for a second-order difference).
+    const double h = o.relative_step * (std::fabs(p[j]) + o.step_floor);
     Eigen::VectorXd up = p, down = p;
     up[j] += h;
     down[j] -= h;
@@ -38,7 +39,7 @@ LeastSquaresFit levenberg_marquardt(const Residuals& r, Eigen::VectorXd p0,
   double mu = 1e-3;
   for (int it = 1; it <= options.max_iterations && std::isfinite(fit.rss); ++it) {
     fit.iterations = it;
-    const Eigen::MatrixXd J = jacobian(r, fit.p, m);
+    const Eigen::MatrixXd J = jacobian(r, fit.p, m, options);
     const Eigen::MatrixXd JtJ = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * res;
     bool accepted = false;
@@ -70,11 +71,14 @@ LeastSquaresFit levenberg_marquardt(const Residuals& r, Eigen::VectorXd p0,
     }
     if (fit.converged) break;
   }
-  if (m > n && std::isfinite(fit.rss)) {
-    const Eigen::MatrixXd J = jacobian(r, fit.p, m);
-    const Eigen::MatrixXd JtJ = J.transpose() * J;
+  if ((m > n || options.known_errors) && std::isfinite(fit.rss)) {
+    fit.jacobian = jacobian(r, fit.p, m, options);
+    const Eigen::MatrixXd JtJ = fit.jacobian.transpose() * fit.jacobian;
     Eigen::FullPivLU<Eigen::MatrixXd> lu(JtJ);
-    if (lu.isInvertible()) fit.covariance = fit.rss / static_cast<double>(m - n) * lu.inverse();
+    if (lu.isInvertible()) {
+      const double s2 = options.known_errors ? 1.0 : fit.rss / static_cast<double>(m - n);
+      fit.covariance = s2 * lu.inverse();
+    }
   }
   return fit;
 }

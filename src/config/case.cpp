@@ -11,6 +11,7 @@ namespace segmix::config {
 
 std::string_view to_string(MixtureKind k) { return kMixtureKindNames[static_cast<int>(k)]; }
 std::string_view to_string(PressureMode m) { return kPressureModeNames[static_cast<int>(m)]; }
+std::string_view to_string(CutoffShape s) { return kCutoffShapeNames[static_cast<int>(s)]; }
 std::string_view to_string(InitialKind k) { return kInitialKindNames[static_cast<int>(k)]; }
 
 double MixtureParams::d_bar() const { return kind == MixtureKind::Size ? 0.5 * (d_S + d_L) : d; }
@@ -36,13 +37,15 @@ double Case::diffusivity() const {
 double Case::segregation_prefactor() const {
   const auto& m = mixture;
   return m.kind == MixtureKind::Size
-             ? physics::size_segregation_prefactor(m.d_S, m.d_L, m.rho_bar(), flow.gravity)
-             : physics::density_segregation_prefactor(m.d, m.rho_L, m.rho_H, flow.gravity);
+             ? physics::size_segregation_prefactor(model.S_size_prefactor, m.d_S, m.d_L,
+                                                   m.rho_bar(), flow.gravity)
+             : physics::density_segregation_prefactor(model.S_density_prefactor, m.d, m.rho_L,
+                                                      m.rho_H, flow.gravity);
 }
 
 physics::SegregationFieldParams Case::segregation_field_params() const {
-  return {segregation_prefactor(), overburden(), rho_B(), flow.gravity, flow.height,
-          model.pressure,          p_crit()};
+  return {segregation_prefactor(), overburden(), rho_B(),     flow.gravity, flow.height,
+          model.pressure,          p_crit(),     model.cutoff};
 }
 
 namespace {
@@ -145,6 +148,18 @@ const KeySpec kSharedKeys[] = {
      .presence = Optional,
      .bounds = kPositive,
      .help = "spanwise period `w` (DEM: default 0.035)"},
+    {.name = "model.S_size_prefactor",
+     .real_default = kModel.S_size_prefactor,
+     .bounds = kPositive,
+     .when = "size mixtures",
+     .help =
+         "`A_s` of `S_size = A_s d_S ln(d_L/d_S) sqrt(rho_bar g d_bar / P)` (manuscript eq. 5)"},
+    {.name = "model.S_density_prefactor",
+     .real_default = kModel.S_density_prefactor,
+     .bounds = kPositive,
+     .when = "density mixtures",
+     .help = "`A_d` of `S_density = A_d d_bar ln(rho_H/rho_L) sqrt(rho_bar g d_bar / P)` "
+             "(manuscript eq. 6)"},
     {.name = "model.C_D",
      .real_default = kModel.C_D,
      .bounds = kPositive,
@@ -167,6 +182,12 @@ const KeySpec kSharedKeys[] = {
      .bounds = kPositive,
      .default_note = "absent (no cutoff)",
      .help = "the same in multiples of `rho_B g h` (manuscript: 20)"},
+    {.name = "model.cutoff",
+     .type = Choice,
+     .text_default = kCutoffShapeNames[static_cast<int>(kModel.cutoff)],
+     .choices = kCutoffShapeNames,
+     .when = "with a critical pressure",
+     .help = "`step`: `S = 0` above `P_crit`; `smooth`: `S` times `exp(-P/P_crit)` (fittable)"},
     {.name = "numerics.cells",
      .type = Integer,
      .int_default = kNumerics.cells,
@@ -281,9 +302,21 @@ FlowParams parse_flow(CaseReader& r) {
   return f;
 }
 
-ModelParams parse_model(CaseReader& r) {
+ModelParams parse_model(CaseReader& r, MixtureKind kind) {
   const auto& t = kShared;
   ModelParams m;
+  // Only the mixture's own prefactor is read (and recorded in the resolved case); the other
+  // kind's is an error, as for the [mixture] keys: it would silently do nothing.
+  if (kind == MixtureKind::Size) {
+    m.S_size_prefactor = read_real(r, t["model.S_size_prefactor"]);
+    if (r.has("model.S_density_prefactor"))
+      r.fail("model.S_density_prefactor",
+             "belongs to density mixtures, but mixture.kind = \"size\"");
+  } else {
+    m.S_density_prefactor = read_real(r, t["model.S_density_prefactor"]);
+    if (r.has("model.S_size_prefactor"))
+      r.fail("model.S_size_prefactor", "belongs to size mixtures, but mixture.kind = \"density\"");
+  }
   m.C_D = read_real(r, t["model.C_D"]);
   m.pressure = read_enum<PressureMode>(r, t["model.pressure"]);
   m.p_crit = r.optional_double("model.p_crit");
@@ -293,6 +326,11 @@ ModelParams parse_model(CaseReader& r) {
   }
   if (m.p_crit) check_bounds(r, t["model.p_crit"], *m.p_crit);
   if (m.p_crit_lithostatic) check_bounds(r, t["model.p_crit_lithostatic"], *m.p_crit_lithostatic);
+  // The shape is read (and recorded in the resolved case) only with a cutoff to shape.
+  if (m.p_crit || m.p_crit_lithostatic)
+    m.cutoff = read_enum<CutoffShape>(r, t["model.cutoff"]);
+  else if (r.has("model.cutoff"))
+    r.fail("model.cutoff", "needs a critical pressure: model.p_crit or model.p_crit_lithostatic");
   return m;
 }
 
@@ -345,7 +383,7 @@ Case read_case(CaseReader& reader) {
   c.source = reader.source();
   c.mixture = parse_mixture(reader);
   c.flow = parse_flow(reader);
-  c.model = parse_model(reader);
+  c.model = parse_model(reader, c.mixture.kind);
   c.numerics = parse_numerics(reader);
   c.initial = parse_initial(reader);
   c.run = parse_run(reader);

@@ -4,24 +4,25 @@
 
 namespace segmix::physics {
 
-double size_segregation_prefactor(double d_S, double d_L, double rho_bar, double g) {
+double size_segregation_prefactor(double A_s, double d_S, double d_L, double rho_bar, double g) {
   const double d_bar = 0.5 * (d_S + d_L);
-  return kSizeSegregationPrefactor * d_S * std::log(d_L / d_S) * std::sqrt(rho_bar * g * d_bar);
+  return A_s * d_S * std::log(d_L / d_S) * std::sqrt(rho_bar * g * d_bar);
 }
 
-double density_segregation_prefactor(double d_bar, double rho_L, double rho_H, double g) {
+double density_segregation_prefactor(double A_d, double d_bar, double rho_L, double rho_H,
+                                     double g) {
   const double rho_bar = 0.5 * (rho_L + rho_H);
-  return kDensitySegregationPrefactor * d_bar * std::log(rho_H / rho_L) *
-         std::sqrt(rho_bar * g * d_bar);
+  return A_d * d_bar * std::log(rho_H / rho_L) * std::sqrt(rho_bar * g * d_bar);
 }
 
-double segregation_coefficient_size(double d_S, double d_L, double rho_bar, double g, double P) {
-  return size_segregation_prefactor(d_S, d_L, rho_bar, g) / std::sqrt(P);
+double segregation_coefficient_size(double A_s, double d_S, double d_L, double rho_bar, double g,
+                                    double P) {
+  return size_segregation_prefactor(A_s, d_S, d_L, rho_bar, g) / std::sqrt(P);
 }
 
-double segregation_coefficient_density(double d_bar, double rho_L, double rho_H, double g,
-                                       double P) {
-  return density_segregation_prefactor(d_bar, rho_L, rho_H, g) / std::sqrt(P);
+double segregation_coefficient_density(double A_d, double d_bar, double rho_L, double rho_H,
+                                       double g, double P) {
+  return density_segregation_prefactor(A_d, d_bar, rho_L, rho_H, g) / std::sqrt(P);
 }
 
 double diffusion_coefficient(double C_D, double shear_rate, double d_bar) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "segmix/physics/closures.hpp"
 
@@ -15,8 +16,12 @@ double SegregationField::pressure_used(double y) const {
                                        : local_pressure(p_.P_top, p_.rho_B, p_.g, p_.h, y);
 }
 
+bool SegregationField::smooth() const {
+  return p_.P_crit.has_value() && p_.cutoff == CutoffShape::Smooth;
+}
+
 double SegregationField::cutoff_height() const {
-  if (!p_.P_crit) return 0.0;
+  if (!p_.P_crit || smooth()) return 0.0;
   if (p_.mode == PressureMode::Mean) return pressure_used(0.0) > *p_.P_crit ? p_.h : 0.0;
   // P(y) = P_crit  <=>  y_c = h - (P_crit - P_top) / (rho_B g); S = 0 below y_c.
   const double y_c = p_.h - (*p_.P_crit - p_.P_top) / (p_.rho_B * p_.g);
@@ -26,14 +31,26 @@ double SegregationField::cutoff_height() const {
 double SegregationField::S(double y) const {
   if (y < cutoff_height()) return 0.0;
   const double P = pressure_used(y);
-  return P > 0.0 ? p_.K / std::sqrt(P) : std::numeric_limits<double>::infinity();
+  if (!(P > 0.0)) return std::numeric_limits<double>::infinity();
+  return smooth() ? p_.K / std::sqrt(P) * std::exp(-P / *p_.P_crit) : p_.K / std::sqrt(P);
 }
 
 double SegregationField::integral(double a, double b) const {
   const double lo = std::max(a, cutoff_height());
   if (!(b > lo)) return 0.0;
-  if (p_.mode == PressureMode::Mean) return (b - lo) * p_.K / std::sqrt(pressure_used(0.0));
+  if (p_.mode == PressureMode::Mean) {
+    const double P_bar = pressure_used(0.0);
+    return smooth() ? (b - lo) * p_.K / std::sqrt(P_bar) * std::exp(-P_bar / *p_.P_crit)
+                    : (b - lo) * p_.K / std::sqrt(P_bar);
+  }
   const double Pa = pressure_used(lo), Pb = pressure_used(b);
+  if (smooth()) {
+    // sqrt(pi P_c) / (rho_B g) (erf u_a - erf u_b), u = sqrt(P/P_c); u_b <= u_a. Past u = 1/2
+    // the difference of erfc keeps the digits that erf, close to 1, would lose.
+    const double Pc = *p_.P_crit, ua = std::sqrt(Pa / Pc), ub = std::sqrt(Pb / Pc);
+    const double diff = ub > 0.5 ? std::erfc(ub) - std::erfc(ua) : std::erf(ua) - std::erf(ub);
+    return p_.K * std::sqrt(std::numbers::pi * Pc) / (p_.rho_B * p_.g) * diff;
+  }
   // sqrt(Pa) - sqrt(Pb) = (Pa - Pb) / (sqrt(Pa) + sqrt(Pb)) avoids cancellation for short
   // intervals; Pa - Pb = rho_B g (b - lo) exactly.
   const double diff = p_.rho_B * p_.g * (b - lo) / (std::sqrt(Pa) + std::sqrt(Pb));

@@ -16,12 +16,10 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <random>
 
 #include "../cli/cli_support.hpp"
+#include "dressed_run.hpp"
 #include "segmix/config/case.hpp"
-#include "segmix/io/hdf5_writer.hpp"
-#include "segmix/numerics/continuum_1d.hpp"
 
 using namespace segmix;
 using namespace segmix::test_support;
@@ -46,52 +44,8 @@ t_end = 25.0
 output_interval = 0.05
 )";
 
-// Write the continuum's transient in the DEM output layout read by compare::read_dem_record.
 void write_continuum_as_dem(const std::filesystem::path& path) {
-  auto reader =
-      config::CaseReader::from_string(std::string(kCase) + "[dem]\nseed = 1\n", "synthetic");
-  reader.ignore_section("dem");
-  const config::Case c = config::parse_case(reader);
-  const auto run = numerics::run_transient_case(c);
-  ASSERT_FALSE(run.failure);
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> noise(0.0, 0.003);
-  std::vector<double> yR = run.yR, msd;
-  for (double& v : yR) v += noise(rng);
-  const double D = c.diffusivity();
-  for (const double t : run.times) msd.push_back(2.0 * D * t);
-  const double bw = 0.0015;
-  std::vector<double> y, pt, prof;
-  for (int b = 0; b < 18; ++b) y.push_back((b + 0.5) * bw);
-  for (std::size_t k = 2; k < run.times.size(); k += 2) {  // windows of 0.1 s
-    pt.push_back(run.times[k]);
-    for (const double yc : y) {
-      double sum = 0.0, len = 0.0;
-      for (std::size_t i = 0; i < run.grid.cells; ++i) {
-        const double a = static_cast<double>(i) * run.grid.dy(), b = a + run.grid.dy();
-        const double w = std::max(0.0, std::min(b, yc + bw / 2) - std::max(a, yc - bw / 2));
-        sum += w * run.c[k][i];
-        len += w;
-      }
-      prof.push_back(len > 0.0 ? sum / len : std::nan(""));
-    }
-  }
-  io::H5Writer h5(path);
-  h5.write("/series/t", run.times);
-  h5.write("/series/yR", yR);
-  h5.write("/series/wall_y", std::vector<double>(run.times.size(), c.flow.height));
-  h5.write("/series/msd_z", msd);
-  h5.write("/profiles/t", pt);
-  h5.write("/profiles/y", y);
-  h5.write("/profiles/c", prof, {pt.size(), y.size()});
-  h5.attribute("/", "case", c.resolved_toml);  // holds the [dem] section read above
-  h5.attribute("/", "height", c.flow.height);
-  h5.attribute("/", "phi", c.mixture.phi);
-  h5.attribute("/", "rho_B", c.rho_B());
-  h5.attribute("/", "D_z", D);
-  h5.attribute("/", "C_D", c.model.C_D);
-  h5.attribute("/", "top_wall_pressure_mean", c.overburden());
-  h5.attribute("/", "bin_width", bw);
+  test_support::write_continuum_as_dem(path, DressedRun{kCase});
 }
 
 }  // namespace

@@ -82,3 +82,25 @@ TEST(CaseReader, MalformedTomlNamesLine) {
         << e.what();
   }
 }
+
+// The segregation prefactors are case keys (defaults 0.26 and 0.081, docs/model.md section 2):
+// S scales with them, only the mixture's own is read, and a cutoff shape needs a cutoff.
+TEST(CaseReader, SegregationPrefactorsAndCutoffShape) {
+  const auto base = test_support::make_case({});
+  EXPECT_EQ(base.model.S_size_prefactor, 0.26);
+  EXPECT_NE(base.resolved_toml.find("S_size_prefactor = 0.26"), std::string::npos);
+  EXPECT_EQ(base.resolved_toml.find("S_density_prefactor"), std::string::npos);
+  const auto c = test_support::make_case({"model.S_size_prefactor=0.39"});
+  EXPECT_NEAR(c.segregation_prefactor() / base.segregation_prefactor(), 1.5, 1e-15);
+  EXPECT_EQ(message_of({"model.S_density_prefactor=0.1"}),
+            "<built-in default case>: model.S_density_prefactor (from --set): belongs to density "
+            "mixtures, but mixture.kind = \"size\"");
+  EXPECT_EQ(
+      message_of({"model.S_size_prefactor=0"}),
+      "<built-in default case>: model.S_size_prefactor (from --set): must be positive, got 0");
+  EXPECT_EQ(message_of({"model.cutoff=smooth"}),
+            "<built-in default case>: model.cutoff (from --set): needs a critical pressure: "
+            "model.p_crit or model.p_crit_lithostatic");
+  const auto s = test_support::make_case({"model.p_crit_lithostatic=2", "model.cutoff=smooth"});
+  EXPECT_EQ(s.segregation_field_params().cutoff, physics::CutoffShape::Smooth);
+}

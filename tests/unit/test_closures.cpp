@@ -16,19 +16,23 @@ using namespace segmix::physics;
 
 TEST(Closures, SizeSegregationCoefficientMatchesHandValue) {
   // d = 2/4 mm, rho = 2500, g = 9.8, P = 551.25 Pa (the default case's P_bar): 1.3161281344e-4 m
-  EXPECT_NEAR(segregation_coefficient_size(0.002, 0.004, 2500.0, 9.8, 551.25),
-              1.3161281344077998e-4, 1e-17);
+  EXPECT_NEAR(
+      segregation_coefficient_size(kSizeSegregationPrefactor, 0.002, 0.004, 2500.0, 9.8, 551.25),
+      1.3161281344077998e-4, 1e-17);
 }
 
 TEST(Closures, DensitySegregationCoefficientMatchesHandValue) {
   // d = 3 mm, rho_L/rho_H = 500/4500 (ratio 9, rho_bar 2500), P = 551.25 Pa: 1.949620533e-4 m
-  EXPECT_NEAR(segregation_coefficient_density(0.003, 500.0, 4500.0, 9.8, 551.25),
+  EXPECT_NEAR(segregation_coefficient_density(kDensitySegregationPrefactor, 0.003, 500.0, 4500.0,
+                                              9.8, 551.25),
               1.949620533157119e-4, 1e-17);
 }
 
 TEST(Closures, SegregationScalesAsInverseSquareRootOfPressure) {
-  const double s1 = segregation_coefficient_size(0.002, 0.004, 2500.0, 9.8, 100.0);
-  const double s4 = segregation_coefficient_size(0.002, 0.004, 2500.0, 9.8, 400.0);
+  const double s1 =
+      segregation_coefficient_size(kSizeSegregationPrefactor, 0.002, 0.004, 2500.0, 9.8, 100.0);
+  const double s4 =
+      segregation_coefficient_size(kSizeSegregationPrefactor, 0.002, 0.004, 2500.0, 9.8, 400.0);
   EXPECT_NEAR(s1 / s4, 2.0, 1e-14);
 }
 
@@ -82,4 +86,34 @@ TEST(SegregationField, MeanModeCutoffIsAllOrNothing) {
   EXPECT_EQ(SegregationField(p).integral(0.0, 0.025), 0.0);  // P_bar = 551.25 > 500
   p.P_crit = 600.0;
   EXPECT_NEAR(SegregationField(p).integral(0.0, 0.025), 0.025 * 1e-3 / std::sqrt(551.25), 1e-18);
+}
+
+// Smooth cutoff S = K P^(-1/2) exp(-P/P_crit): the closed form (erf, erfc past u = 1/2) against
+// quadrature, both branches; P_crit -> infinity recovers the plain law; in mean mode the hand
+// value 0.025 K / sqrt(551.25) exp(-551.25/735) = 5.0297e-7 m^2 (python3, math module).
+TEST(SegregationField, SmoothCutoffIntegralMatchesQuadrature) {
+  for (const double P_crit : {300.0, 2000.0}) {  // u_b above and below 1/2 over [0.003, 0.021]
+    SegregationFieldParams p{
+        1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, P_crit, CutoffShape::Smooth};
+    const SegregationField f(p);
+    EXPECT_EQ(f.cutoff_height(), 0.0);
+    EXPECT_NEAR(
+        f.S(0.01),
+        1.0e-3 / std::sqrt(f.pressure_used(0.01)) * std::exp(-f.pressure_used(0.01) / P_crit),
+        1e-18);
+    for (const auto& [a, b] : {std::pair{0.003, 0.021}, std::pair{0.010, 0.010125}}) {
+      const double quad = segmix::exact::gauss_legendre([&](double y) { return f.S(y); }, a, b, 64);
+      EXPECT_NEAR(f.integral(a, b), quad, 1e-13 * std::fabs(quad)) << P_crit << " " << a;
+    }
+  }
+  SegregationFieldParams far{
+      1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, 1e12, CutoffShape::Smooth};
+  SegregationFieldParams none = far;
+  none.P_crit.reset();
+  EXPECT_NEAR(SegregationField(far).integral(0.0, 0.025),
+              SegregationField(none).integral(0.0, 0.025),
+              1e-9 * SegregationField(none).integral(0.0, 0.025));
+  SegregationFieldParams mean{
+      1.0e-3, 367.5, 1500.0, 9.8, 0.025, PressureMode::Mean, 735.0, CutoffShape::Smooth};
+  EXPECT_NEAR(SegregationField(mean).integral(0.0, 0.025), 5.029732010600707e-07, 1e-20);
 }

@@ -76,6 +76,7 @@ void register_run(CLI::App& app, int& exit_status, const std::vector<std::string
 void register_sweep(CLI::App& app, int& exit_status);
 void register_dem(CLI::App& app, int& exit_status);
 void register_compare(CLI::App& app, int& exit_status);
+void register_calibrate(CLI::App& app, int& exit_status);
 void register_keys(CLI::App& app, int& exit_status);
 
 }  // namespace segmix::cli

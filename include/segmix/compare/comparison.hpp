@@ -69,6 +69,30 @@ struct Comparison {
   std::array<ContinuumCurve, 2> continuum;                    // [0]: case C_D, [1]: measured C_D
 };
 
+/// The DEM side of compare_runs (every field but `continuum`), with the same checks.
+Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
+                        const CompareOptions& options = {});
+
+/// The continuum case on the DEM's bed (h, phi and the overburden in Pa as measured, t_end and
+/// the output interval of the DEM's samples) and its initial cells (the DEM's first profile,
+/// interpolated and rescaled to initial.c0); InputError when the profile has fewer than two
+/// bins inside the bed.
+struct BedSetup {
+  config::Case c;
+  std::vector<double> initial;  // -, one per cell of numerics::grid_of(c)
+};
+BedSetup continuum_on_bed(const config::Case& c, const Comparison& dem);
+
+/// The run's stored case (its continuum sections), as compare reads it.
+config::Case stored_case(const DemRecord& r);
+
+/// InputError unless `run` has the mixture (kind, diameters, densities) and initial.c0 of `c`.
+void check_mixture_matches(const config::Case& c, const config::Case& run, const std::string& file);
+
+/// Combine per-run estimates: the mean, with the larger of the runs' scatter (n >= 2) and the
+/// runs' own errors propagated through the mean.
+Estimate combine(std::span<const Estimate> e);
+
 /// Compare the case with DEM runs of it. Bad input (a run of another mixture or flow, runs of
 /// different lengths, an empty window, a run too short to reach its plateau) throws
 /// config::InputError; a failing continuum solve throws std::runtime_error.

@@ -21,17 +21,20 @@
 namespace segmix::config {
 
 enum class MixtureKind { Size, Density };
+using physics::CutoffShape;
 using physics::PressureMode;
 // Every component validates the kinds it can start from: "profile" is 1D only, "patch" and
 // "lateral_half" are 2D only (numerics2d/case_2d.hpp), the DEM takes the first three.
 enum class InitialKind { Mixed, RisingTop, RisingBottom, Profile, Patch, LateralHalf };
 inline constexpr std::string_view kMixtureKindNames[] = {"size", "density"};
 inline constexpr std::string_view kPressureModeNames[] = {"mean", "local"};
+inline constexpr std::string_view kCutoffShapeNames[] = {"step", "smooth"};
 inline constexpr std::string_view kInitialKindNames[] = {"mixed",   "rising_top", "rising_bottom",
                                                          "profile", "patch",      "lateral_half"};
 
 std::string_view to_string(MixtureKind k);
 std::string_view to_string(PressureMode m);
+std::string_view to_string(CutoffShape s);
 std::string_view to_string(InitialKind k);
 
 /// [mixture]: a bidisperse equal-volume mixture (docs/model.md section 1).
@@ -67,10 +70,13 @@ struct FlowParams {
 
 /// [model]: closures of the continuum model.
 struct ModelParams {
+  double S_size_prefactor = physics::kSizeSegregationPrefactor;        // -, A_s; default 0.26
+  double S_density_prefactor = physics::kDensitySegregationPrefactor;  // -, A_d; default 0.081
   double C_D = physics::kDefaultDiffusionPrefactor;  // -, D = C_D gdot d_bar^2; default 0.042
   PressureMode pressure = PressureMode::Mean;        // "mean" | "local"; default "mean"
   std::optional<double> p_crit;                      // Pa; absent = no cutoff
   std::optional<double> p_crit_lithostatic;          // multiples of rho_B g h; absent = no cutoff
+  CutoffShape cutoff = CutoffShape::Step;            // "step" | "smooth"; default "step"
 };
 
 /// [numerics]: discretisation and tolerances.

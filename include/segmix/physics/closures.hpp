@@ -4,10 +4,14 @@
 // All functions take and return SI units and plain scalars so that they can be unit-tested
 // alone and reused by the 1D solver, the 2D solver, the exact solutions and the DEM.
 //
-//   S_size    = 0.26  d_S   ln(d_L/d_S)   sqrt(rho_bar g d_bar / P)     (manuscript eq. 5)
-//   S_density = 0.081 d_bar ln(rho_H/rho_L) sqrt(rho_bar g d_bar / P)   (manuscript eq. 6)
-//   D         = C_D gdot d_bar^2                                        (pressure independent)
+//   S_size    = A_s d_S   ln(d_L/d_S)   sqrt(rho_bar g d_bar / P),  A_s = 0.26  (manuscript eq. 5)
+//   S_density = A_d d_bar ln(rho_H/rho_L) sqrt(rho_bar g d_bar / P),  A_d = 0.081 (manuscript eq.
+//   6) D         = C_D gdot d_bar^2                                        (pressure independent)
 //   P(y)      = P_top + rho_B g (h - y),   rho_B = phi rho_bar
+//
+// The prefactors A_s, A_d and C_D are arguments (case keys model.S_size_prefactor,
+// model.S_density_prefactor, model.C_D, fitted by `segmix calibrate`); the constants below are
+// their defaults.
 //
 // Preconditions are checked by the case parser; these kernels assume physical inputs.
 
@@ -23,19 +27,23 @@ inline constexpr double kDefaultDiffusionPrefactor = 0.042;
 inline constexpr double kDefaultCriticalPressureLithostatic = 20.0;
 
 /// Pressure-free part K of a segregation law S(P) = K / sqrt(P), size mixture.
-/// d_S, d_L: m (d_L > d_S > 0); rho_bar: kg/m^3; g: m/s^2. Returns K in m Pa^(1/2).
-double size_segregation_prefactor(double d_S, double d_L, double rho_bar, double g);
+/// A_s: -, the correlation's prefactor (kSizeSegregationPrefactor); d_S, d_L: m
+/// (d_L > d_S > 0); rho_bar: kg/m^3; g: m/s^2. Returns K in m Pa^(1/2).
+double size_segregation_prefactor(double A_s, double d_S, double d_L, double rho_bar, double g);
 
-/// Pressure-free part K of S(P) = K / sqrt(P), density mixture.
-/// d_bar: m; rho_L < rho_H: kg/m^3; g: m/s^2. rho_bar = (rho_L + rho_H)/2. Returns m Pa^(1/2).
-double density_segregation_prefactor(double d_bar, double rho_L, double rho_H, double g);
+/// Pressure-free part K of S(P) = K / sqrt(P), density mixture. A_d: -, the correlation's
+/// prefactor (kDensitySegregationPrefactor); d_bar: m; rho_L < rho_H: kg/m^3; g: m/s^2.
+/// rho_bar = (rho_L + rho_H)/2. Returns m Pa^(1/2).
+double density_segregation_prefactor(double A_d, double d_bar, double rho_L, double rho_H,
+                                     double g);
 
 /// S_size(P) in m (manuscript eq. 5). P > 0 in Pa.
-double segregation_coefficient_size(double d_S, double d_L, double rho_bar, double g, double P);
+double segregation_coefficient_size(double A_s, double d_S, double d_L, double rho_bar, double g,
+                                    double P);
 
 /// S_density(P) in m (manuscript eq. 6). P > 0 in Pa.
-double segregation_coefficient_density(double d_bar, double rho_L, double rho_H, double g,
-                                       double P);
+double segregation_coefficient_density(double A_d, double d_bar, double rho_L, double rho_H,
+                                       double g, double P);
 
 /// D = C_D gdot d_bar^2 in m^2/s.
 double diffusion_coefficient(double C_D, double shear_rate, double d_bar);

@@ -4,16 +4,21 @@
 //
 //   mean  mode: S(y) = K / sqrt(P_bar),     P_bar = P_top + rho_B g h / 2   (constant)
 //   local mode: S(y) = K / sqrt(P(y)),      P(y)  = P_top + rho_B g (h - y)
-//   cutoff:     S = 0 where the pressure used exceeds P_crit (whole bed in mean mode, the deep
-//               layer y < y_c with P(y_c) = P_crit in local mode).
+//   cutoff, step (default): S = 0 where the pressure used exceeds P_crit (whole bed in mean
+//               mode, the deep layer y < y_c with P(y_c) = P_crit in local mode).
+//   cutoff, smooth: S = K P^(-1/2) exp(-P / P_crit) with P the pressure used: differentiable in
+//               P_crit, so that `segmix calibrate` can fit it (docs/model.md section 2).
 //
 //   integral_a^b P(y)^(-1/2) dy = (2 / (rho_B g)) (sqrt(P(a)) - sqrt(P(b)))   (P linear in y)
+//   integral_a^b P^(-1/2) e^(-P/P_c) dy = (sqrt(pi P_c) / (rho_B g)) (erf u_a - erf u_b),
+//                                          u = sqrt(P / P_c)   (P = P_c u^2, dP = -rho_B g dy)
 
 #include <optional>
 
 namespace segmix::physics {
 
 enum class PressureMode { Mean, Local };
+enum class CutoffShape { Step, Smooth };
 
 struct SegregationFieldParams {
   double K = 0.0;      // m Pa^(1/2), prefactor of S = K / sqrt(P) (size/density correlation)
@@ -23,6 +28,7 @@ struct SegregationFieldParams {
   double h = 0.0;      // m, bed height, > 0
   PressureMode mode = PressureMode::Mean;
   std::optional<double> P_crit;  // Pa; nullopt = no cutoff
+  CutoffShape cutoff = CutoffShape::Step;
 };
 
 class SegregationField {
@@ -35,11 +41,13 @@ class SegregationField {
   double integral(double a, double b) const;
   /// Pressure used by S at height y (P_bar in mean mode, P(y) in local mode), Pa.
   double pressure_used(double y) const;
-  /// Height below which the cutoff sets S = 0 (0 when nothing is cut, h when all is cut).
+  /// Height below which the step cutoff sets S = 0 (0 when nothing is cut, h when all is cut;
+  /// always 0 for the smooth cutoff, which cuts nothing entirely).
   double cutoff_height() const;
   const SegregationFieldParams& params() const { return p_; }
 
  private:
+  bool smooth() const;  // a smooth cutoff is in effect
   SegregationFieldParams p_;
 };
 

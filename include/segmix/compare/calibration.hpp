@@ -1,0 +1,158 @@
+#pragma once
+// Calibration of the closure constants against a set of DEM runs (`segmix calibrate`;
+// docs/validation.md section 4 has the equations in words).
+//
+// Constants theta (any subset): A_s = model.S_size_prefactor, A_d = model.S_density_prefactor,
+// C_D = model.C_D, P_c = model.p_crit_lithostatic (the cutoff in multiples of each run's
+// rho_B g h; fittable with model.cutoff = "smooth", docs/model.md section 2). They are fitted as
+// q = ln theta: theta stays positive, and a difference step in q is relative in theta.
+//
+// Each run i is measured once, as `segmix compare` measures it (comparison.hpp), on its own
+// stored case with the calibration's [model]; the continuum runs on the DEM's bed from the
+// DEM's initial profile with theta. Residuals, each weighted by the DEM figure's own standard
+// error (the figures chosen, default all three):
+//   r_i,yR  = (yR_f,i(theta) - yR_f,i^DEM) / sigma(yR_f,i^DEM)
+//             yR_f,i(theta): the continuum's yR(t) averaged over the DEM's plateau window at the
+//             DEM's sample times: the same estimator as the DEM's, so the finite window biases
+//             both alike (the steady value differs from it by at most e^-4 of the initial gap)
+//   r_i,tau = (tau_i(theta) - tau_i^DEM) / sigma(tau_i^DEM)       (relaxation fit of yR(t));
+//             sigma(tau) is the fit's error times sqrt(n / n_eff) >= 1, the ratio of the blocked
+//             to the naive standard error of the fit's residuals (the fit assumes independent
+//             samples; a DEM's yR(t) is correlated: 13 for the shipped 60 s run)
+//   r_i,Dz  = (C_D gdot_i d_bar_i^2 - D_z,i^DEM) / sigma(D_z,i^DEM)
+//   chi^2(q) = sum r^2, minimised by Levenberg-Marquardt (least_squares.hpp, known errors).
+// Uncertainties:
+//   covariance  C_q = (J^T J)^-1 at the minimum, C_theta = diag(theta) C_q diag(theta); with
+//               dof = m - n, chi^2/dof > 1 says the model cannot meet the DEM within its errors,
+//               and the errors scaled by sqrt(chi^2/dof) are reported beside them;
+//   bootstrap   B resamples of the runs with replacement (std::mt19937_64 from the seed), each
+//               refitted from the full fit: the standard deviation of the refitted theta;
+//               resamples with fewer distinct runs than constants are skipped (counted).
+// Hold-out: each held-out run k is predicted by the constants fitted without it:
+//   e_k = yR_f,k(theta_-k) / yR_f,k^DEM - 1,
+//   sigma(e_k)^2 = (sigma_pred / yR_f^DEM)^2 + (yR_f,k(theta) sigma(yR_f^DEM) / (yR_f^DEM)^2)^2,
+//   sigma_pred^2 = g^T C_theta g,  g = d yR_f,k / d theta (central differences);
+//   the mean of e_k and of |e_k| over the held-out runs, each with the larger of the scatter
+//   and the propagated errors (combine(), comparison.hpp).
+
+#include <Eigen/Dense>
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "segmix/compare/comparison.hpp"
+#include "segmix/compare/dem_record.hpp"
+#include "segmix/config/case.hpp"
+
+namespace segmix::compare {
+
+enum class Constant { SSizePrefactor, SDensityPrefactor, CD, PCrit };
+/// Names on the command line (--fit) and the case keys they set, in enum order.
+inline constexpr std::string_view kConstantNames[] = {"S_size_prefactor", "S_density_prefactor",
+                                                      "C_D", "p_crit"};
+inline constexpr std::string_view kConstantKeys[] = {
+    "model.S_size_prefactor", "model.S_density_prefactor", "model.C_D", "model.p_crit_lithostatic"};
+
+enum class Figure { YRFinal, Tau, Dz };
+inline constexpr std::string_view kFigureNames[] = {"yR_f", "tau", "D_z"};
+
+std::string_view name_of(Constant k);
+std::string_view key_of(Constant k);
+std::string_view name_of(Figure f);
+
+/// The value of constant k in `model` (p_crit: the lithostatic multiple; nullopt when unset).
+std::optional<double> value_of(const config::ModelParams& model, Constant k);
+/// `model` with the constants set to theta (p_crit sets p_crit_lithostatic, clears p_crit).
+config::ModelParams with_constants(config::ModelParams model, std::span<const Constant> constants,
+                                   const Eigen::VectorXd& theta);
+
+/// One DEM run, measured once.
+struct CalibrationRun {
+  std::string source;      // the file, as given
+  std::string name;        // its stem (for --holdout-runs)
+  config::Case stored;     // the run's own case, with the calibration's [model]
+  Comparison dem;          // the DEM side (measure_runs)
+  BedSetup bed;            // the continuum on the DEM's bed
+  double D_z_scale = 0.0;  // m^2/s per unit C_D: gdot d_bar^2
+};
+
+/// Continuum figures of one run for the constants in `model`; NaN where the solve failed.
+struct Prediction {
+  double yR_f = 0.0;  // -, mean of yR(t) over the DEM's plateau window
+  double tau = 0.0;   // s, relaxation time of yR(t)
+  double D_z = 0.0;   // m^2/s, C_D gdot d_bar^2
+};
+
+struct CalibrationProblem {
+  std::vector<CalibrationRun> runs;
+  std::vector<Constant> constants;  // fitted, in the order given
+  std::vector<Figure> figures;      // in the objective
+  config::ModelParams model;        // starting values and the settings that are not fitted
+};
+
+/// Measure `record` on its stored case with `model`. `rtol_cap`: the continuum's relative
+/// tolerance is at most this (the differences of the Jacobian need residuals smooth to well
+/// below their step). InputError for a run the comparison refuses, or a figure in `figures`
+/// whose uncertainty is zero or not finite (its residual cannot be weighted).
+CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& model,
+                           std::span<const Figure> figures, double rtol_cap = 1e-8);
+
+Prediction predict(const CalibrationRun& run, const config::ModelParams& model);
+
+struct CalibrationFit {
+  std::vector<std::size_t> runs;  // indices into the problem's runs
+  Eigen::VectorXd theta;          // fitted constants
+  Eigen::MatrixXd covariance;     // of theta; empty when singular
+  Eigen::VectorXd error;          // sqrt of its diagonal (NaN when singular)
+  double chi2 = 0.0;              // -, sum of squared weighted residuals
+  long dof = 0;                   // residuals minus constants
+  int iterations = 0;
+  bool converged = false;
+  std::vector<Constant> unconstrained;  // constants the data cannot constrain
+  std::vector<Prediction> predictions;  // per run of `runs`, at theta
+  /// sqrt(chi^2/dof) when above 1 (and dof > 0), else 1: the factor of the scaled errors.
+  double scale() const;
+};
+
+/// Fit the constants to the runs `runs` of `problem` from theta0. Throws std::runtime_error when
+/// the continuum fails at theta0.
+CalibrationFit fit_constants(const CalibrationProblem& problem, std::span<const std::size_t> runs,
+                             const Eigen::VectorXd& theta0);
+
+struct BootstrapResult {
+  int replicates = 0;  // requested
+  int used = 0;        // refitted (the others had fewer distinct runs than constants)
+  std::uint64_t seed = 0;
+  Eigen::VectorXd mean, sd;  // of the refitted theta
+};
+
+BootstrapResult bootstrap_runs(const CalibrationProblem& problem, const CalibrationFit& full,
+                               int replicates, std::uint64_t seed);
+
+struct HeldOutRun {
+  std::size_t run = 0;  // index into the problem's runs
+  double yR_f_dem = 0.0, yR_f_dem_error = 0.0;
+  double yR_f_model = 0.0, yR_f_model_error = 0.0;  // with the fold's constants
+  double relative_error = 0.0, relative_error_error = 0.0;
+  Eigen::VectorXd theta;  // the fold's constants
+};
+
+struct HoldoutSummary {
+  std::vector<HeldOutRun> runs;
+  Estimate mean_relative_error;           // mean of e_k
+  Estimate mean_absolute_relative_error;  // mean of |e_k|
+};
+
+/// The two means of the held-out errors (see above), from the runs' e_k and sigma(e_k).
+HoldoutSummary summarise_holdout(std::vector<HeldOutRun> runs);
+
+/// Hold each fold out in turn, fit the others from theta0, predict the fold's runs.
+HoldoutSummary holdout(const CalibrationProblem& problem,
+                       std::span<const std::vector<std::size_t>> folds,
+                       const Eigen::VectorXd& theta0);
+
+}  // namespace segmix::compare

@@ -1,0 +1,548 @@
+// segmix calibrate: fit the closure constants to a set of DEM runs by weighted nonlinear least
+// squares (compare/calibration.hpp has the objective, the weights and the uncertainties).
+//
+//   segmix calibrate [CASE.toml] --dem RUN.h5 [RUN.h5 ...] [--fit S_prefactor,C_D,p_crit]
+//                    [--residuals yR_f,tau,D_z] [--holdout N | --holdout-runs NAME,...]
+//                    [--bootstrap B] [--seed S] [--json] [-o CALIBRATED.toml]
+//
+// Each run is measured on its own stored case; CASE (default: the built-in case) gives the
+// [model] (starting values and the settings not fitted, --set applies) and, when given, the
+// mixture every run must have. -o writes a case file: the calibrated [model] first, then the
+// other sections of CASE (or of the first run's stored case), so that `segmix steady` and
+// `segmix run` accept it as it is; its header gives the runs, the command, the commit and the
+// same constants as --set arguments for merging into another case. Exit statuses: 2 for bad
+// input (nothing written), 3 when the fit does not converge or a constant is not constrained
+// by the data (the summary and the file are written, the message names the constants).
+
+#include <fmt/format.h>
+
+#include <toml++/toml.h>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+
+#include "segmix/cli/common.hpp"
+#include "segmix/compare/calibration.hpp"
+#include "segmix/io/atomic_output.hpp"
+#include "segmix/io/schema.hpp"
+
+namespace segmix::cli {
+
+namespace {
+
+using compare::Constant;
+using compare::Figure;
+
+struct CalibrateCliOptions {
+  std::optional<std::filesystem::path> case_path;
+  std::vector<std::string> overrides;
+  std::vector<std::filesystem::path> dem;
+  std::vector<std::string> fit{"S_prefactor", "C_D"};
+  std::vector<std::string> residuals{"yR_f", "tau", "D_z"};
+  std::optional<long> holdout;
+  std::vector<std::string> holdout_runs;
+  long bootstrap = 0;
+  std::uint64_t seed = 1;
+  bool json = false;
+  std::optional<std::filesystem::path> output;
+};
+
+std::string joined(std::span<const std::string> v, std::string_view sep = ",") {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : std::string(sep)) + x;
+  return s;
+}
+
+template <typename Enum, std::size_t N>
+std::vector<Enum> parse_names(std::span<const std::string> given,
+                              const std::string_view (&names)[N], const char* option) {
+  std::vector<Enum> out;
+  for (const auto& g : given) {
+    const auto* it = std::find(std::begin(names), std::end(names), g);
+    if (it == std::end(names)) {
+      std::vector<std::string> accepted(std::begin(names), std::end(names));
+      throw config::InputError(option, g,
+                               "unknown name (accepted: " + joined(accepted, ", ") + ")");
+    }
+    const auto e = static_cast<Enum>(it - std::begin(names));
+    if (std::find(out.begin(), out.end(), e) != out.end())
+      throw config::InputError(option, g, "given twice");
+    out.push_back(e);
+  }
+  if (out.empty()) throw config::InputError(option, "", "needs at least one name");
+  return out;
+}
+
+// --fit: S_prefactor is the prefactor of the runs' mixture kind (all runs of one kind).
+std::vector<Constant> parse_constants(const CalibrateCliOptions& o,
+                                      std::span<const config::Case> stored) {
+  bool any_size = false, any_density = false;
+  for (const auto& c : stored)
+    (c.mixture.kind == config::MixtureKind::Size ? any_size : any_density) = true;
+  std::vector<std::string> names;
+  for (const auto& n : o.fit) {
+    if (n != "S_prefactor") {
+      if (std::find(std::begin(compare::kConstantNames), std::end(compare::kConstantNames), n) ==
+          std::end(compare::kConstantNames)) {
+        std::vector<std::string> accepted{"S_prefactor"};
+        accepted.insert(accepted.end(), std::begin(compare::kConstantNames),
+                        std::end(compare::kConstantNames));
+        throw config::InputError("--fit", n,
+                                 "unknown constant (accepted: " + joined(accepted, ", ") + ")");
+      }
+      names.push_back(n);
+      continue;
+    }
+    if (any_size && any_density) {
+      throw config::InputError("--fit", n,
+                               "the runs mix size and density mixtures: name "
+                               "S_size_prefactor and/or S_density_prefactor");
+    }
+    names.emplace_back(any_size ? "S_size_prefactor" : "S_density_prefactor");
+  }
+  const auto constants = parse_names<Constant>(names, compare::kConstantNames, "--fit");
+  for (const Constant k : constants) {
+    if ((k == Constant::SSizePrefactor && !any_size) ||
+        (k == Constant::SDensityPrefactor && !any_density)) {
+      throw config::InputError(
+          "--fit", std::string(compare::name_of(k)),
+          fmt::format("no DEM run is a {} mixture: the data cannot constrain it",
+                      k == Constant::SSizePrefactor ? "size" : "density"));
+    }
+  }
+  return constants;
+}
+
+// The folds of the hold-out: --holdout N: consecutive groups of N runs, each held out in turn
+// (N = 1: leave-one-out); --holdout-runs: the named runs, as one fold.
+std::vector<std::vector<std::size_t>> folds_of(const CalibrateCliOptions& o,
+                                               std::span<const compare::CalibrationRun> runs,
+                                               std::size_t constants) {
+  std::vector<std::vector<std::size_t>> folds;
+  const std::size_t K = runs.size();
+  if (o.holdout) {
+    const long N = *o.holdout;
+    if (N < 1 || static_cast<std::size_t>(N) + constants > K) {
+      throw config::InputError(
+          "--holdout", std::to_string(N),
+          fmt::format("must be at least 1 and leave at least as many runs as constants ({}) in "
+                      "each fit: {} runs given",
+                      constants, K));
+    }
+    for (std::size_t i = 0; i < K; i += static_cast<std::size_t>(N)) {
+      folds.emplace_back();
+      for (std::size_t k = i; k < std::min(K, i + static_cast<std::size_t>(N)); ++k)
+        folds.back().push_back(k);
+    }
+  }
+  return folds;
+}
+
+std::vector<std::size_t> named_holdout(const CalibrateCliOptions& o,
+                                       std::span<const compare::CalibrationRun> runs) {
+  std::vector<std::size_t> fold;
+  for (const auto& name : o.holdout_runs) {
+    std::size_t found = runs.size();
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      if (runs[i].name == name || runs[i].source == name) found = i;
+    if (found == runs.size()) {
+      std::vector<std::string> names;
+      for (const auto& r : runs) names.push_back(r.name);
+      throw config::InputError("--holdout-runs", name,
+                               "is none of the runs (" + joined(names, ", ") + ")");
+    }
+    fold.push_back(found);
+  }
+  return fold;
+}
+
+struct Outcome {
+  std::vector<std::string> sources;
+  std::vector<Constant> constants;
+  std::vector<Figure> figures;
+  Eigen::VectorXd start;
+  compare::CalibrationFit fit;
+  std::vector<compare::Prediction> predictions;  // every run, at the fitted constants
+  std::vector<bool> in_fit;
+  std::optional<compare::BootstrapResult> bootstrap;
+  std::optional<compare::HoldoutSummary> holdout;
+  std::string holdout_kind;
+};
+
+nlohmann::json number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json to_json(const config::Case& c, const compare::CalibrationProblem& pb,
+                       const Outcome& r) {
+  nlohmann::json j;
+  j["command"] = "calibrate";
+  j["case"] = c.source;
+  j["dem_runs"] = r.sources;
+  std::vector<std::string> figures;
+  for (const Figure f : r.figures) figures.emplace_back(compare::name_of(f));
+  j["residuals"] = figures;
+  const auto& f = r.fit;
+  nlohmann::json constants = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.constants.size(); ++k) {
+    const auto e = static_cast<Eigen::Index>(k);
+    constants.push_back({{"name", compare::name_of(r.constants[k])},
+                         {"key", compare::key_of(r.constants[k])},
+                         {"start", r.start[e]},
+                         {"value", f.theta[e]},
+                         {"error", number(f.error[e])},
+                         {"error_scaled", number(f.error[e] * f.scale())},
+                         {"bootstrap_sd", r.bootstrap ? number(r.bootstrap->sd[e]) : nullptr}});
+  }
+  j["constants"] = constants;
+  nlohmann::json cov = nlohmann::json::array();
+  for (Eigen::Index a = 0; a < f.covariance.rows(); ++a) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index b = 0; b < f.covariance.cols(); ++b) row.push_back(f.covariance(a, b));
+    cov.push_back(row);
+  }
+  j["covariance"] = cov;
+  j["chi2"] = f.chi2;
+  j["dof"] = f.dof;
+  j["chi2_per_dof"] = f.dof > 0 ? number(f.chi2 / static_cast<double>(f.dof)) : nullptr;
+  j["iterations"] = f.iterations;
+  j["converged"] = f.converged;
+  std::vector<std::string> unconstrained;
+  for (const Constant k : f.unconstrained) unconstrained.emplace_back(compare::name_of(k));
+  j["unconstrained"] = unconstrained;
+  nlohmann::json runs = nlohmann::json::array();
+  for (std::size_t i = 0; i < pb.runs.size(); ++i) {
+    const auto& run = pb.runs[i];
+    const auto& p = r.predictions[i];
+    runs.push_back(
+        {{"source", run.source},
+         {"name", run.name},
+         {"in_fit", static_cast<bool>(r.in_fit[i])},
+         {"dem",
+          {{"yR_final", run.dem.yR_f.value},
+           {"yR_final_error", run.dem.yR_f.error},
+           {"tau", run.dem.relaxation.tau},
+           {"tau_error", number(run.dem.relaxation.tau_error)},
+           {"D_z", run.dem.D_z.value},
+           {"D_z_error", run.dem.D_z.error}}},
+         {"model", {{"yR_final", number(p.yR_f)}, {"tau", number(p.tau)}, {"D_z", p.D_z}}}});
+  }
+  j["runs"] = runs;
+  if (r.bootstrap) {
+    const auto& b = *r.bootstrap;
+    j["bootstrap"] = {{"replicates", b.replicates}, {"used", b.used}, {"seed", b.seed}};
+    j["bootstrap"]["mean"] = nlohmann::json::array();
+    j["bootstrap"]["sd"] = nlohmann::json::array();
+    for (Eigen::Index k = 0; k < b.sd.size(); ++k) {
+      j["bootstrap"]["mean"].push_back(number(b.mean[k]));
+      j["bootstrap"]["sd"].push_back(number(b.sd[k]));
+    }
+  } else {
+    j["bootstrap"] = nullptr;
+  }
+  if (r.holdout) {
+    const auto& h = *r.holdout;
+    nlohmann::json held = nlohmann::json::array();
+    for (const auto& x : h.runs) {
+      std::vector<double> theta(x.theta.data(), x.theta.data() + x.theta.size());
+      held.push_back({{"source", pb.runs[x.run].source},
+                      {"yR_final_dem", x.yR_f_dem},
+                      {"yR_final_dem_error", x.yR_f_dem_error},
+                      {"yR_final_model", number(x.yR_f_model)},
+                      {"yR_final_model_error", number(x.yR_f_model_error)},
+                      {"relative_error", number(x.relative_error)},
+                      {"relative_error_error", number(x.relative_error_error)},
+                      {"constants", theta}});
+    }
+    j["holdout"] = {
+        {"kind", r.holdout_kind},
+        {"runs", held},
+        {"mean_relative_error", number(h.mean_relative_error.value)},
+        {"mean_relative_error_error", number(h.mean_relative_error.error)},
+        {"mean_absolute_relative_error", number(h.mean_absolute_relative_error.value)},
+        {"mean_absolute_relative_error_error", number(h.mean_absolute_relative_error.error)}};
+  } else {
+    j["holdout"] = nullptr;
+  }
+  return j;
+}
+
+std::string shown(double v, const char* spec = "{:.4g}") {
+  return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : std::string("n/a");
+}
+
+void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
+  const auto& f = r.fit;
+  std::vector<std::string> names, figures;
+  for (const Constant k : r.constants) names.emplace_back(compare::name_of(k));
+  for (const Figure g : r.figures) figures.emplace_back(compare::name_of(g));
+  fmt::print("segmix calibrate: {} fitted to {} of {} DEM run{} ({})\n", joined(names, ", "),
+             f.runs.size(), pb.runs.size(), pb.runs.size() > 1 ? "s" : "", joined(figures, ", "));
+  fmt::print("  {:<20} {:>10} {:>10} {:>12} {:>12} {:>12}\n", "constant", "start", "fitted",
+             "+- cov", "+- scaled", "+- bootstrap");
+  for (std::size_t k = 0; k < r.constants.size(); ++k) {
+    const auto e = static_cast<Eigen::Index>(k);
+    fmt::print("  {:<20} {:>10.4g} {:>10.5g} {:>12} {:>12} {:>12}\n", names[k], r.start[e],
+               f.theta[e], shown(f.error[e], "{:.3g}"), shown(f.error[e] * f.scale(), "{:.3g}"),
+               r.bootstrap ? shown(r.bootstrap->sd[e], "{:.3g}") : std::string("-"));
+  }
+  fmt::print("  chi^2 = {:.4g} for {} degrees of freedom{}; {} iterations, {}\n", f.chi2, f.dof,
+             f.dof > 0 ? fmt::format(" (chi^2/dof = {:.3g})", f.chi2 / static_cast<double>(f.dof))
+                       : std::string(),
+             f.iterations, f.converged ? "converged" : "NOT converged");
+  for (Eigen::Index a = 0; a < f.covariance.rows(); ++a)
+    for (Eigen::Index b = a + 1; b < f.covariance.cols(); ++b)
+      fmt::print("  correlation {} / {}: {:+.3f}\n", names[static_cast<std::size_t>(a)],
+                 names[static_cast<std::size_t>(b)],
+                 f.covariance(a, b) / std::sqrt(f.covariance(a, a) * f.covariance(b, b)));
+  if (r.bootstrap)
+    fmt::print("  bootstrap: {} of {} resamples of the runs refitted (seed {})\n",
+               r.bootstrap->used, r.bootstrap->replicates, r.bootstrap->seed);
+  fmt::print("  {:<28} {:>18} {:>9} {:>17} {:>9} {:>20} {:>10}\n", "run", "yR_f DEM", "model",
+             "tau DEM (s)", "model", "D_z DEM (m^2/s)", "model");
+  for (std::size_t i = 0; i < pb.runs.size(); ++i) {
+    const auto& run = pb.runs[i];
+    const auto& p = r.predictions[i];
+    fmt::print("  {:<28} {:>18} {:>9} {:>17} {:>9} {:>20} {:>10}\n",
+               run.name + (r.in_fit[i] ? "" : " (held out)"),
+               fmt::format("{:.4f} +- {:.4f}", run.dem.yR_f.value, run.dem.yR_f.error),
+               shown(p.yR_f, "{:.4f}"),
+               fmt::format("{:.4g} +- {}", run.dem.relaxation.tau,
+                           shown(run.dem.relaxation.tau_error, "{:.2g}")),
+               shown(p.tau), fmt::format("{:.4g} +- {:.2g}", run.dem.D_z.value, run.dem.D_z.error),
+               shown(p.D_z));
+  }
+  if (r.holdout) {
+    const auto& h = *r.holdout;
+    fmt::print("  hold-out ({}): yR_f mean relative error {} +- {} %, mean |error| {} +- {} %\n",
+               r.holdout_kind, shown(100.0 * h.mean_relative_error.value, "{:+.2f}"),
+               shown(100.0 * h.mean_relative_error.error, "{:.2f}"),
+               shown(100.0 * h.mean_absolute_relative_error.value, "{:.2f}"),
+               shown(100.0 * h.mean_absolute_relative_error.error, "{:.2f}"));
+    for (const auto& x : h.runs)
+      fmt::print("    {:<26} DEM {:.4f}, model {} +- {}: {} +- {} %\n", pb.runs[x.run].name,
+                 x.yR_f_dem, shown(x.yR_f_model, "{:.4f}"), shown(x.yR_f_model_error, "{:.2g}"),
+                 shown(100.0 * x.relative_error, "{:+.2f}"),
+                 shown(100.0 * x.relative_error_error, "{:.2f}"));
+  }
+}
+
+std::string command_line(const CalibrateCliOptions& o) {
+  std::string s = "segmix calibrate";
+  if (o.case_path) s += " " + o.case_path->string();
+  for (const auto& x : o.overrides) s += " --set " + x;
+  s += " --dem";
+  for (const auto& d : o.dem) s += " " + d.string();
+  s += " --fit " + joined(o.fit) + " --residuals " + joined(o.residuals);
+  if (o.holdout) s += fmt::format(" --holdout {}", *o.holdout);
+  if (!o.holdout_runs.empty()) s += " --holdout-runs " + joined(o.holdout_runs);
+  if (o.bootstrap > 0) s += fmt::format(" --bootstrap {} --seed {}", o.bootstrap, o.seed);
+  if (o.output) s += " -o " + o.output->string();
+  return s;
+}
+
+// The calibrated case file (see the top of this file).
+void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
+                const config::Case& base, const config::ModelParams& m, const Outcome& r) {
+  const auto& f = r.fit;
+  std::ostringstream os;
+  os << "# segmix calibrate: closure constants fitted to " << f.runs.size() << " DEM run"
+     << (f.runs.size() > 1 ? "s" : "") << "\n";
+  for (const std::size_t i : f.runs) os << "#   run: " << r.sources[i] << "\n";
+  os << "# command: " << command_line(o) << "\n";
+  os << "# " << io::provenance_line() << "\n";
+  std::string sets;
+  for (std::size_t k = 0; k < r.constants.size(); ++k) {
+    const auto e = static_cast<Eigen::Index>(k);
+    os << fmt::format("# fitted: {} = {} +- {} (covariance; x{:.3g} scaled by sqrt(chi^2/dof)){}\n",
+                      compare::key_of(r.constants[k]), config::format_value(f.theta[e]),
+                      shown(f.error[e], "{:.3g}"), f.scale(),
+                      r.bootstrap ? ", bootstrap sd " + shown(r.bootstrap->sd[e], "{:.3g}") : "");
+    sets += fmt::format(" --set {}={}", compare::key_of(r.constants[k]),
+                        config::format_value(f.theta[e]));
+  }
+  for (const Constant k : f.unconstrained)
+    os << "# NOT CONSTRAINED by the data: " << compare::key_of(k) << "\n";
+  os << "# chi^2 = " << fmt::format("{:.4g}", f.chi2) << " for " << f.dof
+     << " degrees of freedom\n";
+  os << "# merge into another case with:" << sets << "\n";
+  os << "# [model] is the calibrated model; the other sections are those of " << base.source
+     << ",\n# so that segmix steady and segmix run accept this file as it is.\n";
+  os << "[model]\n";
+  const bool size = base.mixture.kind == config::MixtureKind::Size;
+  os << (size ? "S_size_prefactor = " : "S_density_prefactor = ")
+     << config::format_value(size ? m.S_size_prefactor : m.S_density_prefactor) << "\n";
+  os << "C_D = " << config::format_value(m.C_D) << "\n";
+  os << "pressure = \"" << config::to_string(m.pressure) << "\"\n";
+  if (m.p_crit) os << "p_crit = " << config::format_value(*m.p_crit) << "\n";
+  if (m.p_crit_lithostatic)
+    os << "p_crit_lithostatic = " << config::format_value(*m.p_crit_lithostatic) << "\n";
+  if (m.p_crit || m.p_crit_lithostatic)
+    os << "cutoff = \"" << config::to_string(m.cutoff) << "\"\n";
+  toml::table rest = toml::parse(base.resolved_toml);
+  rest.erase("model");
+  os << "\n" << rest << "\n";
+  io::AtomicOutput out(path);
+  {
+    std::ofstream file(out.temporary_path());
+    file << os.str();
+    file.close();
+    if (!file) throw std::runtime_error("cannot write " + out.temporary_path().string());
+  }
+  out.publish();
+}
+
+int run_calibrate(const CalibrateCliOptions& o) {
+  const config::Case c = load_shared_case(o.case_path, o.overrides);
+  if (o.output) io::check_output_path(*o.output, "-o");
+  const auto figures = parse_names<Figure>(o.residuals, compare::kFigureNames, "--residuals");
+  if (o.holdout && !o.holdout_runs.empty())
+    throw config::InputError("--holdout", std::to_string(*o.holdout),
+                             "give --holdout or --holdout-runs, not both");
+  std::vector<compare::DemRecord> records;
+  std::vector<config::Case> stored;
+  for (const auto& p : o.dem) {
+    records.push_back(compare::read_dem_record(p));
+    stored.push_back(compare::stored_case(records.back()));
+    if (o.case_path) compare::check_mixture_matches(c, stored.back(), records.back().source);
+  }
+  Outcome r;
+  r.figures = figures;
+  r.constants = parse_constants(o, stored);
+  for (const auto& rec : records) r.sources.push_back(rec.source);
+  const std::size_t n = r.constants.size();
+  if (records.size() < n) {
+    throw config::InputError(
+        "--dem", fmt::format("{} run{}", records.size(), records.size() > 1 ? "s" : ""),
+        fmt::format("fewer runs than constants to fit ({}): give at least {} runs", n, n));
+  }
+  compare::CalibrationProblem pb;
+  pb.constants = r.constants;
+  pb.figures = figures;
+  pb.model = c.model;
+  r.start.resize(static_cast<Eigen::Index>(n));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (r.constants[k] == Constant::PCrit && c.model.p_crit) {
+      throw config::InputError(
+          c.source, "model.p_crit",
+          "--fit p_crit fits the cutoff in multiples of rho_B g h: give "
+          "model.p_crit_lithostatic (its starting value) instead of model.p_crit (Pa)");
+    }
+    r.start[static_cast<Eigen::Index>(k)] =
+        compare::value_of(c.model, r.constants[k])
+            .value_or(physics::kDefaultCriticalPressureLithostatic);
+  }
+  pb.model = compare::with_constants(c.model, r.constants, r.start);
+  for (const auto& rec : records) pb.runs.push_back(compare::prepare_run(rec, pb.model, figures));
+
+  const auto named = named_holdout(o, pb.runs);
+  std::vector<std::size_t> train;
+  for (std::size_t i = 0; i < pb.runs.size(); ++i)
+    if (std::find(named.begin(), named.end(), i) == named.end()) train.push_back(i);
+  if (train.size() < n) {
+    throw config::InputError("--holdout-runs", joined(o.holdout_runs),
+                             fmt::format("leaves {} runs to fit {} constants", train.size(), n));
+  }
+  const auto folds = folds_of(o, pb.runs, n);
+  if (o.bootstrap != 0 && (o.bootstrap < 2 || train.size() < 2)) {
+    throw config::InputError("--bootstrap", std::to_string(o.bootstrap),
+                             fmt::format("needs at least 2 resamples and 2 runs in the fit ({} "
+                                         "given)",
+                                         train.size()));
+  }
+
+  try {
+    r.fit = compare::fit_constants(pb, train, r.start);
+  } catch (const std::runtime_error& e) {
+    throw NumericalFailure(std::string("calibrate: ") + e.what());
+  }
+  r.in_fit.assign(pb.runs.size(), false);
+  for (const std::size_t i : train) r.in_fit[i] = true;
+  const config::ModelParams fitted = compare::with_constants(pb.model, r.constants, r.fit.theta);
+  for (const auto& run : pb.runs) r.predictions.push_back(compare::predict(run, fitted));
+  if (o.bootstrap > 0)
+    r.bootstrap = compare::bootstrap_runs(pb, r.fit, static_cast<int>(o.bootstrap), o.seed);
+  if (!folds.empty()) {
+    r.holdout = compare::holdout(pb, folds, r.start);
+    r.holdout_kind = *o.holdout == 1 ? "leave-one-out" : fmt::format("groups of {}", *o.holdout);
+  } else if (!named.empty()) {
+    const std::vector<std::vector<std::size_t>> one{named};
+    r.holdout = compare::holdout(pb, one, r.start);
+    r.holdout_kind = "named runs";
+  }
+
+  if (o.json)
+    std::cout << to_json(c, pb, r).dump() << '\n';
+  else
+    print_summary(pb, r);
+  if (o.output) write_case(*o.output, o, o.case_path ? c : stored.front(), fitted, r);
+  if (!r.fit.unconstrained.empty()) {
+    std::vector<std::string> names;
+    for (const Constant k : r.fit.unconstrained) names.emplace_back(compare::name_of(k));
+    throw NumericalFailure(fmt::format(
+        "calibrate: the runs do not constrain {} (the normal matrix is singular in {}): fit "
+        "fewer constants, or add runs or residuals that depend on them",
+        joined(names, ", "), names.size() > 1 ? "their combination" : "it"));
+  }
+  if (!r.fit.converged) {
+    throw NumericalFailure(fmt::format(
+        "calibrate: Levenberg-Marquardt did not converge in {} iterations", r.fit.iterations));
+  }
+  return 0;
+}
+
+}  // namespace
+
+void register_calibrate(CLI::App& app, int& exit_status) {
+  auto opts = std::make_shared<CalibrateCliOptions>();
+  auto* sub = app.add_subcommand(
+      "calibrate",
+      "Fit the closure constants (S prefactor, C_D, P_crit) to DEM runs by weighted least "
+      "squares: values with covariance and bootstrap errors, hold-out errors, a calibrated case");
+  sub->add_option("CASE", opts->case_path,
+                  "Case whose [model] is the starting point (and whose mixture every run must "
+                  "have); default: the built-in case, no mixture check");
+  sub->add_option("--set", opts->overrides,
+                  "Override a key of CASE, SECTION.KEY=VALUE (repeatable; `segmix keys`)")
+      ->type_name("SECTION.KEY=VALUE")
+      ->allow_extra_args(false);
+  sub->add_option("--dem", opts->dem,
+                  "DEM runs (segmix dem -o output), each measured on its own stored case")
+      ->required()
+      ->type_name("RUN.h5 ...");
+  sub->add_option("--fit", opts->fit,
+                  "Constants to fit: S_prefactor (of the runs' mixture kind), S_size_prefactor, "
+                  "S_density_prefactor, C_D, p_crit (model.p_crit_lithostatic)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->type_name("NAME,...");
+  sub->add_option("--residuals", opts->residuals,
+                  "DEM figures in the objective, each weighted by its standard error: yR_f, "
+                  "tau, D_z")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->type_name("NAME,...");
+  sub->add_option("--holdout", opts->holdout,
+                  "Hold out consecutive groups of N runs in turn and predict their yR_f from "
+                  "the others (1: leave-one-out)")
+      ->type_name("N");
+  sub->add_option("--holdout-runs", opts->holdout_runs,
+                  "Leave these runs (file stems) out of the fit and predict their yR_f")
+      ->delimiter(',')
+      ->type_name("NAME,...");
+  sub->add_option("--bootstrap", opts->bootstrap,
+                  "Refit B resamples of the runs (with replacement) for bootstrap errors")
+      ->type_name("B");
+  sub->add_option("--seed", opts->seed, "Seed of the bootstrap's resampling")
+      ->capture_default_str();
+  sub->add_flag("--json", opts->json, "Print one JSON object with the results on stdout");
+  sub->add_option("-o,--output", opts->output,
+                  "Write the calibrated case ([model] fitted, the rest of CASE) to this TOML "
+                  "file")
+      ->type_name("FILE.toml");
+  sub->callback(
+      [opts, &exit_status] { exit_status = guarded([&] { return run_calibrate(*opts); }); });
+}
+
+}  // namespace segmix::cli

@@ -1,0 +1,329 @@
+#include "segmix/compare/calibration.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+#include "segmix/compare/least_squares.hpp"
+#include "segmix/numerics/continuum_1d.hpp"
+#include "segmix/physics/closures.hpp"
+
+namespace segmix::compare {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Levenberg-Marquardt in q = ln theta. The residuals carry the continuum's tolerance (capped at
+// 1e-8 by prepare_run), so the differences step 1e-4 in q (a relative 1e-4 in theta, the floor
+// 1 making it relative also near q = 0): the residuals' noise is then ~1e-4 of the step's effect.
+// Converged when a step changes every q by less than 1e-7 (1e-7 relative in theta).
+LeastSquaresOptions fit_options() {
+  LeastSquaresOptions o;
+  o.max_iterations = 100;
+  o.tol = 1e-7;
+  o.relative_step = 1e-4;
+  o.step_floor = 1.0;
+  o.known_errors = true;
+  return o;
+}
+
+// A figure of the DEM (value, standard error) and of the continuum.
+Estimate dem_figure(const CalibrationRun& r, Figure f) {
+  if (f == Figure::YRFinal) return r.dem.yR_f;
+  if (f == Figure::Tau) return {r.dem.relaxation.tau, r.dem.relaxation.tau_error};
+  return r.dem.D_z;
+}
+double model_value(const Prediction& p, Figure f) {
+  return f == Figure::YRFinal ? p.yR_f : f == Figure::Tau ? p.tau : p.D_z;
+}
+
+Eigen::VectorXd theta_of(const Eigen::VectorXd& q) { return q.array().exp(); }
+Eigen::VectorXd q_of(const Eigen::VectorXd& theta) { return theta.array().log(); }
+
+// The residuals of `runs` at q, and the predictions behind them.
+Eigen::VectorXd residuals(const CalibrationProblem& pb, std::span<const std::size_t> runs,
+                          const Eigen::VectorXd& q, std::vector<Prediction>* predictions) {
+  const config::ModelParams model = with_constants(pb.model, pb.constants, theta_of(q));
+  Eigen::VectorXd r(static_cast<Eigen::Index>(runs.size() * pb.figures.size()));
+  Eigen::Index k = 0;
+  if (predictions) predictions->clear();
+  for (const std::size_t i : runs) {
+    const CalibrationRun& run = pb.runs[i];
+    const Prediction p = predict(run, model);
+    if (predictions) predictions->push_back(p);
+    for (const Figure f : pb.figures) {
+      const Estimate d = dem_figure(run, f);
+      r[k++] = (model_value(p, f) - d.value) / d.error;
+    }
+  }
+  return r;
+}
+
+// Constants the data cannot constrain: a Jacobian column that vanishes, or those that dominate
+// the direction of a near-null singular vector of the column-scaled Jacobian (a combination the
+// data leave free, e.g. A_s and C_D from yR_f alone, which depends on their ratio only).
+std::vector<Constant> unconstrained_of(const Eigen::MatrixXd& J, std::span<const Constant> ks) {
+  std::vector<Constant> out;
+  const Eigen::Index n = J.cols();
+  Eigen::VectorXd norms(n);
+  for (Eigen::Index j = 0; j < n; ++j) norms[j] = J.col(j).norm();
+  const double largest = norms.maxCoeff();
+  Eigen::MatrixXd scaled = J;
+  bool zero = false;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (!(norms[j] > 1e-10 * largest)) {
+      out.push_back(ks[static_cast<std::size_t>(j)]);
+      zero = true;
+    } else {
+      scaled.col(j) /= norms[j];
+    }
+  }
+  if (zero || n < 2) return out;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(scaled, Eigen::ComputeThinV);
+  const auto& s = svd.singularValues();
+  if (s[n - 1] > 1e-6 * s[0]) return out;
+  const Eigen::VectorXd v = svd.matrixV().col(n - 1);
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (std::fabs(v[j]) >= 0.3) out.push_back(ks[static_cast<std::size_t>(j)]);
+  return out;
+}
+
+// The relaxation fit's error assumes independent samples; a DEM's yR(t) is correlated over
+// many samples. The factor by which the blocked standard error of the fit's residuals exceeds
+// their naive one (sqrt(n / n_eff)) scales the error to the correlated series' (at least 1).
+double correlation_factor(const Comparison& dem) {
+  const auto& t = dem.t;
+  const auto& rel = dem.relaxation;
+  std::vector<double> res(t.size());
+  double ss = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    res[k] = dem.yR[k] -
+             (rel.plateau + (rel.start - rel.plateau) * std::exp(-(t[k] - t.front()) / rel.tau));
+    ss += res[k] * res[k];
+  }
+  const double n = static_cast<double>(t.size());
+  const double naive = std::sqrt(ss / (n - 1.0) / n);
+  const double blocked = block_average(res).error;
+  return naive > 0.0 ? std::max(1.0, blocked / naive) : 1.0;
+}
+
+}  // namespace
+
+std::string_view name_of(Constant k) { return kConstantNames[static_cast<int>(k)]; }
+std::string_view key_of(Constant k) { return kConstantKeys[static_cast<int>(k)]; }
+std::string_view name_of(Figure f) { return kFigureNames[static_cast<int>(f)]; }
+
+std::optional<double> value_of(const config::ModelParams& m, Constant k) {
+  switch (k) {
+    case Constant::SSizePrefactor:
+      return m.S_size_prefactor;
+    case Constant::SDensityPrefactor:
+      return m.S_density_prefactor;
+    case Constant::CD:
+      return m.C_D;
+    case Constant::PCrit:
+      return m.p_crit_lithostatic;
+  }
+  return std::nullopt;
+}
+
+config::ModelParams with_constants(config::ModelParams m, std::span<const Constant> constants,
+                                   const Eigen::VectorXd& theta) {
+  for (std::size_t j = 0; j < constants.size(); ++j) {
+    const double v = theta[static_cast<Eigen::Index>(j)];
+    switch (constants[j]) {
+      case Constant::SSizePrefactor:
+        m.S_size_prefactor = v;
+        break;
+      case Constant::SDensityPrefactor:
+        m.S_density_prefactor = v;
+        break;
+      case Constant::CD:
+        m.C_D = v;
+        break;
+      case Constant::PCrit:
+        m.p_crit_lithostatic = v;
+        m.p_crit.reset();
+        break;
+    }
+  }
+  return m;
+}
+
+CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& model,
+                           std::span<const Figure> figures, double rtol_cap) {
+  CalibrationRun run;
+  run.source = record.source;
+  run.name = std::filesystem::path(record.source).stem().string();
+  run.stored = stored_case(record);
+  run.stored.model = model;
+  const DemRecord one[1] = {record};
+  run.dem = measure_runs(run.stored, one);
+  run.dem.relaxation.tau_error *= correlation_factor(run.dem);
+  run.bed = continuum_on_bed(run.stored, run.dem);
+  run.bed.c.numerics.rtol = std::min(run.bed.c.numerics.rtol, rtol_cap);
+  run.bed.c.numerics.atol = std::min(run.bed.c.numerics.atol, 1e-3 * rtol_cap);
+  const double d_bar = run.stored.mixture.d_bar();
+  run.D_z_scale = run.stored.flow.shear_rate * d_bar * d_bar;
+  for (const Figure f : figures) {
+    // An error below 1e-9 of the value is round-off of an exact series (a synthetic run).
+    const double s = dem_figure(run, f).error, v = dem_figure(run, f).value;
+    if (!(s > 1e-9 * std::fabs(v)) || !std::isfinite(s)) {
+      throw config::InputError(
+          run.source, "--dem",
+          fmt::format("the DEM's {} = {:.4g} has no uncertainty (none, or below 1e-9 of it): its "
+                      "residual cannot be weighted (leave it out with --residuals)",
+                      name_of(f), v));
+    }
+  }
+  return run;
+}
+
+Prediction predict(const CalibrationRun& run, const config::ModelParams& model) {
+  Prediction p{kNaN, kNaN, model.C_D * run.D_z_scale};
+  config::Case c = run.bed.c;
+  c.model = model;
+  const auto transient = numerics::run_transient_case(c, run.bed.initial);
+  const auto& t = run.dem.t;
+  if (transient.failure || transient.yR.size() < t.size()) return p;
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= run.dem.window_start && t[i] <= run.dem.window_end) sum += transient.yR[i], ++n;
+  }
+  p.yR_f = n > 0 ? sum / static_cast<double>(n) : kNaN;
+  const std::vector<double> yR(transient.yR.begin(),
+                               transient.yR.begin() + static_cast<std::ptrdiff_t>(t.size()));
+  const Relaxation rel = fit_relaxation(t, yR);
+  if (rel.converged) p.tau = rel.tau;
+  return p;
+}
+
+double CalibrationFit::scale() const {
+  return dof > 0 && chi2 > static_cast<double>(dof) ? std::sqrt(chi2 / static_cast<double>(dof))
+                                                    : 1.0;
+}
+
+CalibrationFit fit_constants(const CalibrationProblem& pb, std::span<const std::size_t> runs,
+                             const Eigen::VectorXd& theta0) {
+  CalibrationFit out;
+  out.runs.assign(runs.begin(), runs.end());
+  const Eigen::VectorXd q0 = q_of(theta0);
+  if (!residuals(pb, runs, q0, nullptr).allFinite())
+    throw std::runtime_error("the continuum fails at the starting constants");
+  const Residuals r = [&](const Eigen::VectorXd& q) { return residuals(pb, runs, q, nullptr); };
+  const LeastSquaresFit f = levenberg_marquardt(r, q0, fit_options());
+  out.theta = theta_of(f.p);
+  out.chi2 = f.rss;
+  out.dof =
+      static_cast<long>(runs.size() * pb.figures.size()) - static_cast<long>(pb.constants.size());
+  out.iterations = f.iterations;
+  out.converged = f.converged;
+  const Eigen::Index n = out.theta.size();
+  out.error = Eigen::VectorXd::Constant(n, kNaN);
+  if (f.covariance.size() > 0) {
+    const Eigen::MatrixXd D = out.theta.asDiagonal();
+    out.covariance = D * f.covariance * D;
+    out.error = out.covariance.diagonal().cwiseSqrt();
+  }
+  if (f.jacobian.size() > 0) out.unconstrained = unconstrained_of(f.jacobian, pb.constants);
+  if (f.covariance.size() == 0 && out.unconstrained.empty())
+    out.unconstrained = pb.constants;  // singular without a culprit: none is trustworthy
+  residuals(pb, runs, f.p, &out.predictions);
+  return out;
+}
+
+BootstrapResult bootstrap_runs(const CalibrationProblem& pb, const CalibrationFit& full,
+                               int replicates, std::uint64_t seed) {
+  BootstrapResult out;
+  out.replicates = replicates;
+  out.seed = seed;
+  const std::size_t K = full.runs.size();
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, K - 1);
+  std::vector<Eigen::VectorXd> thetas;
+  for (int b = 0; b < replicates; ++b) {
+    std::vector<std::size_t> sample(K);
+    for (auto& s : sample) s = full.runs[pick(rng)];
+    if (std::set<std::size_t>(sample.begin(), sample.end()).size() < pb.constants.size()) continue;
+    const CalibrationFit f = fit_constants(pb, sample, full.theta);
+    if (f.converged && f.theta.allFinite()) thetas.push_back(f.theta);
+  }
+  out.used = static_cast<int>(thetas.size());
+  const Eigen::Index n = full.theta.size();
+  out.mean = Eigen::VectorXd::Constant(n, kNaN);
+  out.sd = Eigen::VectorXd::Constant(n, kNaN);
+  if (thetas.size() >= 2) {
+    out.mean.setZero();
+    for (const auto& t : thetas) out.mean += t / static_cast<double>(thetas.size());
+    Eigen::VectorXd ss = Eigen::VectorXd::Zero(n);
+    for (const auto& t : thetas) ss += (t - out.mean).cwiseAbs2();
+    out.sd = (ss / static_cast<double>(thetas.size() - 1)).cwiseSqrt();
+  }
+  return out;
+}
+
+HoldoutSummary summarise_holdout(std::vector<HeldOutRun> runs) {
+  HoldoutSummary out;
+  std::vector<Estimate> signed_errors, absolute_errors;
+  for (const auto& r : runs) {
+    signed_errors.push_back({r.relative_error, r.relative_error_error});
+    absolute_errors.push_back({std::fabs(r.relative_error), r.relative_error_error});
+  }
+  out.mean_relative_error = combine(signed_errors);
+  out.mean_absolute_relative_error = combine(absolute_errors);
+  out.runs = std::move(runs);
+  return out;
+}
+
+HoldoutSummary holdout(const CalibrationProblem& pb,
+                       std::span<const std::vector<std::size_t>> folds,
+                       const Eigen::VectorXd& theta0) {
+  std::vector<HeldOutRun> held;
+  for (const auto& fold : folds) {
+    std::vector<std::size_t> train;
+    for (std::size_t i = 0; i < pb.runs.size(); ++i)
+      if (std::find(fold.begin(), fold.end(), i) == fold.end()) train.push_back(i);
+    const CalibrationFit f = fit_constants(pb, train, theta0);
+    const Eigen::Index n = f.theta.size();
+    for (const std::size_t k : fold) {
+      const CalibrationRun& run = pb.runs[k];
+      auto yR_at = [&](const Eigen::VectorXd& theta) {
+        return predict(run, with_constants(pb.model, pb.constants, theta)).yR_f;
+      };
+      HeldOutRun h;
+      h.run = k;
+      h.theta = f.theta;
+      h.yR_f_dem = run.dem.yR_f.value;
+      h.yR_f_dem_error = run.dem.yR_f.error;
+      h.yR_f_model = yR_at(f.theta);
+      // sigma_pred^2 = g^T C g, g by central differences of relative step 1e-4.
+      double var = kNaN;
+      if (f.covariance.size() > 0) {
+        Eigen::VectorXd g(n);
+        for (Eigen::Index j = 0; j < n; ++j) {
+          Eigen::VectorXd up = f.theta, down = f.theta;
+          up[j] *= 1.0 + 1e-4;
+          down[j] *= 1.0 - 1e-4;
+          g[j] = (yR_at(up) - yR_at(down)) / (up[j] - down[j]);
+        }
+        var = g.dot(f.covariance * g);
+      }
+      h.yR_f_model_error = std::sqrt(var);
+      h.relative_error = h.yR_f_model / h.yR_f_dem - 1.0;
+      const double a = h.yR_f_model_error / h.yR_f_dem;
+      const double b = h.yR_f_model * h.yR_f_dem_error / (h.yR_f_dem * h.yR_f_dem);
+      h.relative_error_error = std::sqrt(a * a + b * b);
+      held.push_back(std::move(h));
+    }
+  }
+  return summarise_holdout(std::move(held));
+}
+
+}  // namespace segmix::compare

@@ -1,0 +1,92 @@
+#pragma once
+// A "DEM run" that IS the continuum model: a file in segmix's DEM layout (the one
+// compare::read_dem_record reads) whose yR(t) and profiles come from the 1D transient of a case,
+// so that compare and calibrate can be checked against a known truth.
+//
+//   yR(t)     the transient's, plus seeded Gaussian noise of sd `yR_noise`
+//   profiles  1.5 mm bins, windows of 0.1 s (two output intervals), the first ending at 0.1 s
+//   MSD_z     2 D t, plus seeded Gaussian noise of sd `msd_noise` (m^2) when it is not 0; the
+//             stored D_z is then the least-squares slope / 2 over the case's dem.fit window
+//             (default 0.1-3 s), as the DEM fits it
+//   stored    the resolved case (with its [dem] section), the bed as the case has it
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "segmix/config/case.hpp"
+#include "segmix/io/hdf5_writer.hpp"
+#include "segmix/numerics/continuum_1d.hpp"
+
+namespace segmix::test_support {
+
+struct DressedRun {
+  std::string case_toml;    // continuum sections (the truth's [model] included)
+  double yR_noise = 0.003;  // -, sd
+  double msd_noise = 0.0;   // m^2, sd; 0: MSD_z = 2 D t exactly
+  unsigned long seed = 3;   // of the noise
+};
+
+inline void write_continuum_as_dem(const std::filesystem::path& path, const DressedRun& run) {
+  auto reader = config::CaseReader::from_string(run.case_toml + "\n[dem]\nseed = 1\n", "synthetic");
+  reader.ignore_section("dem");
+  const config::Case c = config::parse_case(reader);
+  const auto transient = numerics::run_transient_case(c);
+  ASSERT_FALSE(transient.failure);
+  std::mt19937_64 rng(run.seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> yR = transient.yR, msd;
+  for (double& v : yR) v += run.yR_noise * noise(rng);
+  const double D = c.diffusivity();
+  for (const double t : transient.times) msd.push_back(2.0 * D * t + run.msd_noise * noise(rng));
+  double D_z = D;
+  if (run.msd_noise > 0.0) {
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t k = 0; k < transient.times.size(); ++k) {
+      const double t = transient.times[k];
+      if (t < 0.1 || t > 3.0) continue;  // dem.fit_start, dem.fit_end defaults
+      n += 1, sx += t, sy += msd[k], sxx += t * t, sxy += t * msd[k];
+    }
+    D_z = 0.5 * (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  }
+  const double bw = 0.0015;
+  std::vector<double> y, pt, prof;
+  // One bin past the top of the bed, as a DEM's bins reach above its nominal height.
+  const int bins = static_cast<int>(std::ceil(c.flow.height / bw)) + 1;
+  for (int b = 0; b < bins; ++b) y.push_back((b + 0.5) * bw);
+  for (std::size_t k = 2; k < transient.times.size(); k += 2) {  // windows of 0.1 s
+    pt.push_back(transient.times[k]);
+    for (const double yc : y) {
+      double sum = 0.0, len = 0.0;
+      for (std::size_t i = 0; i < transient.grid.cells; ++i) {
+        const double a = static_cast<double>(i) * transient.grid.dy(), b = a + transient.grid.dy();
+        const double w = std::max(0.0, std::min(b, yc + bw / 2) - std::max(a, yc - bw / 2));
+        sum += w * transient.c[k][i];
+        len += w;
+      }
+      prof.push_back(len > 0.0 ? sum / len : std::nan(""));
+    }
+  }
+  io::H5Writer h5(path);
+  h5.write("/series/t", transient.times);
+  h5.write("/series/yR", yR);
+  h5.write("/series/wall_y", std::vector<double>(transient.times.size(), c.flow.height));
+  h5.write("/series/msd_z", msd);
+  h5.write("/profiles/t", pt);
+  h5.write("/profiles/y", y);
+  h5.write("/profiles/c", prof, {pt.size(), y.size()});
+  h5.attribute("/", "case", c.resolved_toml);  // holds the [dem] section read above
+  h5.attribute("/", "height", c.flow.height);
+  h5.attribute("/", "phi", c.mixture.phi);
+  h5.attribute("/", "rho_B", c.rho_B());
+  h5.attribute("/", "D_z", D_z);
+  h5.attribute("/", "C_D", D_z / (c.flow.shear_rate * c.mixture.d_bar() * c.mixture.d_bar()));
+  h5.attribute("/", "top_wall_pressure_mean", c.overburden());
+  h5.attribute("/", "bin_width", bw);
+}
+
+}  // namespace segmix::test_support

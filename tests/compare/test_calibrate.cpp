@@ -1,0 +1,297 @@
+// `segmix calibrate` (compare/calibration.hpp): the weighted least-squares fit of the closure
+// constants to DEM runs.
+//
+// 1. Closed forms: with the D_z residuals alone and C_D fitted, chi^2 = sum_i ((C_D s_i -
+//    D_i)/sigma_i)^2 (s_i = gdot_i d_bar_i^2) is minimised by the weighted mean
+//    C_D = sum w_i c_i / sum w_i, c_i = D_i/s_i, w_i = (s_i/sigma_i)^2, with error
+//    (sum w_i)^(-1/2). The hold-out means against hand values (python3).
+// 2. Synthetic truth: continuum runs with A_s = 0.30, C_D = 0.050 (not the defaults 0.26,
+//    0.042), size mixture 2/4 mm, h = 25 mm, gdot = 25 1/s, P = 1, 3 and 8 rho_B g h, dressed as
+//    DEM runs (dressed_run.hpp: yR noise sd 0.003, MSD noise sd 2e-7 m^2) -> calibrate recovers
+//    both within twice their stated (scaled) errors, the calibrated case runs in `segmix steady`
+//    as a file and as --set arguments, with the same yR.
+// 3. Hold-out: a fourth run made with A_s = 0.26 is held out of a fit of A_s on the three: its
+//    error is the one the continuum gives between A_s = 0.30 and 0.26 on its bed.
+// 4. Bad input: exit 2, one line, nothing written; an unconstrained constant: exit 3.
+// 5. The shipped 60 s standard-cell run: C_D fitted from it agrees with compare's measured
+//    0.0444 +- 0.0018 within the stated uncertainties.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <regex>
+
+#include <fmt/format.h>
+
+#include "../cli/cli_support.hpp"
+#include "dressed_run.hpp"
+#include "segmix/compare/calibration.hpp"
+
+using namespace segmix;
+using namespace segmix::test_support;
+
+namespace {
+
+std::string size_case(double P_lithostatic, double A_s, double C_D) {
+  return fmt::format(R"([mixture]
+kind = "size"
+d_S = 0.002
+d_L = 0.004
+rho = 2500.0
+[flow]
+shear_rate = 25.0
+height = 0.025
+overburden_lithostatic = {}
+[model]
+S_size_prefactor = {}
+C_D = {}
+[numerics]
+cells = 100
+[run]
+t_end = 25.0
+output_interval = 0.05
+)",
+                     P_lithostatic, A_s, C_D);
+}
+
+// The calibration's case: the mixture of the runs, the default closures as the start.
+const char* kStartCase = R"([mixture]
+kind = "size"
+d_S = 0.002
+d_L = 0.004
+rho = 2500.0
+[flow]
+shear_rate = 25.0
+height = 0.025
+overburden_lithostatic = 1.0
+[numerics]
+cells = 100
+)";
+
+void write_truth_runs(const std::filesystem::path& dir) {
+  const double P[3] = {1.0, 3.0, 8.0};
+  for (int k = 0; k < 3; ++k) {
+    write_continuum_as_dem(
+        dir / fmt::format("p{}.h5", P[k]),
+        DressedRun{size_case(P[k], 0.30, 0.050), 0.003, 2e-7, static_cast<unsigned long>(11 + k)});
+  }
+}
+
+double number_of(const nlohmann::json& j) { return j.get<double>(); }
+
+}  // namespace
+
+TEST(Calibration, HoldoutMeansOfHandValues) {
+  // e = 0.10, -0.05, 0.02 with sigma 0.01, 0.02, 0.01 (python3):
+  //   mean e = 0.023333..., scatter SE = sqrt(sum (e - mean)^2 / 2 / 3) = 0.0433333..., the
+  //   propagated sqrt(0.0001 + 0.0004 + 0.0001)/3 = 0.0081650 is smaller;
+  //   mean |e| = 0.056667, scatter SE = 0.0233333... (|e| = 0.10, 0.05, 0.02).
+  std::vector<compare::HeldOutRun> runs(3);
+  const double e[3] = {0.10, -0.05, 0.02}, s[3] = {0.01, 0.02, 0.01};
+  for (int k = 0; k < 3; ++k) runs[k].relative_error = e[k], runs[k].relative_error_error = s[k];
+  const auto h = compare::summarise_holdout(runs);
+  EXPECT_NEAR(h.mean_relative_error.value, 0.07 / 3.0, 1e-15);
+  EXPECT_NEAR(h.mean_relative_error.error, 0.043333333333333335, 1e-15);
+  EXPECT_NEAR(h.mean_absolute_relative_error.value, 0.17 / 3.0, 1e-15);
+  EXPECT_NEAR(h.mean_absolute_relative_error.error, 0.023333333333333334, 1e-15);
+  // One held-out run: no scatter, its own error.
+  const auto one = compare::summarise_holdout({runs[1]});
+  EXPECT_NEAR(one.mean_relative_error.value, -0.05, 1e-15);
+  EXPECT_NEAR(one.mean_absolute_relative_error.value, 0.05, 1e-15);
+  EXPECT_NEAR(one.mean_relative_error.error, 0.02, 1e-15);
+}
+
+TEST(CalibrateCli, DiffusionAloneGivesTheWeightedMeanOfTheRuns) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  const auto r = run_segmix(
+      "calibrate case.toml --dem p1.h5 p3.h5 p8.h5 --fit C_D --residuals D_z --json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  double sw = 0.0, swc = 0.0;
+  for (const auto& run : j["runs"]) {
+    const double s = 25.0 * 0.003 * 0.003;
+    const double c = number_of(run["dem"]["D_z"]) / s;
+    const double w = std::pow(s / number_of(run["dem"]["D_z_error"]), 2);
+    sw += w, swc += w * c;
+  }
+  const auto& k = j["constants"][0];
+  EXPECT_EQ(k["name"], "C_D");
+  EXPECT_NEAR(number_of(k["value"]), swc / sw, 1e-7 * swc / sw);
+  EXPECT_NEAR(number_of(k["error"]), 1.0 / std::sqrt(sw), 1e-5 / std::sqrt(sw));
+  EXPECT_EQ(j["dof"], 2);
+}
+
+TEST(CalibrateCli, RecoversTheConstantsOfSyntheticRunsAndWritesACaseSteadyAccepts) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  const auto r = run_segmix(
+      "calibrate case.toml --dem p1.h5 p3.h5 p8.h5 --bootstrap 4 --seed 5 --json -o cal.toml", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double truth[2] = {0.30, 0.050};
+  for (int k = 0; k < 2; ++k) {
+    const auto& c = j["constants"][k];
+    const double value = number_of(c["value"]), error = number_of(c["error_scaled"]);
+    std::printf("%s = %.5f +- %.5f (covariance %.5f, bootstrap %.5f), truth %.3f\n",
+                c["name"].get<std::string>().c_str(), value, error, number_of(c["error"]),
+                c["bootstrap_sd"].is_null() ? -1.0 : number_of(c["bootstrap_sd"]), truth[k]);
+    EXPECT_LT(std::fabs(value - truth[k]), 2.0 * error) << c;
+    EXPECT_LT(error, 0.05 * truth[k]) << c;  // the data do constrain it
+  }
+  EXPECT_EQ(j["constants"][0]["name"], "S_size_prefactor");
+  EXPECT_EQ(j["bootstrap"]["replicates"], 4);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_EQ(j["dof"], 7);  // 3 runs x 3 figures - 2 constants
+
+  // The calibrated case runs as a file, and its --set line merges it into another case.
+  const std::string text = slurp(dir / "cal.toml");
+  EXPECT_NE(text.find("#   run: p3.h5"), std::string::npos) << text;
+  EXPECT_NE(text.find("# command: segmix calibrate case.toml"), std::string::npos) << text;
+  EXPECT_NE(text.find("(commit "), std::string::npos) << text;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("# merge into another case with:(.*)\n")));
+  const auto as_file = run_segmix("steady cal.toml --json", dir);
+  ASSERT_EQ(as_file.status, 0) << as_file.err;
+  const auto merged = run_segmix("steady case.toml" + m[1].str() + " --json", dir);
+  ASSERT_EQ(merged.status, 0) << merged.err;
+  const auto a = nlohmann::json::parse(as_file.out), b = nlohmann::json::parse(merged.out);
+  EXPECT_EQ(a["yR_final"], b["yR_final"]);
+  const auto base = nlohmann::json::parse(run_segmix("steady case.toml --json", dir).out);
+  EXPECT_NE(a["yR_final"], base["yR_final"]);  // the calibrated constants did change the model
+}
+
+TEST(CalibrateCli, HeldOutRunErrorIsTheContinuumsBetweenTheTwoPrefactors) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  const std::string other = size_case(2.0, 0.26, 0.050);
+  write_continuum_as_dem(dir / "other.h5", DressedRun{other, 0.003, 2e-7, 21});
+  const auto r = run_segmix(
+      "calibrate case.toml --set model.C_D=0.05 --dem p1.h5 p3.h5 p8.h5 other.h5 --fit "
+      "S_prefactor --holdout-runs other --json",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double A = number_of(j["constants"][0]["value"]);
+  EXPECT_NEAR(A, 0.30, 2.0 * number_of(j["constants"][0]["error_scaled"]));
+  EXPECT_FALSE(j["runs"][3]["in_fit"].get<bool>());
+  const auto& h = j["holdout"];
+  ASSERT_EQ(h["runs"].size(), 1u);
+  const auto& x = h["runs"][0];
+  // Its arithmetic: e = model / DEM - 1, and the means of one run are that run's.
+  EXPECT_NEAR(number_of(x["relative_error"]),
+              number_of(x["yR_final_model"]) / number_of(x["yR_final_dem"]) - 1.0, 1e-14);
+  EXPECT_EQ(h["mean_relative_error"], x["relative_error"]);
+  // The answer: the continuum's steady yR on the run's case with the fitted A_s against 0.26
+  // (the plateau-window means differ from the steady values by less than e^-4 of the gap).
+  auto steady_yR = [&](double A_s) {
+    auto reader = config::CaseReader::from_string(size_case(2.0, A_s, 0.050), "other");
+    return numerics::solve_steady_case(config::parse_case(reader)).yR;
+  };
+  const double expected = steady_yR(A) / steady_yR(0.26) - 1.0;
+  std::printf("held-out error %.5f +- %.5f, expected %.5f\n", number_of(x["relative_error"]),
+              number_of(x["relative_error_error"]), expected);
+  EXPECT_GT(expected, 0.02);  // a real difference to find
+  EXPECT_NEAR(number_of(x["relative_error"]), expected,
+              2.0 * number_of(x["relative_error_error"]) + 0.002);
+}
+
+TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_continuum_as_dem(dir / "a.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 2e-7, 1});
+  write_continuum_as_dem(dir / "c.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 2e-7, 2});
+  write_continuum_as_dem(dir / "exact.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 0.0, 1});
+  struct Bad {
+    std::string args, message;
+  };
+  const std::vector<Bad> bad{
+      {"calibrate case.toml --dem a.h5 --fit C_D,S_factor -o out.toml",
+       "segmix: error: --fit: S_factor: unknown constant (accepted: S_prefactor, "
+       "S_size_prefactor, S_density_prefactor, C_D, p_crit)\n"},
+      {"calibrate case.toml --dem a.h5 -o out.toml",
+       "segmix: error: --dem: 1 run: fewer runs than constants to fit (2): give at least 2 "
+       "runs\n"},
+      {"calibrate case.toml --set mixture.d_L=0.005 --dem a.h5 --fit C_D -o out.toml",
+       "segmix: error: case.toml: mixture.d_L: = 0.005 does not match the DEM run a.h5 "
+       "(0.004)\n"},
+      {"calibrate case.toml --dem a.h5 --fit S_density_prefactor -o out.toml",
+       "segmix: error: --fit: S_density_prefactor: no DEM run is a density mixture: the data "
+       "cannot constrain it\n"},
+      {"calibrate case.toml --dem exact.h5 --fit C_D -o out.toml",
+       "segmix: error: exact.h5: --dem: the DEM's D_z = 1.125e-05 has no uncertainty (none, or "
+       "below 1e-9 of it): its residual cannot be weighted (leave it out with --residuals)\n"},
+      {"calibrate case.toml --dem a.h5 c.h5 --fit C_D --holdout-runs b -o out.toml",
+       "segmix: error: --holdout-runs: b: is none of the runs (a, c)\n"},
+      {"calibrate case.toml --dem a.h5 --fit C_D --holdout 1 -o out.toml",
+       "segmix: error: --holdout: 1: must be at least 1 and leave at least as many runs as "
+       "constants (1) in each fit: 1 runs given\n"},
+      {"calibrate case.toml --dem a.h5 --fit C_D --bootstrap 10 -o out.toml",
+       "segmix: error: --bootstrap: 10: needs at least 2 resamples and 2 runs in the fit (1 "
+       "given)\n"},
+      {"calibrate case.toml --dem a.h5 --fit C_D --residuals yR_f,D_z,yR_f -o out.toml",
+       "segmix: error: --residuals: yR_f: given twice\n"},
+      {"calibrate case.toml --dem a.h5 --fit p_crit --set model.p_crit=500 -o out.toml",
+       "segmix: error: case.toml: model.p_crit: --fit p_crit fits the cutoff in multiples of "
+       "rho_B g h: give model.p_crit_lithostatic (its starting value) instead of model.p_crit "
+       "(Pa)\n"},
+  };
+  for (const auto& b : bad) {
+    const auto r = run_segmix(b.args, dir);
+    EXPECT_EQ(r.status, 2) << b.args;
+    EXPECT_EQ(r.err, b.message) << b.args;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.toml")) << b.args;
+  }
+}
+
+// The step cutoff in mean mode at 20 rho_B g h is far above the run's P_bar = 1.5 rho_B g h:
+// no residual depends on it, the normal matrix is singular. Exit 3, the file still written
+// with the constant marked.
+TEST(CalibrateCli, UnconstrainedConstantIsExitThreeWithTheFileMarked) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_continuum_as_dem(dir / "a.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 2e-7, 1});
+  const auto r = run_segmix("calibrate case.toml --dem a.h5 --fit p_crit --json -o out.toml", dir);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_EQ(r.err,
+            "segmix: numerical failure: calibrate: the runs do not constrain p_crit (the normal "
+            "matrix is singular in it): fit fewer constants, or add runs or residuals that "
+            "depend on them\n");
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["unconstrained"][0], "p_crit");
+  EXPECT_NEAR(number_of(j["constants"][0]["value"]), 20.0, 1e-12);  // the start, unmoved
+  EXPECT_TRUE(j["constants"][0]["error"].is_null());
+  EXPECT_NE(slurp(dir / "out.toml").find("# NOT CONSTRAINED by the data: model.p_crit_lithostatic"),
+            std::string::npos);
+}
+
+// The shipped 60 s run (docs/validation.md section 2): compare measures C_D = 0.0444 +- 0.0018.
+// From D_z alone the fit is that measurement. With yR_f and tau as well, no C_D fits: the DEM
+// relaxes in 9.37 +- 0.24 s, the continuum with the manuscript's A_s in 17.3 s at C_D = 0.042,
+// and C_D alone cannot close that gap; yR_f (+-0.004) then pulls C_D to 0.0406 +- 0.0006, 2.0
+// combined sigma below the measured one, with chi^2/dof = 592 (measured).
+TEST(CalibrateCli, ShippedRunGivesTheMeasuredDiffusionPrefactor) {
+  const auto dir = scratch_dir();
+  const std::string run =
+      " --dem '" SEGMIX_SOURCE_DIR "/dem_reference/standard_size_P1_60s_2691dd9.h5'";
+  const auto r = run_segmix("calibrate --fit C_D --residuals D_z --json" + run, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& k = j["constants"][0];
+  const double value = number_of(k["value"]), error = number_of(k["error"]);
+  EXPECT_LT(std::fabs(value - 0.0444), std::hypot(error, 0.0018)) << r.out;
+  EXPECT_NEAR(value, 0.0444, 1e-4);
+  EXPECT_NEAR(error, 0.0018, 1e-4);
+  const auto all = run_segmix("calibrate --fit C_D --json" + run, dir);
+  ASSERT_EQ(all.status, 0) << all.err;
+  const auto ja = nlohmann::json::parse(all.out);
+  std::printf("all figures: C_D = %.5f +- %.5f, chi2/dof %.4g; tau_DEM %.4g +- %.3g\n",
+              number_of(ja["constants"][0]["value"]), number_of(ja["constants"][0]["error"]),
+              number_of(ja["chi2_per_dof"]), number_of(ja["runs"][0]["dem"]["tau"]),
+              number_of(ja["runs"][0]["dem"]["tau_error"]));
+  EXPECT_GT(number_of(ja["chi2_per_dof"]), 100.0);
+  EXPECT_NEAR(number_of(ja["constants"][0]["value"]), 0.0406, 0.0003);
+}
