@@ -19,19 +19,16 @@
 
 namespace segmix::fuzz {
 
-/// The fuzz input written to a per-process file with extension `ext` (readers dispatch on it);
-/// removed when the object goes out of scope.
-class InputFile {
+/// A per-process file name with extension `ext` (readers dispatch on it) in the temporary
+/// directory; the file, if any was written there, is removed when the object goes out of scope.
+class ScratchPath {
  public:
-  InputFile(const std::uint8_t* data, std::size_t size, const std::string& ext)
+  explicit ScratchPath(const std::string& ext)
       : path_(std::filesystem::temp_directory_path() /
-              ("segmix-fuzz-" + std::to_string(::getpid()) + ext)) {
-    std::ofstream out(path_, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  }
-  InputFile(const InputFile&) = delete;
-  InputFile& operator=(const InputFile&) = delete;
-  ~InputFile() {
+              ("segmix-fuzz-" + std::to_string(::getpid()) + ext)) {}
+  ScratchPath(const ScratchPath&) = delete;
+  ScratchPath& operator=(const ScratchPath&) = delete;
+  ~ScratchPath() {
     std::error_code ignored;
     std::filesystem::remove(path_, ignored);
   }
@@ -39,6 +36,19 @@ class InputFile {
 
  private:
   std::filesystem::path path_;
+};
+
+/// The fuzz input written, byte for byte, to a ScratchPath.
+class InputFile {
+ public:
+  InputFile(const std::uint8_t* data, std::size_t size, const std::string& ext) : scratch_(ext) {
+    std::ofstream out(path(), std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  const std::filesystem::path& path() const { return scratch_.path(); }
+
+ private:
+  ScratchPath scratch_;
 };
 
 /// A post-condition the reader promised: abort (libFuzzer records the input) when it fails.

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets (fuzz/, clang, address + undefined-behaviour sanitizers) in
 # build-fuzz/ and run each for a bounded time from a seed corpus: the shipped cases for the case
-# reader, small generated CSV and HDF5 files for the file readers. A crash, a sanitizer report or
-# a broken post-condition stops the run with the input saved under build-fuzz/artifacts/<target>/
-# (turn it into a regression test in tests/: the reader's exact InputError message).
+# reader, small CSV files for the CSV readers, and for the HDF5 velocity reader descriptions of
+# valid HDF5 files (the target writes the file; why, at the seeds below). A crash, a sanitizer
+# report (leaks included) or a broken post-condition stops the run with the input saved under
+# build-fuzz/artifacts/<target>/ (turn it into a regression test in tests/: the reader's exact
+# InputError message).
 # Environment: SEGMIX_FUZZ_SECONDS (per target, default 60), SEGMIX_FUZZ_TARGETS (default all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,41 +27,42 @@ printf '# comment\n0.0,1\n1e-3,0\n2.5e-2,0.25\n' > "$seeds/fuzz_profile_csv/comm
 # The fuzz targets' grid is cells_x = 4 by cells = 3 (fuzz/fuzz_velocity.hpp).
 printf '0,0.1,0.2,0.3\n# middle row\n1,1.1,1.2,1.3\n2,2.1,2.2,-2.3\n' > "$seeds/fuzz_velocity_csv/grid.csv"
 printf '0,0,0\n' > "$seeds/fuzz_velocity_csv/short.csv"
-/usr/bin/python3 - "$seeds/fuzz_velocity_h5" <<'PY'
-import sys
-import h5py
-import numpy as np
-d = sys.argv[1]
-u = np.arange(12, dtype=float).reshape(3, 4) * 0.1
-with h5py.File(f"{d}/u.h5", "w") as f:
-    f["u"] = u
-with h5py.File(f"{d}/uv.h5", "w") as f:
-    f["u"] = u
-    f["v"] = -u
-with h5py.File(f"{d}/wrong_shape.h5", "w") as f:
-    f["u"] = np.zeros((4, 3))
-with h5py.File(f"{d}/ints.h5", "w") as f:
-    f["u"] = np.ones((3, 4), dtype=np.int32)
-PY
+# fuzz_velocity_h5 reads its input as a description of a valid HDF5 file (the encoding is in
+# fuzz/fuzz_velocity_h5.cpp; missing bytes read as 0), not as the file's bytes: libhdf5 1.10's
+# parser is not robust against corrupted files (it crashes inside H5Lexists on some), which
+# segmix cannot fix; segmix's own checks are what is fuzzed. Seeds, byte by byte:
+# format, then /u /v /w /grid/u each: kind [type shape layout fill values... attributes].
+h5=$seeds/fuzz_velocity_h5
+# /u float64 [3, 4] contiguous, written: 0, 1, -1, 0.1, ... (accepted).
+printf '\0\1\0\0\0\0\0\1\2\3\4\5\6\0\1\2\3\4\0' > "$h5/u.bin"
+# /u as above; /v float32 big-endian [3, 4] chunked 2 x 3 + deflate, with a string attribute.
+printf '\0\1\0\0\0\0\0\1\2\3\4\5\6\0\1\2\3\4\0\1\3\0\3\1\2\0\1\2\3\4\0\1\2\3\4\0\1\2\1\0\1\0' \
+  > "$h5/uv.bin"
+# /u float64 with DBL_MAX / 2 (accepted) and the next double above (rejected: the mean overflows).
+printf '\0\1\0\0\0\0\12\12\12\12\12\12\12\12\12\12\12\12\0' > "$h5/limit.bin"
+printf '\0\1\0\0\0\0\12\12\12\12\12\12\12\12\12\12\12\13\0' > "$h5/above_limit.bin"
+# /u float64 raw bytes: 0x80 then 8 bytes per value (a NaN payload among finite values).
+printf '\0\1\0\0\0\0\200\0\0\0\0\0\0\360\77\200\1\0\0\0\0\0\370\177' > "$h5/raw.bin"
+# Latest format: /u a soft link to /grid/u, an int64 big-endian [3, 4] compact dataset left
+# unwritten with fill value 1; /w a group with a double attribute (-1).
+printf '\1\3\3\0\2\1\0\0\2\1\7\0\1\1\1\0' > "$h5/link_fill.bin"
+# /u [4, 3] (transposed), /u int32 [3, 4] (accepted), /u an 8-byte string, /u a group, /u a
+# dangling soft link (to /w).
+printf '\0\1\0\1\0\0' > "$h5/transposed.bin"
+printf '\0\1\4\0\0\0\1\2\3\4\5\6\0\1\2\3\4\5' > "$h5/int32.bin"
+printf '\0\1\10\0\0\0\1\2\3\4' > "$h5/string.bin"
+printf '\0\2\0' > "$h5/group.bin"
+printf '\0\3\2' > "$h5/dangling.bin"
 
 status=0
 for t in $targets; do
   corpus=$build/corpus/$t artifacts=$build/artifacts/$t/
   mkdir -p "$corpus" "$artifacts"
   echo "== $t for ${seconds} s"
-  # libhdf5 itself (Debian's 1.10.8, not instrumented) leaks a few hundred bytes per H5Fopen of
-  # some corrupted files and mallocs sizes read from them: a plain H5Fopen/H5Dopen/H5Fclose loop
-  # over the same inputs leaks alike. Leak checks would stop at HDF5's findings, and the giant
-  # mallocs must fail as they do outside ASan (HDF5 then reports an error and segmix an
-  # InputError). segmix's own code is still checked for every memory error and post-condition.
-  extra=() asan=${ASAN_OPTIONS:-}
+  extra=()
   case $t in *_csv) extra=(-dict=fuzz/csv.dict) ;; esac
-  if [ "$t" = fuzz_velocity_h5 ]; then
-    extra=(-detect_leaks=0)
-    asan="allocator_may_return_null=1:detect_leaks=0${asan:+:$asan}"
-  fi
   # -timeout: an input taking longer than 10 s is a finding (readers are linear in their input).
-  if ! ASAN_OPTIONS=$asan "$build/bin/segmix_$t" "${extra[@]}" -max_total_time="$seconds" \
+  if ! "$build/bin/segmix_$t" "${extra[@]}" -max_total_time="$seconds" \
       -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$artifacts" -print_final_stats=1 "$corpus" "$seeds/$t" \
       > "$build/$t.log" 2>&1; then

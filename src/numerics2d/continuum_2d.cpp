@@ -96,6 +96,8 @@ std::vector<double> read_h5_cells(const Case2D& c, const Grid2D& g, hid_t file, 
     return {};
   }
   io::H5Handle ds(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose);
+  // A group, a dangling soft link or a cycle of them has the name but is no dataset.
+  if (ds.get() < 0) bad_file(c, fmt::format("{} is not a dataset", name));
   io::H5Handle space(H5Dget_space(ds.get()), H5Sclose);
   hsize_t dims[2] = {0, 0};
   const int rank = H5Sget_simple_extent_ndims(space.get());

@@ -110,3 +110,24 @@ TEST(VelocityFile, Hdf5CellsWhoseMeanOverflowsAreRejected) {
   const auto c = case_reading(file);
   EXPECT_EQ(numerics2d::velocity_of(c, numerics2d::grid_of(c)).u(3, 2), u[10]);
 }
+
+TEST(VelocityFile, Hdf5NameThatIsNoDatasetIsRejected) {
+  // A group /u, then a soft link /u to a name that does not exist: both pass H5Lexists, and
+  // H5Dopen2 fails (the reader used to go on and report "/u has rank -1").
+  const auto file = scratch_file("not_a_dataset.h5");
+  for (const bool dangling : {false, true}) {
+    std::filesystem::remove(file);
+    {
+      const io::H5Handle h5(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                            H5Fclose);
+      if (dangling) {
+        ASSERT_GE(H5Lcreate_soft("/nowhere", h5.get(), "/u", H5P_DEFAULT, H5P_DEFAULT), 0);
+      } else {
+        const io::H5Handle group(H5Gcreate2(h5.get(), "/u", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                 H5Gclose);
+        ASSERT_GE(group.get(), 0);
+      }
+    }
+    EXPECT_EQ(message_reading(file), expected(file, "/u is not a dataset")) << dangling;
+  }
+}
