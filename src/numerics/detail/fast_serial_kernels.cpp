@@ -7,22 +7,13 @@
 #include <cmath>
 #include <vector>
 
+#include "loop_hints.hpp"  // SEGMIX_IVDEP, SEGMIX_MULTIVERSION
+
 namespace segmix::numerics::detail {
 
 namespace {
 
 inline double* data(N_Vector v) { return NV_DATA_S(v); }
-// Every kernel below is element-wise (z_i depends only on x_i, y_i), so in-place calls (z == x)
-// are safe for vectorisation; partial overlaps never occur between N_Vectors. SEGMIX_IVDEP
-// tells the compiler so; without it the possible aliasing keeps the loops scalar.
-#define SEGMIX_IVDEP _Pragma("GCC ivdep")
-// The hottest kernels are compiled twice, for AVX2 and for baseline x86-64, and the loader picks
-// the one the processor supports (GCC function multi-versioning): no -march flag is needed.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define SEGMIX_MULTIVERSION __attribute__((target_clones("avx2", "default")))
-#else
-#define SEGMIX_MULTIVERSION
-#endif
 inline sunindextype length(N_Vector v) { return NV_LENGTH_S(v); }
 
 SEGMIX_MULTIVERSION void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y,

@@ -7,6 +7,8 @@
 #include <exception>
 #include <type_traits>
 
+#include "../../numerics/detail/loop_hints.hpp"  // SEGMIX_IVDEP, SEGMIX_MULTIVERSION
+
 namespace segmix::numerics2d::detail {
 
 namespace {
@@ -56,13 +58,6 @@ PetscInt local_length(N_Vector v) {
   must(VecGetLocalSize(N_VGetVector_Petsc(v), &n), "VecGetLocalSize");
   return n;
 }
-
-// Compiled for AVX2 and for baseline x86-64; the loader picks what the processor supports.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define SEGMIX_MULTIVERSION __attribute__((target_clones("avx2", "default")))
-#else
-#define SEGMIX_MULTIVERSION
-#endif
 
 // sum_i f(i) over i < n with four partial sums, so that the loop vectorises without
 // -ffast-math (the order of summation changes the result at round-off only).
@@ -126,7 +121,7 @@ sunrealtype dot(N_Vector x, N_Vector y) {
 SEGMIX_MULTIVERSION void scale_add(double a, const double* x, const double* y, double* z,
                                    PetscInt n) {
   // z may be y (in place): element-wise, so safe to vectorise.
-#pragma GCC ivdep
+  SEGMIX_IVDEP
   for (PetscInt i = 0; i < n; ++i) z[i] = a * x[i] + y[i];
 }
 
