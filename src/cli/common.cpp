@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <string_view>
+#include <utility>
 
 #include "segmix/io/atomic_output.hpp"
 
@@ -42,7 +43,7 @@ std::variant<config::Case, numerics2d::Case2D> load_continuum_case(
 
 config::Case load_shared_case(const std::optional<std::filesystem::path>& path,
                               std::span<const std::string> overrides) {
-  return std::visit([](auto&& c) -> config::Case { return std::move(c); },
+  return std::visit([](auto&& c) -> config::Case { return std::forward<decltype(c)>(c); },
                     load_continuum_case(path, overrides));
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string_view>
 
 namespace segmix::config {
 
@@ -175,7 +176,7 @@ std::string meaning_text(const KeySpec& k) {
 }
 
 // Markdown table cells: a '|' would end the cell.
-std::string cell(std::string s) {
+std::string cell(std::string_view s) {
   std::string out;
   for (char ch : s) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
   return out;
@@ -188,9 +189,9 @@ std::string markdown(const KeyTable& table) {
   s += "| key | type | unit | default | constraint | meaning |\n";
   s += "| --- | --- | --- | --- | --- | --- |\n";
   for (const auto& k : table.keys) {
-    s += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.name, type_name(k.type),
-                     cell(std::string(k.unit)), cell(default_text(k, true)),
-                     cell(constraint_text(k, true)), cell(meaning_text(k)));
+    s += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.name, type_name(k.type), cell(k.unit),
+                     cell(default_text(k, true)), cell(constraint_text(k, true)),
+                     cell(meaning_text(k)));
   }
   return s;
 }

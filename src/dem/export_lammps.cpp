@@ -172,7 +172,8 @@ TypeMapping map_types(const Particles& p, const ContactLaw& law, const LammpsExp
       const double width = (d_hi[s] - d_lo[s]) / count[s];
       int b = width > 0.0 ? static_cast<int>((2.0 * p.radius[i] - d_lo[s]) / width) : 0;
       b = std::clamp(b, 0, count[s] - 1);
-      TypeBin& t = m.bins[static_cast<std::size_t>(first_type[s] - 1 + b)];
+      const int type_index = first_type[s] - 1 + b;  // 0-based, into m.bins
+      TypeBin& t = m.bins[static_cast<std::size_t>(type_index)];
       m.particle_type[i] = t.type;
       t.mass_mean += p.mass[i];
       t.mass_min = std::min(t.mass_min, p.mass[i]);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "segmix/io/profile_csv.hpp"
 #include "segmix/physics/closures.hpp"
@@ -32,7 +33,7 @@ void check_derived_scales(const config::Case& c) {
   auto require = [&](double value, std::string_view what, std::string keys) {
     if (std::isfinite(value) && value > 0.0) return;
     throw config::InputError(
-        c.source, keys,
+        c.source, std::move(keys),
         fmt::format("these values make {} = {}, which is not a positive finite number", what,
                     config::format_value(value)));
   };
