@@ -11,6 +11,7 @@ add_library(segmix_core
   config/case.cpp
   io/atomic_output.cpp
   io/hdf5_writer.cpp
+  io/hdf5_group.cpp
   io/profile_csv.cpp
   io/json_summary.cpp
   io/schema.cpp

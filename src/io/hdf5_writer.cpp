@@ -35,6 +35,11 @@ void H5Handle::reset() {
   if (id_ >= 0 && closer_) closer_(id_);
   id_ = H5I_INVALID_HID;
 }
+hid_t H5Handle::release() noexcept {
+  const hid_t id = id_;
+  id_ = H5I_INVALID_HID;
+  return id;
+}
 
 H5GrowingDataset::H5GrowingDataset(H5Handle dataset, std::vector<hsize_t> row_shape)
     : dataset_(std::move(dataset)), row_shape_(std::move(row_shape)) {}

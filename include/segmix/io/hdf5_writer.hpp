@@ -26,6 +26,8 @@ class H5Handle {
   ~H5Handle();
   hid_t get() const noexcept { return id_; }
   void reset();
+  /// Give up ownership (the caller closes the identifier) and return it.
+  hid_t release() noexcept;
 
  private:
   hid_t id_ = H5I_INVALID_HID;
