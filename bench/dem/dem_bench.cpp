@@ -143,7 +143,7 @@ dem::Engine tiled(const dem::Engine& e, int tiles) {
   dem::TopWall wall = e.top_wall();
   wall.mass *= tiles;
   dem::Engine out(prm, std::move(p), wall);
-  out.stabiliser() = const_cast<dem::Engine&>(e).stabiliser();
+  out.stabiliser() = e.stabiliser();
   return out;
 }
 

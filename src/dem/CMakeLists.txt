@@ -6,6 +6,7 @@ option(SEGMIX_DEM_NATIVE "Compile the DEM hot loops for the build machine (-marc
 add_library(segmix_dem
   particles.cpp
   forces.cpp
+  forcing.cpp
   neighbours.cpp
   scheduler.cpp
   engine.cpp

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "detail/team.hpp"
+#include "segmix/io/hdf5_group.hpp"
 
 namespace segmix::dem {
 
@@ -352,6 +353,47 @@ void Engine::rebuild() {
   rebuild_reverse_index();
 }
 
+// ---- checkpoint -----------------------------------------------------------------------------
+
+void Engine::write_checkpoint(const io::H5Group& root) const {
+  const io::H5Group g = root.create_group("engine");
+  g.write_scalar("time", time_, "s");
+  g.describe("time", "simulated time since the fill (settling included)");
+  g.write_scalar("steps", steps_, "1");
+  g.write_scalar("rebuilds", rebuilds_, "1");
+  g.write_flag("rebuild_before_next_step", need_rebuild_);
+  g.write_flag("rebuild_after_next_step", rebuild_after_step_);
+  g.describe("rebuild_after_next_step",
+             "a particle passed the rebuild trigger in the last step (the pipelined loop's lag)");
+  p_.write_checkpoint(root.create_group("particles"));
+  neighbours_.write_checkpoint(root.create_group("neighbours"));
+  wall_.write_checkpoint(root.create_group("top_wall"));
+  stab_.write_checkpoint(root.create_group("stabiliser"));
+}
+
+void Engine::read_checkpoint(const io::H5Group& root) {
+  const io::H5Group g = root.group("engine");
+  const double time = g.read_scalar_double("time", "s");
+  const std::int64_t steps = g.read_scalar_int64("steps", "1");
+  const std::int64_t rebuilds = g.read_scalar_int64("rebuilds", "1");
+  const bool before = g.read_flag("rebuild_before_next_step");
+  const bool after = g.read_flag("rebuild_after_next_step");
+  const TopWall wall = TopWall::read_checkpoint(root.group("top_wall"));
+  const Stabiliser stab = Stabiliser::read_checkpoint(root.group("stabiliser"));
+  Particles p = Particles::read_checkpoint(root.group("particles"));
+  // the last read that can fail: a refused checkpoint leaves the engine as it was
+  neighbours_.read_checkpoint(root.group("neighbours"), p.size(), before);
+  p_ = std::move(p);
+  wall_ = wall;
+  stab_ = stab;
+  time_ = time;
+  steps_ = steps;
+  rebuilds_ = rebuilds;
+  need_rebuild_ = before;
+  rebuild_after_step_ = after;
+  if (!neighbours_.list().offset.empty()) rebuild_reverse_index();
+}
+
 // ---- diagnostics -----------------------------------------------------------------------------
 
 void Engine::check_stability() const {
@@ -399,10 +441,9 @@ double Engine::kinetic_energy() const {
 
 std::size_t Engine::memory_bytes() const {
   std::size_t b = 0;
-  auto& pp = const_cast<Particles&>(p_);
-  pp.for_each_array(
-      [&](std::vector<double>& a) { b += a.capacity() * sizeof(double); },
-      [&](std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
+  p_.for_each_array(
+      [&](const std::vector<double>& a) { b += a.capacity() * sizeof(double); },
+      [&](const std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
   b += neighbours_.memory_bytes() + wall_springs_.capacity() + scheduler_.memory_bytes();
   return b;
 }

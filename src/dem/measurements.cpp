@@ -20,8 +20,8 @@ double sphere_slab_volume(double r, double yc, double a, double b) {
 
 WindowBin window_bin(double vol_rising, double vol_total, double mass, double momentum_x,
                      double samples, double area, double bin_width) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  return {vol_total > 0.0 ? vol_rising / vol_total : nan, mass > 0.0 ? momentum_x / mass : nan,
+  return {vol_total > 0.0 ? vol_rising / vol_total : kEmptyBin,
+          mass > 0.0 ? momentum_x / mass : kEmptyBin,
           vol_total / samples / (area * bin_width)};
 }
 

@@ -11,6 +11,8 @@
 // rows of its own block, and the result is the same list whatever the partition.
 #include "segmix/dem/neighbours.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include <stdexcept>
 
 #include "detail/team.hpp"
+#include "segmix/io/hdf5_group.hpp"
 
 namespace segmix::dem {
 
@@ -178,6 +181,52 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
     p.z_ref[i] = p.z[i];
   }
   index_reverse(n);
+}
+
+void Neighbours::write_checkpoint(const io::H5Group& g) const {
+  g.write("offset", std::span<const std::int64_t>(list_.offset), "1");
+  g.describe("offset", "row i (a row of /particles) holds the entries offset[i] .. offset[i+1]-1");
+  g.write("neighbour", std::span<const std::int32_t>(list_.neighbour), "1");
+  g.describe("neighbour", "the particle j > i of each entry (a row of /particles)");
+  std::vector<double> spring(3 * list_.spring.size());
+  for (std::size_t k = 0; k < list_.spring.size(); ++k) {
+    spring[3 * k] = list_.spring[k].x;
+    spring[3 * k + 1] = list_.spring[k].y;
+    spring[3 * k + 2] = list_.spring[k].z;
+  }
+  g.write("spring", spring, "m", {static_cast<hsize_t>(list_.spring.size()), 3});
+  g.describe("spring", "tangential spring of each entry (x, y, z), oriented with n from j to i");
+}
+
+void Neighbours::read_checkpoint(const io::H5Group& g, std::size_t n, bool may_be_unbuilt) {
+  NeighbourList l;
+  l.offset = g.read_int64("offset", "1");
+  if (l.offset.empty() && !may_be_unbuilt && n > 0)
+    g.fail("offset", "is empty (no list built) although no rebuild is pending");
+  if (!l.offset.empty() && l.offset.size() != n + 1)
+    g.fail("offset",
+           fmt::format("has {} values, expected {} (particles + 1)", l.offset.size(), n + 1));
+  const std::size_t m = l.offset.empty() ? 0 : static_cast<std::size_t>(l.offset.back());
+  l.neighbour = g.read_int32("neighbour", "1", m);
+  const std::vector<double> spring = g.read_doubles("spring", "m", 3 * m);
+  if (!l.offset.empty()) {
+    if (l.offset[0] != 0) g.fail("offset", "does not start at 0");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (l.offset[i + 1] < l.offset[i]) g.fail("offset", fmt::format("decreases at row {}", i));
+      for (std::int64_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+        const std::int32_t j = l.neighbour[static_cast<std::size_t>(k)];
+        if (j <= static_cast<std::int64_t>(i) || static_cast<std::size_t>(j) >= n)
+          g.fail("neighbour",
+                 fmt::format("entry {} of row {} names particle {}, not one in ({}, {})", k, i, j,
+                             i, n));
+      }
+    }
+  }
+  l.spring.resize(m);
+  for (std::size_t k = 0; k < m; ++k)
+    l.spring[k] = Vec3{spring[3 * k], spring[3 * k + 1], spring[3 * k + 2]};
+  list_ = std::move(l);
+  if (!list_.offset.empty()) index_reverse(n);
 }
 
 std::size_t Neighbours::memory_bytes() const {

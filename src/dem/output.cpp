@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/schema.hpp"
 #include "segmix/io/transient_file.hpp"
@@ -16,25 +18,30 @@ constexpr const char* kTimedProfiles[] = {"/profiles/c", "/profiles/u_x", "/prof
 }  // namespace
 
 io::Numbers summary_numbers(const Summary& s, const RunInfo& info) {
-  return {{"particles", static_cast<double>(s.particles)},
-          {"steps", static_cast<double>(s.steps)},
-          {"shear_steps", static_cast<double>(s.shear_steps)},
-          {"D_z", s.D_z},
-          {"C_D", s.C_D},
-          {"yR_final", s.yR_final},
-          {"phi", s.phi},
-          {"rho_B", s.rho_B},
-          {"height", s.height},
-          {"velocity_profile_max_dev", s.velocity_profile_max_dev},
-          {"velocity_profile_max_dev_local", s.velocity_profile_max_dev_local},
-          {"top_wall_pressure_mean", s.top_wall_pressure_mean},
-          {"bottom_pressure_mean", s.bottom_pressure_mean},
-          {"settle_time", s.settle_time},
-          {"settled_bottom_pressure", s.settled_bottom_pressure},
-          {"settled_expected_bottom_pressure", s.settled_expected_bottom_pressure},
-          {"wall_s", info.wall_s},
-          {"particle_steps_per_s", info.particle_steps_per_s},
-          {"threads", static_cast<double>(info.threads)}};
+  io::Numbers numbers{{"particles", static_cast<double>(s.particles)},
+                      {"steps", static_cast<double>(s.steps)},
+                      {"shear_steps", static_cast<double>(s.shear_steps)},
+                      {"D_z", s.D_z},
+                      {"C_D", s.C_D},
+                      {"yR_final", s.yR_final},
+                      {"phi", s.phi},
+                      {"rho_B", s.rho_B},
+                      {"height", s.height},
+                      {"velocity_profile_max_dev", s.velocity_profile_max_dev},
+                      {"velocity_profile_max_dev_local", s.velocity_profile_max_dev_local},
+                      {"top_wall_pressure_mean", s.top_wall_pressure_mean},
+                      {"bottom_pressure_mean", s.bottom_pressure_mean},
+                      {"settle_time", s.settle_time},
+                      {"settled_bottom_pressure", s.settled_bottom_pressure},
+                      {"settled_expected_bottom_pressure", s.settled_expected_bottom_pressure},
+                      {"wall_s", info.wall_s},
+                      {"particle_steps_per_s", info.particle_steps_per_s},
+                      {"threads", static_cast<double>(info.threads)}};
+  // A number the run does not define (D_z from fewer than 3 samples in the fit window, the
+  // means of a run stopped before shear, the profile deviation without an interior bin) is
+  // left out, as t_steady is: no NaN leaves segmix (docs/output.md).
+  std::erase_if(numbers, [](const auto& n) { return !std::isfinite(n.second); });
+  return numbers;
 }
 
 void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, const Summary& s,
@@ -60,21 +67,21 @@ void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, 
   io::write_field(h5, "/profiles/t", m.profile_t);
   const std::vector<hsize_t> shape{static_cast<hsize_t>(m.profile_t.size()),
                                    static_cast<hsize_t>(nb)};
+  // A bin without particles (above the bed) has no c or u_x: they hold kEmptyBin there,
+  // marked by phi = 0 or mass = 0 beside them, and say so in the attributes fill_value and
+  // fill_where (docs/output.md). Not CF's _FillValue: c = 0 is also a genuine value.
   io::write_field(h5, "/profiles/c", m.c, shape);
+  h5.attribute("/profiles/c", "fill_value", kEmptyBin);
+  h5.attribute("/profiles/c", "fill_where", "/profiles/phi == 0");
   io::write_field(h5, "/profiles/u_x", m.ux, shape);
+  h5.attribute("/profiles/u_x", "fill_value", kEmptyBin);
+  h5.attribute("/profiles/u_x", "fill_where", "/profiles/mass == 0");
+  io::write_field(h5, "/profiles/mass", m.profile_mass, shape);
   io::write_field(h5, "/profiles/pressure", m.pressure, shape);
   io::write_field(h5, "/profiles/phi", m.phi_y, shape);
-  // A bin no particle visited has no mean velocity or height: 0 and the bin centre keep NaN
-  // out of the file (the schema says so).
-  const auto centres = io::centres_of(edges);
-  std::vector<double> umean(centres.size(), 0.0), y_particles = centres;
-  for (std::size_t b = 0; b < umean.size(); ++b) {
-    if (!(m.dev_mass[b] > 0.0)) continue;
-    umean[b] = m.dev_mom[b] / m.dev_mass[b];
-    y_particles[b] = m.dev_mass_y[b] / m.dev_mass[b];
-  }
-  io::write_field(h5, "/profiles/u_x_mean", umean);
-  io::write_field(h5, "/profiles/y_particles", y_particles);
+  // over the fit window: a bin no particle visited has u_x kEmptyBin at the bin centre
+  io::write_field(h5, "/profiles/u_x_mean", s.profile_ux);
+  io::write_field(h5, "/profiles/y_particles", s.profile_y_particles);
   auto numbers = summary_numbers(s, info);
   numbers.emplace_back("bin_width", m.bins.width);
   io::write_scalars(h5, numbers);

@@ -9,6 +9,8 @@
 #include <random>
 #include <sstream>
 
+#include "segmix/io/hdf5_group.hpp"
+
 namespace segmix::dem {
 
 namespace {
@@ -174,8 +176,10 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
 ShearCell::ShearCell(const config::Case& c, const DemParams& d)
     : ShearCell(c, d, Particles{}, 0.0, true) {}
 
-ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles particles)
-    : ShearCell(c, d, std::move(particles), 0.0, false) {}
+ShearCell::ShearCell(const config::Case& c, const DemParams& d, const io::H5Group& checkpoint)
+    : ShearCell(c, d, Particles{}, 0.0, false) {
+  read_checkpoint(checkpoint);
+}
 
 ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles particles,
                      double fill_height, bool fill)
@@ -363,10 +367,13 @@ void ShearCell::flush_window() {
   const double ns = static_cast<double>(meas_.w_samples);
   meas_.profile_t.push_back(sheared_time());
   for (std::size_t b = 0; b < nb; ++b) {
+    // A bin the window's particles never reached (above the bed) has no c or u_x: window_bin
+    // gives kEmptyBin, and phi = 0 or mass = 0 beside it says so (docs/output.md).
     const WindowBin v = window_bin(meas_.w_vol_rising[b], meas_.w_vol_total[b], meas_.w_mass[b],
                                    meas_.w_mom[b], ns, area(), meas_.bins.width);
     meas_.c.push_back(v.c);
     meas_.ux.push_back(v.ux);
+    meas_.profile_mass.push_back(meas_.w_mass[b] / ns);
     meas_.pressure.push_back(meas_.w_force[b] / ns / area());
     meas_.phi_y.push_back(v.phi);
   }
@@ -408,10 +415,11 @@ Summary ShearCell::summary() const {
   // up to a quarter bin from its centre (15-20 % of gdot y at the first interior bin), a bias
   // of the binning, not a deviation of the flow.
   for (int b = 0; b < meas_.bins.count; ++b) {
-    const double mass = meas_.dev_mass[b];
-    s.profile_y.push_back(meas_.bins.centre(b));
-    s.profile_y_particles.push_back(mass > 0.0 ? meas_.dev_mass_y[b] / mass : nan);
-    s.profile_ux.push_back(mass > 0.0 ? meas_.dev_mom[b] / mass : nan);
+    // a bin no particle visited: u_x kEmptyBin at the bin centre (as the profiles)
+    const double mass = meas_.dev_mass[b], centre = meas_.bins.centre(b);
+    s.profile_y.push_back(centre);
+    s.profile_y_particles.push_back(mass > 0.0 ? meas_.dev_mass_y[b] / mass : centre);
+    s.profile_ux.push_back(mass > 0.0 ? meas_.dev_mom[b] / mass : kEmptyBin);
   }
   // NaN before the first counted sample (every bin's mass is still 0)
   const ProfileDeviation d = velocity_profile_deviation(meas_.bins, meas_.dev_mass, meas_.dev_mom,
@@ -436,24 +444,140 @@ void ShearCell::recompute_totals() {
   }
 }
 
-ShearCell::State ShearCell::state() const {
-  return {static_cast<std::int32_t>(phase_),
-          shear_start_step_,
-          h_shear_,
-          rho_B_,
-          fill_height_,
-          settle_stage_,
-          release_time_};
+// ---- checkpoint (docs/dem.md section 5) ------------------------------------------------------
+
+namespace {
+
+constexpr const char* kPhaseNames[] = {"settling", "shearing", "done"};
+
+// The arrays of Measurements in a checkpoint: dataset name, member, units, and what sets their
+// length (one per sample, per output window, per window and bin, or per bin).
+enum class Extent { Samples, Windows, WindowBins, Bins };
+struct MeasurementArray {
+  const char* name;
+  std::vector<double> Measurements::*array;
+  const char* unit;
+  Extent extent;
+};
+constexpr MeasurementArray kMeasurementArrays[] = {
+    {"t", &Measurements::t, "s", Extent::Samples},
+    {"yR", &Measurements::yR, "1", Extent::Samples},
+    {"wall_y", &Measurements::wall_y, "m", Extent::Samples},
+    {"wall_pressure", &Measurements::wall_pressure, "Pa", Extent::Samples},
+    {"bottom_pressure", &Measurements::bottom_pressure, "Pa", Extent::Samples},
+    {"phi", &Measurements::phi, "1", Extent::Samples},
+    {"kinetic_energy", &Measurements::kinetic_energy, "J", Extent::Samples},
+    {"msd_z", &Measurements::msd, "m^2", Extent::Samples},
+    {"profile_t", &Measurements::profile_t, "s", Extent::Windows},
+    {"profile_c", &Measurements::c, "1", Extent::WindowBins},
+    {"profile_u_x", &Measurements::ux, "m/s", Extent::WindowBins},
+    {"profile_mass", &Measurements::profile_mass, "kg", Extent::WindowBins},
+    {"profile_pressure", &Measurements::pressure, "Pa", Extent::WindowBins},
+    {"profile_phi", &Measurements::phi_y, "1", Extent::WindowBins},
+    {"window_volume_rising", &Measurements::w_vol_rising, "m^3", Extent::Bins},
+    {"window_volume", &Measurements::w_vol_total, "m^3", Extent::Bins},
+    {"window_mass", &Measurements::w_mass, "kg", Extent::Bins},
+    {"window_momentum_x", &Measurements::w_mom, "kg m/s", Extent::Bins},
+    {"window_force_y", &Measurements::w_force, "N", Extent::Bins},
+    {"fit_mass", &Measurements::dev_mass, "kg", Extent::Bins},
+    {"fit_momentum_x", &Measurements::dev_mom, "kg m/s", Extent::Bins},
+    {"fit_mass_y", &Measurements::dev_mass_y, "kg m", Extent::Bins},
+};
+
+}  // namespace
+
+void Measurements::write_checkpoint(const io::H5Group& g) const {
+  g.write_scalar("bin_width", bins.width, "m");
+  g.write_scalar("bin_count", static_cast<std::int64_t>(bins.count), "1");
+  const auto rows = static_cast<hsize_t>(profile_t.size());
+  const auto nb = static_cast<hsize_t>(bins.count);
+  for (const auto& a : kMeasurementArrays) {
+    const std::vector<double>& v = this->*a.array;
+    g.write(
+        a.name, v, a.unit,
+        a.extent == Extent::WindowBins ? std::vector<hsize_t>{rows, nb} : std::vector<hsize_t>{});
+  }
+  g.describe("window_volume", "sums over the samples of the current output window");
+  g.describe("fit_mass", "sums over the samples with t >= dem.fit_start");
+  g.write_scalar("window_samples", w_samples, "1");
+  g.write_scalar("fit_samples", dev_samples, "1");
+  g.write_scalar("settle_time", settle_time, "s");
+  g.write_scalar("settled_bottom_pressure", settled_bottom_pressure, "Pa");
+  g.write_scalar("settled_height", settled_height, "m");
 }
 
-void ShearCell::restore(const State& s) {
-  phase_ = static_cast<Phase>(s.phase);
-  shear_start_step_ = s.shear_start_step;
-  h_shear_ = s.h_shear;
-  rho_B_ = s.rho_B;
-  fill_height_ = s.fill_height;
-  settle_stage_ = s.settle_stage;
-  release_time_ = s.release_time;
+Measurements Measurements::read_checkpoint(const io::H5Group& g) {
+  Measurements m;
+  m.bins.width = g.read_scalar_double("bin_width", "m");
+  const std::int64_t nb = g.read_scalar_int64("bin_count", "1");
+  if (!(m.bins.width > 0.0)) g.fail("bin_width", "is not > 0");
+  if (nb < 1 || nb > (std::int64_t{1} << 30)) g.fail("bin_count", "is not a count of bins");
+  m.bins.count = static_cast<int>(nb);
+  const std::size_t samples = g.read_doubles("t", "s").size();
+  const std::size_t windows = g.read_doubles("profile_t", "s").size();
+  const auto bins = static_cast<std::size_t>(nb);
+  for (const auto& a : kMeasurementArrays) {
+    const std::size_t n = a.extent == Extent::Samples   ? samples
+                          : a.extent == Extent::Windows ? windows
+                          : a.extent == Extent::Bins    ? bins
+                                                        : windows * bins;
+    m.*a.array = g.read_doubles(a.name, a.unit, n);
+  }
+  m.w_samples = g.read_scalar_int64("window_samples", "1");
+  m.dev_samples = g.read_scalar_int64("fit_samples", "1");
+  if (m.w_samples < 0) g.fail("window_samples", "is negative");
+  if (m.dev_samples < 0) g.fail("fit_samples", "is negative");
+  m.settle_time = g.read_scalar_double("settle_time", "s");
+  m.settled_bottom_pressure = g.read_scalar_double("settled_bottom_pressure", "Pa");
+  m.settled_height = g.read_scalar_double("settled_height", "m");
+  return m;
+}
+
+void ShearCell::write_checkpoint(const io::H5Group& root) const {
+  engine_.write_checkpoint(root);
+  const io::H5Group g = root.create_group("shear_cell");
+  g.write_text("phase", kPhaseNames[static_cast<int>(phase_)]);
+  g.write_scalar("shear_start_step", shear_start_step_, "1");
+  g.describe("shear_start_step", "engine step at which shear started, -1 before");
+  g.write_scalar("sheared_time", sheared_time(), "s");
+  g.describe("sheared_time", "(steps - shear_start_step) dt, for the reader: not read back");
+  g.write_scalar("h_shear", h_shear_, "m");
+  g.describe("h_shear", "top-wall height when shear started");
+  g.write_scalar("rho_B", rho_B_, "kg/m^3");
+  g.describe("rho_B", "bulk density when shear started");
+  g.write_scalar("fill_height", fill_height_, "m");
+  g.write_scalar("settle_stage", static_cast<std::int64_t>(settle_stage_), "1");
+  g.describe("settle_stage", "0: top wall held above the bed, 1: released onto it");
+  g.write_scalar("release_time", release_time_, "s");
+  meas_.write_checkpoint(root.create_group("measurements"));
+}
+
+void ShearCell::read_checkpoint(const io::H5Group& root) {
+  const io::H5Group g = root.group("shear_cell");
+  const std::string phase = g.read_text("phase");
+  const auto* name = std::find(std::begin(kPhaseNames), std::end(kPhaseNames), phase);
+  if (name == std::end(kPhaseNames))
+    g.fail("phase", "is \"" + phase + "\", expected settling, shearing or done");
+  const std::int64_t shear_start = g.read_scalar_int64("shear_start_step", "1");
+  const double h_shear = g.read_scalar_double("h_shear", "m");
+  const double rho_B = g.read_scalar_double("rho_B", "kg/m^3");
+  const double fill_height = g.read_scalar_double("fill_height", "m");
+  const std::int64_t settle_stage = g.read_scalar_int64("settle_stage", "1");
+  if (settle_stage != 0 && settle_stage != 1) g.fail("settle_stage", "is not 0 or 1");
+  const double release_time = g.read_scalar_double("release_time", "s");
+  if (name != std::begin(kPhaseNames) && shear_start < 0)
+    g.fail("shear_start_step", "is negative although shear has started");
+  Measurements m = Measurements::read_checkpoint(root.group("measurements"));
+  // last: a refused checkpoint leaves the cell as it was
+  engine_.read_checkpoint(root);
+  phase_ = static_cast<Phase>(name - std::begin(kPhaseNames));
+  shear_start_step_ = shear_start;
+  h_shear_ = h_shear;
+  rho_B_ = rho_B;
+  fill_height_ = fill_height;
+  settle_stage_ = static_cast<std::int32_t>(settle_stage);
+  release_time_ = release_time;
+  meas_ = std::move(m);
   recompute_totals();
   // A restart with a longer run.t_end continues shearing a finished run.
   if (phase_ == Phase::Done && engine_.steps() - shear_start_step_ < shear_steps_total_)

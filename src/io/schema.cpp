@@ -32,8 +32,13 @@ constexpr std::array kFields{
     Field{"/series/msd_z", "[n_s]", "m^2", "mean squared spanwise displacement (DEM)"},
     Field{"/profiles/t", "[n_t]", "s", "output times of the profiles (DEM: window end times)"},
     Field{"/profiles/c", "[n_t, n_y] (2D: [n_t, n_y, n_x])", "1",
-          "volume fraction of the rising species (steady: n_t = 1, the steady state)"},
-    Field{"/profiles/u_x", "[n_t, n_y]", "m/s", "streamwise velocity, window average (DEM)"},
+          "volume fraction of the rising species (steady: n_t = 1, the steady state; DEM: 0 in "
+          "a bin without particle volume, where /profiles/phi is 0)"},
+    Field{"/profiles/u_x", "[n_t, n_y]", "m/s",
+          "streamwise velocity, window average (DEM); 0 in a bin without particle centres, "
+          "where /profiles/mass is 0"},
+    Field{"/profiles/mass", "[n_t, n_y]", "kg",
+          "mass of the particles centred in the bin, window average (DEM): the weight of u_x"},
     Field{"/profiles/pressure", "[n_t, n_y]", "Pa", "pressure, window average (DEM)"},
     Field{"/profiles/phi", "[n_t, n_y]", "1", "solid volume fraction, window average (DEM)"},
     Field{"/profiles/u_x_mean", "[n_y]", "m/s",

@@ -12,7 +12,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -166,6 +168,139 @@ TEST(DemCli, RunWritesResultsAndJsonSummary) {
   H5Fclose(f);
 }
 
+namespace {
+
+// The numbers of a dataset or attribute (none for strings), read as doubles.
+std::vector<double> numbers_of(hid_t obj, bool attribute) {
+  const hid_t type = attribute ? H5Aget_type(obj) : H5Dget_type(obj);
+  const hid_t space = attribute ? H5Aget_space(obj) : H5Dget_space(obj);
+  std::vector<double> v;
+  const H5T_class_t cls = H5Tget_class(type);
+  if (cls == H5T_FLOAT || cls == H5T_INTEGER) {
+    v.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+    if (!v.empty()) {
+      if (attribute)
+        H5Aread(obj, H5T_NATIVE_DOUBLE, v.data());
+      else
+        H5Dread(obj, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    }
+  }
+  H5Sclose(space);
+  H5Tclose(type);
+  return v;
+}
+
+bool all_finite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+// Every dataset and root attribute of the HDF5 file `f` scanned for values that are not finite.
+struct Scan {
+  std::size_t datasets = 0, values = 0;
+  std::vector<std::string> not_finite;  // their names
+};
+Scan scan_numbers(hid_t f) {
+  Scan scan;
+  H5Lvisit(
+      f, H5_INDEX_NAME, H5_ITER_INC,
+      [](hid_t root, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        auto& s = *static_cast<Scan*>(data);
+        const hid_t obj = H5Oopen(root, name, H5P_DEFAULT);
+        if (H5Iget_type(obj) == H5I_DATASET) {
+          ++s.datasets;
+          const auto v = numbers_of(obj, false);
+          s.values += v.size();
+          if (!all_finite(v)) s.not_finite.push_back(name);
+        }
+        H5Oclose(obj);
+        return 0;
+      },
+      &scan);
+  H5Aiterate2(
+      f, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t obj, const char* name, const H5A_info_t*, void* data) -> herr_t {
+        const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+        if (!all_finite(numbers_of(a, true)))
+          static_cast<Scan*>(data)->not_finite.push_back(std::string("attribute ") + name);
+        H5Aclose(a);
+        return 0;
+      },
+      &scan);
+  return scan;
+}
+
+}  // namespace
+
+// No NaN leaves segmix (docs/output.md): a bed lower than the profile bins reach (mixture.phi
+// = 0.45: fewer particles for the same h) leaves its top bins empty; c and u_x there are 0, with
+// phi and mass 0 beside them and the attributes fill_value, fill_where saying so, and no
+// dataset, root attribute or --json number of the run is a NaN. A run too short for D_z (2
+// samples in the fit window) leaves D_z and C_D out.
+TEST(DemCli, NoNaNInAnyOutputDataset) {
+  const auto h5 = dir() / "nonan.h5";
+  const Result r = run(tiny() + " --quiet --json --set mixture.phi=0.45 -o " + h5.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.find("null"), std::string::npos) << r.out;  // nlohmann::json: NaN -> null
+  const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const Scan scan = scan_numbers(f);
+  EXPECT_EQ(scan.datasets, 18u);  // /grid 2, /series 8, /profiles 8
+  EXPECT_GT(scan.values, 100u);
+  EXPECT_TRUE(scan.not_finite.empty()) << scan.not_finite.front();
+  EXPECT_GT(H5Aexists(f, "D_z"), 0);
+
+  auto dataset = [&](const char* path) {
+    const hid_t ds = H5Dopen2(f, path, H5P_DEFAULT);
+    auto v = numbers_of(ds, false);
+    H5Dclose(ds);
+    return v;
+  };
+  const auto phi = dataset("/profiles/phi"), c = dataset("/profiles/c");
+  const auto mass = dataset("/profiles/mass"), ux = dataset("/profiles/u_x");
+  ASSERT_EQ(phi.size(), 3u * 8u);  // 3 windows x 8 bins
+  ASSERT_EQ(c.size(), phi.size());
+  std::size_t empty = 0;
+  for (std::size_t k = 0; k < phi.size(); ++k) {
+    if (phi[k] == 0.0) {
+      ++empty;
+      EXPECT_EQ(c[k], 0.0) << k;
+    }
+    if (mass[k] == 0.0) {
+      EXPECT_EQ(ux[k], 0.0) << k;
+    } else {
+      EXPECT_GT(phi[k], 0.0) << k;  // a centre in the bin: volume there
+    }
+  }
+  EXPECT_GE(empty, 3u);  // at least the top bin of each window
+  for (const char* path : {"/profiles/c", "/profiles/u_x"}) {
+    const hid_t ds = H5Dopen2(f, path, H5P_DEFAULT);
+    const hid_t a = H5Aopen(ds, "fill_value", H5P_DEFAULT);
+    double fill = -1.0;
+    EXPECT_GE(H5Aread(a, H5T_NATIVE_DOUBLE, &fill), 0) << path;
+    EXPECT_EQ(fill, 0.0) << path;
+    H5Aclose(a);
+    H5Dclose(ds);
+  }
+  H5Fclose(f);
+
+  const auto short_h5 = dir() / "nonan_short.h5";
+  const Result s =
+      run(tiny() + " --quiet --json --set run.t_end=0.005 --set run.output_interval=0.005 -o " +
+          short_h5.string());
+  ASSERT_EQ(s.status, 0) << s.err;
+  EXPECT_EQ(s.out.find("null"), std::string::npos) << s.out;
+  const auto j = nlohmann::json::parse(s.out);
+  EXPECT_FALSE(j.contains("D_z"));
+  EXPECT_FALSE(j.contains("C_D"));
+  EXPECT_TRUE(j.contains("yR_final"));
+  const hid_t g = H5Fopen(short_h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(g, 0);
+  const Scan short_scan = scan_numbers(g);
+  EXPECT_TRUE(short_scan.not_finite.empty()) << short_scan.not_finite.front();
+  EXPECT_EQ(H5Aexists(g, "D_z"), 0);
+  H5Fclose(g);
+}
+
 TEST(DemCli, RestartContinuesExactlyAsAnUninterruptedRun) {
   const auto a = dir() / "a.h5", b = dir() / "b.h5", c = dir() / "c.h5";
   const Result full = run(tiny() + " --json --quiet -o " + a.string());
@@ -182,25 +317,71 @@ TEST(DemCli, RestartContinuesExactlyAsAnUninterruptedRun) {
 }
 
 // A checkpoint of another format version is refused: exit status 2, a message naming the
-// version and what to do, and no results file.
+// version and what to do, no results file, and the checkpoint left as it was (it is also the
+// default --checkpoint of a restart). tests/dem/data/tiny_v5.ckpt is a version-5 checkpoint
+// of the old binary format (README.md there); its u32 version, after the 8-byte magic, set to
+// 4 makes a version-4 one.
 TEST(DemCli, RestartFromAnotherCheckpointVersionExitsTwo) {
-  const auto b = dir() / "v.h5", c = dir() / "v2.h5";
-  const Result first =
-      run(tiny() + " --json --quiet --set run.t_end=0.005 --set run.output_interval=0.005 -o " +
-          b.string());
-  ASSERT_EQ(first.status, 0) << first.err;
-  {
-    std::fstream f(b.string() + ".ckpt", std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(8);  // the u32 version follows the 8-byte magic
-    const std::uint32_t old_version = 4;
-    f.write(reinterpret_cast<const char*>(&old_version), 4);
+  const fs::path v5 = fs::path(SEGMIX_SOURCE_DIR) / "tests/dem/data/tiny_v5.ckpt";
+  const auto b = dir() / "v.ckpt", c = dir() / "v2.h5";
+  for (const std::uint32_t version : {5u, 4u}) {
+    fs::copy_file(v5, b, fs::copy_options::overwrite_existing);
+    {
+      std::fstream f(b, std::ios::in | std::ios::out | std::ios::binary);
+      f.seekp(8);
+      f.write(reinterpret_cast<const char*>(&version), 4);
+    }
+    const std::string before = slurp(b);
+    const Result r = run("--restart " + b.string() + " --json --quiet -o " + c.string());
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(r.err, "segmix: error: " + b.string() + ": checkpoint version " +
+                         std::to_string(version) +
+                         " was written by another segmix (a binary checkpoint); this build reads "
+                         "version 6 only: finish the run with the segmix that wrote it, or run "
+                         "the case again from its file (segmix dem CASE) with this one\n");
+    EXPECT_FALSE(fs::exists(c));
+    EXPECT_EQ(slurp(b), before);
   }
-  const Result r = run("--restart " + b.string() + ".ckpt --json --quiet -o " + c.string());
+}
+
+// A checkpoint damaged, cut short or grown, or a directory given for one: exit status 2, one
+// message saying which, nothing written and the checkpoint untouched.
+TEST(DemCli, RestartFromABadCheckpointExitsTwoAndWritesNothing) {
+  const auto h5 = dir() / "bad_src.h5", ckpt = dir() / "bad_src.h5.ckpt", out = dir() / "bad.h5";
+  const Result first = run(
+      tiny() + " --quiet --set run.t_end=0.005 --set run.output_interval=0.005 -o " + h5.string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  const std::string good = slurp(ckpt);
+  struct Damage {
+    std::string bytes, message_start;
+  };
+  std::string flipped = good;
+  flipped[good.size() / 2] = static_cast<char>(flipped[good.size() / 2] ^ 1);
+  const std::string src = "segmix: error: " + ckpt.string() + ": ";
+  for (const Damage& damage :
+       {Damage{flipped, src + "is damaged: its contents do not match the checksum of its header"},
+        Damage{good.substr(0, good.size() - 1000),
+               src + "is truncated: it has " + std::to_string(good.size() - 1000) +
+                   " bytes of the " + std::to_string(good.size()) + " it was written with\n"},
+        Damage{good + "extra", src + "has 5 bytes after the end of the " +
+                                   std::to_string(good.size()) +
+                                   " it was written with: the file was changed after it was "
+                                   "written\n"}}) {
+    std::ofstream(ckpt, std::ios::binary | std::ios::trunc) << damage.bytes;
+    const Result r = run("--restart " + ckpt.string() + " --quiet -o " + out.string());
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(r.err.rfind(damage.message_start, 0), 0u) << r.err;
+    EXPECT_EQ(r.err.find("truncated") != std::string::npos, damage.bytes.size() < good.size())
+        << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(slurp(ckpt), damage.bytes);
+    EXPECT_FALSE(fs::exists(out));
+  }
+  const Result r = run("--restart " + dir().string() + " --quiet -o " + out.string());
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("checkpoint version 4 was written by another segmix"), std::string::npos)
-      << r.err;
-  EXPECT_NE(r.err.find("segmix dem CASE"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(c));
+  EXPECT_EQ(r.err,
+            "segmix: error: " + dir().string() + ": is a directory, not a checkpoint file\n");
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(DemCli, SigtermWritesACheckpointAndExitsCleanly) {

@@ -1,8 +1,12 @@
 // Checkpoint/restart (docs/dem.md section 5): a run checkpointed mid-shear and restored into a
 // fresh ShearCell continues bitwise identically to the uninterrupted run (particle state, neighbour
-// list, springs, walls and every measurement), and with a different thread count too. A torn
-// or foreign checkpoint is rejected with an InputError.
+// list, springs, walls and every measurement), and with a different thread count too (1 -> 2 and
+// 2 -> 1). A damaged, truncated, extended or misplaced checkpoint is rejected with an InputError
+// that says which; one of another version (the binary version 5 of tests/dem/data, an HDF5 one
+// of version 7) with a message naming both versions and what to do. The file is one group per
+// owner of the state, with units on every dataset.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,6 +15,7 @@
 #include "segmix/config/input_error.hpp"
 #include "segmix/dem/checkpoint.hpp"
 #include "segmix/dem/shear_cell.hpp"
+#include "segmix/io/hdf5_group.hpp"
 #include "tiny_cell.hpp"
 
 using namespace segmix;
@@ -48,6 +53,38 @@ void expect_same(const dem::ShearCell& a, const dem::ShearCell& b) {
   const auto sa = a.summary(), sb = b.summary();
   EXPECT_EQ(sa.D_z, sb.D_z);
   EXPECT_EQ(sa.yR_final, sb.yR_final);
+}
+
+// Two cells restored from checkpoints hold the same state, bit for bit (nothing stepped yet:
+// the forces of the last evaluation, which a checkpoint does not carry, are not compared).
+void expect_same_state(const dem::ShearCell& a, const dem::ShearCell& b) {
+  const dem::Particles &pa = a.engine().particles(), &pb = b.engine().particles();
+  std::vector<const std::vector<double>*> da, db;
+  std::vector<const std::vector<std::int32_t>*> ia, ib;
+  pa.for_each_array([&](const std::vector<double>& v) { da.push_back(&v); },
+                    [&](const std::vector<std::int32_t>& v) { ia.push_back(&v); });
+  pb.for_each_array([&](const std::vector<double>& v) { db.push_back(&v); },
+                    [&](const std::vector<std::int32_t>& v) { ib.push_back(&v); });
+  for (std::size_t k = 0; k < da.size(); ++k) {
+    if (da[k] != &pa.top_force && da[k] != &pa.bottom_force) {
+      EXPECT_TRUE(*da[k] == *db[k]) << "array " << k;
+    }
+  }
+  for (std::size_t k = 0; k < ia.size(); ++k) EXPECT_TRUE(*ia[k] == *ib[k]) << "int array " << k;
+  const dem::NeighbourList &la = a.engine().neighbours(), &lb = b.engine().neighbours();
+  EXPECT_TRUE(la.offset == lb.offset && la.neighbour == lb.neighbour);
+  ASSERT_EQ(la.spring.size(), lb.spring.size());
+  for (std::size_t k = 0; k < la.spring.size(); ++k)
+    EXPECT_TRUE(la.spring[k].x == lb.spring[k].x && la.spring[k].y == lb.spring[k].y &&
+                la.spring[k].z == lb.spring[k].z);
+  EXPECT_EQ(a.engine().top_wall().y, b.engine().top_wall().y);
+  EXPECT_EQ(a.engine().time(), b.engine().time());
+  EXPECT_EQ(a.engine().steps(), b.engine().steps());
+  EXPECT_EQ(a.phase(), b.phase());
+  const dem::Measurements &ma = a.measurements(), &mb = b.measurements();
+  EXPECT_TRUE(ma.t == mb.t && ma.msd == mb.msd && ma.c == mb.c && ma.ux == mb.ux &&
+              ma.profile_mass == mb.profile_mass && ma.w_mass == mb.w_mass &&
+              ma.dev_mass_y == mb.dev_mass_y);
 }
 
 }  // namespace
@@ -145,27 +182,186 @@ TEST(DemRestart, CellBuiltFromTheCheckpointEqualsUninterruptedRunBitwise) {
 
 TEST(DemRestart, OtherVersionIsRefusedSayingWhatToDo) {
   const auto path = std::filesystem::temp_directory_path() / "segmix_dem_version_test.ckpt";
-  auto [c, d] = load(1);
-  dem::ShearCell cell(c, d);
-  cell.step();
-  dem::write_checkpoint(path, cell, {kTinyCell, "test", {}});
   {
-    // the u32 version follows the 8-byte magic
-    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(8);
-    const std::uint32_t old_version = 4;
-    f.write(reinterpret_cast<const char*>(&old_version), 4);
+    // the /run group of a checkpoint of a later version (the version is /run/version)
+    io::H5StateFile f = io::H5StateFile::create(path);
+    {
+      const io::H5Group run = f.root().create_group("run");
+      run.write_text("format", "segmix DEM checkpoint");
+      run.write_scalar("version", std::int64_t{7}, "1");
+    }
+    f.close();
   }
   try {
     (void)dem::read_checkpoint_origin(path);
-    FAIL() << "an older checkpoint was accepted";
+    FAIL() << "a checkpoint of another version was accepted";
   } catch (const config::InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("checkpoint version 4 was written by another segmix"), std::string::npos) << m;
+    EXPECT_NE(m.find("checkpoint version 7 was written by another segmix"), std::string::npos) << m;
     EXPECT_NE(m.find("reads version " + std::to_string(dem::kCheckpointVersion) + " only"),
               std::string::npos)
         << m;
     EXPECT_NE(m.find("run the case again from its file (segmix dem CASE)"), std::string::npos) << m;
   }
+  std::filesystem::remove(path);
+}
+
+TEST(DemRestart, TwoThreadCheckpointRestoresIntoOneThreadBitwise) {
+  // the reverse of the tests above: a checkpoint of a 2-thread run continued on 1 thread
+  const auto path = std::filesystem::temp_directory_path() / "segmix_dem_two_to_one_test.ckpt";
+  auto [c, d] = load(1);
+  dem::ShearCell full(c, d);
+  while (!full.done()) full.step();
+
+  auto [c2, d2] = load(2);
+  dem::ShearCell first(c2, d2);
+  while (first.phase() == dem::Phase::Settling) first.step();
+  for (int k = 0; k < 3001; ++k) first.step();
+  dem::write_checkpoint(path, first, {kTinyCell, "test", {}});
+
+  dem::ShearCell second = dem::restore_shear_cell(path, c, d);
+  EXPECT_EQ(second.engine().params().threads, 1);
+  while (!second.done()) second.step();
+  expect_same(full, second);
+  std::filesystem::remove(path);
+}
+
+namespace {
+
+// A checkpoint of the tiny cell 10 steps into settling, and its bytes.
+struct SmallCheckpoint {
+  std::filesystem::path path;
+  std::string bytes;
+};
+SmallCheckpoint small_checkpoint(const char* name) {
+  const auto path = std::filesystem::temp_directory_path() / name;
+  auto [c, d] = load(1);
+  dem::ShearCell cell(c, d);
+  for (int k = 0; k < 10; ++k) cell.step();
+  dem::write_checkpoint(path, cell, {kTinyCell, "test", {}});
+  std::ifstream in(path, std::ios::binary);
+  return {path, std::string(std::istreambuf_iterator<char>(in), {})};
+}
+
+void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+std::string refusal(const std::filesystem::path& path) {
+  try {
+    (void)dem::read_checkpoint_origin(path);
+  } catch (const config::InputError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+}  // namespace
+
+TEST(DemRestart, EveryDamagedByteIsRefused) {
+  // Every byte after the three lines of the header is under its checksum, and the header's
+  // own bytes are its size and checksum: a byte changed anywhere is refused (never restored
+  // into a state that differs from the intact file's).
+  const auto [path, bytes] = small_checkpoint("segmix_dem_flip_test.ckpt");
+  auto [c, d] = load(1);
+  const dem::ShearCell intact = dem::restore_shear_cell(path, c, d);
+  std::size_t refused = 0, flips = 0;
+  for (std::size_t at = 0; at < bytes.size(); at += 37, ++flips) {
+    std::string damaged = bytes;
+    damaged[at] = static_cast<char>(damaged[at] ^ 0x5a);
+    write_bytes(path, damaged);
+    try {
+      const dem::ShearCell cell = dem::restore_shear_cell(path, c, d);
+      expect_same_state(intact, cell);
+      EXPECT_EQ(dem::read_checkpoint_origin(path).text, kTinyCell) << "byte " << at;
+    } catch (const config::InputError& e) {
+      ++refused;
+      if (at >= 64) {  // after the header's lines
+        EXPECT_NE(std::string(e.what()).find(": is damaged: its contents do not match the "
+                                             "checksum of its header (fnv1a64 "),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
+  EXPECT_EQ(refused, flips);
+  std::filesystem::remove(path);
+}
+
+TEST(DemRestart, TruncatedExtendedAndMisplacedCheckpointsAreRefusedByName) {
+  const auto [path, bytes] = small_checkpoint("segmix_dem_size_test.ckpt");
+  const std::string src = path.string();
+  write_bytes(path, bytes.substr(0, bytes.size() / 2));
+  EXPECT_EQ(refusal(path), src + ": is truncated: it has " + std::to_string(bytes.size() / 2) +
+                               " bytes of the " + std::to_string(bytes.size()) +
+                               " it was written with");
+  write_bytes(path, bytes + std::string(100, '\0'));
+  EXPECT_EQ(refusal(path), src + ": has 100 bytes after the end of the " +
+                               std::to_string(bytes.size()) +
+                               " it was written with: the file was changed after it was written");
+  const auto folder = std::filesystem::temp_directory_path() / "segmix_dem_folder_test";
+  std::filesystem::create_directories(folder);
+  EXPECT_EQ(refusal(folder), folder.string() + ": is a directory, not a checkpoint file");
+  std::filesystem::remove(folder);
+  EXPECT_EQ(refusal(folder), folder.string() + ": no such file");
+  write_bytes(path, "[mixture]\nkind = \"size\"\n");
+  EXPECT_EQ(refusal(path), src + ": is not an HDF5 file");
+  // a results file given for a checkpoint
+  {
+    const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    H5Fclose(f);
+  }
+  EXPECT_EQ(refusal(path), src + ": is an HDF5 file without a segmix header");
+  std::filesystem::remove(path);
+}
+
+TEST(DemRestart, BinaryVersion5IsRefusedSayingWhatToDo) {
+  // tests/dem/data/tiny_v5.ckpt: written by segmix 62600ed, the last binary format (README.md
+  // there)
+  const std::filesystem::path v5 =
+      std::filesystem::path(SEGMIX_SOURCE_DIR) / "tests/dem/data/tiny_v5.ckpt";
+  ASSERT_TRUE(std::filesystem::exists(v5));
+  EXPECT_EQ(refusal(v5), v5.string() +
+                             ": checkpoint version 5 was written by another segmix (a binary "
+                             "checkpoint); this build reads version 6 only: finish the run "
+                             "with the segmix that wrote it, or run the case again from its "
+                             "file (segmix dem CASE) with this one");
+  auto [c, d] = load(1);
+  dem::ShearCell cell(c, d);
+  EXPECT_THROW(dem::restore_checkpoint(v5, cell), config::InputError);
+}
+
+TEST(DemRestart, CheckpointIsOneGroupPerOwnerWithUnitsOnEveryDataset) {
+  const auto [path, bytes] = small_checkpoint("segmix_dem_layout_test.ckpt");
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  struct Seen {
+    std::vector<std::string> groups, without_units;
+    std::size_t datasets = 0;
+  } seen;
+  H5Lvisit(
+      f, H5_INDEX_NAME, H5_ITER_INC,
+      [](hid_t root, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        auto& s = *static_cast<Seen*>(data);
+        const std::string n = name;
+        const hid_t obj = H5Oopen(root, name, H5P_DEFAULT);
+        if (H5Iget_type(obj) == H5I_GROUP) s.groups.push_back(n);
+        if (H5Iget_type(obj) == H5I_DATASET) {
+          ++s.datasets;
+          const hid_t type = H5Dget_type(obj);
+          if (H5Tget_class(type) != H5T_STRING && H5Aexists(obj, "units") <= 0)
+            s.without_units.push_back(n);
+          H5Tclose(type);
+        }
+        H5Oclose(obj);
+        return 0;
+      },
+      &seen);
+  H5Fclose(f);
+  EXPECT_EQ(seen.groups,
+            (std::vector<std::string>{"engine", "measurements", "neighbours", "particles", "run",
+                                      "shear_cell", "stabiliser", "top_wall"}));
+  EXPECT_GT(seen.datasets, 60u);
+  EXPECT_TRUE(seen.without_units.empty()) << seen.without_units.front();
   std::filesystem::remove(path);
 }

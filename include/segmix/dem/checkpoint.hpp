@@ -1,21 +1,26 @@
 #pragma once
-// Checkpoints of a DEM shear-cell run (docs/dem.md section 5). Binary, little-endian host format:
+// Checkpoints of a DEM shear-cell run (docs/dem.md section 5): an HDF5 file of named fields,
+// one group per owner of the state, each written and read by that owner:
 //
-//   "SGMXDEM\0"  8 bytes magic
-//   u32 version (kCheckpointVersion), u32 reserved (0)
-//   u64 payload size
-//   payload: the case text, its source name and the --set overrides (so a restart rebuilds the
-//            same parameters), the engine state (all particle arrays, the neighbour list with
-//            its spring history, the walls, the stabiliser, time and step counters), the
-//            shear-cell phase and every measurement so far
-//   u64 FNV-1a checksum of the payload
+//   /run           this file: format, version (kCheckpointVersion), the segmix that wrote it,
+//                  and the case origin (case text, its source name, the --set overrides), so a
+//                  restart rebuilds the same parameters
+//   /shear_cell    ShearCell: phase, shear start, the bed at shear start, settling stage
+//   /engine        Engine: time, step and rebuild counters, pending rebuilds
+//   /particles     Particles: every per-particle array, in the engine's order
+//   /neighbours    Neighbours: the half list as it is, with its tangential springs
+//   /top_wall      TopWall;  /stabiliser  Stabiliser
+//   /measurements  Measurements: series, profiles and accumulators so far
 //
-// Written under a temporary name and renamed (io::AtomicOutput), after an fsync, so a kill at
-// any moment leaves either the previous or the new checkpoint, never a torn one. Restoring
-// the state and continuing gives bitwise the trajectory of an uninterrupted run.
+// Every dataset carries its units; every byte is under a checksum (io/hdf5_group.hpp). Written
+// under a temporary name, fsynced and renamed (io::AtomicOutput), so a kill at any moment
+// leaves either the previous or the new checkpoint, never a torn one. Restoring it and
+// continuing gives bitwise the trajectory of an uninterrupted run, whatever the thread counts.
+// The DEM draws random numbers only for the fill, which a restart does not repeat: there is no
+// generator state to save.
 
+#include <cstdint>
 #include <filesystem>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,10 +28,9 @@
 
 namespace segmix::dem {
 
-// 2: two-stage settling state; 3: per-particle force and torque arrays dropped; 4: the
-// pending rebuild of the pipelined time loop (bit 1 of the rebuild flags); 5: the velocity
-// profile's mass x height accumulator
-inline constexpr std::uint32_t kCheckpointVersion = 5;
+// 1-5: the binary format of earlier segmix (magic "SGMXDEM\0", then a u32 version), refused
+// with a message saying what to do; 6: HDF5 groups of named fields
+inline constexpr std::uint32_t kCheckpointVersion = 6;
 
 /// Where a run's parameters came from, stored in its checkpoints.
 struct CaseOrigin {
@@ -40,11 +44,12 @@ void write_checkpoint(const std::filesystem::path& path, const ShearCell& cell,
                       const CaseOrigin& origin);
 
 /// Read the case origin of a checkpoint (to rebuild the parameters before restore).
-/// Throws config::InputError (source = path) if the file is missing, torn or of another
-/// version (the message names the version and what to do).
+/// Throws config::InputError (source = path) if the file is missing, a directory, damaged,
+/// truncated or of another version (the message names the versions and what to do).
 CaseOrigin read_checkpoint_origin(const std::filesystem::path& path);
 
-/// Restore the state saved in `path` into `cell` (constructed from the same case).
+/// Restore the state saved in `path` into `cell` (constructed from the same case). Throws
+/// like read_checkpoint_origin, leaving `cell` as it was.
 void restore_checkpoint(const std::filesystem::path& path, ShearCell& cell);
 
 /// The cell of (c, d) built directly from the checkpoint `path` (no random fill first), ready

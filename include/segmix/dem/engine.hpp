@@ -20,6 +20,10 @@
 // The summation order depends only on the list, never on the thread count or the partition:
 // results are bitwise identical for any number of threads. Spring history is carried across
 // rebuilds, reorderings and periodic wraps (it is keyed by the pair, not by the image).
+//
+// Checkpoints (docs/dem.md section 5): the engine writes its counters to the group /engine
+// and has each part it owns write its own group (/particles, /neighbours, /top_wall,
+// /stabiliser); reading them back restores the state bitwise, whatever the thread counts.
 
 #include <cstddef>
 #include <cstdint>
@@ -34,6 +38,10 @@
 #include "segmix/dem/neighbours.hpp"
 #include "segmix/dem/particles.hpp"
 #include "segmix/dem/scheduler.hpp"
+
+namespace segmix::io {
+class H5Group;
+}
 
 namespace segmix::dem {
 
@@ -72,21 +80,24 @@ class Engine : private StepPasses {
   TopWall& top_wall() noexcept { return wall_; }
   const TopWall& top_wall() const noexcept { return wall_; }
   Stabiliser& stabiliser() noexcept { return stab_; }
+  const Stabiliser& stabiliser() const noexcept { return stab_; }
   const NeighbourList& neighbours() const noexcept { return neighbours_.list(); }
-  NeighbourList& neighbours() noexcept { return neighbours_.list(); }
 
   double time() const noexcept { return time_; }
-  void set_time(double t) noexcept { time_ = t; }
   std::int64_t steps() const noexcept { return steps_; }
-  void set_steps(std::int64_t s) noexcept { steps_ = s; }
   std::int64_t rebuilds() const noexcept { return rebuilds_; }
-  void set_rebuilds(std::int64_t r) noexcept { rebuilds_ = r; }
   void set_threads(int threads);
   bool needs_rebuild() const noexcept { return need_rebuild_; }
-  void set_needs_rebuild(bool b) noexcept { need_rebuild_ = b; }
   /// A particle passed the rebuild trigger in the last step: rebuild after the next one.
   bool rebuild_after_next_step() const noexcept { return rebuild_after_step_; }
-  void set_rebuild_after_next_step(bool b) noexcept { rebuild_after_step_ = b; }
+
+  /// Write the engine's state to the checkpoint root `root`: /engine (time, counters, pending
+  /// rebuilds), /particles, /neighbours, /top_wall, /stabiliser.
+  void write_checkpoint(const io::H5Group& root) const;
+  /// Replace the state by the one write_checkpoint wrote to `root` (the parameters stay this
+  /// engine's). Throws config::InputError naming the file and the dataset when a part is
+  /// missing or inconsistent.
+  void read_checkpoint(const io::H5Group& root);
 
   /// Advance n steps (in regions that end at rebuilds, stability checks and rebalancing).
   void run(std::int64_t n);
@@ -119,14 +130,11 @@ class Engine : private StepPasses {
   void gather_and_integrate(std::int64_t begin, std::int64_t end, const TopWall& wall,
                             PassReport& out);
   void advance_top_wall(TopWall& wall, FixedForce top_force) const;
-
- public:
   /// Recompute the state derived from the list and the particles (after a rebuild or a
   /// restore): the reverse index from offset/neighbour, and the wall-spring flags from the
   /// stored wall springs.
   void rebuild_reverse_index();
 
- private:
   EngineParams params_;
   ContactCoefficients coef_;
   PairKernel pair_kernel_ = PairKernel::scalar;  // params_.pair_kernel resolved for this CPU

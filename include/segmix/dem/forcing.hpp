@@ -11,8 +11,14 @@
 //                       v(n+1) = [v(n) + (F_push - M g)/M dt] / (1 + c dt),  y += v(n+1) dt
 //                     F_push is the exact (fixed-point) sum of the particles' push, so every
 //                     thread advancing its own copy gets the same bits.
+//
+// Each writes and reads its own group of a checkpoint (docs/dem.md section 5).
 
 #include "segmix/dem/contact_kernels.hpp"
+
+namespace segmix::io {
+class H5Group;
+}
 
 namespace segmix::dem {
 
@@ -35,6 +41,11 @@ struct TopWall {
       y += vy * dt;
     }
   }
+
+  /// Every field, to / from the checkpoint group `g` (read: config::InputError if one is
+  /// missing or of other units).
+  void write_checkpoint(const io::H5Group& g) const;
+  static TopWall read_checkpoint(const io::H5Group& g);
 };
 
 /// Streamwise stabilising drag F_x = A_i (gdot y - u_x), A_i = k_A P(y) d_i^2/(gdot d_bar),
@@ -67,6 +78,10 @@ struct Stabiliser {
     return {active ? stabilising_scale(gain, shear_rate, d_bar) : 0.0, p_top + rho_B_g * height,
             rho_B_g, shear_rate};
   }
+
+  /// Every field, to / from the checkpoint group `g` (as TopWall's).
+  void write_checkpoint(const io::H5Group& g) const;
+  static Stabiliser read_checkpoint(const io::H5Group& g);
 };
 
 }  // namespace segmix::dem

@@ -28,8 +28,13 @@ struct Bins {
   double centre(int b) const { return (b + 0.5) * width; }
 };
 
+/// Value of c and u_x in a profile bin without particles (above the bed): none of them is
+/// defined there, and a NaN never leaves segmix. The profiles of phi (c) and of the centred
+/// mass (u_x) are 0 exactly there (docs/output.md).
+inline constexpr double kEmptyBin = 0.0;
+
 /// The profile values of one bin over an output window, from the window's sums over its
-/// `samples` samples: c = V_rising / V and u_x = p_x / m (NaN when no particle visited the bin),
+/// `samples` samples: c = V_rising / V and u_x = p_x / m (kEmptyBin where no particle visited),
 /// phi = V / (samples l w dy), `area` = l w (m^2).
 struct WindowBin {
   double c = 0.0;    // -, volume fraction of the rising species

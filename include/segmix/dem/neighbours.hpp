@@ -14,6 +14,9 @@
 //              the lower old index, with its sign flipped when the new owner is the old
 //              neighbour, since n is from j to i); a new pair starts with none. Periodic wraps
 //              do not touch the springs: the list is keyed by particles, not images.
+//   checkpoint the list as it is (offset, neighbour, spring: the entry order fixes the order of
+//              every force sum, so a restart must not rebuild it), indices into the
+//              particles' arrays in the order the checkpoint stores them (docs/dem.md section 5)
 
 #include <cstddef>
 #include <cstdint>
@@ -23,6 +26,10 @@
 #include "segmix/dem/forces.hpp"
 #include "segmix/dem/particles.hpp"
 #include "segmix/dem/vec3.hpp"
+
+namespace segmix::io {
+class H5Group;
+}
 
 namespace segmix::dem {
 
@@ -108,6 +115,15 @@ class Neighbours {
   void index_reverse(std::size_t particles);
 
   std::size_t memory_bytes() const;
+
+  /// Write the list (offset, neighbour, spring) to the checkpoint group `g`.
+  void write_checkpoint(const io::H5Group& g) const;
+  /// Read the list written by write_checkpoint for `particles` particles, and index it (the
+  /// reverse index). A list never built (no offsets) is accepted if `may_be_unbuilt` (a
+  /// rebuild is pending). Throws config::InputError, leaving the list as it was, if it is not
+  /// a half list of those particles (offsets not rising from 0 to the entry count, a
+  /// neighbour j not above its row i, springs of another length).
+  void read_checkpoint(const io::H5Group& g, std::size_t particles, bool may_be_unbuilt);
 
  private:
   double skin_;

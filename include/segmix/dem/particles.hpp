@@ -2,11 +2,16 @@
 // Particles: structure-of-arrays storage of the DEM state, kept sorted by cell at every
 // neighbour-list rebuild so that neighbours are close in memory. Every per-particle array lives
 // here and only here, so one permutation (Particles::permute) reorders all of them together.
+// The particles write and read their own group of a checkpoint (docs/dem.md section 5).
 
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
+
+namespace segmix::io {
+class H5Group;
+}
 
 namespace segmix::dem {
 
@@ -46,15 +51,37 @@ struct Particles {
   void permute(std::span<const std::int32_t> order, std::vector<double>& scratch_d,
                std::vector<std::int32_t>& scratch_i);
 
-  /// Visit every double array (for serialisation and permutation) and every int array.
+  /// Visit every double array (for permutation and sizes) and every int array.
   template <class FD, class FI>
   void for_each_array(FD&& fd, FI&& fi) {
-    for (auto* a :
-         {&x,      &y,     &z,        &vx,          &vy,        &vz,           &wx,      &wy,  &wz,
-          &radius, &mass,  &inv_mass, &inv_inertia, &sbx,       &sby,          &sbz,     &stx, &sty,
-          &stz,    &x_ref, &y_ref,    &z_ref,       &top_force, &bottom_force, &z_origin})
+    visit_arrays(*this, fd, fi);
+  }
+  template <class FD, class FI>
+  void for_each_array(FD&& fd, FI&& fi) const {
+    visit_arrays(*this, fd, fi);
+  }
+
+  /// Write the state to the checkpoint group `g`, one dataset per array in the present order
+  /// (the neighbour list refers to it). Not written: inv_mass and inv_inertia (derived from
+  /// mass and radius), and top_force, bottom_force (outputs of the last force evaluation,
+  /// which the first step after a restart recomputes before anything reads them).
+  void write_checkpoint(const io::H5Group& g) const;
+  /// The particles of a group written by write_checkpoint. Throws config::InputError (naming
+  /// the file and the dataset) if an array is missing, of other units or of another length.
+  static Particles read_checkpoint(const io::H5Group& g);
+
+ private:
+  /// inv_mass and inv_inertia of particle k from its mass and radius.
+  void derive_inverses(std::size_t k);
+  template <class Self, class FD, class FI>
+  static void visit_arrays(Self& p, FD& fd, FI& fi) {
+    for (auto* a : {&p.x,     &p.y,        &p.z,           &p.vx,           &p.vy,
+                    &p.vz,    &p.wx,       &p.wy,          &p.wz,           &p.radius,
+                    &p.mass,  &p.inv_mass, &p.inv_inertia, &p.sbx,          &p.sby,
+                    &p.sbz,   &p.stx,      &p.sty,         &p.stz,          &p.x_ref,
+                    &p.y_ref, &p.z_ref,    &p.top_force,   &p.bottom_force, &p.z_origin})
       fd(*a);
-    for (auto* a : {&species, &id, &image_x, &image_z}) fi(*a);
+    for (auto* a : {&p.species, &p.id, &p.image_x, &p.image_z}) fi(*a);
   }
 };
 

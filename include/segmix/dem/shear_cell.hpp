@@ -28,6 +28,10 @@
 #include "segmix/dem/measurements.hpp"
 #include "segmix/dem/params.hpp"
 
+namespace segmix::io {
+class H5Group;
+}
+
 namespace segmix::dem {
 
 enum class Phase : std::int32_t { Settling = 0, Shearing = 1, Done = 2 };
@@ -56,8 +60,9 @@ struct Measurements {
   Bins bins;
   // time series, one entry per sample (t = sheared time, s)
   std::vector<double> t, yR, wall_y, wall_pressure, bottom_pressure, phi, kinetic_energy, msd;
-  // profiles: one row of bins.count per output interval, averaged over its samples
-  std::vector<double> profile_t, c, ux, pressure, phi_y;
+  // profiles: one row of bins.count per output interval, averaged over its samples (c and ux
+  // kEmptyBin where the bin holds no particle volume, or no particle centre: profile_mass 0)
+  std::vector<double> profile_t, c, ux, profile_mass, pressure, phi_y;
   // accumulators of the current output window
   std::vector<double> w_vol_rising, w_vol_total, w_mass, w_mom, w_force;
   std::int64_t w_samples = 0;
@@ -69,6 +74,11 @@ struct Measurements {
   double settle_time = 0.0;              // s
   double settled_bottom_pressure = 0.0;  // Pa, bottom-wall force / (l w) when settled
   double settled_height = 0.0;           // m, top-wall height when settled
+
+  /// Every field, to / from the checkpoint group `g` (read: config::InputError if one is
+  /// missing, of other units or of a length that does not fit the bins and samples).
+  void write_checkpoint(const io::H5Group& g) const;
+  static Measurements read_checkpoint(const io::H5Group& g);
 };
 
 /// Summary numbers of a run (the --json object).
@@ -93,7 +103,8 @@ struct Summary {
   double settled_expected_bottom_pressure = 0.0;  // Pa, P + rho_B g h at settling
   std::vector<double> profile_y;                  // m, bin centres
   std::vector<double> profile_y_particles;  // m, mass-weighted mean height of the bin's particles
-  std::vector<double> profile_ux;           // m/s, time-averaged u_x (t >= fit_start), NaN if empty
+  std::vector<double> profile_ux;           // m/s, time-averaged u_x (t >= fit_start), kEmptyBin
+                                            // where no particle was (y_particles: the centre)
 };
 
 class ShearCell {
@@ -101,9 +112,9 @@ class ShearCell {
   /// Fill the box and set up the engine (no step taken). Throws InputError-free
   /// std::invalid_argument only for internal misuse; case validation happens before.
   ShearCell(const config::Case& c, const DemParams& d);
-  /// The cell of (c, d) holding the given particles, without a fill: for a restore, which
-  /// then sets every other part of the state (restore_shear_cell in checkpoint.hpp).
-  ShearCell(const config::Case& c, const DemParams& d, Particles particles);
+  /// The cell of (c, d) built from a checkpoint's root group (restore_shear_cell in
+  /// checkpoint.hpp), without a fill. Throws config::InputError as read_checkpoint.
+  ShearCell(const config::Case& c, const DemParams& d, const io::H5Group& checkpoint);
 
   Engine& engine() noexcept { return engine_; }
   const Engine& engine() const noexcept { return engine_; }
@@ -128,18 +139,14 @@ class ShearCell {
 
   Summary summary() const;
 
-  // ---- state for checkpoints (restored exactly) ----
-  struct State {
-    std::int32_t phase = 0;
-    std::int64_t shear_start_step = -1;
-    double h_shear = 0.0;
-    double rho_B = 0.0;
-    double fill_height = 0.0;
-    std::int32_t settle_stage = 0;
-    double release_time = 0.0;
-  };
-  State state() const;
-  void restore(const State& s);
+  /// Write the whole state to the checkpoint root `root` (docs/dem.md section 5): the
+  /// engine's groups, /shear_cell (phase, shear start, the bed at shear start, settling
+  /// stage) and /measurements.
+  void write_checkpoint(const io::H5Group& root) const;
+  /// Replace the state by the one write_checkpoint wrote (the case and [dem] parameters, and
+  /// so the schedule, stay this cell's: a longer run.t_end continues a finished run). Throws
+  /// config::InputError naming the file and the dataset, leaving the cell as it was.
+  void read_checkpoint(const io::H5Group& root);
 
  private:
   ShearCell(const config::Case& c, const DemParams& d, Particles particles, double fill_height,
