@@ -54,8 +54,8 @@ hid_t check_id(hid_t id, const char* what, const std::string& object) {
   return id;
 }
 
-/// Silences HDF5's own error printing while it lives (segmix reports errors itself), and
-/// collects the library's innermost message of the last failure.
+/// Silences HDF5's own error printing while it lives (segmix reports errors itself); messages()
+/// reads the library's account of the last failure.
 class QuietErrors {
  public:
   QuietErrors() {
@@ -65,7 +65,7 @@ class QuietErrors {
   ~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, old_func_, old_data_); }
   QuietErrors(const QuietErrors&) = delete;
   QuietErrors& operator=(const QuietErrors&) = delete;
-  /// Every description on the current error stack, innermost first, joined by "; ".
+  /// Every description on the current error stack, outermost first, joined by "; ".
   static std::string messages() {
     std::string out;
     H5Ewalk2(
@@ -429,6 +429,9 @@ H5StateFile H5StateFile::open(const std::filesystem::path& path) {
     if (H5Fis_hdf5(p.c_str()) > 0) refuse("is an HDF5 file without a segmix header");
     refuse("is not an HDF5 file");
   }
+  if (head.size() < kUserBlock)
+    refuse(fmt::format("is truncated: it has {} bytes, fewer than its {}-byte header", size,
+                       kUserBlock));
   // "size N\nfnv1a64 X\n" after the title, exactly as header_lines writes them
   std::istringstream fields(head.substr(kHeaderTitle.size()));
   std::string size_key, sum_key;

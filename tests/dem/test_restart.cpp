@@ -295,6 +295,8 @@ TEST(DemRestart, TruncatedExtendedAndMisplacedCheckpointsAreRefusedByName) {
   EXPECT_EQ(refusal(path), src + ": is truncated: it has " + std::to_string(bytes.size() / 2) +
                                " bytes of the " + std::to_string(bytes.size()) +
                                " it was written with");
+  write_bytes(path, bytes.substr(0, 50));
+  EXPECT_EQ(refusal(path), src + ": is truncated: it has 50 bytes, fewer than its 512-byte header");
   write_bytes(path, bytes + std::string(100, '\0'));
   EXPECT_EQ(refusal(path), src + ": has 100 bytes after the end of the " +
                                std::to_string(bytes.size()) +
