@@ -26,6 +26,7 @@
 #include "../cli/cli_support.hpp"
 #include "segmix/compare/source_record.hpp"
 #include "segmix/config/case_reader.hpp"
+#include "segmix/dem/measurements.hpp"
 #include "segmix/dem/export_lammps.hpp"
 #include "segmix/dem/output.hpp"
 #include "segmix/dem/shear_cell.hpp"
@@ -240,7 +241,8 @@ TEST(DumpRecord, LammpsRunThroughCompareMatchesAReferenceComputedFromItsFiles) {
   ASSERT_EQ(ref["c"][0].size(), c0.size());
   for (std::size_t b = 0; b < c0.size(); ++b) {
     if (ref["c"][0][b].is_null()) {
-      EXPECT_TRUE(std::isnan(c0[b])) << b;
+      // a bin no grain reached: c holds the empty-bin value (docs/output.md), not a NaN
+      EXPECT_EQ(c0[b], segmix::dem::kEmptyBin) << b;
       continue;
     }
     EXPECT_NEAR(c0[b], ref["c"][0][b].get<double>(), 1e-10) << b;
