@@ -89,7 +89,12 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
                "-o", str(h5.relative_to(ROOT)), "--checkpoint", str(ckpt.relative_to(ROOT)),
                "--threads", str(args.threads), "--json", "--quiet"]
         if ckpt.exists():
-            cmd += ["--restart", str(ckpt.relative_to(ROOT))]
+            # a restart takes its case and overrides from the checkpoint: only the run's length
+            # and output interval are given again
+            cmd = [args.segmix_name, "dem", "--restart", str(ckpt.relative_to(ROOT)),
+                   "--set", f"run.t_end={t_end:g}", "--set", f"run.output_interval={interval:g}",
+                   "-o", str(h5.relative_to(ROOT)), "--checkpoint", str(ckpt.relative_to(ROOT)),
+                   "--threads", str(args.threads), "--json", "--quiet"]
         if args.dry_run:
             print(" ".join(cmd))
             return
