@@ -101,7 +101,7 @@ std::vector<Constant> parse_constants(const CalibrateCliOptions& o,
     }
     names.emplace_back(any_size ? "S_size_prefactor" : "S_density_prefactor");
   }
-  const auto constants = parse_names<Constant>(names, compare::kConstantNames, "--fit");
+  auto constants = parse_names<Constant>(names, compare::kConstantNames, "--fit");
   for (const Constant k : constants) {
     if ((k == Constant::SSizePrefactor && !any_size) ||
         (k == Constant::SDensityPrefactor && !any_density)) {

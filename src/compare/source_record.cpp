@@ -255,6 +255,7 @@ DemRecord record_from_source(io::DemSource& src, const std::string& case_toml,
   else
     heights = r.wall_y;
   std::vector<double> phi;
+  phi.reserve(heights.size());
   for (const double h : heights) phi.push_back(grain_volume / (area * h));
   r.height = mean_of(heights);
   r.phi = mean_of(phi);

@@ -21,8 +21,7 @@ double sphere_slab_volume(double r, double yc, double a, double b) {
 WindowBin window_bin(double vol_rising, double vol_total, double mass, double momentum_x,
                      double samples, double area, double bin_width) {
   return {vol_total > 0.0 ? vol_rising / vol_total : kEmptyBin,
-          mass > 0.0 ? momentum_x / mass : kEmptyBin,
-          vol_total / samples / (area * bin_width)};
+          mass > 0.0 ? momentum_x / mass : kEmptyBin, vol_total / samples / (area * bin_width)};
 }
 
 void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,
