@@ -146,6 +146,10 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
   const double* R = p.radius.data();
   const double* M = p.mass.data();
   const std::int64_t* OFF = list.offset.data();
+  const std::int64_t k_begin = OFF[begin], k_end = OFF[end];
+  // No entries (one particle against a wall, say): the spring and pair arrays may then be
+  // empty, and taking a member's address through their null data() is undefined.
+  if (k_begin == k_end) return;
   const std::int32_t* NB = list.neighbour.data();
   double* SP = &list.spring.data()->x;      // 3 doubles per entry
   double* PF = &list.pair.data()->force.x;  // 6 doubles per entry: force, arm
@@ -159,7 +163,6 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
 
   const std::int32_t* OWN = list.owner.data();
-  const std::int64_t k_begin = OFF[begin], k_end = OFF[end];
   const auto n_particles = static_cast<std::int64_t>(p.size());
   for (std::int64_t k = k_begin; k < k_end; k += 8) {
     const int n = static_cast<int>(std::min<std::int64_t>(8, k_end - k));
