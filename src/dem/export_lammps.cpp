@@ -282,85 +282,158 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   const int bin_count = static_cast<int>(std::ceil(1.15 * c.flow.height / bin_width));
   const double ke_tol = d.settle_tolerance * (mass_total / static_cast<double>(n)) * g * d_bar;
 
-  std::string in;
-  auto line = [&in](const std::string& s) {
-    in += s;
-    in += '\n';
+  // Two decks: in.shear (fill, settle, shear) and in.resume (the shear continued from a
+  // restart file). What both need (settings LAMMPS does not keep in a restart file, the
+  // contact law, the walls, the measurements, the shear's forcing and outputs) is written by
+  // the same lambdas into both, so the two cannot drift apart.
+  std::string in, resume;
+  std::string* out = &in;
+  auto line = [&out](const std::string& s) {
+    *out += s;
+    *out += '\n';
   };
+  const std::int64_t restart_every =
+      std::max(output_every, steps_for(d.checkpoint_interval, dt) / output_every * output_every);
+
+  auto settings = [&] {
+    line("comm_modify     vel yes");
+    line(fmt::format("timestep        {}", num(dt)));
+    line(fmt::format("neighbor        {} bin", num(d.skin * d_bar)));
+    line("neigh_modify    delay 0 every 1 check yes exclude group wall all");
+  };
+  // Contact law, gravity, walls and what is measured on them. Re-specified on resume: LAMMPS
+  // restores the pair coefficients and each wall fix's contact history only when the same
+  // pair style and the same fix IDs are defined again.
+  auto contacts = [&] {
+    line("");
+    line("# Contact law: k_n from each type pair's mean effective mass (README.md, atom types).");
+    line("pair_style      granular");
+    line(fmt::format("pair_coeff      * * {}",
+                     coefficient_args(granular_coefficients(d.law, tm.bins.front().mass_mean))));
+    for (const auto& a : tm.bins)
+      for (const auto& b : tm.bins)
+        if (a.type <= b.type)
+          line(fmt::format("pair_coeff      {} {} {}", a.type, b.type,
+                           coefficient_args(granular_coefficients(
+                               d.law, effective_mass(a.mass_mean, b.mass_mean)))));
+    line("");
+    line(fmt::format("fix             gravity grains gravity {} vector 0 -1 0", num(g)));
+    line("fix             integrate grains nve/sphere");
+    line("");
+    line("# Walls: flat frictional planes, one fix per wall group of types (k_n from the group's");
+    line("# mean mass; README.md, atom types).");
+    line(fmt::format("variable        wall_y equal y[{}]", carrier_id));
+    line("variable        wall_x equal 0.0");
+    line(
+        "region          top_wall plane 0.0 0.0 0.0 0.0 -1.0 0.0 side in move v_wall_x v_wall_y "
+        "NULL units box");
+    std::string bottom_sum, top_sum;
+    for (std::size_t k = 0; k < tm.wall_groups.size(); ++k) {
+      const WallGroup& wg = tm.wall_groups[k];
+      const std::string args = coefficient_args(granular_coefficients(d.law, wg.mass_mean));
+      line(fmt::format("group           w{} type {}:{}", k + 1, wg.first_type, wg.last_type));
+      line(
+          fmt::format("fix             bottom{} w{} wall/gran granular {} yplane 0.0 NULL contacts",
+                      k + 1, k + 1, args));
+      line(
+          fmt::format("fix             top{} w{} wall/gran/region granular {} region top_wall "
+                      "contacts",
+                      k + 1, k + 1, args));
+      bottom_sum += fmt::format("{}f_bottom{}[3]", bottom_sum.empty() ? "" : " ", k + 1);
+      top_sum += fmt::format("{}f_top{}[3]", top_sum.empty() ? "" : " ", k + 1);
+    }
+    line(fmt::format("compute         bottom_f grains reduce sum {}", bottom_sum));
+    line(fmt::format("compute         top_f grains reduce sum {}", top_sum));
+    std::string bottom_expr, top_expr;
+    for (std::size_t k = 1; k <= tm.wall_groups.size(); ++k) {
+      bottom_expr += fmt::format("{}c_bottom_f[{}]", k > 1 ? "+" : "", k);
+      top_expr += fmt::format("{}c_top_f[{}]", k > 1 ? "+" : "", k);
+    }
+    line(
+        "# force of the particles on each wall, N (upward on the top wall, downward on the "
+        "bottom)");
+    line(fmt::format("variable        F_bottom equal {}", bottom_expr));
+    line(fmt::format("variable        F_top equal -({})", top_expr));
+    line(fmt::format("variable        p_top equal v_F_top/{}", num(area)));
+    line(fmt::format("variable        p_bottom equal v_F_bottom/{}", num(area)));
+    line("");
+    line("# Settling (README.md): calm = kinetic energy per particle below segmix's tolerance.");
+    line("compute         ke grains ke");
+    line(fmt::format("variable        ke_per_particle equal (c_ke+0.5*{}*vy[{}]^2)/{}",
+                     num(wall_mass), carrier_id, n));
+    line(fmt::format("variable        calm equal v_ke_per_particle<{}", num(ke_tol)));
+    line("compute         radius grains property/atom radius");
+    line("variable        top_of_particle atom y+c_radius");
+    line("compute         bed_top grains reduce max v_top_of_particle");
+    line("thermo_style    custom step time c_ke v_wall_y v_p_top v_p_bottom c_bed_top");
+  };
+  // The top wall free in y under the particles' force minus its weight, with a drag of rate
+  // v_wall_drag on its vertical motion (settling only).
+  auto wall_motion = [&] {
+    line(fmt::format("variable        F_wall equal v_F_top-{}-v_wall_drag*{}*vy[{}]",
+                     num(wall_mass * g), num(wall_mass), carrier_id));
+    line("fix             wall_motion wall nve");
+    line("fix             wall_force wall addforce 0.0 v_F_wall 0.0");
+  };
+  // The shear's forcing (h_s defined before) and its outputs; `resumed` appends to the
+  // outputs of the interrupted run instead of starting them.
+  auto shear = [&](bool resumed) {
+    line(fmt::format("variable        wall_x equal {}*v_h_s*step*{}", num(gdot), num(dt)));
+    line(fmt::format("variable        rho_B_g equal {}/v_h_s", num(mass_total * g / area)));
+    line(fmt::format(
+        "variable        F_stabilise atom {}*({}+v_rho_B_g*(v_h_s-y))*(2*c_radius)^2*({}*y-vx)",
+        num(d.gain / (gdot * d_bar)), num(P), num(gdot)));
+    line("fix             stabilise grains addforce v_F_stabilise 0.0 0.0");
+    line("");
+    line("# Outputs (README.md): frames, profiles, wall series, restart files.");
+    line(fmt::format(
+        "dump            frames grains custom {} {} id type radius x y z vx vy vz ix iy iz",
+        output_every, kLammpsDumpName));
+    line(fmt::format("dump_modify     frames sort id format float %.10g{}",
+                     resumed ? " append yes" : ""));
+    line(fmt::format(
+        "compute         layers grains chunk/atom bin/1d y 0.0 {} bound y 0.0 {} units box",
+        num(bin_width), num(bin_width * bin_count)));
+    line("variable        volume atom 4.0/3.0*PI*c_radius^3");
+    // species 1 (rising) are the types of the rising bins
+    std::string rising;
+    for (const auto& t : tm.bins)
+      if (t.species == 1) rising += fmt::format("{}(type=={})", rising.empty() ? "" : "+", t.type);
+    line(fmt::format("variable        volume_rising atom v_volume*({})",
+                     rising.empty() ? "0" : rising));
+    line("variable        momentum_x atom mass*vx");
+    // fix ave/chunk cannot append (this LAMMPS): a resumed run's blocks go to a file of its own.
+    const std::string profiles =
+        resumed ? fmt::format("{}.$(step)", kLammpsProfileName) : std::string(kLammpsProfileName);
+    line(fmt::format(
+        "fix             profiles grains ave/chunk {} {} {} layers v_volume_rising v_volume mass "
+        "v_momentum_x norm all file {}",
+        sample_every, output_every / sample_every, output_every, profiles));
+    line(fmt::format("variable        t equal step*{}", num(dt)));
+    line(
+        fmt::format("fix             series all print {} \"$(step) $(v_t:%.10g) $(v_wall_y:%.12g) "
+                    "$(v_p_top:%.10g) $(v_p_bottom:%.10g)\" {} {} screen no title \"# step t "
+                    "wall_y wall_pressure bottom_pressure\"",
+                    sample_every, resumed ? "append" : "file", kLammpsSeriesName));
+    line(fmt::format("restart         {} {}*", restart_every, kLammpsRestartPrefix));
+    line(fmt::format("thermo          {}", output_every));
+    line(fmt::format("run             {} upto", shear_steps));
+  };
+
   line("# segmix shear cell for LAMMPS, written by `segmix dem export --engine lammps`.");
   line(fmt::format("# Case {}; {} particles; README.md lists every deviation from segmix.",
                    case_source, n));
-  line("# Run: mpirun -n N lmp -in in.shear");
+  line("# Run: mpirun -n N lmp -in in.shear  (continue an interrupted run: sh resume.sh N)");
   line("units           si");
   line("atom_style      sphere");
   line("atom_modify     map array");
   line("dimension       3");
   line("boundary        p f p");
-  line("comm_modify     vel yes");
   line(fmt::format("read_data       {}", kLammpsDataName));
   line(fmt::format("group           grains type 1:{}", grain_types));
   line(fmt::format("group           wall type {}", carrier_type));
-  line(fmt::format("timestep        {}", num(dt)));
-  line(fmt::format("neighbor        {} bin", num(d.skin * d_bar)));
-  line("neigh_modify    delay 0 every 1 check yes exclude group wall all");
-  line("");
-  line("# Contact law: k_n from each type pair's mean effective mass (README.md, atom types).");
-  line("pair_style      granular");
-  line(fmt::format("pair_coeff      * * {}",
-                   coefficient_args(granular_coefficients(d.law, tm.bins.front().mass_mean))));
-  for (const auto& a : tm.bins)
-    for (const auto& b : tm.bins)
-      if (a.type <= b.type)
-        line(fmt::format("pair_coeff      {} {} {}", a.type, b.type,
-                         coefficient_args(granular_coefficients(
-                             d.law, effective_mass(a.mass_mean, b.mass_mean)))));
-  line("");
-  line(fmt::format("fix             gravity grains gravity {} vector 0 -1 0", num(g)));
-  line("fix             integrate grains nve/sphere");
-  line("");
-  line("# Walls: flat frictional planes, one fix per wall group of types (k_n from the group's");
-  line("# mean mass; README.md, atom types).");
-  line(fmt::format("variable        wall_y equal y[{}]", carrier_id));
-  line("variable        wall_x equal 0.0");
-  line(
-      "region          top_wall plane 0.0 0.0 0.0 0.0 -1.0 0.0 side in move v_wall_x v_wall_y "
-      "NULL units box");
-  std::string bottom_sum, top_sum;
-  for (std::size_t k = 0; k < tm.wall_groups.size(); ++k) {
-    const WallGroup& wg = tm.wall_groups[k];
-    const std::string args = coefficient_args(granular_coefficients(d.law, wg.mass_mean));
-    line(fmt::format("group           w{} type {}:{}", k + 1, wg.first_type, wg.last_type));
-    line(fmt::format("fix             bottom{} w{} wall/gran granular {} yplane 0.0 NULL contacts",
-                     k + 1, k + 1, args));
-    line(
-        fmt::format("fix             top{} w{} wall/gran/region granular {} region top_wall "
-                    "contacts",
-                    k + 1, k + 1, args));
-    bottom_sum += fmt::format("{}f_bottom{}[3]", bottom_sum.empty() ? "" : " ", k + 1);
-    top_sum += fmt::format("{}f_top{}[3]", top_sum.empty() ? "" : " ", k + 1);
-  }
-  line(fmt::format("compute         bottom_f grains reduce sum {}", bottom_sum));
-  line(fmt::format("compute         top_f grains reduce sum {}", top_sum));
-  std::string bottom_expr, top_expr;
-  for (std::size_t k = 1; k <= tm.wall_groups.size(); ++k) {
-    bottom_expr += fmt::format("{}c_bottom_f[{}]", k > 1 ? "+" : "", k);
-    top_expr += fmt::format("{}c_top_f[{}]", k > 1 ? "+" : "", k);
-  }
-  line("# force of the particles on each wall, N (upward on the top wall, downward on the bottom)");
-  line(fmt::format("variable        F_bottom equal {}", bottom_expr));
-  line(fmt::format("variable        F_top equal -({})", top_expr));
-  line(fmt::format("variable        p_top equal v_F_top/{}", num(area)));
-  line(fmt::format("variable        p_bottom equal v_F_bottom/{}", num(area)));
-  line("");
-  line("# Settling (README.md): calm = kinetic energy per particle below segmix's tolerance.");
-  line("compute         ke grains ke");
-  line(fmt::format("variable        ke_per_particle equal (c_ke+0.5*{}*vy[{}]^2)/{}",
-                   num(wall_mass), carrier_id, n));
-  line(fmt::format("variable        calm equal v_ke_per_particle<{}", num(ke_tol)));
-  line("compute         radius grains property/atom radius");
-  line("variable        top_of_particle atom y+c_radius");
-  line("compute         bed_top grains reduce max v_top_of_particle");
-  line("thermo_style    custom step time c_ke v_wall_y v_p_top v_p_bottom c_bed_top");
+  settings();
+  contacts();
   line(fmt::format("thermo          {}", check_every));
   // A settling stage: run until `done` (checked every 0.01 s, as segmix) or the time limit,
   // which stops the deck with exit status 3 as segmix does.
@@ -380,10 +453,7 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   line("# stage 2: the wall at rest on the highest particle, released with a drag");
   line(fmt::format("set             atom {} y $(c_bed_top) vx 0.0 vy 0.0 vz 0.0", carrier_id));
   line(fmt::format("variable        wall_drag equal {}", num(kSettleWallDrag)));
-  line(fmt::format("variable        F_wall equal v_F_top-{}-v_wall_drag*{}*vy[{}]",
-                   num(wall_mass * g), num(wall_mass), carrier_id));
-  line("fix             wall_motion wall nve");
-  line("fix             wall_force wall addforce 0.0 v_F_wall 0.0");
+  wall_motion();
   line("variable        release_time equal $(time)");
   settle_until("settle2", fmt::format("(time>=v_release_time+{})*v_calm", num(kStage2MinTime)));
   line(
@@ -394,46 +464,73 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   line("# Shear: the step count restarts at 0, so the outputs' steps are sheared steps.");
   line("variable        wall_drag equal 0.0");
   line("variable        h_s equal $(v_wall_y)");
+  line(fmt::format("print           \"variable h_s equal $(v_h_s:%.17g)\" file {} screen no",
+                   kLammpsShearStartName));
   line("reset_timestep  0");
-  line(fmt::format("variable        wall_x equal {}*v_h_s*step*{}", num(gdot), num(dt)));
   line(fmt::format("variable        u_start atom {}*y", num(gdot)));
   line("velocity        grains set v_u_start 0.0 0.0");
   line(fmt::format("set             group grains omega 0.0 0.0 {}", num(-0.5 * gdot)));
-  line(fmt::format("variable        rho_B_g equal {}/v_h_s", num(mass_total * g / area)));
-  line(fmt::format(
-      "variable        F_stabilise atom {}*({}+v_rho_B_g*(v_h_s-y))*(2*c_radius)^2*({}*y-vx)",
-      num(d.gain / (gdot * d_bar)), num(P), num(gdot)));
-  line("fix             stabilise grains addforce v_F_stabilise 0.0 0.0");
-  line("");
-  line("# Outputs (README.md): frames, profiles, wall series.");
-  line(fmt::format(
-      "dump            frames grains custom {} {} id type radius x y z vx vy vz ix iy iz",
-      output_every, kLammpsDumpName));
-  line("dump_modify     frames sort id format float %.10g");
-  line(fmt::format(
-      "compute         layers grains chunk/atom bin/1d y 0.0 {} bound y 0.0 {} units box",
-      num(bin_width), num(bin_width * bin_count)));
-  line("variable        volume atom 4.0/3.0*PI*c_radius^3");
-  // species 1 (rising) are the types of the rising bins
-  std::string rising;
-  for (const auto& t : tm.bins)
-    if (t.species == 1) rising += fmt::format("{}(type=={})", rising.empty() ? "" : "+", t.type);
-  line(fmt::format("variable        volume_rising atom v_volume*({})",
-                   rising.empty() ? "0" : rising));
-  line("variable        momentum_x atom mass*vx");
-  line(fmt::format(
-      "fix             profiles grains ave/chunk {} {} {} layers v_volume_rising v_volume mass "
-      "v_momentum_x norm all file {}",
-      sample_every, output_every / sample_every, output_every, kLammpsProfileName));
-  line(fmt::format("variable        t equal step*{}", num(dt)));
-  line(
-      fmt::format("fix             series all print {} \"$(step) $(v_t:%.10g) $(v_wall_y:%.12g) "
-                  "$(v_p_top:%.10g) $(v_p_bottom:%.10g)\" file {} screen no title \"# step t "
-                  "wall_y wall_pressure bottom_pressure\"",
-                  sample_every, kLammpsSeriesName));
-  line(fmt::format("thermo          {}", output_every));
-  line(fmt::format("run             {}", shear_steps));
+  shear(false);
+
+  out = &resume;
+  line("# The shear of in.shear continued from a restart file, written by `segmix dem export");
+  line("# --engine lammps`. Run it through resume.sh, which first drops what the interrupted");
+  line("# run wrote after the restart's step (this deck writes those steps again).");
+  line(fmt::format("variable        restart_file index {}*", kLammpsRestartPrefix));
+  line("read_restart    ${restart_file}");
+  settings();
+  contacts();
+  line(fmt::format("include         {}", kLammpsShearStartName));
+  line("variable        wall_drag equal 0.0");
+  wall_motion();
+  shear(true);
+
   deck.input = std::move(in);
+  deck.resume = std::move(resume);
+  // POSIX sh and awk only: what a cluster node has.
+  deck.resume_script = fmt::format(
+      R"sh(#!/bin/sh
+# Continue an interrupted shear from its newest restart file:
+#   sh resume.sh        one process (lmp)
+#   sh resume.sh N      N MPI ranks (mpirun -n N lmp; MPIRUN=srun or another launcher taking -n)
+# LMP names the LAMMPS executable (default lmp). The interrupted run wrote frames, series rows
+# and profile blocks past that restart's step; they are dropped first (the resumed run writes
+# those steps again), so the outputs stay one run in step order, as segmix compare reads them.
+set -eu
+cd "$(dirname "$0")"
+step=$(ls {prefix}* 2>/dev/null | sed 's/^{prefix}//' | grep -E '^[0-9]+$' | sort -n | tail -n 1)
+if [ -z "$step" ]; then
+  echo "resume.sh: no {prefix}STEP file in $(pwd): start the run with lmp -in {input}" >&2
+  exit 2
+fi
+echo "resume.sh: continuing from {prefix}$step (sheared step $step)"
+trim() {{  # trim FILE AWK-PROGRAM: keep what the program prints, atomically
+  [ -f "$1" ] || return 0
+  awk -v s="$step" "$2" "$1" > "$1.trim" && mv "$1.trim" "$1"
+}}
+# dump frames: 'ITEM: TIMESTEP' then the step; a frame is kept when its step is below s
+trim {dump} '/^ITEM: TIMESTEP/ {{ getline st; keep = (st + 0 < s + 0); if (keep) print; if (keep) print st; next }} keep'
+# series rows: step in column 1; the comment lines above the first row kept (fix print adds
+# its title again where a resumed run starts appending: dropped, here and after the run)
+series_program='/^#/ {{ if (!rows) print; next }} $1 + 0 < s + 0 {{ rows = 1; print }}'
+trim {series} "$series_program"
+# profile blocks: a header line 'STEP CHUNKS COUNT' (unindented) then indented chunk rows
+for f in {profiles} {profiles}.*; do
+  trim "$f" '/^#/ {{ print; next }} /^[0-9]/ {{ keep = ($1 + 0 < s + 0) }} keep'
+done
+status=0
+if [ $# -ge 1 ]; then
+  ${{MPIRUN:-mpirun}} -n "$1" "${{LMP:-lmp}}" -in {resume} -var restart_file "{prefix}$step" || status=$?
+else
+  "${{LMP:-lmp}}" -in {resume} -var restart_file "{prefix}$step" || status=$?
+fi
+step=999999999999999999
+trim {series} "$series_program"
+exit $status
+)sh",
+      fmt::arg("prefix", kLammpsRestartPrefix), fmt::arg("input", kLammpsInputName),
+      fmt::arg("dump", kLammpsDumpName), fmt::arg("series", kLammpsSeriesName),
+      fmt::arg("profiles", kLammpsProfileName), fmt::arg("resume", kLammpsResumeName));
   deck.data = std::move(data);
 
   // ---- metadata: what the reader needs to bring the run back ----
@@ -491,11 +588,27 @@ mixture): {n} particles, box l = {l} m, w = {w} m, overburden P = {P} Pa, shear 
 exits with status 3 and the message "segmix deck: the bed did not settle" when settling takes
 longer than dem.settle_max_time = {settle_max} s, as segmix does.
 
+### Restarts
+
+During the shear LAMMPS writes a restart file `{prefix}STEP` every {restart_every} steps
+(dem.checkpoint_interval = {ckpt} s of shear; STEP counts sheared steps), and at the start of
+shear `{shear_start}` with the bed height h_s the shear needs. A run stopped by a wall-time
+limit or a crash continues with
+
+    sh resume.sh N            # N ranks (one process without N); MPIRUN=srun sh resume.sh N
+
+which takes the newest `{prefix}STEP`, drops the frames, series rows and profile blocks the
+stopped run wrote from STEP on, and runs `{resume}` (the same contact law, walls, forcing
+and outputs, appending to `{dump}` and `{series}`; the profiles of a resumed segment go to
+`{profiles}.STEP`). If the newest restart file was cut short by the stop, LAMMPS refuses it:
+delete it and run resume.sh again. A resumed run is not bitwise the interrupted one (LAMMPS's
+granular pair styles restart with full-step velocities), but statistically the same.
+
 ## Files
 
 - `{data}`: segmix's own fill (same seed, same positions, diameters and densities), atom IDs
   = segmix's particle ids + 1; atom {carrier} is the top wall's carrier (below).
-- `{input}`: the deck.
+- `{input}`: the deck; `{resume}` and `resume.sh`: its continuation from a restart file.
 - `segmix_case.toml`: the case as segmix resolved it (every key, defaults included, and
   dem.type_map the types below), which `segmix compare CASE --dem {dump}` reads the run with.
 - `segmix_export.json`: the type-to-species map (`type_map`, TYPE=SPECIES, 0 sinking, 1 rising;
@@ -555,6 +668,9 @@ mass: wall contacts hold t_c within {wtce:.3g} % and e within {wee:.3g} %.
       fmt::arg("P", readable(P)), fmt::arg("gdot", readable(gdot)),
       fmt::arg("t_end", readable(c.run.t_end)), fmt::arg("dt", readable(dt)),
       fmt::arg("input", kLammpsInputName), fmt::arg("settle_max", readable(d.settle_max_time)),
+      fmt::arg("prefix", kLammpsRestartPrefix), fmt::arg("restart_every", restart_every),
+      fmt::arg("ckpt", readable(d.checkpoint_interval)),
+      fmt::arg("shear_start", kLammpsShearStartName), fmt::arg("resume", kLammpsResumeName),
       fmt::arg("data", kLammpsDataName), fmt::arg("carrier", carrier_id),
       fmt::arg("dump", kLammpsDumpName), fmt::arg("out_every", output_every),
       fmt::arg("profiles", kLammpsProfileName), fmt::arg("bw", readable(bin_width)),
@@ -579,16 +695,28 @@ void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& dir)
   const std::vector<std::pair<std::string, const std::string*>> files = {
       {kLammpsDataName, &deck.data},
       {kLammpsInputName, &deck.input},
+      {kLammpsResumeName, &deck.resume},
+      {kLammpsResumeScriptName, &deck.resume_script},
       {"README.md", &deck.readme},
       {"segmix_export.json", &deck.meta},
       {"segmix_case.toml", &deck.resolved_case}};
   // Outputs of an earlier run in the directory would be mixed with the new one's.
-  for (const char* out : {kLammpsDumpName, kLammpsProfileName, kLammpsSeriesName})
+  for (const char* out :
+       {kLammpsDumpName, kLammpsProfileName, kLammpsSeriesName, kLammpsShearStartName})
     if (fs::exists(dir / out))
       throw config::InputError(dir.string(), "",
                                fmt::format("already holds {} of an earlier run; choose an empty "
                                            "directory",
                                            out));
+  // ... and so would its restart files, which resume.sh would continue from.
+  std::error_code scan_error;
+  if (fs::is_directory(dir, scan_error))
+    for (const auto& entry : fs::directory_iterator(dir, scan_error))
+      if (entry.path().filename().string().starts_with(kLammpsRestartPrefix))
+        throw config::InputError(dir.string(), "",
+                                 fmt::format("already holds {} of an earlier run; choose an "
+                                             "empty directory",
+                                             entry.path().filename().string()));
   for (const auto& [name, text] : files)
     if (fs::exists(dir / name))
       throw config::InputError(dir.string(), "",
@@ -613,6 +741,9 @@ void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& dir)
       for (const auto& w : written) fs::remove(w, ec);
       throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
     }
+    if (name == kLammpsResumeScriptName)
+      fs::permissions(tmp, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                      fs::perm_options::add, ec);
     fs::rename(tmp, dir / name);
     written.push_back(dir / name);
   }

@@ -12,6 +12,11 @@
 //  - A short exported shear-cell run (219 particles, one rank) against segmix's run of the same
 //    case: the mean top-wall pressure of each is P within the wall's momentum balance plus the
 //    sampling error (bounds below), and the time-averaged velocity profiles agree bin by bin.
+//  - A run stopped between two restart files continues through resume.sh: the outputs come
+//    back as one run (every frame and series row once, in step order, the rows before the
+//    restart's step untouched), the state at the restart's step is the stopped run's (wall
+//    height to 1e-10), and the resumed span's mean wall pressure is the stopped run's within
+//    the sampling and momentum bounds of the shear test below.
 //  - The command line: the deck is written once, never over an existing one (exit 2).
 //  - A bed that does not settle within dem.settle_max_time stops the deck with status 3.
 #include <gtest/gtest.h>
@@ -403,6 +408,80 @@ TEST(LammpsExport, ShearCellRunAgreesWithSegmixInWallPressureAndVelocityProfile)
   }
   EXPECT_EQ(frames, 5);
   EXPECT_EQ(src.series().find("step")->size(), 21u);  // every 0.01 s of 0.2 s, and t = 0
+}
+
+TEST(LammpsExport, RunStoppedBetweenRestartFilesResumesAsOneRun) {
+  REQUIRE_LMP();
+  // restart files every 0.05 s of shear = 4000 steps (dt = 1.25e-5 s): at 4000 ... 16000
+  auto [c, d] = load(kSmallCell, {"dem.checkpoint_interval=0.05"});
+  const fs::path dir = fresh_dir("resume");
+  const dem::LammpsDeck deck = dem::build_lammps_deck(c, d, "test", {});
+  dem::write_lammps_deck(deck, dir);
+  ASSERT_EQ(run_lmp(dir, dem::kLammpsInputName), 0) << slurp(dir / "lmp.out");
+  for (const char* step : {"4000", "8000", "12000", "16000"})
+    ASSERT_TRUE(fs::exists(dir / (std::string(dem::kLammpsRestartPrefix) + step))) << step;
+  const io::DemSeries full = io::read_series(dir / dem::kLammpsSeriesName);
+  const std::string full_text = slurp(dir / dem::kLammpsSeriesName);
+
+  // A stop between the restarts at 8000 and 12000, after the outputs reached 16000: the
+  // outputs run past the newest restart file, as they do after a wall-time limit.
+  fs::remove(dir / (std::string(dem::kLammpsRestartPrefix) + "12000"));
+  fs::remove(dir / (std::string(dem::kLammpsRestartPrefix) + "16000"));
+  const std::string cmd = "cd '" + dir.string() + "' && OMP_NUM_THREADS=1 LMP='" + kLmp + "' sh " +
+                          dem::kLammpsResumeScriptName + " > resume.out 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << slurp(dir / "resume.out");
+  EXPECT_TRUE(fs::exists(dir / (std::string(dem::kLammpsRestartPrefix) + "16000")));
+
+  // one run: the reader (which refuses frames or rows out of order) takes every frame once
+  io::DumpSource src({dir / dem::kLammpsDumpName}, type_map_of(deck), dir / dem::kLammpsSeriesName,
+                     dir / dem::kLammpsProfileName, d.law.collision_time / d.timestep_fraction);
+  io::DemFrame f;
+  int frames = 0;
+  while (src.next(f)) {
+    EXPECT_NEAR(f.time, 0.05 * frames, 1e-9);
+    ++frames;
+  }
+  EXPECT_EQ(frames, 5);
+  const io::DemSeries resumed = io::read_series(dir / dem::kLammpsSeriesName);
+  const auto& step = *resumed.find("step");
+  ASSERT_EQ(step.size(), 21u);
+  for (std::size_t k = 0; k < step.size(); ++k) EXPECT_EQ(step[k], 800.0 * static_cast<double>(k));
+  // rows before the restart's step untouched (the text up to the row of step 8000)
+  const std::string resumed_text = slurp(dir / dem::kLammpsSeriesName);
+  const std::size_t cut = full_text.find("\n8000 ");
+  ASSERT_NE(cut, std::string::npos);
+  EXPECT_EQ(resumed_text.substr(0, cut), full_text.substr(0, cut));
+  // the profiles: the stopped run's file keeps its blocks before 8000, the resumed run's own
+  // file holds the rest
+  EXPECT_EQ(io::read_chunk_profiles(dir / dem::kLammpsProfileName).step,
+            std::vector<std::int64_t>({4000}));
+  EXPECT_EQ(io::read_chunk_profiles(dir / (std::string(dem::kLammpsProfileName) + ".8000")).step,
+            std::vector<std::int64_t>({12000, 16000}));
+
+  // the state at the restart's step is the stopped run's
+  const auto& wy_full = *full.find("wall_y");
+  const auto& wy = *resumed.find("wall_y");
+  EXPECT_NEAR(wy[10], wy_full[10], 1e-10 * wy_full[10]);
+  // the resumed span (steps 8800 ... 16000) against the same span of the stopped run: both
+  // sample the same flow; 4 combined standard errors plus twice the shear test's momentum
+  // bound (0.006 P over 0.1 s)
+  auto span_mean = [](const std::vector<double>& v) {
+    double m = 0.0, s2 = 0.0;
+    const double n = 10.0;
+    for (std::size_t k = 11; k <= 20; ++k) m += v[k];
+    m /= n;
+    for (std::size_t k = 11; k <= 20; ++k) s2 += (v[k] - m) * (v[k] - m);
+    return std::pair{m, std::sqrt(s2 / (n - 1.0) / n)};
+  };
+  const double P = c.overburden();
+  const auto [pa, ea] = span_mean(*full.find("wall_pressure"));
+  const auto [pb, eb] = span_mean(*resumed.find("wall_pressure"));
+  std::printf(
+      "wall pressure / P over the resumed span: stopped run %.4f +- %.4f, resumed %.4f "
+      "+- %.4f\n",
+      pa / P, ea / P, pb / P, eb / P);
+  EXPECT_NEAR(pb, pa, 4.0 * std::hypot(ea, eb) + 0.012 * P);
 }
 
 TEST(LammpsExport, CommandLineWritesTheDeckOnceAndRefusesToOverwrite) {

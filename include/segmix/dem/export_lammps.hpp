@@ -96,6 +96,8 @@ TypeMapping map_types(const Particles& p, const ContactLaw& law, const LammpsExp
 struct LammpsDeck {
   std::string data;           // data.shear: atoms (and the top-wall carrier)
   std::string input;          // in.shear
+  std::string resume;         // in.resume: the shear continued from the newest restart file
+  std::string resume_script;  // resume.sh: trims the outputs to the restart's step, runs in.resume
   std::string readme;         // README.md
   std::string meta;           // segmix_export.json: type map, units, what the outputs hold
   std::string resolved_case;  // segmix_case.toml: the case as resolved (set by the caller;
@@ -122,5 +124,12 @@ inline constexpr const char* kLammpsDataName = "data.shear";
 inline constexpr const char* kLammpsDumpName = "dump.shear";
 inline constexpr const char* kLammpsProfileName = "profiles.txt";
 inline constexpr const char* kLammpsSeriesName = "series.txt";
+inline constexpr const char* kLammpsResumeName = "in.resume";
+inline constexpr const char* kLammpsResumeScriptName = "resume.sh";
+/// LAMMPS writes `restart.STEP` every dem.checkpoint_interval of shear (STEP from the start of
+/// shear); in.resume reads one back, and shear_start.lmp holds the bed height h_s at the start
+/// of shear, which the shear's wall motion and overburden profile need.
+inline constexpr const char* kLammpsRestartPrefix = "restart.";
+inline constexpr const char* kLammpsShearStartName = "shear_start.lmp";
 
 }  // namespace segmix::dem
