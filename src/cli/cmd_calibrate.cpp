@@ -380,6 +380,7 @@ void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
     os << "p_crit_lithostatic = " << config::format_value(*m.p_crit_lithostatic) << "\n";
   if (m.p_crit || m.p_crit_lithostatic)
     os << "cutoff = \"" << config::to_string(m.cutoff) << "\"\n";
+  if (m.I_c) os << "I_c = " << config::format_value(*m.I_c) << "\n";
   toml::table rest = toml::parse(base.resolved_toml);
   rest.erase("model");
   os << "\n" << rest << "\n";
@@ -429,9 +430,16 @@ int run_calibrate(const CalibrateCliOptions& o) {
           "--fit p_crit fits the cutoff in multiples of rho_B g h: give "
           "model.p_crit_lithostatic (its starting value) instead of model.p_crit (Pa)");
     }
-    r.start[static_cast<Eigen::Index>(k)] =
-        compare::value_of(c.model, r.constants[k])
-            .value_or(physics::kDefaultCriticalPressureLithostatic);
+    const bool smooth_cutoff = (c.model.p_crit || c.model.p_crit_lithostatic ||
+                                std::find(r.constants.begin(), r.constants.end(),
+                                          Constant::PCrit) != r.constants.end()) &&
+                               c.model.cutoff == config::CutoffShape::Smooth;
+    if (r.constants[k] == Constant::InertialCritical && smooth_cutoff) {
+      throw config::InputError(c.source, "model.cutoff",
+                               "--fit I_c needs the step cutoff or none: the inertial weakening "
+                               "is not combined with model.cutoff = \"smooth\"");
+    }
+    r.start[static_cast<Eigen::Index>(k)] = compare::starting_value(c.model, r.constants[k]);
   }
   pb.model = compare::with_constants(c.model, r.constants, r.start);
   for (const auto& rec : records) pb.runs.push_back(compare::prepare_run(rec, pb.model, figures));
@@ -513,7 +521,7 @@ void register_calibrate(CLI::App& app, int& exit_status) {
       ->type_name("RUN.h5 ...");
   sub->add_option("--fit", opts->fit,
                   "Constants to fit: S_prefactor (of the runs' mixture kind), S_size_prefactor, "
-                  "S_density_prefactor, C_D, p_crit (model.p_crit_lithostatic)")
+                  "S_density_prefactor, C_D, p_crit (model.p_crit_lithostatic), I_c")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("NAME,...");

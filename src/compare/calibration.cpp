@@ -129,8 +129,16 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
       return m.C_D;
     case Constant::PCrit:
       return m.p_crit_lithostatic;
+    case Constant::InertialCritical:
+      return m.I_c;
   }
   return std::nullopt;
+}
+
+double starting_value(const config::ModelParams& m, Constant k) {
+  return value_of(m, k).value_or(k == Constant::InertialCritical
+                                     ? kInertialCriticalStart
+                                     : physics::kDefaultCriticalPressureLithostatic);
 }
 
 config::ModelParams with_constants(config::ModelParams m, std::span<const Constant> constants,
@@ -150,6 +158,9 @@ config::ModelParams with_constants(config::ModelParams m, std::span<const Consta
       case Constant::PCrit:
         m.p_crit_lithostatic = v;
         m.p_crit.reset();
+        break;
+      case Constant::InertialCritical:
+        m.I_c = v;
         break;
     }
   }

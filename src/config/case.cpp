@@ -44,8 +44,12 @@ double Case::segregation_prefactor() const {
 }
 
 physics::SegregationFieldParams Case::segregation_field_params() const {
-  return {segregation_prefactor(), overburden(), rho_B(),     flow.gravity, flow.height,
-          model.pressure,          p_crit(),     model.cutoff};
+  physics::SegregationFieldParams p{segregation_prefactor(), overburden(), rho_B(), flow.gravity,
+                                    flow.height,             model.pressure, p_crit(), model.cutoff};
+  if (model.I_c)
+    p.inertial_scale = physics::inertial_weakening_scale(flow.shear_rate, mixture.d_bar(),
+                                                         mixture.rho_bar(), *model.I_c);
+  return p;
 }
 
 namespace {
@@ -188,6 +192,13 @@ const KeySpec kSharedKeys[] = {
      .choices = kCutoffShapeNames,
      .when = "with a critical pressure",
      .help = "`step`: `S = 0` above `P_crit`; `smooth`: `S` times `exp(-P/P_crit)` (fittable)"},
+    {.name = "model.I_c",
+     .presence = Optional,
+     .bounds = kPositive,
+     .rule = "not with `model.cutoff = \"smooth\"`",
+     .default_note = "absent (the manuscript's `S(P)`)",
+     .help = "inertial weakening `S = K P^(-1/2) / (1 + I/I_c)`, `I = gdot d_bar / sqrt(P/rho_bar)` "
+             "at the pressure used (docs/model.md section 7)"},
     {.name = "numerics.cells",
      .type = Integer,
      .int_default = kNumerics.cells,
@@ -331,6 +342,14 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
     m.cutoff = read_enum<CutoffShape>(r, t["model.cutoff"]);
   else if (r.has("model.cutoff"))
     r.fail("model.cutoff", "needs a critical pressure: model.p_crit or model.p_crit_lithostatic");
+  m.I_c = r.optional_double("model.I_c");
+  if (m.I_c) {
+    check_bounds(r, t["model.I_c"], *m.I_c);
+    if ((m.p_crit || m.p_crit_lithostatic) && m.cutoff == CutoffShape::Smooth)
+      r.fail("model.I_c",
+             "cannot be combined with model.cutoff = \"smooth\" (the product has no closed-form "
+             "integral over a cell); use the step cutoff or leave the cutoff out");
+  }
   return m;
 }
 

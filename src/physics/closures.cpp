@@ -25,6 +25,14 @@ double segregation_coefficient_density(double A_d, double d_bar, double rho_L, d
   return density_segregation_prefactor(A_d, d_bar, rho_L, rho_H, g) / std::sqrt(P);
 }
 
+double inertial_number(double shear_rate, double d_bar, double rho_bar, double P) {
+  return shear_rate * d_bar * std::sqrt(rho_bar / P);
+}
+
+double inertial_weakening_scale(double shear_rate, double d_bar, double rho_bar, double I_c) {
+  return shear_rate * d_bar * std::sqrt(rho_bar) / I_c;
+}
+
 double diffusion_coefficient(double C_D, double shear_rate, double d_bar) {
   return C_D * shear_rate * d_bar * d_bar;
 }

@@ -105,13 +105,16 @@ SteadyVariableS::SteadyVariableS(const VariableSParams& p) : p_(p) {
 double SteadyVariableS::phi(double y) const {
   if (y <= y_cut_) return 0.0;
   const double scale = 1.0 / (p_.C_D * p_.d_bar * p_.d_bar);
+  const double a = p_.inertial_scale;
   if (!p_.local) {
     const double P_bar = p_.P_top + 0.5 * p_.rho_B * p_.g * p_.h;
-    return scale * p_.K / std::sqrt(P_bar) * (y - y_cut_);
+    return scale * p_.K / (std::sqrt(P_bar) + a) * (y - y_cut_);
   }
   auto P = [&](double yy) { return p_.P_top + p_.rho_B * p_.g * (p_.h - yy); };
-  // integral_{y_cut}^{y} P^{-1/2} = (2/(rho_B g)) (sqrt(P(y_cut)) - sqrt(P(y)))  (docs/model.md E2)
-  return scale * p_.K * 2.0 / (p_.rho_B * p_.g) * (std::sqrt(P(y_cut_)) - std::sqrt(P(y)));
+  // integral_{y_cut}^{y} (sqrt(P) + a)^{-1} dy = (2/(rho_B g)) (F(u(y_cut)) - F(u(y))),
+  // u = sqrt(P), F(u) = u - a ln(u + a)   (docs/model.md E2; a = 0: the manuscript's law)
+  auto F = [a](double u) { return a > 0.0 ? u - a * std::log(u + a) : u; };
+  return scale * p_.K * 2.0 / (p_.rho_B * p_.g) * (F(std::sqrt(P(y_cut_))) - F(std::sqrt(P(y))));
 }
 
 double SteadyVariableS::c(double y) const { return physics::logistic(phi(y) - log_A_); }

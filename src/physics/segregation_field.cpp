@@ -28,21 +28,35 @@ double SegregationField::cutoff_height() const {
   return std::clamp(y_c, 0.0, p_.h);
 }
 
+namespace {
+
+/// x - ln(1 + x) for x >= 0 without the cancellation of the difference at small x (series
+/// x^2/2 - x^3/3 + ... to round-off below 0.01).
+double x_minus_log1p(double x) {
+  if (x >= 0.01) return x - std::log1p(x);
+  double term = x, sum = 0.0;
+  for (int k = 2; k <= 9; ++k) {
+    term *= -x;
+    sum -= term / k;
+  }
+  return sum;
+}
+
+}  // namespace
+
 double SegregationField::S(double y) const {
   if (y < cutoff_height()) return 0.0;
   const double P = pressure_used(y);
-  if (!(P > 0.0)) return std::numeric_limits<double>::infinity();
-  return smooth() ? p_.K / std::sqrt(P) * std::exp(-P / *p_.P_crit) : p_.K / std::sqrt(P);
+  if (!(P > 0.0)) return p_.inertial_scale > 0.0 ? p_.K / p_.inertial_scale
+                                                 : std::numeric_limits<double>::infinity();
+  if (smooth()) return p_.K / std::sqrt(P) * std::exp(-P / *p_.P_crit);
+  return p_.K / (std::sqrt(P) + p_.inertial_scale);
 }
 
 double SegregationField::integral(double a, double b) const {
   const double lo = std::max(a, cutoff_height());
   if (!(b > lo)) return 0.0;
-  if (p_.mode == PressureMode::Mean) {
-    const double P_bar = pressure_used(0.0);
-    return smooth() ? (b - lo) * p_.K / std::sqrt(P_bar) * std::exp(-P_bar / *p_.P_crit)
-                    : (b - lo) * p_.K / std::sqrt(P_bar);
-  }
+  if (p_.mode == PressureMode::Mean) return (b - lo) * S(0.0);
   const double Pa = pressure_used(lo), Pb = pressure_used(b);
   if (smooth()) {
     // sqrt(pi P_c) / (rho_B g) (erf u_a - erf u_b), u = sqrt(P/P_c); u_b <= u_a. Past u = 1/2
@@ -54,6 +68,11 @@ double SegregationField::integral(double a, double b) const {
   // sqrt(Pa) - sqrt(Pb) = (Pa - Pb) / (sqrt(Pa) + sqrt(Pb)) avoids cancellation for short
   // intervals; Pa - Pb = rho_B g (b - lo) exactly.
   const double diff = p_.rho_B * p_.g * (b - lo) / (std::sqrt(Pa) + std::sqrt(Pb));
+  const double s = p_.inertial_scale;
+  if (s > 0.0) {
+    const double ub = std::sqrt(Pb), x = diff / (ub + s);
+    return p_.K * 2.0 / (p_.rho_B * p_.g) * (ub * x + s * x_minus_log1p(x));
+  }
   return p_.K * 2.0 / (p_.rho_B * p_.g) * diff;
 }
 

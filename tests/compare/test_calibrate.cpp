@@ -12,6 +12,10 @@
 //    as a file and as --set arguments, with the same yR.
 // 3. Hold-out: a fourth run made with A_s = 0.26 is held out of a fit of A_s on the three: its
 //    error is the one the continuum gives between A_s = 0.30 and 0.26 on its bed.
+// 3b. The inertial weakening S = K P^(-1/2) / (1 + I/I_c): synthetic runs with A_s = 0.30,
+//    C_D = 0.050, I_c = 0.15 at (P / rho_B g h, gdot) = (1, 25), (1, 5), (8, 25), (3, 10)
+//    (I from 0.03 to 0.2) -> calibrate --fit S_prefactor,C_D,I_c recovers all three within
+//    twice their stated errors, and writes I_c into the calibrated case.
 // 4. Bad input: exit 2, one line, nothing written; an unconstrained constant: exit 3.
 // 5. The shipped 60 s standard-cell run: C_D fitted from it agrees with compare's measured
 //    0.0444 +- 0.0018 within the stated uncertainties.
@@ -78,6 +82,17 @@ void write_truth_runs(const std::filesystem::path& dir) {
 }
 
 double number_of(const nlohmann::json& j) { return j.get<double>(); }
+
+// A run of the truth with the inertial weakening at shear rate gdot (t_end long enough for five
+// relaxation times, which scale as 1/gdot).
+std::string inertial_case(double P_lithostatic, double gdot) {
+  std::string c = size_case(P_lithostatic, 0.30, 0.050);
+  c = std::regex_replace(c, std::regex("shear_rate = 25.0"), fmt::format("shear_rate = {}", gdot));
+  c = std::regex_replace(c, std::regex("t_end = 25.0"), fmt::format("t_end = {}", 25.0 * 25.0 / gdot));
+  c = std::regex_replace(c, std::regex("output_interval = 0.05"),
+                         fmt::format("output_interval = {}", 0.05 * 25.0 / gdot));
+  return std::regex_replace(c, std::regex("C_D = 0.05"), "C_D = 0.05\nI_c = 0.15");
+}
 
 }  // namespace
 
@@ -161,6 +176,37 @@ TEST(CalibrateCli, RecoversTheConstantsOfSyntheticRunsAndWritesACaseSteadyAccept
   EXPECT_EQ(a["yR_final"], b["yR_final"]);
   const auto base = nlohmann::json::parse(run_segmix("steady case.toml --json", dir).out);
   EXPECT_NE(a["yR_final"], base["yR_final"]);  // the calibrated constants did change the model
+}
+
+TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  const std::pair<double, double> runs[] = {{1.0, 25.0}, {1.0, 5.0}, {8.0, 25.0}, {3.0, 10.0}};
+  std::string files;
+  for (std::size_t k = 0; k < std::size(runs); ++k) {
+    const auto [P, gdot] = runs[k];
+    const std::string name = fmt::format("i{}_{}.h5", P, gdot);
+    write_continuum_as_dem(dir / name,
+                           DressedRun{inertial_case(P, gdot), 0.003, 2e-7, 21ul + k});
+    files += " " + name;
+  }
+  const auto r =
+      run_segmix("calibrate case.toml --dem" + files + " --fit S_prefactor,C_D,I_c --json -o "
+                 "cal.toml",
+                 dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double truth[3] = {0.30, 0.050, 0.15};
+  for (int k = 0; k < 3; ++k) {
+    const auto& c = j["constants"][k];
+    const double value = number_of(c["value"]), error = number_of(c["error_scaled"]);
+    std::printf("%s = %.5f +- %.5f, truth %.3f\n", c["name"].get<std::string>().c_str(), value,
+                error, truth[k]);
+    EXPECT_LT(std::fabs(value - truth[k]), 2.0 * error) << c;
+    EXPECT_LT(error, 0.2 * truth[k]) << c;  // the data do constrain it
+  }
+  EXPECT_EQ(j["constants"][2]["name"], "I_c");
+  EXPECT_NE(slurp(dir / "cal.toml").find("\nI_c = "), std::string::npos);
 }
 
 TEST(CalibrateCli, HeldOutRunErrorIsTheContinuumsBetweenTheTwoPrefactors) {

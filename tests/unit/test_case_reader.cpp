@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "segmix/config/case.hpp"
 #include "support.hpp"
 
@@ -103,4 +105,17 @@ TEST(CaseReader, SegregationPrefactorsAndCutoffShape) {
             "model.p_crit or model.p_crit_lithostatic");
   const auto s = test_support::make_case({"model.p_crit_lithostatic=2", "model.cutoff=smooth"});
   EXPECT_EQ(s.segregation_field_params().cutoff, physics::CutoffShape::Smooth);
+  // the inertial weakening: a = gdot d_bar sqrt(rho_bar) / I_c, recorded in the resolved case
+  const auto w = test_support::make_case({"model.I_c=0.2"});
+  EXPECT_NEAR(w.segregation_field_params().inertial_scale,
+              w.flow.shear_rate * w.mixture.d_bar() * std::sqrt(w.mixture.rho_bar()) / 0.2,
+              1e-12);
+  EXPECT_NE(w.resolved_toml.find("I_c = 0.2"), std::string::npos);
+  EXPECT_EQ(base.segregation_field_params().inertial_scale, 0.0);
+  EXPECT_EQ(message_of({"model.I_c=-1"}),
+            "<built-in default case>: model.I_c (from --set): must be positive, got -1");
+  EXPECT_EQ(message_of({"model.I_c=0.1", "model.p_crit_lithostatic=2", "model.cutoff=smooth"}),
+            "<built-in default case>: model.I_c (from --set): cannot be combined with "
+            "model.cutoff = \"smooth\" (the product has no closed-form integral over a cell); "
+            "use the step cutoff or leave the cutoff out");
 }

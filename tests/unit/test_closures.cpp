@@ -88,6 +88,55 @@ TEST(SegregationField, MeanModeCutoffIsAllOrNothing) {
   EXPECT_NEAR(SegregationField(p).integral(0.0, 0.025), 0.025 * 1e-3 / std::sqrt(551.25), 1e-18);
 }
 
+// Inertial weakening S = K P^(-1/2) / (1 + I/I_c) = K / (sqrt(P) + a), I = gdot d_bar
+// sqrt(rho_bar / P), a = gdot d_bar sqrt(rho_bar) / I_c. Hand values (python3, math module):
+// I(25 1/s, 3 mm, 2500 kg/m^3, 367.5 Pa) = 0.1956151991089879; a(25, 3 mm, 2500, I_c = 0.1) =
+// 37.5 Pa^(1/2); mean mode, K = 1e-3, P_bar = 551.25: 0.025 K / (sqrt(P_bar) + a) =
+// 4.099791297149769e-07 m^2. The closed-form local integral against quadrature on long and
+// short intervals (P_top = 200 Pa); up to a top wall at P = 0, where S = K/a is finite but
+// S'(y) is not (quadrature converges slowly there), against the antiderivative
+// (2 K / (rho_B g)) [F(u_a) - F(u_b)], F(u) = u - a ln(u + a), u = sqrt(P), in long double;
+// a -> 0 recovers the plain law.
+TEST(SegregationField, InertialWeakeningMatchesHandValuesAndQuadrature) {
+  EXPECT_NEAR(inertial_number(25.0, 0.003, 2500.0, 367.5), 0.1956151991089879, 1e-15);
+  const double a = inertial_weakening_scale(25.0, 0.003, 2500.0, 0.1);
+  EXPECT_NEAR(a, 37.5, 1e-12);
+  // 1 + I/I_c = 1 + a / sqrt(P): the two forms agree
+  EXPECT_NEAR(1.0 + inertial_number(25.0, 0.003, 2500.0, 367.5) / 0.1,
+              1.0 + a / std::sqrt(367.5), 1e-14);
+  SegregationFieldParams mean{1.0e-3, 367.5, 1500.0, 9.8, 0.025, PressureMode::Mean, std::nullopt};
+  mean.inertial_scale = a;
+  EXPECT_NEAR(SegregationField(mean).integral(0.0, 0.025), 4.099791297149769e-07, 1e-21);
+  for (const double P_top : {200.0, 0.0}) {
+    SegregationFieldParams p{1.0e-3, P_top, 1500.0, 9.8, 0.025, PressureMode::Local, std::nullopt};
+    p.inertial_scale = a;
+    const SegregationField f(p);
+    EXPECT_NEAR(f.S(0.01), 1.0e-3 / (std::sqrt(f.pressure_used(0.01)) + a), 1e-18);
+    for (const auto& [lo, hi] : {std::pair{0.003, 0.021}, std::pair{0.010, 0.010125},
+                                 std::pair{0.0, 0.025}, std::pair{0.024999, 0.025}}) {
+      double ref = 0.0;
+      if (P_top > 0.0) {
+        ref = segmix::exact::gauss_legendre([&](double y) { return f.S(y); }, lo, hi, 64);
+      } else {
+        // P = rho_B g (h - y) exactly as the field computes it, then in long double
+        auto F = [&](double yy) {
+          const long double u = std::sqrt(static_cast<long double>(f.pressure_used(yy)));
+          return u - static_cast<long double>(a) * std::log(u + static_cast<long double>(a));
+        };
+        ref = static_cast<double>(2.0L * 1.0e-3L / (1500.0L * 9.8L) * (F(lo) - F(hi)));
+      }
+      EXPECT_NEAR(f.integral(lo, hi), ref, 1e-13 * std::fabs(ref)) << P_top << " " << lo;
+    }
+  }
+  SegregationFieldParams tiny{1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, std::nullopt};
+  tiny.inertial_scale = 1e-9;
+  SegregationFieldParams none = tiny;
+  none.inertial_scale = 0.0;
+  EXPECT_NEAR(SegregationField(tiny).integral(0.0, 0.025),
+              SegregationField(none).integral(0.0, 0.025),
+              1e-9 * SegregationField(none).integral(0.0, 0.025));
+}
+
 // Smooth cutoff S = K P^(-1/2) exp(-P/P_crit): the closed form (erf, erfc past u = 1/2) against
 // quadrature, both branches; P_crit -> infinity recovers the plain law; in mean mode the hand
 // value 0.025 K / sqrt(551.25) exp(-551.25/735) = 5.0297e-7 m^2 (python3, math module).

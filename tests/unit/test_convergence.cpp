@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "segmix/numerics/continuum_1d.hpp"
 #include "segmix/physics/closures.hpp"
 #include "segmix/physics/exact_solutions.hpp"
@@ -30,6 +32,7 @@ exact::VariableSParams exact_params(const config::Case& c) {
   p.local = c.model.pressure == config::PressureMode::Local;
   p.P_crit = c.p_crit();
   p.c0 = c.initial.c0;
+  p.inertial_scale = c.segregation_field_params().inertial_scale;
   return p;
 }
 
@@ -113,6 +116,28 @@ TEST(SteadyConvergence, E2LocalModeWithCutoffInsideTheBed) {
     EXPECT_GT(test_support::fitted_order(n, e), 1.9) << pc << ::testing::PrintToString(s.err);
     EXPECT_LT(s.err.back(), 1e-5) << pc;
   }
+}
+
+// The inertial weakening S = K / (sqrt(P) + a), a = gdot d_bar sqrt(rho_bar) / I_c: the scheme
+// (its exact cell integrals) against E2 with the same S (an antiderivative written
+// independently), second order in local mode (also up to a top wall at P = 0), at I_c = 0.05
+// and 0.5 (strong and mild weakening); in mean mode S is constant and the scheme exact at the
+// cell centres (as for E1).
+TEST(SteadyConvergence, E2WithInertialWeakeningSecondOrder) {
+  for (const char* ic : {"model.I_c=0.05", "model.I_c=0.5"}) {
+    for (const char* P : {"flow.overburden_lithostatic=1", "flow.overburden=0"}) {
+      const auto s = steady_study({"model.pressure=local", ic, P});
+      EXPECT_GT(s.order(), 1.9) << ic << P << ::testing::PrintToString(s.err);
+      EXPECT_LT(s.err.back(), 1e-5) << ic << P;
+    }
+    const auto s = steady_study({"model.pressure=mean", ic, "flow.overburden_lithostatic=1"});
+    EXPECT_LT(*std::max_element(s.err.begin(), s.err.end()), 1e-14) << ic;
+  }
+  const auto c = test_support::make_case({"model.I_c=0.05", "model.pressure=local"});
+  const auto plain = test_support::make_case({"model.pressure=local"});
+  // weaker segregation: the steady bed is less segregated than the manuscript's
+  const exact::SteadyVariableS weak(exact_params(c)), full(exact_params(plain));
+  EXPECT_LT(weak.segregation_index(), full.segregation_index());
 }
 
 TEST(SteadyConvergence, SegregationIndexMatchesManuscriptScale) {

@@ -4,7 +4,8 @@
 //
 // Constants theta (any subset): A_s = model.S_size_prefactor, A_d = model.S_density_prefactor,
 // C_D = model.C_D, P_c = model.p_crit_lithostatic (the cutoff in multiples of each run's
-// rho_B g h; fittable with model.cutoff = "smooth", docs/model.md section 2). They are fitted as
+// rho_B g h; fittable with model.cutoff = "smooth", docs/model.md section 2), I_c = model.I_c
+// (the inertial weakening S = K P^(-1/2) / (1 + I/I_c), docs/model.md section 7). They are fitted as
 // q = ln theta: theta stays positive, and a difference step in q is relative in theta.
 //
 // Each run i is measured once, as `segmix compare` measures it (comparison.hpp), on its own
@@ -50,12 +51,16 @@
 
 namespace segmix::compare {
 
-enum class Constant { SSizePrefactor, SDensityPrefactor, CD, PCrit };
+enum class Constant { SSizePrefactor, SDensityPrefactor, CD, PCrit, InertialCritical };
 /// Names on the command line (--fit) and the case keys they set, in enum order.
 inline constexpr std::string_view kConstantNames[] = {"S_size_prefactor", "S_density_prefactor",
-                                                      "C_D", "p_crit"};
-inline constexpr std::string_view kConstantKeys[] = {
-    "model.S_size_prefactor", "model.S_density_prefactor", "model.C_D", "model.p_crit_lithostatic"};
+                                                      "C_D", "p_crit", "I_c"};
+inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
+                                                     "model.S_density_prefactor", "model.C_D",
+                                                     "model.p_crit_lithostatic", "model.I_c"};
+/// Where a fit of an optional constant the case leaves unset starts: the manuscript's cutoff
+/// of 20 rho_B g h, and I_c = 0.1, mid-way through the dense range 0.01 < I < 0.3.
+inline constexpr double kInertialCriticalStart = 0.1;
 
 enum class Figure { YRFinal, Tau, Dz };
 inline constexpr std::string_view kFigureNames[] = {"yR_f", "tau", "D_z"};
@@ -66,6 +71,8 @@ std::string_view name_of(Figure f);
 
 /// The value of constant k in `model` (p_crit: the lithostatic multiple; nullopt when unset).
 std::optional<double> value_of(const config::ModelParams& model, Constant k);
+/// value_of, or where the fit of an unset optional constant starts.
+double starting_value(const config::ModelParams& model, Constant k);
 /// `model` with the constants set to theta (p_crit sets p_crit_lithostatic, clears p_crit).
 config::ModelParams with_constants(config::ModelParams model, std::span<const Constant> constants,
                                    const Eigen::VectorXd& theta);

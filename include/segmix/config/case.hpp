@@ -77,6 +77,7 @@ struct ModelParams {
   std::optional<double> p_crit;                      // Pa; absent = no cutoff
   std::optional<double> p_crit_lithostatic;          // multiples of rho_B g h; absent = no cutoff
   CutoffShape cutoff = CutoffShape::Step;            // "step" | "smooth"; default "step"
+  std::optional<double> I_c;  // -, S = K P^(-1/2) / (1 + I/I_c); absent = the manuscript's S(P)
 };
 
 /// [numerics]: discretisation and tolerances.

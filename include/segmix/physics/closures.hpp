@@ -45,6 +45,16 @@ double segregation_coefficient_size(double A_s, double d_S, double d_L, double r
 double segregation_coefficient_density(double A_d, double d_bar, double rho_L, double rho_H,
                                        double g, double P);
 
+/// Inertial number I = gdot d_bar / sqrt(P / rho_bar) (-): the ratio of the time a grain takes
+/// to fall into a hole under the pressure P to the shear time 1/gdot. shear_rate: 1/s; d_bar:
+/// m; rho_bar: intrinsic particle density, kg/m^3; P > 0 in Pa.
+double inertial_number(double shear_rate, double d_bar, double rho_bar, double P);
+
+/// The inertial weakening of the segregation law (docs/model.md section 7),
+///   S = K P^(-1/2) / (1 + I / I_c) = K / (sqrt(P) + a),   a = gdot d_bar sqrt(rho_bar) / I_c,
+/// returns a in Pa^(1/2), the pressure scale below which inertia weakens segregation. I_c > 0.
+double inertial_weakening_scale(double shear_rate, double d_bar, double rho_bar, double I_c);
+
 /// D = C_D gdot d_bar^2 in m^2/s.
 double diffusion_coefficient(double C_D, double shear_rate, double d_bar);
 

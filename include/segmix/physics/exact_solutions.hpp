@@ -42,6 +42,7 @@ struct VariableSParams {
   bool local = true;             // false: S constant at the mid-height pressure
   std::optional<double> P_crit;  // Pa
   double c0 = 0.5;               // -, mean concentration in (0, 1)
+  double inertial_scale = 0.0;   // Pa^(1/2), S = K / (sqrt(P) + a) (docs/model.md section 7)
 };
 
 class SteadyVariableS {

@@ -8,10 +8,17 @@
 //               mode, the deep layer y < y_c with P(y_c) = P_crit in local mode).
 //   cutoff, smooth: S = K P^(-1/2) exp(-P / P_crit) with P the pressure used: differentiable in
 //               P_crit, so that `segmix calibrate` can fit it (docs/model.md section 2).
+//   inertial weakening (docs/model.md section 7): S = K / (sqrt(P) + a) = K P^(-1/2) / (1 + I/I_c)
+//               with a = gdot d_bar sqrt(rho_bar) / I_c; a = 0 is the manuscript's law. Not
+//               combined with the smooth cutoff (no closed-form integral; the case refuses it).
 //
 //   integral_a^b P(y)^(-1/2) dy = (2 / (rho_B g)) (sqrt(P(a)) - sqrt(P(b)))   (P linear in y)
 //   integral_a^b P^(-1/2) e^(-P/P_c) dy = (sqrt(pi P_c) / (rho_B g)) (erf u_a - erf u_b),
 //                                          u = sqrt(P / P_c)   (P = P_c u^2, dP = -rho_B g dy)
+//   integral_a^b 1 / (sqrt(P(y)) + a) dy = (2 / (rho_B g)) [u_b x + a (x - ln(1 + x))],
+//                                          u = sqrt(P), x = (u_a - u_b) / (u_b + a)
+//      (dy = -2 u du / (rho_B g), and int u / (u + a) du = u - a ln(u + a); both terms of the
+//      bracket are >= 0, so nothing cancels)
 
 #include <optional>
 
@@ -29,6 +36,7 @@ struct SegregationFieldParams {
   PressureMode mode = PressureMode::Mean;
   std::optional<double> P_crit;  // Pa; nullopt = no cutoff
   CutoffShape cutoff = CutoffShape::Step;
+  double inertial_scale = 0.0;  // Pa^(1/2), a of the inertial weakening; 0 = none
 };
 
 class SegregationField {
