@@ -50,6 +50,8 @@ std::int64_t steps_for(double seconds, double dt) {
 
 /// Number formatting that round-trips every double (the data file must hold segmix's fill).
 std::string num(double v) { return fmt::format("{:.17g}", v); }
+/// The processor grid of both decks: the ranks split the box in x and z only.
+constexpr const char* kNoSplitInY = "processors      * 1 *";
 /// Six significant digits, for the README.
 std::string readable(double v) { return fmt::format("{:.6g}", v); }
 
@@ -429,6 +431,9 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   line("atom_modify     map array");
   line("dimension       3");
   line("boundary        p f p");
+  // The settled bed fills the bottom of a box made tall enough for the loose fill: a split in
+  // y (LAMMPS's default grid may choose one) would leave the upper ranks empty.
+  line(kNoSplitInY);
   line(fmt::format("read_data       {}", kLammpsDataName));
   line(fmt::format("group           grains type 1:{}", grain_types));
   line(fmt::format("group           wall type {}", carrier_type));
@@ -477,6 +482,7 @@ LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
   line("# --engine lammps`. Run it through resume.sh, which first drops what the interrupted");
   line("# run wrote after the restart's step (this deck writes those steps again).");
   line(fmt::format("variable        restart_file index {}*", kLammpsRestartPrefix));
+  line(kNoSplitInY);
   line("read_restart    ${restart_file}");
   settings();
   contacts();
