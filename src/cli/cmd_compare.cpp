@@ -20,6 +20,7 @@
 #include "segmix/cli/common.hpp"
 #include "segmix/compare/comparison.hpp"
 #include "segmix/compare/source_record.hpp"
+#include "segmix/dem/measurements.hpp"
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
@@ -60,6 +61,21 @@ std::pair<double, double> parse_window(const std::string& text) {
 // The two continuum curves: the case's C_D, then the DEM's measured C_D.
 const char* kCurveNames[2] = {"case_C_D", "measured_C_D"};
 
+// A profile over the DEM's bins (rows of n_y values) as written: the bins outside the bed,
+// where the DEM's c is not defined (no particle volume), hold dem::kEmptyBin, as in a DEM
+// run's own /profiles (docs/output.md); a value that is not finite inside the bed is a failure.
+std::vector<double> bed_profile(std::vector<double> v, const std::vector<std::uint8_t>& inside,
+                                const char* name) {
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (std::isfinite(v[k])) continue;
+    if (inside[k % inside.size()] != 0)
+      throw std::runtime_error(
+          fmt::format("{} is not finite inside the bed (bin {})", name, k % inside.size()));
+    v[k] = dem::kEmptyBin;
+  }
+  return v;
+}
+
 void write_h5(const std::filesystem::path& path, const config::Case& c,
               const compare::Comparison& r) {
   io::AtomicOutput out(path);
@@ -70,9 +86,11 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
     io::write_field(h5, "/series/yR", r.yR);
     const std::vector<double> inside(r.inside.begin(), r.inside.end());
     io::write_field(h5, "/compare/inside_bed", inside);
-    io::write_field(h5, "/compare/dem_c", r.profile_c);
-    io::write_field(h5, "/compare/dem_c_error", r.profile_c_error);
-    io::write_field(h5, "/compare/dem_c_initial", r.initial_c);
+    const char* profiles[4] = {"/compare/dem_c", "/compare/dem_c_error", "/compare/dem_c_initial",
+                               "/compare/continuum_c_steady"};
+    io::write_field(h5, profiles[0], bed_profile(r.profile_c, r.inside, profiles[0]));
+    io::write_field(h5, profiles[1], bed_profile(r.profile_c_error, r.inside, profiles[1]));
+    io::write_field(h5, profiles[2], bed_profile(r.initial_c, r.inside, profiles[2]));
     std::vector<double> yR, c_steady;
     std::array<std::vector<double>, 7> per_curve;
     for (const auto& curve : r.continuum) {
@@ -85,7 +103,12 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
     }
     const hsize_t curves = r.continuum.size();
     io::write_field(h5, "/compare/continuum_yR", yR, {curves, r.t.size()});
-    io::write_field(h5, "/compare/continuum_c_steady", c_steady, {curves, r.profile_y.size()});
+    io::write_field(h5, profiles[3], bed_profile(std::move(c_steady), r.inside, profiles[3]),
+                    {curves, r.profile_y.size()});
+    for (const char* name : profiles) {
+      h5.attribute(name, "fill_value", dem::kEmptyBin);
+      h5.attribute(name, "fill_where", "no grain in the bin (only where /compare/inside_bed == 0)");
+    }
     const char* names[7] = {"/compare/continuum_C_D", "/compare/continuum_yR_final",
                             "/compare/continuum_tau", "/compare/yR_final_relative_error",
                             "/compare/profile_rms",   "/compare/profile_max",
