@@ -50,19 +50,36 @@ void check_matches(const config::Case& c, const config::Case& run, const std::st
 
 // D_z over the run's fit window, and its error from the scatter of the slopes over three
 // equal parts of the window (MSD_z is cumulative, so its samples are not independent).
+// D_z of one run with its error from the scatter of the slopes of the fit window's three
+// thirds. A third with fewer than 3 samples has no slope: the run cannot give D_z an
+// uncertainty, which the comparison needs (it is refused, naming what would do).
 Estimate diffusion_of(const DemRecord& r, const dem::DemParams& d) {
-  auto slope = [&](double t0, double t1) {
+  const double t0 = d.fit_start, t1 = std::min(d.fit_end, r.t.back());
+  auto samples = [&](double a, double b) {
+    return std::count_if(r.t.begin(), r.t.end(), [&](double t) { return t >= a && t <= b; });
+  };
+  auto slope = [&](double a, double b) {
     double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (std::size_t k = 0; k < r.t.size(); ++k) {
-      if (r.t[k] < t0 || r.t[k] > t1) continue;
+      if (r.t[k] < a || r.t[k] > b) continue;
       n += 1, sx += r.t[k], sy += r.msd_z[k], sxx += r.t[k] * r.t[k], sxy += r.t[k] * r.msd_z[k];
     }
-    return n >= 3 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : kNaN;
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
   };
-  const double t0 = d.fit_start, t1 = std::min(d.fit_end, r.t.back());
   double parts[3];
-  for (int k = 0; k < 3; ++k)
-    parts[k] = 0.5 * slope(t0 + k * (t1 - t0) / 3, t0 + (k + 1) * (t1 - t0) / 3);
+  for (int k = 0; k < 3; ++k) {
+    const double a = t0 + k * (t1 - t0) / 3, b = t0 + (k + 1) * (t1 - t0) / 3;
+    if (samples(a, b) < 3) {
+      throw config::InputError(
+          r.source, "--dem",
+          fmt::format("D_z has no uncertainty: its fit window [dem.fit_start, min(dem.fit_end, "
+                      "end of run)] = [{:.4g}, {:.4g}] s holds {} samples, and each third needs "
+                      "at least 3 (the run's samples are {:.4g} s apart; run it longer or lower "
+                      "dem.fit_start)",
+                      t0, t1, samples(t0, t1), r.t.size() > 1 ? r.t[1] - r.t[0] : 0.0));
+    }
+    parts[k] = 0.5 * slope(a, b);
+  }
   const double mean = (parts[0] + parts[1] + parts[2]) / 3.0;
   double ss = 0.0;
   for (const double p : parts) ss += (p - mean) * (p - mean);

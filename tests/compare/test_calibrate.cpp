@@ -88,7 +88,8 @@ double number_of(const nlohmann::json& j) { return j.get<double>(); }
 std::string inertial_case(double P_lithostatic, double gdot) {
   std::string c = size_case(P_lithostatic, 0.30, 0.050);
   c = std::regex_replace(c, std::regex("shear_rate = 25.0"), fmt::format("shear_rate = {}", gdot));
-  c = std::regex_replace(c, std::regex("t_end = 25.0"), fmt::format("t_end = {}", 25.0 * 25.0 / gdot));
+  c = std::regex_replace(c, std::regex("t_end = 25.0"),
+                         fmt::format("t_end = {}", 25.0 * 25.0 / gdot));
   c = std::regex_replace(c, std::regex("output_interval = 0.05"),
                          fmt::format("output_interval = {}", 0.05 * 25.0 / gdot));
   return std::regex_replace(c, std::regex("C_D = 0.05"), "C_D = 0.05\nI_c = 0.15");
@@ -186,14 +187,13 @@ TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
   for (std::size_t k = 0; k < std::size(runs); ++k) {
     const auto [P, gdot] = runs[k];
     const std::string name = fmt::format("i{}_{}.h5", P, gdot);
-    write_continuum_as_dem(dir / name,
-                           DressedRun{inertial_case(P, gdot), 0.003, 2e-7, 21ul + k});
+    write_continuum_as_dem(dir / name, DressedRun{inertial_case(P, gdot), 0.003, 2e-7, 21ul + k});
     files += " " + name;
   }
-  const auto r =
-      run_segmix("calibrate case.toml --dem" + files + " --fit S_prefactor,C_D,I_c --json -o "
-                 "cal.toml",
-                 dir);
+  const auto r = run_segmix("calibrate case.toml --dem" + files +
+                                " --fit S_prefactor,C_D,I_c --json -o "
+                                "cal.toml",
+                            dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const double truth[3] = {0.30, 0.050, 0.15};
@@ -257,7 +257,7 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
   const std::vector<Bad> bad{
       {"calibrate case.toml --dem a.h5 --fit C_D,S_factor -o out.toml",
        "segmix: error: --fit: S_factor: unknown constant (accepted: S_prefactor, "
-       "S_size_prefactor, S_density_prefactor, C_D, p_crit)\n"},
+       "S_size_prefactor, S_density_prefactor, C_D, p_crit, I_c)\n"},
       {"calibrate case.toml --dem a.h5 -o out.toml",
        "segmix: error: --dem: 1 run: fewer runs than constants to fit (2): give at least 2 "
        "runs\n"},

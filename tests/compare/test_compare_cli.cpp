@@ -8,8 +8,8 @@
 //    of the rise, so its mean sits up to ~0.7 % low), tau_DEM / tau_continuum within 3 % of 1
 //    (the first 0.1 s profile window stands in for the start), the steady profile within 0.01
 //    RMS (bin averaging), C_D = 0.042 to 1e-9 (measured: +0.20 %, 1.003, 0.0008).
-// 2. Bad input: a file that is not a DEM run, a case of another mixture, an empty window:
-//    exit 2, one line, nothing written.
+// 2. Bad input: a file that is not a DEM run, a case of another mixture, an empty window, a
+//    run too short to give D_z an uncertainty: exit 2, one line, nothing written.
 // 3. Regression on the shipped 60 s run of the standard cell (dem_reference/, docs/validation.md):
 //    the figures the documentation states stay what they are.
 #include <gtest/gtest.h>
@@ -76,6 +76,11 @@ TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kCase);
   write_continuum_as_dem(dir / "run.h5");
+  // 0.5 s sampled every 0.1 s: the D_z window [0.1, 0.5] s has 2 samples in its first third
+  std::string short_case = kCase;
+  short_case.replace(short_case.find("t_end = 25.0"), 12, "t_end = 0.5");
+  short_case.replace(short_case.find("output_interval = 0.05"), 22, "output_interval = 0.1");
+  test_support::write_continuum_as_dem(dir / "short.h5", DressedRun{short_case});
   struct Bad {
     std::string args, message;
   };
@@ -93,6 +98,10 @@ TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
        "(0.1 s each) of the DEM run (sheared time 0 to 25 s): need at least 2 and 1\n"},
       {"compare case.toml --dem run.h5 --window 3:1 -o out.h5",
        "segmix: error: --window: 3:1: needs 0 <= T0 < T1\n"},
+      {"compare case.toml --dem short.h5 --window 0.2:0.5 -o out.h5",
+       "segmix: error: short.h5: --dem: D_z has no uncertainty: its fit window [dem.fit_start, "
+       "min(dem.fit_end, end of run)] = [0.1, 0.5] s holds 5 samples, and each third needs at "
+       "least 3 (the run's samples are 0.1 s apart; run it longer or lower dem.fit_start)\n"},
   };
   for (const auto& b : bad) {
     const auto r = run_segmix(b.args, dir);
