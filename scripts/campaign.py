@@ -16,7 +16,11 @@ For each run not yet complete:
      output interval, and the run continues from its checkpoint;
   4. the finished HDF5 moves to dem_reference/campaign/NAME.h5 with NAME.json beside it: the
      case, the overrides, every command run, the commit, the seed, the wall time, the
-     particle-steps per second, tau and the relaxation times covered.
+     particle-steps per second, tau and the relaxation times covered;
+  5. `segmix compare CASE --set ... --dem dem_reference/campaign/NAME.h5 --json` (the plateau
+     detected) goes into NAME.json as "compare", with its command as "compare_command": the
+     figures docs/validation.md quotes, which tests/compare/check_campaign.py recomputes.
+     A finished run without them (an older driver's) gets them at the driver's next start.
 WIP (dem_reference/wip/NAME/) keeps the checkpoint and the partial output of an unfinished
 run; commit it before a session ends so that the next one resumes from it.
 SIGTERM or SIGINT: forwarded to segmix, which checkpoints and exits 143; the driver then stops.
@@ -72,10 +76,32 @@ def round_up(t, step):
     return math.ceil(t / step - 1e-9) * step
 
 
+def overrides(spec, defaults):
+    sets = [f"{k}={v}" for k, v in {**defaults.get("set", {}), **spec.get("set", {})}.items()]
+    return sets, [a for s in sets for a in ("--set", s)]
+
+
+def add_comparison(name, spec, defaults, args, out_dir):
+    """Record segmix compare's figures of a finished run in its NAME.json."""
+    record_file = out_dir / f"{name}.json"
+    record = json.loads(record_file.read_text())
+    _, set_args = overrides(spec, defaults)
+    ccmd = [args.segmix_name, "compare", spec["case"], *set_args, "--dem",
+            str((out_dir / f"{name}.h5").relative_to(ROOT)), "--json"]
+    proc = subprocess.run([str(args.segmix)] + ccmd[1:], capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(f"{name}: segmix compare exit {proc.returncode}: {proc.stderr.strip()}", flush=True)
+        return
+    record["compare_command"] = " ".join(ccmd)
+    record["compare_commit"] = segmix_commit(args.segmix)
+    record["compare"] = json.loads(proc.stdout)
+    record_file.write_text(json.dumps(record, indent=1) + "\n")
+    print(f"{name}: comparison recorded", flush=True)
+
+
 def campaign_run(name, spec, defaults, args, out_dir, wip_root):
     case = ROOT / spec["case"]
-    sets = [f"{k}={v}" for k, v in {**defaults.get("set", {}), **spec.get("set", {})}.items()]
-    set_args = [a for s in sets for a in ("--set", s)]
+    sets, set_args = overrides(spec, defaults)
     interval = float(spec.get("output_interval", defaults.get("output_interval", 0.5)))
     wip = wip_root / name
     wip.mkdir(parents=True, exist_ok=True)
@@ -141,6 +167,7 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
               "tau": state["tau"], "relaxation_times_run": state["relaxation_times_run"],
               "summary": state["summary"]}
     (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
+    add_comparison(name, spec, defaults, args, out_dir)
     shutil.rmtree(wip)
     print(f"{name}: complete ({record['wall_s']:.0f} s wall)", flush=True)
 
@@ -169,6 +196,8 @@ def main():
         if only and name not in only:
             continue
         if (out_dir / f"{name}.json").exists():
+            if not args.dry_run and "compare" not in json.loads((out_dir / f"{name}.json").read_text()):
+                add_comparison(name, spec, defaults, args, out_dir)
             continue
         campaign_run(name, spec, defaults, args, out_dir, wip_root)
     return 143 if stop_requested else 0

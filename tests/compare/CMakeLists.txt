@@ -8,3 +8,13 @@ target_compile_definitions(segmix_compare_tests PRIVATE SEGMIX_EXE="$<TARGET_FIL
                            SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(segmix_compare_tests segmix)
 gtest_discover_tests(segmix_compare_tests PROPERTIES LABELS "compare" DISCOVERY_TIMEOUT 60)
+
+# Every shipped comparison of the reference campaign recomputed from its stored DEM data.
+find_program(SEGMIX_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(SEGMIX_SYSTEM_PYTHON)
+  add_test(NAME campaign_comparisons_keep_their_recorded_figures
+           COMMAND ${SEGMIX_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_campaign.py
+                   $<TARGET_FILE:segmix> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(campaign_comparisons_keep_their_recorded_figures PROPERTIES
+                       LABELS "compare" TIMEOUT 600)
+endif()

@@ -1,0 +1,61 @@
+"""Regression over every shipped comparison: for each run of the reference campaign
+(dem_reference/campaign/NAME.json, written by scripts/campaign.py), `segmix compare` is run
+again, with the recorded command, on the stored DEM data, and its figures must be those
+recorded, which are the figures docs/validation.md quotes:
+
+  DEM side (a function of the stored series alone): yR_f, its error, tau, C_D, its error,
+  phi, h to 1e-9 relative;
+  continuum side (CVODE, whose round-off may differ between builds): yR_f and tau of each
+  curve to 1e-5 relative, the relative yR_f error to 1e-5 absolute (the report quotes it to
+  0.1 %), and whether it is larger than 2 sigma of the DEM unchanged.
+
+    check_campaign.py SEGMIX_EXE SOURCE_DIR
+"""
+import json
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+exe, source = sys.argv[1], Path(sys.argv[2])
+records = sorted((source / "dem_reference/campaign").glob("*.json"))
+failures, checked = [], 0
+
+
+def close(name, got, want, rel=0.0, abs_=0.0):
+    if abs(got - want) > max(rel * abs(want), abs_):
+        failures.append(f"{name}: {got!r}, recorded {want!r}")
+
+
+for path in records:
+    record = json.loads(path.read_text())
+    if "compare" not in record:
+        failures.append(f"{path.name}: no recorded comparison (scripts/campaign.py adds it)")
+        continue
+    cmd = shlex.split(record["compare_command"])
+    proc = subprocess.run([exe, *cmd[1:]], cwd=source, capture_output=True, text=True)
+    if proc.returncode != 0:
+        failures.append(f"{path.name}: {record['compare_command']}: exit {proc.returncode}: "
+                        f"{proc.stderr.strip()}")
+        continue
+    got, want = json.loads(proc.stdout), record["compare"]
+    for key in ("yR_final", "yR_final_error", "tau", "C_D", "C_D_error", "phi", "height"):
+        close(f"{path.name}: dem.{key}", got["dem"][key], want["dem"][key], rel=1e-9)
+    for curve in ("continuum_case_C_D", "continuum_measured_C_D"):
+        g, w = got[curve], want[curve]
+        close(f"{path.name}: {curve}.yR_final", g["yR_final"], w["yR_final"], rel=1e-5)
+        close(f"{path.name}: {curve}.tau", g["tau"], w["tau"], rel=1e-5)
+        close(f"{path.name}: {curve}.yR_final_relative_error", g["yR_final_relative_error"],
+              w["yR_final_relative_error"], abs_=1e-5)
+        if g["yR_final_significant"] != w["yR_final_significant"]:
+            failures.append(f"{path.name}: {curve}.yR_final_significant changed")
+    checked += 1
+    print(f"{path.name}: DEM yR_f {got['dem']['yR_final']:.4f}, continuum "
+          f"{got['continuum_case_C_D']['yR_final']:.4f} "
+          f"({100 * got['continuum_case_C_D']['yR_final_relative_error']:+.1f} %)")
+
+for f in failures:
+    print("FAIL:", f)
+if checked == 0:
+    failures.append("no campaign run checked")
+sys.exit(1 if failures else 0)
