@@ -107,7 +107,9 @@ const KeySpec kSharedKeys[] = {
      .help = "heavy-particle density"},
     {.name = "mixture.phi",
      .real_default = kMixture.phi,
-     .bounds = interval(0.0, false, 1.0, false),
+     .bounds = interval(kLoosestShearedBed, true, kDensestPacking, true),
+     .bounds_note = "(a sheared bed of spheres: below 0.5 it has lost its enduring contacts, "
+                    "above 0.74 it is denser than the densest packing, pi/sqrt(18) = 0.7405)",
      .help = "solid fraction; bulk density `rho_B = phi rho_bar`"},
     {.name = "flow.shear_rate",
      .unit = "1/s",
@@ -199,7 +201,8 @@ const KeySpec kSharedKeys[] = {
      .help = "CVODE relative tolerance"},
     {.name = "numerics.atol",
      .real_default = kNumerics.atol,
-     .bounds = kPositive,
+     .bounds = interval(0.0, false, kMaxAbsoluteTolerance, true),
+     .bounds_note = "(c is a volume fraction in [0, 1])",
      .help = "CVODE absolute tolerance on c"},
     {.name = "numerics.max_steps",
      .type = Integer,
@@ -220,6 +223,7 @@ const KeySpec kSharedKeys[] = {
     {.name = "initial.c0",
      .real_default = kInitial.c0,
      .bounds = interval(0.0, true, 1.0, true),
+     .rule = "0, 1, or between `numerics.atol` and 1 - `numerics.atol`",
      .help = "mean concentration of the rising species"},
     {.name = "initial.file",
      .type = Path,
@@ -386,6 +390,18 @@ Case read_case(CaseReader& reader) {
   c.model = parse_model(reader, c.mixture.kind);
   c.numerics = parse_numerics(reader);
   c.initial = parse_initial(reader);
+  // A species whose mean concentration is below the absolute tolerance on c is not resolved:
+  // the integrator accepts any error of that size (c0 = 1e-300 gave yR_f = 1.54). 0 and 1 are
+  // a single species, exactly.
+  const double c0 = c.initial.c0, atol = c.numerics.atol;
+  if ((c0 > 0.0 && c0 < atol) || (c0 < 1.0 && 1.0 - c0 < atol)) {
+    reader.fail("initial.c0",
+                fmt::format("= {} leaves {} species at a mean concentration below numerics.atol "
+                            "= {}, which the solver does not resolve; use {} for a single "
+                            "species",
+                            format_value(c0), c0 < 0.5 ? "the rising" : "the sinking",
+                            format_value(atol), c0 < 0.5 ? "0" : "1"));
+  }
   c.run = parse_run(reader);
   return c;
 }

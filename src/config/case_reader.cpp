@@ -23,6 +23,28 @@ std::string format_value(double v) {
   return ec == std::errc{} ? std::string(buf, end) : fmt::format("{}", v);
 }
 
+std::string echo(std::string_view text) {
+  std::string out;
+  std::size_t shown = 0;
+  for (const char ch : text) {
+    if (shown == kMaxEchoed) {
+      return out + fmt::format("... ({} characters)", text.size());
+    }
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\n') {
+      out += "\\n";
+    } else if (ch == '\t') {
+      out += "\\t";
+    } else if (u < 0x20 || u == 0x7f) {
+      out += fmt::format("\\x{:02x}", u);
+    } else {
+      out += ch;
+    }
+    ++shown;
+  }
+  return out;
+}
+
 namespace {
 
 std::pair<std::string, std::string> split_key(std::string_view key) {
@@ -53,11 +75,12 @@ std::string type_name(const toml::node& n) {
 std::string quote(const toml::node& n) {
   std::ostringstream os;
   if (const auto* s = n.as_string()) {
-    os << '"' << s->get() << '"';
+    os << '"' << echo(s->get()) << '"';
   } else if (const auto* d = n.as_floating_point()) {
     os << format_value(d->get());
   } else {
     n.visit([&](const auto& v) { os << v; });
+    return echo(os.str());  // an array or table may be long
   }
   return os.str();
 }
@@ -89,7 +112,7 @@ struct CaseReader::Impl {
   }
 
   [[noreturn]] void fail(std::string_view key, std::string_view reason) const {
-    std::string where = std::string(key);
+    std::string where = echo(key);  // an unknown key is the user's text
     if (overridden.count(where)) where += " (from --set)";
     throw InputError(source, where, std::string(reason));
   }
@@ -106,7 +129,7 @@ struct CaseReader::Impl {
     const std::string& name = key_name;  // a plain reference: lambdas may capture it (C++17)
     if (eq == std::string::npos || section.empty() || name.empty() ||
         name.find('.') != std::string::npos) {
-      throw InputError("--set", assignment, "expected SECTION.KEY=VALUE");
+      throw InputError("--set", echo(assignment), "expected SECTION.KEY=VALUE");
     }
     const std::string text = assignment.substr(eq + 1);
     toml::table parsed;
@@ -118,7 +141,8 @@ struct CaseReader::Impl {
     }
     auto* sec = table.get_as<toml::table>(section);
     if (!sec) {
-      if (table.contains(section)) throw InputError("--set", key, "is not inside a [section]");
+      if (table.contains(section))
+        throw InputError("--set", echo(key), "is not inside a [section]");
       sec = table.insert_or_assign(section, toml::table{}).first->second.as_table();
     }
     parsed["v"].node()->visit([&](const auto& v) { sec->insert_or_assign(name, v); });
@@ -274,7 +298,7 @@ std::size_t CaseReader::get_choice(std::string_view key, std::span<const std::st
   for (std::size_t i = 0; i < names.size(); ++i) {
     accepted += fmt::format("{}\"{}\"", i ? (i + 1 == names.size() ? " or " : ", ") : "", names[i]);
   }
-  impl_->fail(key, fmt::format("\"{}\" is not one of {}", value, accepted));
+  impl_->fail(key, fmt::format("\"{}\" is not one of {}", echo(value), accepted));
 }
 
 void CaseReader::fail(std::string_view key, std::string_view reason) const {
@@ -288,12 +312,17 @@ void CaseReader::ignore_section(std::string_view section) {
 void CaseReader::finish() const {
   for (const auto& [section_key, node] : impl_->table) {
     const std::string section(section_key.str());
-    if (impl_->ignored_sections.count(section)) continue;
     const auto* sec = node.as_table();
+    // An ignored section is another command's [section]; `dem = 1` is not one.
     if (!sec) {
-      throw InputError(impl_->source, section,
-                       "unknown top-level key (every setting belongs in a [section])");
+      throw InputError(impl_->source, echo(section),
+                       impl_->ignored_sections.count(section)
+                           ? fmt::format("must be a [{}] section, got {} {}", section,
+                                         type_name(node), quote(node))
+                           : std::string("unknown top-level key (every setting belongs in a "
+                                         "[section])"));
     }
+    if (impl_->ignored_sections.count(section)) continue;
     for (const auto& [k, v] : *sec) {
       const std::string key = section + "." + std::string(k.str());
       if (!impl_->read_keys.count(key)) impl_->fail(key, "unknown key");

@@ -66,9 +66,15 @@ SteadyConstantS::SteadyConstantS(double lam, double c0) : lam_(lam) {
   if (!(lam > 0.0) || !(c0 > 0.0 && c0 < 1.0)) {
     throw std::invalid_argument("E1 needs lam > 0 and 0 < c0 < 1");
   }
-  // ln A = ln(e^{1/lam} - e^{c0/lam}) - ln(e^{c0/lam} - 1), each factored to avoid overflow.
-  log_A_ = (1.0 / lam + std::log1p(-std::exp((c0 - 1.0) / lam))) -
-           (c0 / lam + std::log1p(-std::exp(-c0 / lam)));
+  // ln A = ln(e^{1/lam} - e^{c0/lam}) - ln(e^{c0/lam} - 1). For lam <= 1 each factored to avoid
+  // overflow; for lam > 1 the differences of nearly equal exponentials go through expm1 (the
+  // first form gives log1p(-1) - log1p(-1) = NaN once 1/lam is below round-off: lam = 1e300).
+  if (lam > 1.0) {
+    log_A_ = c0 / lam + std::log(std::expm1((1.0 - c0) / lam)) - std::log(std::expm1(c0 / lam));
+  } else {
+    log_A_ = (1.0 / lam + std::log1p(-std::exp((c0 - 1.0) / lam))) -
+             (c0 / lam + std::log1p(-std::exp(-c0 / lam)));
+  }
 }
 
 double SteadyConstantS::c(double yt) const { return physics::logistic(yt / lam_ - log_A_); }

@@ -37,6 +37,19 @@ std::string_view to_string(PressureMode m);
 std::string_view to_string(CutoffShape s);
 std::string_view to_string(InitialKind k);
 
+/// The solid fractions a case accepts, [0.5, 0.74]. Above: the densest packing of equal spheres
+/// is pi/sqrt(18) = 0.7405 (Kepler's conjecture), 0.74 keeps the message short. Below: the
+/// loosest packing of spheres that bears a load (random loose packing) is about 0.55, and a
+/// dense sheared bed dilates only a little below it; at phi -> 0 the bed weighs nothing and S ~
+/// P^(-1/2) diverges (phi = 1e-320 segregated the bed beyond double precision).
+inline constexpr double kLoosestShearedBed = 0.5;
+inline constexpr double kDensestPacking = 0.74;
+
+/// Largest absolute tolerance on c accepted: c is a volume fraction in [0, 1], and at
+/// atol = 1e-3 the default case's yR(t_end) is still within 1e-3 of its converged value
+/// (atol = 1 gave 0.217 for 0.367; tests/cli CliToleranceGuard).
+inline constexpr double kMaxAbsoluteTolerance = 1e-3;
+
 /// [mixture]: a bidisperse equal-volume mixture (docs/model.md section 1).
 struct MixtureParams {
   MixtureKind kind = MixtureKind::Size;  // "size" | "density" (required)
@@ -48,8 +61,8 @@ struct MixtureParams {
   double d = 0.0;      // m, particle diameter (required for density)
   double rho_L = 0.0;  // kg/m^3, light-particle density (required for density)
   double rho_H = 0.0;  // kg/m^3, heavy-particle density, > rho_L (required for density)
-  double phi =
-      0.6;  // -, solid fraction, in (0, 1); default 0.6 (docs/model.md section 1: not in the paper)
+  double phi = 0.6;    // -, solid fraction, in [0.5, 0.74]; default 0.6 (docs/model.md section 1:
+                       //    not in the paper)
 
   double d_bar() const;                             // m: (d_S + d_L)/2 or d
   double rho_bar() const;                           // kg/m^3: rho or (rho_L + rho_H)/2
@@ -83,7 +96,7 @@ struct ModelParams {
 struct NumericsParams {
   long cells = 200;         // -, cells over the height, >= 3; default 200
   double rtol = 1e-6;       // -, CVODE relative tolerance, in (0, 0.1); default 1e-6
-  double atol = 1e-9;       // -, CVODE absolute tolerance on c, > 0; default 1e-9
+  double atol = 1e-9;       // -, CVODE absolute tolerance on c, in (0, 1e-3]; default 1e-9
   long dimension = 1;       // -, 1 (depth-wise) or 2 (x-y); default 1
   long max_steps = 100000;  // -, CVODE internal steps allowed between two outputs; default 1e5
 };

@@ -87,4 +87,10 @@ class CaseReader {
 /// Render a double the way messages quote it (shortest round-trip form).
 std::string format_value(double v);
 
+/// A user's text as a message quotes it: control characters escaped (\n, \t, \xNN: a message
+/// stays one line) and, beyond kMaxEchoed characters, cut with its length ("abc... (1000000
+/// characters)"): a 1 MB value gives a short message, not a 1 MB one.
+std::string echo(std::string_view text);
+inline constexpr std::size_t kMaxEchoed = 80;
+
 }  // namespace segmix::config
