@@ -9,6 +9,7 @@ add_library(segmix_core
   config/case_reader.cpp
   config/key_table.cpp
   config/case.cpp
+  config/resources.cpp
   io/atomic_output.cpp
   io/hdf5_writer.cpp
   io/hdf5_group.cpp

@@ -44,8 +44,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(static_cast<int>(args.size()), args.data());
   } catch (const CLI::ParseError& e) {
-    // Help and --version exit 0; every malformed command line is bad input: status 2.
-    return app.exit(e) == 0 ? 0 : segmix::config::kExitBadInput;
+    // Help and --version exit 0; every malformed command line is bad input: status 2, with
+    // one line on stderr as for every other bad input.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::cerr << "segmix: error: command line: " << segmix::cli::one_line(e.what())
+              << " (segmix --help lists the options)\n";
+    return segmix::config::kExitBadInput;
   }
   return exit_status;
 }

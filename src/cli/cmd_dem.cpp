@@ -81,7 +81,13 @@ int run_dem(const DemOptions& o) {
   DemCase dc = parse_dem_case(origin);
   const config::Case& c = dc.c;
   dem::DemParams& d = dc.d;
-  if (o.threads < 0) throw config::InputError("--threads", "", "must be >= 0");
+  // --threads overrides dem.threads: the bounds of its table entry.
+  if (const auto& b = dem::dem_keys()["dem.threads"].bounds; !b.contains(o.threads)) {
+    throw config::InputError(
+        "--threads", "",
+        fmt::format("= {} must lie in [{}, {}] (as dem.threads; 0 = all cores)", o.threads, b.lo,
+                    b.hi));
+  }
   if (o.threads > 0) d.threads = o.threads;
   if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
 
@@ -137,9 +143,11 @@ int run_dem(const DemOptions& o) {
   try {
     out = dem::run_shear_cell(c, d, origin, ro);
   } catch (const dem::InstabilityError& e) {
-    throw NumericalFailure(fmt::format(
-        "{}{}", e.what(),
-        ro.checkpoint ? fmt::format(" (last valid checkpoint: {})", ro.checkpoint->string()) : ""));
+    throw NumericalFailure(e.what());  // says which checkpoint, if any, the run can resume from
+  } catch (const dem::ThreadStartError& e) {
+    // Nothing has been computed yet: the machine's limits make the request bad input.
+    throw config::InputError(o.threads ? "--threads" : c.source, o.threads ? "" : "dem.threads",
+                             fmt::format("{}; lower it", e.what()));
   }
   const dem::Summary& s = out.summary;
   if (o.common.json) {

@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "segmix/cli/common.hpp"
+#include "segmix/config/resources.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/io/transient_file.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
@@ -24,6 +25,14 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& pet
   auto loaded = load_continuum_case(opts.case_path, opts.overrides);
   if (opts.h5_output) io::check_output_path(*opts.h5_output, "-o");
   if (const auto* c2 = std::get_if<numerics2d::Case2D>(&loaded)) {
+    // The solver's switches were -segmix_* PETSc options; PETSc would ignore them silently.
+    for (const auto& p : petsc_options) {
+      if (p.starts_with("-segmix_")) {
+        throw config::InputError("command line", config::echo(p),
+                                 "is not an option: the 2D solver's settings are case keys "
+                                 "(segmix keys 2d, e.g. --set solver.max_order=2)");
+      }
+    }
     // numerics2d/run_command.hpp; the PETSc options go to PETSc.
     const auto failure =
         numerics2d::run_2d_command(*c2, {opts.json, opts.h5_output, petsc_options});
@@ -38,6 +47,20 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& pet
                                          petsc_options.front()));
   }
   const auto grid = numerics::grid_of(c);
+  // Sizes known before the first step (config/resources.hpp): the file's rows (t, yR, the
+  // profile's time and cells) and, with --json, the t and yR arrays of the summary.
+  const double n_times = static_cast<double>(config::output_times(c));
+  if (opts.h5_output) {
+    config::require_disk(
+        c.source, "run.t_end, run.output_interval", *opts.h5_output,
+        n_times * 8.0 * (static_cast<double>(grid.cells) + 3.0),
+        fmt::format("{} output times of {} cells", config::format_value(n_times), grid.cells));
+  }
+  if (opts.json) {
+    config::require_memory(c.source, "run.t_end, run.output_interval", n_times * 32.0,
+                           fmt::format("the --json arrays t and yR of {} output times",
+                                       config::format_value(n_times)));
+  }
   std::optional<io::TransientFile> h5;
   if (opts.h5_output)
     h5.emplace(*opts.h5_output, "run", c.resolved_toml,

@@ -4,6 +4,8 @@
 // For every value v of KEY: the case with KEY = v, the steady problem
 //   0 = d/dy[S(y) gdot c (1 - c) - D dc/dy],  zero flux at the walls,  mean c = c0,
 // solved by Newton (as `segmix steady`), and E1 at the mid-height pressure for comparison.
+// A value whose solve fails stops the sweep: the rows before it are written with status
+// "failed: <key> = <value>: <why>" and the exit status is 3.
 
 #include <fmt/format.h>
 
@@ -13,6 +15,7 @@
 #include <sstream>
 
 #include "segmix/cli/common.hpp"
+#include "segmix/config/resources.hpp"
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/json_summary.hpp"
@@ -46,7 +49,8 @@ std::vector<double> parse_values(const SweepOptions& o) {
         v.push_back(std::stod(item, &used));
         if (used != item.size()) throw std::invalid_argument(item);
       } catch (const std::exception&) {
-        throw config::InputError("--values", o.values, fmt::format("\"{}\" is not a number", item));
+        throw config::InputError("--values", config::echo(o.values),
+                                 fmt::format("\"{}\" is not a number", config::echo(item)));
       }
     }
     return v;
@@ -56,9 +60,13 @@ std::vector<double> parse_values(const SweepOptions& o) {
   char c1 = 0, c2 = 0;
   std::stringstream ss(o.range);
   if (!(ss >> start >> c1 >> stop >> c2 >> count) || c1 != ':' || c2 != ':' || !ss.eof()) {
-    throw config::InputError("--range", o.range, "expected START:STOP:COUNT");
+    throw config::InputError("--range", config::echo(o.range), "expected START:STOP:COUNT");
   }
   if (count < 2) throw config::InputError("--range", o.range, "COUNT must be at least 2");
+  // Each value becomes a row of the table (its value, yR_f, E1, P/(rho_B g h): 32 bytes), and
+  // with --json 4 JSON numbers more (16 bytes each).
+  config::require_memory("--range", o.range, static_cast<double>(count) * (32.0 + 64.0),
+                         fmt::format("the table of {} values", count));
   if (o.log && !(start > 0 && stop > 0)) {
     throw config::InputError("--range", o.range, "--log needs START and STOP > 0");
   }
@@ -75,40 +83,49 @@ struct Row {
 
 int run_sweep(const SweepOptions& o) {
   if (o.key.find('.') == std::string::npos) {
-    throw config::InputError("--key", o.key, "expected SECTION.KEY");
+    throw config::InputError("--key", config::echo(o.key), "expected SECTION.KEY");
   }
   const auto values = parse_values(o);
   if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
   if (o.csv) io::check_output_path(*o.csv, "--csv");
-  // Validate every case before solving any, so bad input fails at once and writes nothing.
-  std::vector<config::Case> cases;
-  cases.reserve(values.size());
-  for (double v : values) {
+  auto case_for = [&](double v) {
     auto overrides = o.common.overrides;
     overrides.push_back(fmt::format("{}={}", o.key, config::format_value(v)));
-    cases.push_back(load_shared_case(o.common.case_path, overrides));
-  }
+    return load_shared_case(o.common.case_path, overrides);
+  };
+  // Validate every case before solving any (the steady solve's own checks included), so bad
+  // input fails at once and writes nothing. Only the first case is kept (its source and
+  // resolved case label the outputs); the others are read again when solved: a long sweep
+  // holds one case at a time.
+  const config::Case first = case_for(values.front());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    numerics::check_steady_case(i == 0 ? first : case_for(values[i]));
   std::vector<Row> rows;
-  rows.reserve(cases.size());
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    numerics::SteadyOutcome s;
+  rows.reserve(values.size());
+  // A value whose solve fails stops the sweep; the rows before it are results, written with
+  // status "failed: ..." (exit status 3).
+  std::optional<std::string> failure;
+  for (std::size_t i = 0; i < values.size() && !failure; ++i) {
+    const config::Case c = i == 0 ? first : case_for(values[i]);
     try {
-      s = numerics::solve_steady_case(cases[i]);
+      const numerics::SteadyOutcome s = numerics::solve_steady_case(c);
+      rows.push_back({values[i], s.yR, numerics::analytic_mean_pressure_yR(c),
+                      c.overburden() / c.lithostatic()});
     } catch (const config::InputError&) {
-      throw;  // inputs whose derived scales are not finite: bad input, not a failure
+      throw;  // checked for every value above
     } catch (const std::runtime_error& e) {
-      throw NumericalFailure(fmt::format("{} = {}: {}", o.key, values[i], e.what()));
+      failure = fmt::format("{} = {}: {}", o.key, config::format_value(values[i]), e.what());
     }
-    rows.push_back({values[i], s.yR, numerics::analytic_mean_pressure_yR(cases[i]),
-                    cases[i].overburden() / cases[i].lithostatic()});
   }
+  const std::string status = failure ? "failed: " + *failure : std::string("complete");
 
   if (o.csv) {
     io::AtomicOutput out(*o.csv);
     {
       std::ofstream f(out.temporary_path());
       f << "# " << io::provenance_line() << "\n# units: " << o.key
-        << " as the case key, the others 1 (dimensionless)\n";
+        << " as the case key, the others 1 (dimensionless)\n"
+        << (failure ? "# status: " + status + "\n" : "");
       f << o.key << ",yR_final,yR_final_analytic,overburden_lithostatic\n";
       for (const auto& r : rows) {
         f << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", r.value, r.yR_final,
@@ -127,13 +144,13 @@ int run_sweep(const SweepOptions& o) {
     io::AtomicOutput out(*o.common.h5_output);
     {
       io::H5Writer h5(out.temporary_path());
-      io::write_provenance(h5, "sweep", cases.front().resolved_toml);
+      io::write_provenance(h5, "sweep", first.resolved_toml);
       io::write_field(h5, "/sweep/values", column(&Row::value));
       io::write_field(h5, "/sweep/yR_final", column(&Row::yR_final));
       io::write_field(h5, "/sweep/yR_final_analytic", column(&Row::yR_final_analytic));
       io::write_field(h5, "/sweep/overburden_lithostatic", column(&Row::overburden_lithostatic));
       h5.attribute("/sweep/values", "key", o.key);
-      h5.attribute("/", "status", std::string("complete"));
+      h5.attribute("/", "status", status);
       io::write_scalars(h5, {});  // no summary numbers: the table is the result
     }
     out.publish();
@@ -145,16 +162,23 @@ int run_sweep(const SweepOptions& o) {
     j["yR_final"] = column(&Row::yR_final);
     j["yR_final_analytic"] = column(&Row::yR_final_analytic);
     j["overburden_lithostatic"] = column(&Row::overburden_lithostatic);
-    j["case"] = nlohmann::json::parse(cases.front().resolved_json);
+    j["case"] = nlohmann::json::parse(first.resolved_json);
     j["software"] = io::provenance_json();
+    j["status"] = failure ? "failed" : "complete";
     std::cout << j.dump() << '\n';
   } else {
-    fmt::print("segmix sweep: {} over {} values of {}\n", cases.front().source, rows.size(), o.key);
+    fmt::print("segmix sweep: {} over {} values of {}\n", first.source, rows.size(), o.key);
     fmt::print("  {:>14}  {:>10}  {:>10}  {:>14}\n", o.key, "yR_f", "E1(P_bar)", "P/(rho_B g h)");
     for (const auto& r : rows) {
       fmt::print("  {:14.6g}  {:10.6f}  {:10.6f}  {:14.6g}\n", r.value, r.yR_final,
                  r.yR_final_analytic, r.overburden_lithostatic);
     }
+  }
+  if (failure) {
+    throw NumericalFailure(
+        fmt::format("{}; the {} value{} before it {} kept{}", *failure, rows.size(),
+                    rows.size() == 1 ? "" : "s", rows.size() == 1 ? "is" : "are",
+                    o.common.h5_output ? " in " + o.common.h5_output->string() : ""));
   }
   return 0;
 }

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <iostream>
+#include <new>
 #include <string_view>
 #include <utility>
 
@@ -94,17 +95,39 @@ std::ostream& report() {
 }
 }  // namespace
 
+std::string one_line(std::string_view message) {
+  // A message is one line of stderr (a library's text may hold newlines), and bounded: the
+  // user's values in it are already cut (config::echo), this is the last guard.
+  constexpr std::size_t kMaxMessage = 2000;
+  std::string out;
+  for (const char ch : message.substr(0, kMaxMessage)) {
+    if (ch == '\n' || ch == '\r') {
+      if (!out.empty() && out.back() != ' ') out += "; ";
+    } else {
+      out += ch;
+    }
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+  if (message.size() > kMaxMessage) out += fmt::format("... ({} characters)", message.size());
+  return out;
+}
+
 int guarded(const std::function<int()>& body) {
   try {
     return body();
   } catch (const config::InputError& e) {
-    report() << "segmix: error: " << e.what() << '\n';
+    report() << "segmix: error: " << one_line(e.what()) << '\n';
     return config::kExitBadInput;
   } catch (const NumericalFailure& e) {
-    report() << "segmix: numerical failure: " << e.what() << '\n';
+    report() << "segmix: numerical failure: " << one_line(e.what()) << '\n';
     return kExitNumericalFailure;
+  } catch (const std::bad_alloc&) {
+    // The commands refuse runs beyond the machine's memory before they start
+    // (config/resources.hpp); reaching here means an estimate missed an allocation.
+    report() << "segmix: internal error: out of memory (std::bad_alloc)\n";
+    return kExitInternalError;
   } catch (const std::exception& e) {
-    report() << "segmix: internal error: " << e.what() << '\n';
+    report() << "segmix: internal error: " << one_line(e.what()) << '\n';
     return kExitInternalError;
   }
 }

@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
+#include <numbers>
 
+#include "segmix/config/resources.hpp"
 #include "segmix/io/dump_reader.hpp"
 
 namespace segmix::dem {
@@ -226,6 +229,61 @@ void validate_for_dem(const config::Case& c, const DemParams& d, config::CaseRea
                                      config::format_value(3.0 * cell)));
   if (c.flow.height < 2.0 * d_max)
     r.fail("flow.height", "must be at least two largest diameters for the DEM");
+  check_dem_size(c, d, r);
+}
+
+double expected_particles(const config::Case& c, const DemParams& d) {
+  // fill_box draws diameters d (1 + p u), u uniform in [-1, 1], until each species' volume is
+  // reached: the mean volume is (pi/6) d^3 (1 + p^2), exactly.
+  const auto& m = c.mixture;
+  const double poly = d.effective_polydispersity(m.kind);
+  const bool size_mix = m.kind == config::MixtureKind::Size;
+  const double d_sink = size_mix ? m.d_S : m.d, d_rise = size_mix ? m.d_L : m.d;
+  auto mean_volume = [&](double dia) {
+    return std::numbers::pi / 6.0 * dia * dia * dia * (1.0 + poly * poly);
+  };
+  const double v_total = m.phi * box_length(c) * box_width(c) * c.flow.height;
+  return (1.0 - c.initial.c0) * v_total / mean_volume(d_sink) +
+         c.initial.c0 * v_total / mean_volume(d_rise);
+}
+
+void check_dem_size(const config::Case& c, const DemParams& d, const config::CaseReader& r) {
+  const double n = expected_particles(c, d);
+  // The neighbour search and the fill index their cells (side >= d_max) in an int.
+  const auto& m = c.mixture;
+  const double d_max = (m.kind == config::MixtureKind::Size ? m.d_L : m.d) *
+                       (1.0 + d.effective_polydispersity(m.kind));
+  const double fill_height = c.flow.height * m.phi / d.fill_fraction;
+  const double grid_cells =
+      (box_length(c) / d_max) * (box_width(c) / d_max) * (fill_height / d_max);
+  if (!(grid_cells < static_cast<double>(std::numeric_limits<int>::max()))) {
+    r.fail("flow.length",
+           fmt::format("the box l x w x h = {} x {} x {} m holds {} cells of the largest diameter; "
+                       "the neighbour search counts at most 2^31 - 1",
+                       config::format_value(box_length(c)), config::format_value(box_width(c)),
+                       config::format_value(c.flow.height), fmt::format("{:.3g}", grid_cells)));
+  }
+  // The step counters are 64-bit integers, and a step index beyond 2^53 no longer names a
+  // distinct time t = k dt in double precision.
+  const double dt = d.law.collision_time / d.timestep_fraction;
+  const double steps = (c.run.t_end + d.settle_max_time) / dt;
+  if (!(steps <= 9007199254740992.0)) {
+    r.fail("run.t_end",
+           fmt::format("with dt = dem.collision_time / dem.timestep_fraction = {} s, settling "
+                       "and shearing would take {:.3g} time steps; at most 2^53 can be told apart",
+                       config::format_value(dt), steps));
+  }
+  // The time series: 8 numbers per sample, 4 per profile bin per output window (measurements).
+  const double samples = c.run.t_end / d.sample_interval + 1.0;
+  const double bin = d.bin_width > 0.0 ? d.bin_width : 0.5 * m.d_bar();
+  const double bins = std::ceil(1.15 * c.flow.height / bin);
+  const double windows = c.run.t_end / std::max(c.run.output_interval, d.sample_interval) + 1.0;
+  const double series = 8.0 * (8.0 * samples + 4.0 * bins * windows);
+  const double bytes = kBytesPerParticle * n + series;
+  config::require_memory(
+      r.source(), series > kBytesPerParticle * n ? "run.t_end" : "flow.length, flow.width", bytes,
+      fmt::format("{:.3g} particles and {} samples of the shear cell", n,
+                  config::format_value(std::ceil(samples))));
 }
 
 }  // namespace segmix::dem

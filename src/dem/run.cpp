@@ -8,6 +8,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <optional>
 
 #include "segmix/io/atomic_output.hpp"
 
@@ -115,6 +116,16 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
   outcome.info.resolved_case = opts.resolved_case;
   outcome.info.resolved_dem = opts.resolved_dem;
 
+  // The last checkpoint this run can be continued from (the restart file until a new one is
+  // written), for the message of a failure.
+  std::optional<std::filesystem::path> last_checkpoint = opts.restart;
+  std::int64_t last_checkpoint_step = e.steps();
+  auto checkpoint = [&] {
+    write_checkpoint(*opts.checkpoint, cell, origin);
+    last_checkpoint = opts.checkpoint;
+    last_checkpoint_step = e.steps();
+  };
+
   SignalGuard guard;
   double shear_wall = 0.0;
   std::int64_t shear_steps_here = 0;
@@ -160,8 +171,7 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
           m = std::min(m, snap_every - (e.steps() - cell.shear_start_step()) % snap_every);
         k += cell.advance(m);
         publish_window();
-        if (e.steps() % ckpt_every == 0 && opts.checkpoint)
-          write_checkpoint(*opts.checkpoint, cell, origin);
+        if (e.steps() % ckpt_every == 0 && opts.checkpoint) checkpoint();
         if (snapshots && (e.steps() - cell.shear_start_step()) % snap_every == 0) snapshot();
         if (g_signal) break;
         if (was_settling && cell.phase() != Phase::Settling) {
@@ -196,7 +206,15 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
     outcome.info.status = std::string("failed: ") + err.what();
     outcome.info.wall_s = seconds_since(t_start);
     if (opts.output) publish_results(*opts.output, cell, outcome.info);
-    throw;
+    // Name a checkpoint only if one exists: a run that fails before its first checkpoint has
+    // none to continue from.
+    throw InstabilityError(last_checkpoint
+                               ? fmt::format("{} (last valid checkpoint: {}, step {})", err.what(),
+                                             last_checkpoint->string(), last_checkpoint_step)
+                               : fmt::format("{} ({})", err.what(),
+                                             opts.checkpoint
+                                                 ? "before the first checkpoint: none was written"
+                                                 : "no checkpoint file configured"));
   }
   if (opts.progress && tty) std::fprintf(stderr, "\r\033[K");
   outcome.info.wall_s = seconds_since(t_start);
@@ -207,7 +225,7 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
   if (g_signal) {
     outcome.signal = static_cast<int>(g_signal);
     if (opts.checkpoint) {
-      write_checkpoint(*opts.checkpoint, cell, origin);
+      checkpoint();
       std::fprintf(stderr,
                    "segmix dem: signal %d: checkpoint written to %s at step %lld; "
                    "continue with --restart\n",
@@ -224,7 +242,7 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
     if (opts.output && published_windows > 0) publish_results(*opts.output, cell, outcome.info);
     return outcome;
   }
-  if (opts.checkpoint) write_checkpoint(*opts.checkpoint, cell, origin);
+  if (opts.checkpoint) checkpoint();
   write_collection();
   outcome.summary = cell.summary();
   if (opts.output) publish_results(*opts.output, cell, outcome.info);

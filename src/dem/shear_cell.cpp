@@ -9,6 +9,9 @@
 #include <random>
 #include <sstream>
 
+#include <fmt/format.h>
+
+#include "segmix/config/input_error.hpp"
 #include "segmix/io/hdf5_group.hpp"
 
 namespace segmix::dem {
@@ -92,6 +95,9 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
   };
   generate(d_sink, rho_sink, 0, (1.0 - c0) * v_total);
   generate(d_rise, rho_rise, 1, c0 * v_total);
+  // A validated case (validate_for_dem: a box of 3 x 3 x 2 largest diameters at least, phi >=
+  // 0.5) holds particles: one that reaches here empty was not validated.
+  if (spec.empty()) throw std::logic_error("dem: fill_box: the case gives no particles");
 
   // Insertion order: by region (arrangement), largest first inside a region.
   const auto kind = c.initial.kind;
@@ -170,7 +176,13 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
     fill_height = H;
     return p;
   }
-  throw std::runtime_error("dem: random insertion failed; lower dem.fill_fraction");
+  // Bad input, not a numerical failure: at this fill fraction the particles do not fit.
+  throw config::InputError(
+      c.source, "dem.fill_fraction",
+      fmt::format("= {}: the random insertion of {} particles failed up to a fill height of {} m "
+                  "(12 attempts); lower it",
+                  config::format_value(d.fill_fraction), spec.size(),
+                  config::format_value(H / 1.15)));
 }
 
 ShearCell::ShearCell(const config::Case& c, const DemParams& d)

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "segmix/config/input_error.hpp"
+#include "segmix/config/resources.hpp"
 #include "segmix/io/hdf5_writer.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
 
@@ -52,6 +53,8 @@ void check_cell_values(const Case2D& c, const char* name, const std::vector<doub
 
 // CSV: ny rows (bottom row j = 0 first) of nx comma-separated u values; '#' lines are comments.
 std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(c.velocity.file, ec)) bad_file(c, "is a directory, not a file");
   std::ifstream in(c.velocity.file);
   if (!in) bad_file(c, "cannot be opened");
   std::vector<double> u;
@@ -59,6 +62,11 @@ std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
   long rows = 0;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
+    // Stop at the first row beyond the grid: a huge file is not read into memory whole.
+    if (rows == g.ny) {
+      bad_file(c,
+               fmt::format("has more than {} rows, the grid has numerics.cells = {}", g.ny, g.ny));
+    }
     std::stringstream ss(line);
     std::string cell;
     long cols = 0;
@@ -72,7 +80,7 @@ std::vector<double> read_csv_cells(const Case2D& c, const Grid2D& g) {
         used = 0;
       }
       if (used == 0 || cell.find_first_not_of(" \t\r", used) != std::string::npos)
-        bad_file(c, fmt::format("row {}: '{}' is not a number", rows + 1, cell));
+        bad_file(c, fmt::format("row {}: '{}' is not a number", rows + 1, config::echo(cell)));
       ++cols;
     }
     if (cols != g.nx) {
@@ -162,6 +170,41 @@ double initial_cell_value(const Case2D& c, const Grid2D& g, long i, long j) {
   throw std::logic_error("initial.kind not available in 2D");
 }
 
+void check_run_size_2d(const Case2D& c, int ranks) {
+  // In double: numerics.cells_x * numerics.cells may overflow a long.
+  const double cells =
+      static_cast<double>(c.numerics_2d.cells_x) * static_cast<double>(c.numerics.cells);
+  // This PETSc counts the grid's cells in 32-bit PetscInt (no 64-bit indices).
+  const double max_cells = static_cast<double>(std::numeric_limits<PetscInt>::max());
+  if (cells > max_cells) {
+    throw config::InputError(
+        c.source, "numerics.cells_x, numerics.cells",
+        fmt::format("the grid {} x {} has {} cells; PETSc's indices (PetscInt) count at most {}",
+                    c.numerics_2d.cells_x, c.numerics.cells, config::format_value(cells),
+                    config::format_value(max_cells)));
+  }
+  // Doubles per cell (counted from the code, a lower bound, config/resources.hpp): the initial
+  // and the integrator's state, its ghosted local copy and the face velocities (5); CVODE's
+  // vectors y, ewt, acor, tempv, ftemp (5) and BDF history zn[0..max_order]; SPGMR's Krylov
+  // basis (krylov_dim + 1) and its two work vectors; the preconditioner's 5-point matrix
+  // (5 values and 5 column indices a row: 7.5 doubles); on rank 0 the gathered field and the
+  // final field (2, not divided among the ranks).
+  const auto& s = c.solver;
+  const double distributed = 5.0 + 5.0 + (s.max_order + 1.0) + (s.krylov_dim + 1.0) + 2.0 +
+                             (s.precondition ? 7.5 : 0.0) +
+                             (c.velocity.kind == VelocityKind::File ? 2.0 : 0.0);
+  const double rows = static_cast<double>(config::output_times(c));
+  const double bytes =
+      8.0 * cells * (distributed / std::max(1, ranks) + 2.0) + 24.0 * rows;  // t, yR, mass a row
+  config::require_memory(
+      c.source,
+      24.0 * rows > 8.0 * cells * distributed ? "run.t_end, run.output_interval"
+                                              : "numerics.cells_x, numerics.cells",
+      bytes,
+      fmt::format("a {} x {} grid ({} rank{}) and {} output times", c.numerics_2d.cells_x,
+                  c.numerics.cells, ranks, ranks == 1 ? "" : "s", config::format_value(rows)));
+}
+
 CvodePetscOptions cvode_options_of(const Case2D& c) {
   return {c.numerics.rtol, c.numerics.atol, c.numerics.max_steps, c.solver};
 }
@@ -204,6 +247,9 @@ FieldSummary summarize_field(const Grid2D& grid, std::span<const double> c) {
 Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
                                     const FieldObserver2D& observer) {
   ensure_petsc();
+  int ranks = 1;
+  MPI_Comm_size(comm, &ranks);
+  check_run_size_2d(c, ranks);
   const Grid2D grid = grid_of(c);
   const FaceVelocity velocity = velocity_of(c, grid);
   DistributedGrid dg(comm, grid, Transport2D::kStencilWidth);
@@ -236,14 +282,15 @@ Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
       if (dg.rank() == 0) observer(t, field, out.yR.back(), mass);
     }
   };
-  record(0.0, c0.get());
-
+  // The integrator first: its KSP reads the PETSc options (-ksp_type bogus is bad input), and
+  // a refused option must leave no output file behind, so the t = 0 row is recorded after it.
   MPI_Barrier(comm);
   const double t_start = MPI_Wtime();
   CvodePetsc integrator(op, dg, c0.get(), 0.0, cvode_options_of(c));
+  record(0.0, c0.get());
   const double dt = c.run.output_interval, t_end = c.run.t_end;
-  const auto n_out = static_cast<long>(std::ceil(t_end / dt - 1e-9));
-  for (long k = 1; k <= n_out; ++k) {
+  const std::int64_t n_out = config::output_times(c) - 1;
+  for (std::int64_t k = 1; k <= n_out; ++k) {
     const double tout = std::min(t_end, static_cast<double>(k) * dt);
     try {
       integrator.advance_to(tout);

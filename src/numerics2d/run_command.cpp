@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "segmix/config/resources.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/io/xdmf.hpp"
 #include "segmix/numerics2d/continuum_2d.hpp"
@@ -12,11 +13,47 @@
 
 namespace segmix::numerics2d {
 
+namespace {
+
+// The HDF5 file grows by a row per output time: t, yR, mass, the profile's time and its cells.
+// Rank 0 writes it, so rank 0 checks its file system; every rank learns the verdict (a refusal
+// on one rank alone would leave the others waiting in the first collective call).
+void check_output_size(const Case2D& c, const Run2DCommand& cmd, MPI_Comm comm) {
+  if (!cmd.h5_output) return;
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  std::string refusal;
+  if (rank == 0) {
+    const double rows = static_cast<double>(config::output_times(c));
+    const double cells =
+        static_cast<double>(c.numerics_2d.cells_x) * static_cast<double>(c.numerics.cells);
+    try {
+      config::require_disk(c.source, "run.t_end, run.output_interval", *cmd.h5_output,
+                           rows * 8.0 * (cells + 4.0),
+                           fmt::format("{} output times of {} cells", config::format_value(rows),
+                                       config::format_value(cells)));
+    } catch (const config::InputError& e) {
+      refusal = e.reason();
+    }
+  }
+  int length = static_cast<int>(refusal.size());
+  MPI_Bcast(&length, 1, MPI_INT, 0, comm);
+  refusal.resize(static_cast<std::size_t>(length));
+  MPI_Bcast(refusal.data(), length, MPI_CHAR, 0, comm);
+  if (length > 0) throw config::InputError(c.source, "run.t_end, run.output_interval", refusal);
+}
+
+}  // namespace
+
 std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& cmd) {
   ensure_petsc(cmd.petsc_options);
   MPI_Comm comm = PETSC_COMM_WORLD;
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
+  int ranks = 1;
+  MPI_Comm_size(comm, &ranks);
+  check_run_size_2d(c, ranks);  // before any file is created
+  check_output_size(c, cmd, comm);
   const Grid2D grid = grid_of(c);
   std::optional<Transient2DFiles> files;
   if (cmd.h5_output && rank == 0) files.emplace(*cmd.h5_output, c, grid);

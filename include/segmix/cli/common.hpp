@@ -65,6 +65,9 @@ CommandLine split_command_line(int argc, const char* const* argv);
 /// none).
 std::string subcommand_of(const CommandLine& line);
 
+/// `message` as one bounded line: newlines become "; ", beyond 2000 characters it is cut.
+std::string one_line(std::string_view message);
+
 /// Run `body`, mapping exceptions to the exit statuses above with one message on stderr.
 int guarded(const std::function<int()>& body);
 

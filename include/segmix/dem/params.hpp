@@ -81,9 +81,22 @@ struct DemCase {
 DemCase load_dem_case(std::string_view text, std::string source,
                       std::span<const std::string> overrides);
 
-/// Check the shared keys the DEM needs (P > 0, initial.kind not "profile", box large enough);
-/// throws InputError through `reader.fail`.
+/// Check the shared keys the DEM needs (P > 0, initial.kind not "profile", box large enough, a
+/// size the machine holds); throws InputError through `reader.fail`.
 void validate_for_dem(const config::Case& c, const DemParams& d, config::CaseReader& reader);
+
+/// Memory the engine holds per particle, a lower bound: docs/dem.md measures 1,069 B on the
+/// standard cell (particle state 216 B, the half neighbour list with springs and pair forces,
+/// the previous list, the rebuild's buffer) and 860 B before the pair forces were stored.
+inline constexpr double kBytesPerParticle = 860.0;
+
+/// Particles the fill of this case inserts (their expected count: the bed volume phi l w h over
+/// each species' mean particle volume).
+double expected_particles(const config::Case& c, const DemParams& d);
+
+/// Refuse (through `reader.fail`) a cell whose particles and time series exceed the machine's
+/// memory (config/resources.hpp), or whose neighbour grid an int cannot index.
+void check_dem_size(const config::Case& c, const DemParams& d, const config::CaseReader& reader);
 
 /// l and w of the periodic box (flow.length / flow.width, default 0.035 m).
 inline constexpr double kDefaultBoxSide = 0.035;

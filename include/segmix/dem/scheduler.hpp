@@ -25,9 +25,17 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 namespace segmix::dem {
+
+/// Raised when the operating system refuses to start the requested threads (a process limit,
+/// ulimit -u, or no memory for their stacks); the threads already started are joined first.
+class ThreadStartError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// 128-bit integer of the exact (fixed-point) sums the passes return (GCC/Clang extension).
 __extension__ typedef __int128 ExactSum;

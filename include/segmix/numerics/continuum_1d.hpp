@@ -36,13 +36,17 @@ struct SteadyOutcome {
   int newton_iterations = 0;
   double residual = 0.0;
 };
-/// Steady profile by Newton (steady_newton.hpp). Throws std::runtime_error if it fails.
+/// The checks solve_steady_case makes before solving (InputError): initial.kind is not a
+/// profile, the derived scales are finite and positive, the arrays fit the machine's memory.
+void check_steady_case(const config::Case& c);
+/// Steady profile by Newton (steady_newton.hpp). Throws std::runtime_error if it fails, and
+/// InputError when its arrays exceed the machine's memory (config/resources.hpp).
 SteadyOutcome solve_steady_case(const config::Case& c);
 
 struct TransientOutcome {
   Grid1D grid;
   std::vector<double> times;           // s, output times (t = 0 first)
-  std::vector<std::vector<double>> c;  // profiles at `times`
+  std::vector<std::vector<double>> c;  // profiles at `times`; empty with an observer
   std::vector<double> yR;              // yR at `times`
   double mass_drift = 0.0;             // max |M(t) - M(0)| / M(0)
   std::optional<double> t_steady;      // s, see steady_time()
@@ -50,11 +54,13 @@ struct TransientOutcome {
   std::optional<std::string> failure;  // set when CVODE failed; the data up to then is kept
 };
 
-/// Called after each output time with (t, c); lets the CLI stream rows to disk as they come.
+/// Called after each output time with (t, c); lets the CLI stream rows to disk as they come
+/// (the profiles are then not kept in TransientOutcome::c).
 using OutputObserver = std::function<void(double, std::span<const double>)>;
 
 /// Integrate from the case's initial condition to run.t_end, reporting every
-/// run.output_interval. A CVODE failure is returned in `failure`, not thrown.
+/// run.output_interval. A CVODE failure is returned in `failure`, not thrown. A run whose
+/// arrays exceed the machine's memory is refused first (InputError, config/resources.hpp).
 TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer = {});
 /// The same from the given initial cell values (one per cell of grid_of(c)), e.g. a profile
 /// measured in a DEM run; [initial] is not read.

@@ -32,6 +32,9 @@ Transport2DParams transport_params_of(const Case2D& c);
 FaceVelocity velocity_of(const Case2D& c, const Grid2D& grid);
 /// Cell average of the initial condition over cell (i, j) (so the discrete mass is exact).
 double initial_cell_value(const Case2D& c, const Grid2D& grid, long i, long j);
+/// Refuse (InputError) a grid PETSc cannot index, or a run whose arrays on `ranks` ranks exceed
+/// the machine's memory (config/resources.hpp). run_transient_2d calls it first.
+void check_run_size_2d(const Case2D& c, int ranks);
 /// Tolerances ([numerics]) and integrator switches ([solver]) of the case.
 CvodePetscOptions cvode_options_of(const Case2D& c);
 

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <string>
+#include <system_error>
 
 namespace segmix::dem::detail {
 
@@ -27,7 +29,19 @@ std::chrono::microseconds spin_time() {
 }  // namespace
 
 Team::Team(int threads) : size_(threads < 1 ? 1 : threads), spin_(spin_time()) {
-  for (int t = 1; t < size_; ++t) threads_.emplace_back([this, t] { worker(t); });
+  try {
+    for (int t = 1; t < size_; ++t) threads_.emplace_back([this, t] { worker(t); });
+  } catch (const std::system_error& e) {
+    // A joinable std::thread destroyed during unwinding would call std::terminate: stop and
+    // join the members started so far, then report how many the system allowed.
+    const std::size_t started = threads_.size() + 1;  // the calling thread is member 0
+    stop_.store(true, std::memory_order_release);
+    start_gen_.fetch_add(1, std::memory_order_acq_rel);
+    start_gen_.notify_all();
+    for (auto& th : threads_) th.join();
+    throw ThreadStartError("cannot start " + std::to_string(size_) + " threads: the system " +
+                           "refused thread " + std::to_string(started + 1) + " (" + e.what() + ")");
+  }
 }
 
 Team::~Team() {
