@@ -15,7 +15,8 @@ target_link_libraries(segmix_unit_tests PRIVATE segmix_core GTest::gtest_main se
 gtest_discover_tests(segmix_unit_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 
 # End-to-end tests of the segmix executable: bad input, output files, shipped cases.
-add_executable(segmix_cli_tests cli/test_cli.cpp cli/test_cases.cpp cli/test_outputs.cpp)
+add_executable(segmix_cli_tests cli/test_cli.cpp cli/test_cases.cpp cli/test_outputs.cpp
+  cli/test_hardening.cpp)
 target_link_libraries(segmix_cli_tests PRIVATE segmix_core GTest::gtest_main segmix_warnings)
 target_compile_definitions(segmix_cli_tests PRIVATE
   SEGMIX_EXE="$<TARGET_FILE:segmix>" SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -42,6 +43,9 @@ add_subdirectory(compare)
 
 # Real clients (pvpython, h5py) open the outputs (labels "paraview" and "live").
 add_subdirectory(paraview)
+
+# Generated adversarial inputs: no crash, no hang, no exit 0 on nonsense (label "adversarial").
+add_subdirectory(adversarial)
 
 # The installed tree and the man pages (label "packaging").
 add_subdirectory(packaging)
