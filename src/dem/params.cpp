@@ -281,7 +281,9 @@ void check_dem_size(const config::Case& c, const DemParams& d, const config::Cas
   const double series = 8.0 * (8.0 * samples + 4.0 * bins * windows);
   const double bytes = kBytesPerParticle * n + series;
   config::require_memory(
-      r.source(), series > kBytesPerParticle * n ? "run.t_end" : "flow.length, flow.width", bytes,
+      r.source(),
+      series > kBytesPerParticle * n ? "run.t_end, dem.sample_interval" : "flow.length, flow.width",
+      bytes,
       fmt::format("{:.3g} particles and {} samples of the shear cell", n,
                   config::format_value(std::ceil(samples))));
 }

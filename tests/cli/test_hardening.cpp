@@ -118,9 +118,13 @@ TEST(CliResourceLimits, RunsBeyondTheMachineAreRefusedUpFront) {
        dflt + "flow.length (from --set): the box l x w x h = 1000 x 1000 x 0.025 m holds "
               "5.87e+11 cells of the largest diameter; the neighbour search counts at most "
               "2^31 - 1\n"},
+      {"dem --dry-run --set dem.sample_interval=1e-12",
+       dflt + "run.t_end, dem.sample_interval: the run would need 3.2 PB of memory for 2.44e+03 "
+              "particles and 50000000000001 samples of the shear cell"},
       {"dem --dry-run --set run.t_end=1e12",
-       dflt + "run.t_end: the run would need 7.68 PB of memory for 2.44e+03 particles and "
-              "100000000000001 samples of the shear cell"},
+       dflt + "run.t_end (from --set): with dt = dem.collision_time / dem.timestep_fraction = "
+              "3.125e-06 s, settling and shearing would take 3.2e+17 time steps; at most 2^53 "
+              "can be told apart\n"},
       // More threads than dem.threads allows: the same bounds.
       {"dem --dry-run --threads 100000",
        "segmix: error: --threads: = 100000 must lie in [0, 1024] (as dem.threads; 0 = all "

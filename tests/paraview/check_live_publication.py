@@ -94,8 +94,9 @@ def check_continuum(path, interval, seen, c0):
         check_xdmf_rows(path, t)
 
 
-# 1D: a fully segregated start (mean c = 1/2), output every 0.01 s up to a far end time.
-seen = start_and_kill(["run", "--set", "initial.kind=rising_bottom", "--set", "run.t_end=1e6",
+# 1D: a fully segregated start (mean c = 1/2), output every 0.01 s up to a far end time (1e5
+# output times, 0.3 GB of file: a run whose file would outgrow the disk is refused up front).
+seen = start_and_kill(["run", "--set", "initial.kind=rising_bottom", "--set", "run.t_end=1e3",
                        "--set", "run.output_interval=0.01", "--set", "numerics.cells=400",
                        "-o", "live1d.h5"], "live1d.h5", "/profiles/t", 5)
 check_continuum("live1d.h5", 0.01, seen, 0.5)
@@ -103,7 +104,7 @@ check_continuum("live1d.h5", 0.01, seen, 0.5)
 # 2D: the shipped lateral_half case at a coarse resolution.
 seen = start_and_kill(["run", os.path.join(source, "cases", "2d", "lateral_half.toml"),
                        "--set", "numerics.cells=8", "--set", "numerics.cells_x=12",
-                       "--set", "run.t_end=1e6", "--set", "run.output_interval=0.05",
+                       "--set", "run.t_end=1e4", "--set", "run.output_interval=0.05",
                        "-o", "live2d.h5"], "live2d.h5", "/profiles/t", 3)
 with h5py.File("live2d.h5", "r") as f:
     c0 = float(f["/profiles/c"][0].mean())
