@@ -11,6 +11,8 @@ add_library(segmix_core
   config/case.cpp
   config/resources.cpp
   io/atomic_output.cpp
+  io/output_guard.cpp
+  io/interrupt.cpp
   io/hdf5_writer.cpp
   io/hdf5_group.cpp
   io/profile_csv.cpp

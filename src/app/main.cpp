@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "segmix/cli/common.hpp"
+#include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/schema.hpp"
 
 // An exception escaping here comes from building the option tables (a programming error, not
@@ -15,6 +16,7 @@
 // its message is the right end.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 int main(int argc, char** argv) {
+  segmix::io::prepare_hdf5();  // before any other HDF5 call (hdf5_writer.hpp says why)
   CLI::App app{
       "segmix: predicts whether a bidisperse granular bed segregates or mixes under shear and "
       "confining pressure (continuum segregation-diffusion model and DEM)",

@@ -22,6 +22,7 @@
 #include "segmix/compare/source_record.hpp"
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/interrupt.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/io/schema.hpp"
 
@@ -109,6 +110,7 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
                            {"phi", r.phi},
                            {"rho_B", r.rho_B},
                            {"overburden", r.overburden}});
+    h5.close();
   }
   out.publish();
 }
@@ -192,7 +194,23 @@ std::filesystem::path plot_script() {
 
 int run_compare(const CompareCliOptions& o) {
   const config::Case c = load_case(o.common);
-  if (o.plot) io::check_output_path(*o.plot, "--plot");
+  // Every output checked and locked before the DEM files are read (io/output_guard.hpp).
+  io::OutputGuard guard;
+  declare_inputs(guard, o.common.case_path, c);
+  for (const auto& group : o.dem)
+    for (const auto& p : compare::dem_run_inputs(group)) guard.input(p, "a --dem run");
+  if (o.common.h5_output) guard.data_output(*o.common.h5_output, "-o");
+  const auto plot_h5 =
+      o.plot ? std::optional(std::filesystem::path(o.plot->string() + ".tmp.h5")) : std::nullopt;
+  if (o.plot) {
+    guard.output(*o.plot, "--plot");
+    if (!o.common.h5_output)
+      guard.output(*plot_h5, "--plot", "the temporary HDF5 file of --plot", false);
+  }
+  guard.check_and_lock(is_first_rank());
+  // One computation without a safe point inside: a signal waits for it, the outputs are
+  // written, and the exit status says the run was asked to stop (docs/output-safety.md).
+  const io::StopSignals stop;
   compare::CompareOptions options;
   if (o.window) options.window = parse_window(*o.window);
   std::vector<compare::DemRecord> runs;
@@ -210,8 +228,7 @@ int run_compare(const CompareCliOptions& o) {
   if (o.common.h5_output) write_h5(*o.common.h5_output, c, r);
   if (o.plot) {
     // Draw from the -o file, or from a temporary one beside the plot.
-    const auto h5 = o.common.h5_output ? *o.common.h5_output
-                                       : std::filesystem::path(o.plot->string() + ".tmp.h5");
+    const auto h5 = o.common.h5_output ? *o.common.h5_output : *plot_h5;
     if (!o.common.h5_output) write_h5(h5, c, r);
     const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' '{}'", plot_script().string(),
                                         h5.string(), o.plot->string());
@@ -223,7 +240,8 @@ int run_compare(const CompareCliOptions& o) {
     std::cout << to_json(c, r).dump() << '\n';
   else
     print_summary(c, r);
-  return 0;
+  const int sig = io::StopSignals::requested();
+  return sig ? io::StopSignals::exit_status(sig) : 0;
 }
 
 }  // namespace

@@ -6,7 +6,9 @@
 // The case is parsed once (dem::load_dem_case): the shared sections as for the continuum solver
 // and the [dem] section from the same reader; a key of neither is an error.
 // Exit statuses as for every subcommand (common.hpp); an interrupted run (SIGINT/SIGTERM) exits
-// with 128 + signal after writing its checkpoint.
+// with 128 + signal after writing its checkpoint. Every output (-o and its XDMF, the checkpoint,
+// the snapshot collection) is checked and locked before the box is filled (io/output_guard.hpp);
+// a restart may change only the keys of dem/restart.hpp (docs/output-safety.md).
 #include <fmt/format.h>
 
 #include <array>
@@ -20,8 +22,11 @@
 #include "segmix/cli/common.hpp"
 #include "segmix/config/case.hpp"
 #include "segmix/dem/params.hpp"
+#include "segmix/dem/restart.hpp"
 #include "segmix/dem/run.hpp"
 #include "segmix/io/atomic_output.hpp"
+#include "segmix/io/interrupt.hpp"
+#include "segmix/io/output_guard.hpp"
 #include "segmix/io/schema.hpp"
 
 namespace segmix::cli {
@@ -79,6 +84,11 @@ int run_dem(const DemOptions& o) {
     origin = case_origin(o.common);
   }
   DemCase dc = parse_dem_case(origin);
+  if (o.restart) {
+    // The checkpoint's own case against the one with this run's --set (dem/restart.hpp).
+    const DemCase saved = parse_dem_case(dem::read_checkpoint_origin(*o.restart));
+    dem::check_restart_case(saved.resolved_case, dc.resolved_case, "--restart");
+  }
   const config::Case& c = dc.c;
   dem::DemParams& d = dc.d;
   // --threads overrides dem.threads: the bounds of its table entry.
@@ -89,7 +99,40 @@ int run_dem(const DemOptions& o) {
                     b.hi));
   }
   if (o.threads > 0) d.threads = o.threads;
-  if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
+
+  dem::RunOptions ro;
+  io::OutputGuard guard;
+  if (o.common.case_path) guard.input(*o.common.case_path, "the case file");
+  if (o.common.h5_output) ro.output = guard.result_output(*o.common.h5_output, "-o");
+  ro.restart = o.restart;
+  if (o.checkpoint)
+    ro.checkpoint = o.checkpoint;
+  else if (!d.checkpoint.empty())
+    ro.checkpoint = std::filesystem::path(d.checkpoint);
+  else if (o.restart)
+    ro.checkpoint = o.restart;
+  else if (ro.output)
+    ro.checkpoint = std::filesystem::path(ro.output->string() + ".ckpt");
+  // A restart may go on writing the checkpoint it continues (read whole before the run); any
+  // other output may not replace it.
+  if (o.restart && !(ro.checkpoint && io::same_file(*ro.checkpoint, *o.restart)))
+    guard.input(*o.restart, "the --restart checkpoint");
+  if (ro.checkpoint) guard.output(*ro.checkpoint, "--checkpoint");
+  if (d.snapshot_interval > 0.0) {
+    if (!d.snapshot_prefix.empty())
+      ro.snapshot_prefix = d.snapshot_prefix;
+    else if (ro.output)
+      ro.snapshot_prefix = (ro.output->parent_path() / ro.output->stem()).string() + "_snap";
+    else
+      ro.snapshot_prefix = "segmix_dem_snap";
+    // The collection is locked; the numbered files are checked by their first names.
+    guard.output(ro.snapshot_prefix + ".pvd", "dem.snapshot_prefix");
+    guard.output(dem::snapshot_name(ro.snapshot_prefix, "", 0), "dem.snapshot_prefix", "", false);
+    guard.output(dem::snapshot_name(ro.snapshot_prefix, "-walls", 0), "dem.snapshot_prefix", "",
+                 false);
+  }
+  // A dry run writes nothing: its outputs are checked, not locked.
+  guard.check_and_lock(!o.dry_run);
 
   if (o.dry_run) {
     // Validate and fill the box only: the particle count and the run's size, no time step.
@@ -114,27 +157,8 @@ int run_dem(const DemOptions& o) {
     return 0;
   }
 
-  dem::RunOptions ro;
-  ro.output = o.common.h5_output;
-  ro.restart = o.restart;
-  if (o.checkpoint)
-    ro.checkpoint = o.checkpoint;
-  else if (!d.checkpoint.empty())
-    ro.checkpoint = std::filesystem::path(d.checkpoint);
-  else if (o.restart)
-    ro.checkpoint = o.restart;
-  else if (o.common.h5_output)
-    ro.checkpoint = std::filesystem::path(o.common.h5_output->string() + ".ckpt");
-  if (ro.checkpoint) io::check_output_path(*ro.checkpoint, "--checkpoint");
-  if (d.snapshot_interval > 0.0) {
-    if (!d.snapshot_prefix.empty())
-      ro.snapshot_prefix = d.snapshot_prefix;
-    else if (o.common.h5_output)
-      ro.snapshot_prefix =
-          (o.common.h5_output->parent_path() / o.common.h5_output->stem()).string() + "_snap";
-    else
-      ro.snapshot_prefix = "segmix_dem_snap";
-  }
+  // Installed before the fill, so a signal during it stops the run at its first block.
+  const io::StopSignals stop;
   ro.progress = !o.quiet;
   ro.resolved_case = dc.resolved_case;
   ro.resolved_dem = dc.resolved_dem;

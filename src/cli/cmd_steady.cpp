@@ -12,6 +12,7 @@
 #include "segmix/cli/common.hpp"
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/interrupt.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/io/profile_csv.hpp"
 #include "segmix/io/schema.hpp"
@@ -47,6 +48,7 @@ void write_steady_h5(const std::filesystem::path& path, const config::Case& c,
                            {"mean_c", c.initial.c0},
                            {"lithostatic", c.lithostatic()},
                            {"overburden", c.overburden()}});
+    h5.close();
   }
   out.publish();
   const std::vector<std::string> timed{"/profiles/c"};
@@ -90,7 +92,16 @@ int run_steady(const SteadyOptions& opts) {
     throw config::InputError(c.source, "numerics.dimension",
                              "segmix steady solves the 1D (depth-wise) problem; set it to 1");
   }
-  if (opts.csv) io::check_output_path(*opts.csv, "--csv");
+  // Every output checked and locked before the solve (io/output_guard.hpp).
+  io::OutputGuard guard;
+  declare_inputs(guard, opts.common.case_path, c);
+  std::optional<std::filesystem::path> h5_path;
+  if (opts.common.h5_output) h5_path = guard.result_output(*opts.common.h5_output, "-o");
+  if (opts.csv) guard.output(*opts.csv, "--csv");
+  guard.check_and_lock(is_first_rank());
+  // One computation without a safe point inside: a signal waits for it, the outputs are
+  // written, and the exit status says the run was asked to stop (docs/output-safety.md).
+  const io::StopSignals stop;
   numerics::SteadyOutcome s;
   try {
     s = numerics::solve_steady_case(c);
@@ -100,7 +111,7 @@ int run_steady(const SteadyOptions& opts) {
     throw NumericalFailure(e.what());
   }
   const double yR_analytic = numerics::analytic_mean_pressure_yR(c);
-  if (opts.common.h5_output) write_steady_h5(*opts.common.h5_output, c, s, yR_analytic);
+  if (h5_path) write_steady_h5(*h5_path, c, s, yR_analytic);
   if (opts.csv) io::write_profile_csv(*opts.csv, s.grid.centers(), s.c);
   if (opts.common.json) {
     auto j = io::case_summary(c);
@@ -114,7 +125,8 @@ int run_steady(const SteadyOptions& opts) {
   } else {
     print_summary(c, s, yR_analytic);
   }
-  return 0;
+  const int sig = io::StopSignals::requested();
+  return sig ? io::StopSignals::exit_status(sig) : 0;
 }
 
 }  // namespace

@@ -5,12 +5,14 @@
 //   0 = d/dy[S(y) gdot c (1 - c) - D dc/dy],  zero flux at the walls,  mean c = c0,
 // solved by Newton (as `segmix steady`), and E1 at the mid-height pressure for comparison.
 // A value whose solve fails stops the sweep: the rows before it are written with status
-// "failed: <key> = <value>: <why>" and the exit status is 3.
+// "failed: <key> = <value>: <why>" and the exit status is 3. SIGINT/SIGTERM stop the sweep after
+// the value being solved: the rows so far are written (status "interrupted by signal N") and the
+// exit status is 128 + the signal.
 
 #include <fmt/format.h>
 
 #include <cmath>
-#include <fstream>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
@@ -18,6 +20,7 @@
 #include "segmix/config/resources.hpp"
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/hdf5_writer.hpp"
+#include "segmix/io/interrupt.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/io/schema.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
@@ -86,8 +89,6 @@ int run_sweep(const SweepOptions& o) {
     throw config::InputError("--key", config::echo(o.key), "expected SECTION.KEY");
   }
   const auto values = parse_values(o);
-  if (o.common.h5_output) io::check_output_path(*o.common.h5_output, "-o");
-  if (o.csv) io::check_output_path(*o.csv, "--csv");
   auto case_for = [&](double v) {
     auto overrides = o.common.overrides;
     overrides.push_back(fmt::format("{}={}", o.key, config::format_value(v)));
@@ -100,12 +101,18 @@ int run_sweep(const SweepOptions& o) {
   const config::Case first = case_for(values.front());
   for (std::size_t i = 0; i < values.size(); ++i)
     numerics::check_steady_case(i == 0 ? first : case_for(values[i]));
+  io::OutputGuard guard;
+  declare_inputs(guard, o.common.case_path, first);  // the swept key is a number
+  if (o.common.h5_output) guard.data_output(*o.common.h5_output, "-o");
+  if (o.csv) guard.output(*o.csv, "--csv");
+  guard.check_and_lock(is_first_rank());
+  const io::StopSignals stop;
   std::vector<Row> rows;
   rows.reserve(values.size());
   // A value whose solve fails stops the sweep; the rows before it are results, written with
   // status "failed: ..." (exit status 3).
   std::optional<std::string> failure;
-  for (std::size_t i = 0; i < values.size() && !failure; ++i) {
+  for (std::size_t i = 0; i < values.size() && !failure && !io::StopSignals::requested(); ++i) {
     const config::Case c = i == 0 ? first : case_for(values[i]);
     try {
       const numerics::SteadyOutcome s = numerics::solve_steady_case(c);
@@ -117,22 +124,25 @@ int run_sweep(const SweepOptions& o) {
       failure = fmt::format("{} = {}: {}", o.key, config::format_value(values[i]), e.what());
     }
   }
-  const std::string status = failure ? "failed: " + *failure : std::string("complete");
-
+  const int sig = io::StopSignals::requested();
+  const std::string status = failure ? "failed: " + *failure
+                             : sig   ? io::StopSignals::status()
+                                     : std::string("complete");
   if (o.csv) {
-    io::AtomicOutput out(*o.csv);
-    {
-      std::ofstream f(out.temporary_path());
-      f << "# " << io::provenance_line() << "\n# units: " << o.key
-        << " as the case key, the others 1 (dimensionless)\n"
-        << (failure ? "# status: " + status + "\n" : "");
-      f << o.key << ",yR_final,yR_final_analytic,overburden_lithostatic\n";
-      for (const auto& r : rows) {
-        f << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", r.value, r.yR_final,
-                         r.yR_final_analytic, r.overburden_lithostatic);
-      }
+    std::string text =
+        fmt::format("# {}\n# units: {} as the case key, the others 1 (dimensionless)\n",
+                    io::provenance_line(), o.key);
+    if (failure)
+      text += "# status: " + status + "\n";
+    else if (sig)
+      text +=
+          fmt::format("# status: {} after {} of {} values\n", status, rows.size(), values.size());
+    text += o.key + ",yR_final,yR_final_analytic,overburden_lithostatic\n";
+    for (const auto& r : rows) {
+      text += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", r.value, r.yR_final,
+                          r.yR_final_analytic, r.overburden_lithostatic);
     }
-    out.publish();
+    io::publish_bytes(*o.csv, {text});
   }
   auto column = [&](double Row::*m) {
     std::vector<double> v;
@@ -152,6 +162,7 @@ int run_sweep(const SweepOptions& o) {
       h5.attribute("/sweep/values", "key", o.key);
       h5.attribute("/", "status", status);
       io::write_scalars(h5, {});  // no summary numbers: the table is the result
+      h5.close();
     }
     out.publish();
   }
@@ -164,7 +175,7 @@ int run_sweep(const SweepOptions& o) {
     j["overburden_lithostatic"] = column(&Row::overburden_lithostatic);
     j["case"] = nlohmann::json::parse(first.resolved_json);
     j["software"] = io::provenance_json();
-    j["status"] = failure ? "failed" : "complete";
+    j["status"] = failure ? std::string("failed") : status;
     std::cout << j.dump() << '\n';
   } else {
     fmt::print("segmix sweep: {} over {} values of {}\n", first.source, rows.size(), o.key);
@@ -179,6 +190,12 @@ int run_sweep(const SweepOptions& o) {
         fmt::format("{}; the {} value{} before it {} kept{}", *failure, rows.size(),
                     rows.size() == 1 ? "" : "s", rows.size() == 1 ? "is" : "are",
                     o.common.h5_output ? " in " + o.common.h5_output->string() : ""));
+  }
+  if (sig) {
+    std::fprintf(stderr, "segmix sweep: signal %d: stopped after %zu of %zu values%s\n", sig,
+                 rows.size(), values.size(),
+                 o.common.h5_output || o.csv ? "; their rows are written" : "");
+    return io::StopSignals::exit_status(sig);
   }
   return 0;
 }

@@ -23,7 +23,9 @@ void add_common_options(CLI::App& sub, CommonOptions& opts) {
       ->type_name("SECTION.KEY=VALUE")
       ->allow_extra_args(false);
   sub.add_flag("--json", opts.json, "Print one JSON object with the results on stdout");
-  sub.add_option("-o,--output", opts.h5_output, "Write the results to this HDF5 file")
+  sub.add_option("-o,--output", opts.h5_output,
+                 "Write the results to this HDF5 file (F.xmf names the XDMF of "
+                 "run, steady and dem; its HDF5 is then F.h5; docs/output-safety.md)")
       ->type_name("FILE.h5");
 }
 
@@ -49,9 +51,19 @@ config::Case load_shared_case(const std::optional<std::filesystem::path>& path,
 }
 
 config::Case load_case(const CommonOptions& opts) {
-  auto c = load_shared_case(opts.case_path, opts.overrides);
-  if (opts.h5_output) io::check_output_path(*opts.h5_output, "-o");
-  return c;
+  return load_shared_case(opts.case_path, opts.overrides);
+}
+
+void declare_inputs(io::OutputGuard& guard, const std::optional<std::filesystem::path>& case_path,
+                    const config::Case& c) {
+  if (case_path) guard.input(*case_path, "the case file");
+  if (!c.initial.file.empty()) guard.input(c.initial.file, "the initial profile (initial.file)");
+}
+
+void declare_inputs(io::OutputGuard& guard, const std::optional<std::filesystem::path>& case_path,
+                    const numerics2d::Case2D& c) {
+  declare_inputs(guard, case_path, static_cast<const config::Case&>(c));
+  if (!c.velocity.file.empty()) guard.input(c.velocity.file, "the velocity file (velocity.file)");
 }
 
 namespace {
@@ -80,7 +92,6 @@ std::string subcommand_of(const CommandLine& line) {
   return "";
 }
 
-namespace {
 // Under mpirun every rank runs the same command; only the first one reports, so a bad input
 // gives one message, not one per rank. (Read from the launcher's environment: no MPI call.)
 bool is_first_rank() {
@@ -89,6 +100,8 @@ bool is_first_rank() {
   }
   return true;
 }
+
+namespace {
 std::ostream& report() {
   static std::ostream null_stream(nullptr);
   return is_first_rank() ? std::cerr : null_stream;
@@ -121,6 +134,12 @@ int guarded(const std::function<int()>& body) {
   } catch (const NumericalFailure& e) {
     report() << "segmix: numerical failure: " << one_line(e.what()) << '\n';
     return kExitNumericalFailure;
+  } catch (const io::PartialOutputError& e) {
+    report() << "segmix: error: " << one_line(e.what()) << '\n';
+    return kExitNumericalFailure;  // stopped early with a valid partial file, as a failed run
+  } catch (const io::WriteError& e) {
+    report() << "segmix: error: " << one_line(e.what()) << '\n';
+    return kExitInternalError;
   } catch (const std::bad_alloc&) {
     // The commands refuse runs beyond the machine's memory before they start
     // (config/resources.hpp); reaching here means an estimate missed an allocation.

@@ -344,26 +344,49 @@ std::string slurp(const fs::path& file) {
   return s.str();
 }
 
+/// The dump files among `files` (those that are not HDF5), in natural order of their names.
+std::vector<fs::path> dumps_of(std::span<const fs::path> files) {
+  std::vector<fs::path> dumps;
+  for (const auto& file : files)
+    if (!is_hdf5(file)) dumps.push_back(file);
+  std::sort(dumps.begin(), dumps.end(), [](const fs::path& a, const fs::path& b) {
+    return natural_less(a.string(), b.string());
+  });
+  return dumps;
+}
+
+std::vector<fs::path> files_of(std::span<const std::string> group) {
+  std::vector<fs::path> files;
+  for (const auto& entry : group)
+    for (auto& file : expand(entry)) files.push_back(std::move(file));
+  return files;
+}
+
 }  // namespace
+
+std::vector<fs::path> dem_run_inputs(std::span<const std::string> group) {
+  std::vector<fs::path> inputs = files_of(group);
+  const auto dumps = dumps_of(inputs);
+  if (dumps.empty()) return inputs;
+  const fs::path dir = dumps.front().parent_path();
+  std::error_code ec;
+  for (const fs::path& companion : {dir / "segmix_case.toml", dir / dem::kLammpsSeriesName})
+    if (fs::is_regular_file(companion, ec)) inputs.push_back(companion);
+  return inputs;
+}
 
 std::vector<DemRecord> read_dem_runs(std::span<const std::string> group,
                                      const std::string& case_toml, const std::string& case_name) {
   std::vector<DemRecord> runs;
-  std::vector<fs::path> dumps;
-  for (const auto& entry : group) {
-    for (const auto& file : expand(entry)) {
-      if (is_hdf5(file)) {
-        runs.push_back(read_dem_record(file));
-      } else {
-        check_looks_like_dump(file);
-        dumps.push_back(file);
-      }
-    }
+  const auto files = files_of(group);
+  for (const auto& file : files) {
+    if (is_hdf5(file))
+      runs.push_back(read_dem_record(file));
+    else
+      check_looks_like_dump(file);
   }
+  const auto dumps = dumps_of(files);
   if (dumps.empty()) return runs;
-  std::sort(dumps.begin(), dumps.end(), [](const fs::path& a, const fs::path& b) {
-    return natural_less(a.string(), b.string());
-  });
   // The run's own case when the export left it beside the dumps, else the command's.
   const fs::path dir = dumps.front().parent_path();
   const fs::path own_case = dir / "segmix_case.toml";

@@ -16,6 +16,7 @@ add_library(segmix_dem
   checkpoint.cpp
   output.cpp
   run.cpp
+  restart.cpp
   export_lammps.cpp
   detail/team.cpp
   detail/pair_forces_avx512.cpp

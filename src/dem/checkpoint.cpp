@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 
@@ -66,10 +67,12 @@ io::H5StateFile open_checkpoint(const std::filesystem::path& path) {
 
 void fsync_file(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw std::runtime_error("cannot open checkpoint " + path.string() + " to sync it");
-  const bool ok = ::fsync(fd) == 0;
-  if (::close(fd) != 0 || !ok)
-    throw std::runtime_error("I/O error syncing checkpoint " + path.string());
+  if (fd < 0)
+    io::throw_write_error("cannot open checkpoint " + path.string() + " to sync it", errno);
+  int error_number = ::fsync(fd) == 0 ? 0 : errno;
+  if (::close(fd) != 0 && error_number == 0) error_number = errno;
+  if (error_number != 0)
+    io::throw_write_error("cannot write checkpoint " + path.string(), error_number);
 }
 
 }  // namespace

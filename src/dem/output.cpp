@@ -98,11 +98,11 @@ void write_results_xdmf(const std::filesystem::path& h5_target, const ShearCell&
                  m.profile_t, timed, steady, m.profile_t.size());
 }
 
-namespace {
-
 std::string snapshot_name(const std::string& prefix, std::string_view part, std::int64_t index) {
   return fmt::format("{}{}_{:06d}.vtp", prefix, part, index);
 }
+
+namespace {
 
 io::VtpPiece particles_piece(const Particles& p) {
   const std::size_t n = p.size();

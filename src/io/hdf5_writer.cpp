@@ -5,17 +5,69 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "segmix/io/atomic_output.hpp"
+
 namespace segmix::io {
 
 namespace {
-void check(herr_t status, const char* what, const std::string& path) {
-  if (status < 0) throw std::runtime_error(fmt::format("HDF5: {} failed for {}", what, path));
+
+// The system's reason behind the failure on HDF5's error stack: the innermost entry, whose
+// text carries "error message = '...'" when a write() or open() failed (e.g. "No space left on
+// device"), else its description as it is.
+herr_t innermost(unsigned n, const H5E_error2_t* e, void* out) {
+  if (n == 0 && e->desc) *static_cast<std::string*>(out) = e->desc;
+  return 0;
 }
-hid_t check_id(hid_t id, const char* what, const std::string& path) {
-  if (id < 0) throw std::runtime_error(fmt::format("HDF5: {} failed for {}", what, path));
+std::string error_reason() {
+  std::string desc;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost, &desc);
+  H5Eclear2(H5E_DEFAULT);
+  const std::string key = "error message = '";
+  if (const auto at = desc.find(key); at != std::string::npos) {
+    const auto end = desc.find('\'', at + key.size());
+    return desc.substr(at + key.size(), end == std::string::npos ? end : end - at - key.size());
+  }
+  return desc.empty() ? std::string("unknown HDF5 error") : desc;
+}
+
+// The file an identifier belongs to, for the message.
+std::string file_of(hid_t id) {
+  const ssize_t n = H5Fget_name(id, nullptr, 0);
+  if (n <= 0) return "an HDF5 file";
+  std::string name(static_cast<std::size_t>(n) + 1, '\0');
+  H5Fget_name(id, name.data(), name.size());
+  name.resize(static_cast<std::size_t>(n));
+  return name;
+}
+
+// One line: "cannot write F (HDF5 H5Dwrite of /profiles/c): No space left on device", F the
+// file of `where` (or `file` when there is no identifier yet). The reason is read first: every
+// other HDF5 call clears the error stack.
+[[noreturn]] void fail(hid_t where, std::string file, const char* what, const std::string& object) {
+  const std::string reason = error_reason();
+  if (where >= 0) file = file_of(where);
+  throw WriteError(fmt::format("cannot write {} (HDF5 {} of {}): {}", file, what, object, reason));
+}
+void check(herr_t status, hid_t where, const char* what, const std::string& object) {
+  if (status < 0) fail(where, "", what, object);
+}
+// Close a dataset at once, checked: its data may wait in HDF5's sieve buffer until the close
+// (a full disk shows only here; H5Handle's destructor could not report it).
+void close_checked(H5Handle& dataset, hid_t where, const std::string& object) {
+  check(H5Dclose(dataset.release()), where, "H5Dclose", object);
+}
+hid_t check_id(hid_t id, hid_t where, const char* what, const std::string& object) {
+  if (id < 0) fail(where, "", what, object);
   return id;
 }
 }  // namespace
+
+void prepare_hdf5() {
+  H5dont_atexit();
+  silence_hdf5_errors();
+}
+
+void silence_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 H5Handle::H5Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
 H5Handle::H5Handle(H5Handle&& o) noexcept : id_(o.id_), closer_(o.closer_) {
@@ -41,8 +93,9 @@ hid_t H5Handle::release() noexcept {
   return id;
 }
 
-H5GrowingDataset::H5GrowingDataset(H5Handle dataset, std::vector<hsize_t> row_shape)
-    : dataset_(std::move(dataset)), row_shape_(std::move(row_shape)) {}
+H5GrowingDataset::H5GrowingDataset(H5Handle dataset, std::string name,
+                                   std::vector<hsize_t> row_shape)
+    : dataset_(std::move(dataset)), name_(std::move(name)), row_shape_(std::move(row_shape)) {}
 
 void H5GrowingDataset::append(std::span<const double> row) {
   const hsize_t row_size =
@@ -53,26 +106,35 @@ void H5GrowingDataset::append(std::span<const double> row) {
   }
   std::vector<hsize_t> dims{rows_ + 1};
   dims.insert(dims.end(), row_shape_.begin(), row_shape_.end());
-  check(H5Dset_extent(dataset_.get(), dims.data()), "H5Dset_extent", "growing dataset");
+  const hid_t ds = dataset_.get();
+  check(H5Dset_extent(ds, dims.data()), ds, "H5Dset_extent", name_);
   H5Handle file_space(H5Dget_space(dataset_.get()), H5Sclose);
   std::vector<hsize_t> start(dims.size(), 0), count = dims;
   start[0] = rows_;
   count[0] = 1;
   check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
                             nullptr),
-        "H5Sselect_hyperslab", "growing dataset");
+        ds, "H5Sselect_hyperslab", name_);
   H5Handle mem_space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
                      H5Sclose);
   check(H5Dwrite(dataset_.get(), H5T_NATIVE_DOUBLE, mem_space.get(), file_space.get(), H5P_DEFAULT,
                  row.data()),
-        "H5Dwrite", "growing dataset");
+        ds, "H5Dwrite", name_);
   ++rows_;
 }
 
+void H5GrowingDataset::close() {
+  if (dataset_.get() < 0) return;
+  const hid_t ds = dataset_.get();
+  const std::string file = file_of(ds);
+  if (H5Dclose(dataset_.release()) < 0) fail(H5I_INVALID_HID, file, "H5Dclose", name_);
+}
+
 H5Writer::H5Writer(const std::filesystem::path& path) {
-  file_ = H5Handle(check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                            "H5Fcreate", path.string()),
-                   H5Fclose);
+  silence_hdf5_errors();  // segmix reports a failure in one line (fail() above)
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (id < 0) fail(H5I_INVALID_HID, path.string(), "H5Fcreate", "/");
+  file_ = H5Handle(id, H5Fclose);
 }
 
 void H5Writer::ensure_parent_groups(const std::string& path) {
@@ -82,7 +144,7 @@ void H5Writer::ensure_parent_groups(const std::string& path) {
     if (H5Lexists(file_.get(), group.c_str(), H5P_DEFAULT) > 0) continue;
     H5Handle g(
         check_id(H5Gcreate2(file_.get(), group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                 "H5Gcreate2", group),
+                 file_.get(), "H5Gcreate2", group),
         H5Gclose);
   }
 }
@@ -93,10 +155,11 @@ void H5Writer::write(const std::string& path, std::span<const double> data,
   H5Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
   H5Handle ds(check_id(H5Dcreate2(file_.get(), path.c_str(), H5T_IEEE_F64LE, space.get(),
                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                       "H5Dcreate2", path),
+                       file_.get(), "H5Dcreate2", path),
               H5Dclose);
   check(H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
-        "H5Dwrite", path);
+        file_.get(), "H5Dwrite", path);
+  close_checked(ds, file_.get(), path);
 }
 
 void H5Writer::write(const std::string& path, std::span<const std::int32_t> data,
@@ -105,10 +168,11 @@ void H5Writer::write(const std::string& path, std::span<const std::int32_t> data
   H5Handle space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr), H5Sclose);
   H5Handle ds(check_id(H5Dcreate2(file_.get(), path.c_str(), H5T_STD_I32LE, space.get(),
                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                       "H5Dcreate2", path),
+                       file_.get(), "H5Dcreate2", path),
               H5Dclose);
   check(H5Dwrite(ds.get(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
-        "H5Dwrite", path);
+        file_.get(), "H5Dwrite", path);
+  close_checked(ds, file_.get(), path);
 }
 
 H5GrowingDataset H5Writer::growing(const std::string& path, std::vector<hsize_t> row_shape,
@@ -123,45 +187,57 @@ H5GrowingDataset H5Writer::growing(const std::string& path, std::vector<hsize_t>
   H5Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max_dims.data()),
                  H5Sclose);
   H5Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  check(H5Pset_chunk(plist.get(), static_cast<int>(chunk.size()), chunk.data()), "H5Pset_chunk",
-        path);
+  check(H5Pset_chunk(plist.get(), static_cast<int>(chunk.size()), chunk.data()), file_.get(),
+        "H5Pset_chunk", path);
   H5Handle ds(check_id(H5Dcreate2(file_.get(), path.c_str(), H5T_IEEE_F64LE, space.get(),
                                   H5P_DEFAULT, plist.get(), H5P_DEFAULT),
-                       "H5Dcreate2", path),
+                       file_.get(), "H5Dcreate2", path),
               H5Dclose);
-  return H5GrowingDataset(std::move(ds), std::move(row_shape));
+  return H5GrowingDataset(std::move(ds), path, std::move(row_shape));
 }
 
 void H5Writer::attribute(const std::string& object, const std::string& name,
                          const std::string& value) {
-  H5Handle obj(check_id(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT), "H5Oopen", object),
-               H5Oclose);
+  H5Handle obj(
+      check_id(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT), file_.get(), "H5Oopen", object),
+      H5Oclose);
   H5Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  check(H5Tset_size(type.get(), value.empty() ? 1 : value.size()), "H5Tset_size", name);
-  check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "H5Tset_strpad", name);
+  const hid_t f = file_.get();
+  check(H5Tset_size(type.get(), value.empty() ? 1 : value.size()), f, "H5Tset_size", name);
+  check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), f, "H5Tset_strpad", name);
   // UTF-8 (ASCII is a subset) so that h5py returns str, not bytes.
-  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "H5Tset_cset", name);
+  check(H5Tset_cset(type.get(), H5T_CSET_UTF8), f, "H5Tset_cset", name);
   H5Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   H5Handle attr(check_id(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT,
                                     H5P_DEFAULT),
-                         "H5Acreate2", name),
+                         file_.get(), "H5Acreate2", name),
                 H5Aclose);
   const char empty = '\0';
-  check(H5Awrite(attr.get(), type.get(), value.empty() ? &empty : value.data()), "H5Awrite", name);
+  check(H5Awrite(attr.get(), type.get(), value.empty() ? &empty : value.data()), f, "H5Awrite",
+        name);
 }
 
 void H5Writer::attribute(const std::string& object, const std::string& name, double value) {
-  H5Handle obj(check_id(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT), "H5Oopen", object),
-               H5Oclose);
+  H5Handle obj(
+      check_id(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT), file_.get(), "H5Oopen", object),
+      H5Oclose);
   H5Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   H5Handle attr(check_id(H5Acreate2(obj.get(), name.c_str(), H5T_IEEE_F64LE, space.get(),
                                     H5P_DEFAULT, H5P_DEFAULT),
-                         "H5Acreate2", name),
+                         file_.get(), "H5Acreate2", name),
                 H5Aclose);
-  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), "H5Awrite", name);
+  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), file_.get(), "H5Awrite", name);
 }
 
-void H5Writer::flush() { check(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "H5Fflush", "file"); }
-void H5Writer::close() { file_.reset(); }
+void H5Writer::flush() {
+  check(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), file_.get(), "H5Fflush", "/");
+}
+void H5Writer::close() {
+  if (file_.get() < 0) return;
+  // H5Fclose writes the cached metadata: a full disk may show only here. The name is taken first
+  // (the identifier is gone after the call).
+  const std::string name = file_of(file_.get());
+  if (H5Fclose(file_.release()) < 0) fail(H5I_INVALID_HID, name, "H5Fclose", "/");
+}
 
 }  // namespace segmix::io

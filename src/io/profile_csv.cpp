@@ -127,16 +127,10 @@ void check_profile_extent(const Profile& p, double height, const std::filesystem
 
 void write_profile_csv(const std::filesystem::path& path, std::span<const double> y,
                        std::span<const double> c) {
-  AtomicOutput out(path);
-  {
-    std::ofstream f(out.temporary_path());
-    f << "# " << provenance_line()
-      << "\n# units: y m, c 1 (volume fraction of the rising species)\n";
-    f << "y,c\n";
-    for (std::size_t i = 0; i < y.size(); ++i) f << fmt::format("{:.17g},{:.17g}\n", y[i], c[i]);
-    if (!f) throw std::runtime_error(fmt::format("cannot write {}", out.temporary_path().string()));
-  }
-  out.publish();
+  std::string text = "# " + provenance_line() +
+                     "\n# units: y m, c 1 (volume fraction of the rising species)\ny,c\n";
+  for (std::size_t i = 0; i < y.size(); ++i) text += fmt::format("{:.17g},{:.17g}\n", y[i], c[i]);
+  publish_bytes(path, {text});
 }
 
 double interpolate(const Profile& p, double y) {

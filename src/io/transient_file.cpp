@@ -52,12 +52,14 @@ void TransientFile::append(double t, std::span<const double> c, double yR,
   times_.push_back(t);
   h5_.flush();
   out_.publish_copy();
+  ++published_rows_;
   publish_xdmf();
 }
 
 void TransientFile::finish(const std::string& status, const Numbers& numbers) {
   h5_.attribute("/", "status", status);
   write_scalars(h5_, numbers);
+  for (auto* d : {&series_t_, &yR_, &mass_, &profiles_t_, &c_}) d->close();
   h5_.close();
   out_.publish();
   publish_xdmf();

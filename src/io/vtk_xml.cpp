@@ -2,9 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
 #include <numeric>
-#include <stdexcept>
 
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/schema.hpp"
@@ -81,16 +79,7 @@ void write_vtp(const std::filesystem::path& path, const VtpPiece& piece, double 
       "<DataArray type=\"Int32\" Name=\"offsets\" format=\"appended\" offset=\"{2}\"/>\n</{0}>\n",
       polys ? "Polys" : "Verts", c_off, o_off);
   xml += "</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
-
-  AtomicOutput out(path);
-  {
-    std::ofstream f(out.temporary_path(), std::ios::binary);
-    f << xml;
-    f.write(data.bytes().data(), static_cast<std::streamsize>(data.bytes().size()));
-    f << "\n</AppendedData>\n</VTKFile>\n";
-    if (!f) throw std::runtime_error("cannot write " + out.temporary_path().string());
-  }
-  out.publish();
+  publish_bytes(path, {xml, data.bytes(), "\n</AppendedData>\n</VTKFile>\n"});
 }
 
 void write_pvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries,
@@ -104,13 +93,7 @@ void write_pvd(const std::filesystem::path& path, const std::vector<PvdEntry>& e
                        e.time, e.part, part_names.at(static_cast<std::size_t>(e.part)), e.file);
   }
   xml += "</Collection>\n</VTKFile>\n";
-  AtomicOutput out(path);
-  {
-    std::ofstream f(out.temporary_path());
-    f << xml;
-    if (!f) throw std::runtime_error("cannot write " + out.temporary_path().string());
-  }
-  out.publish();
+  publish_bytes(path, {xml});
 }
 
 }  // namespace segmix::io

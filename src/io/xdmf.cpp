@@ -2,9 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
-#include <stdexcept>
-
 #include "segmix/io/atomic_output.hpp"
 #include "segmix/io/schema.hpp"
 
@@ -80,13 +77,8 @@ std::filesystem::path xdmf_path(const std::filesystem::path& h5_path) {
 void write_xdmf(const std::filesystem::path& h5_path, const XdmfMesh& mesh,
                 std::span<const double> times, std::span<const std::string> timed,
                 std::span<const std::string> steady, std::size_t timed_rows) {
-  AtomicOutput out(xdmf_path(h5_path));
-  {
-    std::ofstream f(out.temporary_path());
-    f << xdmf_text(h5_path.filename().string(), mesh, times, timed, steady, timed_rows);
-    if (!f) throw std::runtime_error("cannot write " + out.temporary_path().string());
-  }
-  out.publish();
+  publish_bytes(xdmf_path(h5_path),
+                {xdmf_text(h5_path.filename().string(), mesh, times, timed, steady, timed_rows)});
 }
 
 }  // namespace segmix::io

@@ -192,13 +192,14 @@ void check_transient_size(const config::Case& c, bool keep_profiles) {
 }
 }  // namespace
 
-TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer) {
+TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer,
+                                    const StopCheck& stop) {
   check_transient_size(c, !observer);
-  return run_transient_case(c, initial_profile(c, grid_of(c)), observer);
+  return run_transient_case(c, initial_profile(c, grid_of(c)), observer, stop);
 }
 
 TransientOutcome run_transient_case(const config::Case& c, std::vector<double> initial,
-                                    const OutputObserver& observer) {
+                                    const OutputObserver& observer, const StopCheck& stop) {
   check_transient_size(c, !observer);
   const auto op = operator_of(c);
   TransientOutcome out;
@@ -221,6 +222,8 @@ TransientOutcome run_transient_case(const config::Case& c, std::vector<double> i
     if (observer) observer(t, state);
   };
   record(0.0);
+  // An output time is the safe point to stop at: the state and the rows agree.
+  auto stop_here = [&] { return stop && (out.stopped = stop()); };
 
   CvodeOptions opts;
   opts.rtol = c.numerics.rtol;
@@ -229,7 +232,7 @@ TransientOutcome run_transient_case(const config::Case& c, std::vector<double> i
   CvodeBdf integrator(op, state, 0.0, opts);
   const double dt = c.run.output_interval, t_end = c.run.t_end;
   const std::int64_t n_out = config::output_times(c) - 1;
-  for (std::int64_t k = 1; k <= n_out; ++k) {
+  for (std::int64_t k = 1; k <= n_out && !stop_here(); ++k) {
     const double tout = std::min(t_end, static_cast<double>(k) * dt);
     try {
       integrator.advance_to(tout, state);

@@ -244,8 +244,8 @@ FieldSummary summarize_field(const Grid2D& grid, std::span<const double> c) {
   return f;
 }
 
-Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
-                                    const FieldObserver2D& observer) {
+Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm, const FieldObserver2D& observer,
+                                    const StopCheck& stop) {
   ensure_petsc();
   int ranks = 1;
   MPI_Comm_size(comm, &ranks);
@@ -282,6 +282,14 @@ Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
       if (dg.rank() == 0) observer(t, field, out.yR.back(), mass);
     }
   };
+  // All ranks stop at the same output time, or the next collective call would hang.
+  auto stop_here = [&] {
+    if (!stop) return false;
+    int mine = stop() ? 1 : 0, any = 0;
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, comm);
+    return out.stopped = any != 0;
+  };
+
   // The integrator first: its KSP reads the PETSc options (-ksp_type bogus is bad input), and
   // a refused option must leave no output file behind, so the t = 0 row is recorded after it.
   MPI_Barrier(comm);
@@ -290,7 +298,7 @@ Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
   record(0.0, c0.get());
   const double dt = c.run.output_interval, t_end = c.run.t_end;
   const std::int64_t n_out = config::output_times(c) - 1;
-  for (std::int64_t k = 1; k <= n_out; ++k) {
+  for (std::int64_t k = 1; k <= n_out && !stop_here(); ++k) {
     const double tout = std::min(t_end, static_cast<double>(k) * dt);
     try {
       integrator.advance_to(tout);

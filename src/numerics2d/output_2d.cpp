@@ -1,5 +1,7 @@
 #include "segmix/numerics2d/output_2d.hpp"
 
+#include "segmix/io/interrupt.hpp"
+
 namespace segmix::numerics2d {
 
 Transient2DFiles::Transient2DFiles(const std::filesystem::path& h5_path, const config::Case& c,
@@ -20,7 +22,10 @@ void Transient2DFiles::finish(const Transient2DOutcome& r) {
                       {"cvode_steps", static_cast<double>(r.stats.steps)},
                       {"krylov_iterations", static_cast<double>(r.stats.lin_iters)}};
   if (!r.yR.empty()) numbers.emplace_back("yR_final", r.yR.back());
-  file_.finish(r.failure ? "failed: " + *r.failure : std::string("complete"), numbers);
+  file_.finish(r.failure   ? "failed: " + *r.failure
+               : r.stopped ? io::StopSignals::status()
+                           : std::string("complete"),
+               numbers);
 }
 
 }  // namespace segmix::numerics2d

@@ -2,9 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <csignal>
+#include <exception>
 #include <iostream>
 
 #include "segmix/config/resources.hpp"
+#include "segmix/io/atomic_output.hpp"
+#include "segmix/io/interrupt.hpp"
 #include "segmix/io/json_summary.hpp"
 #include "segmix/io/xdmf.hpp"
 #include "segmix/numerics2d/continuum_2d.hpp"
@@ -45,8 +49,10 @@ void check_output_size(const Case2D& c, const Run2DCommand& cmd, MPI_Comm comm) 
 
 }  // namespace
 
-std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& cmd) {
+Run2DResult run_2d_command(const Case2D& c, const Run2DCommand& cmd) {
   ensure_petsc(cmd.petsc_options);
+  // After PETSc's initialisation, whose own handlers would abort the run on SIGTERM.
+  const io::StopSignals signals;
   MPI_Comm comm = PETSC_COMM_WORLD;
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
@@ -55,17 +61,43 @@ std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& c
   check_run_size_2d(c, ranks);  // before any file is created
   check_output_size(c, cmd, comm);
   const Grid2D grid = grid_of(c);
+  // A write failure on rank 0 is kept until every rank has stopped with it at an output time:
+  // leaving alone would leave the others waiting in the next collective call.
+  std::exception_ptr write_failure;
+  auto guarded_write = [&](const auto& write) {
+    if (write_failure) return;
+    try {
+      write();
+    } catch (const io::WriteError&) {
+      write_failure = std::current_exception();
+    }
+  };
   std::optional<Transient2DFiles> files;
-  if (cmd.h5_output && rank == 0) files.emplace(*cmd.h5_output, c, grid);
+  if (cmd.h5_output && rank == 0) guarded_write([&] { files.emplace(*cmd.h5_output, c, grid); });
   FieldObserver2D observer;
   if (cmd.h5_output) {
     observer = [&](double t, std::span<const double> field, double yR, double mass) {
-      files->append(t, field, yR, mass);
+      guarded_write([&] { files->append(t, field, yR, mass); });
     };
   }
-  const auto r = run_transient_2d(c, comm, observer);
-  if (files) files->finish(r);
-  if (rank != 0) return r.failure;
+  const auto r = run_transient_2d(c, comm, observer, [&] {
+    return write_failure != nullptr || io::StopSignals::requested() != 0;
+  });
+  if (files && !write_failure) guarded_write([&] { files->finish(r); });
+  if (write_failure) {
+    const std::size_t kept = files ? files->published_rows() : 0;
+    try {
+      std::rethrow_exception(write_failure);
+    } catch (const io::WriteError& e) {
+      if (kept == 0) throw;
+      throw io::partial_output(e, *cmd.h5_output, kept, "output time");
+    }
+  }
+  // A rank other than the first may be the one that received the signal: SIGTERM then.
+  const int sig =
+      r.stopped ? (io::StopSignals::requested() ? io::StopSignals::requested() : SIGTERM) : 0;
+  const Run2DResult result{r.failure, sig, r.times.back(), r.times.size()};
+  if (rank != 0) return result;
 
   const auto& s = r.stats;
   const auto opts = cvode_options_of(c);
@@ -87,7 +119,7 @@ std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& c
     j["c_min_final"] = fin.c_min;
     j["c_max_final"] = fin.c_max;
     j["x_contrast_final"] = fin.x_contrast;
-    j["status"] = r.failure ? "failed" : "complete";
+    j["status"] = r.failure ? "failed" : r.stopped ? "interrupted" : "complete";
     j["ranks"] = r.ranks;
     j["wall_time"] = r.wall_time;
     j["max_rss_mb"] = r.max_rss_mb;
@@ -129,7 +161,7 @@ std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& c
                  io::xdmf_path(*cmd.h5_output).string());
     }
   }
-  return r.failure;
+  return result;
 }
 
 }  // namespace segmix::numerics2d

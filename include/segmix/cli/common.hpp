@@ -1,8 +1,11 @@
 #pragma once
 // Shared conventions of every segmix subcommand: the positional CASE, repeatable --set, --json
 // and -o, and the translation of errors into exit statuses:
-//   0 success, 2 bad input (a malformed command line or InputError), 3 a numerical failure (the
-//   output computed so far is kept), 4 an internal or I/O error.
+//   0 success, 2 bad input (a malformed command line, InputError, an output path that is an input,
+//   a device or in use by another run), 3 a run stopped early that kept a valid file of what it
+//   computed (a numerical failure, or a disk that filled up midway), 4 an output that could not be
+//   written at all (io::WriteError) or an internal error, 128 + N a run stopped by signal N
+//   (SIGINT 130, SIGTERM 143) after publishing what it computed. docs/output-safety.md.
 
 #include <CLI/CLI.hpp>
 
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "segmix/config/case.hpp"
+#include "segmix/io/output_guard.hpp"
 #include "segmix/numerics2d/case_2d.hpp"
 
 namespace segmix::cli {
@@ -48,8 +52,19 @@ std::variant<config::Case, numerics2d::Case2D> load_continuum_case(
 config::Case load_shared_case(const std::optional<std::filesystem::path>& path,
                               std::span<const std::string> overrides);
 
-/// load_shared_case for `opts`, and check -o is writable.
+/// load_shared_case for `opts` (the command checks its outputs with an io::OutputGuard).
 config::Case load_case(const CommonOptions& opts);
+
+/// Declare the inputs of a continuum case on `guard`: the case file (when one was given) and the
+/// files the case names (initial.file; velocity.file in 2D), so no output may replace them.
+void declare_inputs(io::OutputGuard& guard, const std::optional<std::filesystem::path>& case_path,
+                    const config::Case& c);
+void declare_inputs(io::OutputGuard& guard, const std::optional<std::filesystem::path>& case_path,
+                    const numerics2d::Case2D& c);
+
+/// False on the ranks of an MPI run other than the first (read from the launcher's environment,
+/// no MPI call): they neither report errors nor write nor lock outputs.
+bool is_first_rank();
 
 /// The command line split in two: PETSc's options (a single dash and a name of two or more
 /// characters, e.g. -options_left, -ksp_type gmres, -help, with the value that follows unless it

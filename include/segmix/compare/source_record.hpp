@@ -27,6 +27,7 @@
 // output window without a frame, too few frames to fit D_z) is config::InputError naming the
 // frame's "FILE:LINE".
 
+#include <filesystem>
 #include <span>
 #include <string>
 #include <vector>
@@ -49,5 +50,11 @@ DemRecord record_from_source(io::DemSource& source, const std::string& case_toml
 /// type map is the run's case's dem.type_map, else that of `case_toml`.
 std::vector<DemRecord> read_dem_runs(std::span<const std::string> group,
                                      const std::string& case_toml, const std::string& case_name);
+
+/// Every file read_dem_runs(group, ...) reads: the files its entries name (a pattern's matches),
+/// and beside the first dump segmix_case.toml and series.txt where they exist. An output guard
+/// declares them inputs (io/output_guard.hpp). Refused as read_dem_runs refuses a missing file
+/// or a pattern that matches nothing.
+std::vector<std::filesystem::path> dem_run_inputs(std::span<const std::string> group);
 
 }  // namespace segmix::compare

@@ -39,7 +39,7 @@ struct CaseOrigin {
   std::vector<std::string> overrides;  // --set overrides, in order
 };
 
-/// Write `cell` (with `origin`) atomically to `path`. Throws std::runtime_error on I/O errors.
+/// Write `cell` (with `origin`) atomically to `path`. Throws io::WriteError on I/O errors.
 void write_checkpoint(const std::filesystem::path& path, const ShearCell& cell,
                       const CaseOrigin& origin);
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 #include "segmix/dem/shear_cell.hpp"
 #include "segmix/io/schema.hpp"
@@ -37,6 +38,9 @@ void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, 
                       const RunInfo& info);
 /// Write the XDMF beside `h5_target` describing the profiles the results file holds.
 void write_results_xdmf(const std::filesystem::path& h5_target, const ShearCell& cell);
+
+/// "<prefix><part>_NNNNNN.vtp": part "" for the particles, "-walls" for the walls.
+std::string snapshot_name(const std::string& prefix, std::string_view part, std::int64_t index);
 
 /// Write snapshot `index` of the particles and the walls (<prefix>_NNNNNN.vtp and
 /// <prefix>-walls_NNNNNN.vtp), atomically, at the cell's sheared time.

@@ -8,7 +8,8 @@
 // copy is renamed onto the target after each row (io::AtomicOutput::publish_copy), with the XDMF
 // listing the rows so far. A user can open a long run while it goes; a killed run leaves every
 // completed output time. finish() writes the final attributes (status says where a failed run
-// stopped) and publishes the file for the last time.
+// stopped) and publishes the file for the last time. A failed write throws io::WriteError; the
+// target then keeps its last published copy (published_rows() output times).
 
 #include <filesystem>
 #include <optional>
@@ -39,6 +40,8 @@ class TransientFile {
   /// Final root attributes (status, numbers), close, publish the file and its XDMF.
   void finish(const std::string& status,
               const std::vector<std::pair<std::string, double>>& numbers);
+  /// Output times whose copy reached the target (what a reader has if a later write fails).
+  std::size_t published_rows() const noexcept { return published_rows_; }
 
  private:
   void publish_xdmf() const;
@@ -47,6 +50,7 @@ class TransientFile {
   H5Writer h5_;
   H5GrowingDataset series_t_, yR_, mass_, profiles_t_, c_;
   std::vector<double> times_;
+  std::size_t published_rows_ = 0;
 };
 
 /// Cell edges 0, h/n, ..., h of n uniform cells on [0, h].

@@ -52,7 +52,12 @@ struct TransientOutcome {
   std::optional<double> t_steady;      // s, see steady_time()
   CvodeStats stats;
   std::optional<std::string> failure;  // set when CVODE failed; the data up to then is kept
+  bool stopped = false;                // the StopCheck asked to stop after the last output time
 };
+
+/// Asked after each output time whether to stop there (a SIGTERM arrived, io/interrupt.hpp): the
+/// run then ends with the outputs so far and `stopped` set.
+using StopCheck = std::function<bool()>;
 
 /// Called after each output time with (t, c); lets the CLI stream rows to disk as they come
 /// (the profiles are then not kept in TransientOutcome::c).
@@ -61,11 +66,13 @@ using OutputObserver = std::function<void(double, std::span<const double>)>;
 /// Integrate from the case's initial condition to run.t_end, reporting every
 /// run.output_interval. A CVODE failure is returned in `failure`, not thrown. A run whose
 /// arrays exceed the machine's memory is refused first (InputError, config/resources.hpp).
-TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer = {});
+TransientOutcome run_transient_case(const config::Case& c, const OutputObserver& observer = {},
+                                    const StopCheck& stop = {});
 /// The same from the given initial cell values (one per cell of grid_of(c)), e.g. a profile
 /// measured in a DEM run; [initial] is not read.
 TransientOutcome run_transient_case(const config::Case& c, std::vector<double> initial,
-                                    const OutputObserver& observer = {});
+                                    const OutputObserver& observer = {},
+                                    const StopCheck& stop = {});
 
 /// First output time after which yR stays within 1 % of its final value (absolute floor 1e-3,
 /// 0.1 % of the metric's full scale, so that a mixed end state, yR_f ~ 0, has a settling time).

@@ -52,6 +52,7 @@ struct Transient2DOutcome {
   double max_rss_mb = 0.0;             // MB, peak resident set, max over ranks
   double sum_rss_mb = 0.0;             // MB, peak resident set summed over ranks
   std::optional<std::string> failure;  // set when CVODE failed; the data up to then is kept
+  bool stopped = false;                // a rank's StopCheck asked to stop after the last output
 };
 
 /// Field diagnostics of a gathered c [ny][nx] (rank 0).
@@ -67,7 +68,11 @@ using FieldObserver2D =
 
 /// Integrate from the case's initial condition to run.t_end, reporting every
 /// run.output_interval. Initialises PETSc if needed. A CVODE failure is returned in `failure`.
+/// `stop` is asked on every rank after each output time (as numerics::StopCheck in 1D); when any
+/// rank says so, all stop there together with `stopped` set.
+using StopCheck = std::function<bool()>;
 Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
-                                    const FieldObserver2D& observer = {});
+                                    const FieldObserver2D& observer = {},
+                                    const StopCheck& stop = {});
 
 }  // namespace segmix::numerics2d

@@ -17,8 +17,11 @@ class Transient2DFiles {
  public:
   Transient2DFiles(const std::filesystem::path& h5_path, const config::Case& c, const Grid2D& grid);
   void append(double t, std::span<const double> c, double yR, double mass);
-  /// Final attributes, close and publish the HDF5 file and its XDMF file.
+  /// Final attributes (status "complete", "failed: ..." or "interrupted by signal N"), close and
+  /// publish the HDF5 file and its XDMF file.
   void finish(const Transient2DOutcome& r);
+  /// Output times published so far (io::TransientFile::published_rows).
+  std::size_t published_rows() const { return file_.published_rows(); }
 
  private:
   io::TransientFile file_;

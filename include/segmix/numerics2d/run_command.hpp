@@ -19,12 +19,21 @@ namespace segmix::numerics2d {
 
 struct Run2DCommand {
   bool json = false;                               // --json: one JSON object on stdout
-  std::optional<std::filesystem::path> h5_output;  // -o FILE.h5 (FILE.xmf is written beside it)
+  std::optional<std::filesystem::path> h5_output;  // the HDF5 file (FILE.xmf is written beside it)
   std::vector<std::string> petsc_options;          // e.g. {"-pc_type", "jacobi", "-log_view"}
 };
 
-/// Run the case; returns the CVODE failure message (the output so far is kept), if any.
-/// Throws config::InputError for bad input (e.g. a velocity file of the wrong shape).
-std::optional<std::string> run_2d_command(const Case2D& c, const Run2DCommand& cmd);
+struct Run2DResult {
+  std::optional<std::string> failure;  // the CVODE failure (the output so far is kept), if any
+  int signal = 0;                      // SIGINT/SIGTERM that stopped the run at an output time
+  double t_last = 0.0;                 // s, the last output time computed
+  std::size_t rows = 0;                // output times computed (t = 0 included)
+};
+
+/// Run the case. SIGINT/SIGTERM (io/interrupt.hpp) stop every rank at the next output time with
+/// the rows so far published. Throws config::InputError for bad input (e.g. a velocity file of
+/// the wrong shape), io::WriteError when the first rank cannot write the file (after all ranks
+/// stopped together; io::PartialOutputError when rows were published before).
+Run2DResult run_2d_command(const Case2D& c, const Run2DCommand& cmd);
 
 }  // namespace segmix::numerics2d
