@@ -23,6 +23,15 @@ target_compile_definitions(segmix_cli_tests PRIVATE
 add_dependencies(segmix_cli_tests segmix)
 gtest_discover_tests(segmix_cli_tests PROPERTIES LABELS "cli" DISCOVERY_TIMEOUT 60)
 
+# No lost data (docs/output-safety.md): full disks, colliding outputs, locks, restarts, signals.
+add_executable(segmix_output_safety_tests cli/test_output_safety.cpp)
+target_link_libraries(segmix_output_safety_tests PRIVATE segmix_core GTest::gtest_main
+                      segmix_warnings)
+target_compile_definitions(segmix_output_safety_tests PRIVATE
+  SEGMIX_EXE="$<TARGET_FILE:segmix>" SEGMIX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(segmix_output_safety_tests segmix)
+gtest_discover_tests(segmix_output_safety_tests PROPERTIES LABELS "safety" DISCOVERY_TIMEOUT 60)
+
 # docs/cases.md's key tables are generated from the code's (scripts/gen_case_docs.sh).
 add_test(NAME Docs.CaseKeysUpToDate
          COMMAND ${CMAKE_COMMAND} -DSEGMIX=$<TARGET_FILE:segmix>
