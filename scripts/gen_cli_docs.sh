@@ -13,8 +13,10 @@ out="$here/docs/cli.md"
   echo "Conventions shared by every subcommand: a positional \`CASE.toml\` (the built-in default"
   echo "case when omitted), repeatable \`--set SECTION.KEY=VALUE\` overrides (values parsed as TOML;"
   echo "bare words are strings), \`--json\` for one JSON object on stdout, \`-o FILE.h5\` for HDF5."
-  echo "Exit status: 0 success; 2 bad input (case file, override, command line); 3 numerical failure"
-  echo "(the output computed so far is kept, valid); 4 internal or I/O error."
+  echo "Exit status: 0 success; 2 bad input (case file, override, command line, an output that is an"
+  echo "input, a device or in use by another run); 3 stopped early with a valid partial file (numerical"
+  echo "failure, disk full midway); 4 an output that could not be written, or an internal error;"
+  echo "130/143 stopped by SIGINT/SIGTERM after publishing what was computed ([output-safety.md](output-safety.md))."
   for sub in "" steady run sweep dem "dem export" compare keys; do
     echo
     if [ -z "$sub" ]; then echo "## segmix"; else echo "## segmix $sub"; fi
