@@ -221,12 +221,34 @@ TEST(FullDisk, SteadyCsvThatDoesNotFitExitsFour) {
 
 TEST(FullDisk, RunThatFillsTheDiskKeepsTheRowsPublishedBefore) {
   const auto dir = scratch_dir();
-  SmallDisk disk(dir, 256);
+  SmallDisk disk(dir, 16 * 1024);
   MOUNT_OR_SKIP(disk);
-  // 5001 output times of 200 cells (8 MB) cannot fit: the disk fills during the run.
-  const auto r = run_segmix("run '" + kCase + "' --set run.output_interval=0.01 -o full/r.h5", dir);
-  const auto& err = r.err;
-  EXPECT_EQ(r.status, 3) << err;
+  // 5001 output times of 200 cells (8 MB) fit the 16 MiB disk when the run starts (a run whose
+  // file cannot fit is refused up front, CliResourceLimits). Once its first row is published
+  // the run is paused, another file takes the rest of the disk, and the run goes on: it stops
+  // at the first row that no longer fits, keeping the rows published before.
+  const pid_t pid = spawn({"run", kCase, "--set", "run.t_end=50", "--set",
+                           "run.output_interval=0.01", "-o", "full/r.h5"},
+                          dir, dir / "err.txt");
+  ASSERT_GT(pid, 0);
+  bool published = false;
+  for (int k = 0; k < 60000 && !published; ++k) {  // at most a minute
+    published = fs::exists(disk.path() / "r.h5");
+    if (!published) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ::kill(pid, SIGSTOP);  // the child we started, by its pid
+  ASSERT_TRUE(published) << slurp(dir / "err.txt");
+  {
+    const int fd = ::open((disk.path() / "filler").c_str(), O_WRONLY | O_CREAT, 0644);
+    const std::vector<char> block(64 * 1024, 'x');
+    while (::write(fd, block.data(), block.size()) > 0) {
+    }
+    ::close(fd);
+  }
+  ::kill(pid, SIGCONT);
+  const int status = wait_status(pid);
+  const std::string err = slurp(dir / "err.txt");
+  EXPECT_EQ(status, 3) << err;
   EXPECT_EQ(lines(err), 1u) << err;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(
@@ -238,6 +260,7 @@ TEST(FullDisk, RunThatFillsTheDiskKeepsTheRowsPublishedBefore) {
   const H5Summary h5 = h5_summary(disk.path() / "r.h5", "/series/t");
   ASSERT_TRUE(h5.opened);
   EXPECT_GE(kept, 1u);
+  EXPECT_LT(kept, 5001u);
   EXPECT_EQ(h5.rows, kept);
   EXPECT_EQ(h5_summary(disk.path() / "r.h5", "/profiles/c").rows, kept);
   EXPECT_TRUE(names_with(disk.path(), ".partial-").empty());
@@ -246,11 +269,16 @@ TEST(FullDisk, RunThatFillsTheDiskKeepsTheRowsPublishedBefore) {
 
 TEST(FullDisk, RunThatCannotWriteItsFirstRowExitsFourWithoutACrash) {
   const auto dir = scratch_dir();
-  SmallDisk disk(dir, 64);
+  SmallDisk disk(dir, 512);
   MOUNT_OR_SKIP(disk);
-  // 20000 cells: the file of the first output time does not fit. libhdf5 would crash at exit on
-  // the file it failed to flush (hdf5_writer.hpp prepare_hdf5).
-  const auto r = run_segmix("run '" + kCase + "' --set numerics.cells=20000 -o full/r.h5", dir);
+  // 2 output times of 20000 cells (320 kB) pass the up-front check of a 512 KiB disk, but the
+  // first row allocates a chunk of 64 rows (10 MB): the file of the first output time does not
+  // fit. libhdf5 would crash at exit on the file it failed to flush (hdf5_writer.hpp
+  // prepare_hdf5).
+  const auto r = run_segmix("run '" + kCase +
+                                "' --set numerics.cells=20000 --set run.t_end=0.01 "
+                                "--set run.output_interval=0.01 -o full/r.h5",
+                            dir);
   EXPECT_EQ(r.status, 4) << r.err;
   EXPECT_EQ(lines(r.err), 1u) << r.err;
   EXPECT_TRUE(std::regex_search(
@@ -519,7 +547,7 @@ hsize_t rows_in_message(const std::string& err) {
 TEST(StopSignals, RunOneDimensionalPublishesItsRowsOnSigterm) {
   const auto dir = scratch_dir();
   const auto s = stop_after(
-      {"run", kCase, "--set", "run.t_end=1e6", "--set", "run.output_interval=0.01", "-o", "r.h5"},
+      {"run", kCase, "--set", "run.t_end=1e3", "--set", "run.output_interval=0.01", "-o", "r.h5"},
       dir, dir / "r.h5", SIGTERM);
   EXPECT_EQ(s.status, 128 + SIGTERM) << s.err;
   EXPECT_TRUE(std::regex_match(
