@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "segmix/cli/common.hpp"
+#include "segmix/io/hdf5_writer.hpp"
 #include "segmix/io/schema.hpp"
 
 // An exception escaping here comes from building the option tables (a programming error, not
@@ -15,6 +16,7 @@
 // its message is the right end.
 // NOLINTNEXTLINE(bugprone-exception-escape)
 int main(int argc, char** argv) {
+  segmix::io::prepare_hdf5();  // before any other HDF5 call (hdf5_writer.hpp says why)
   CLI::App app{
       "segmix: predicts whether a bidisperse granular bed segregates or mixes under shear and "
       "confining pressure (continuum segregation-diffusion model and DEM)",
@@ -44,8 +46,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(static_cast<int>(args.size()), args.data());
   } catch (const CLI::ParseError& e) {
-    // Help and --version exit 0; every malformed command line is bad input: status 2.
-    return app.exit(e) == 0 ? 0 : segmix::config::kExitBadInput;
+    // Help and --version exit 0; every malformed command line is bad input: status 2, with
+    // one line on stderr as for every other bad input.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    std::cerr << "segmix: error: command line: " << segmix::cli::one_line(e.what())
+              << " (segmix --help lists the options)\n";
+    return segmix::config::kExitBadInput;
   }
   return exit_status;
 }

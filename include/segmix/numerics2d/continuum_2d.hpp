@@ -32,6 +32,9 @@ Transport2DParams transport_params_of(const Case2D& c);
 FaceVelocity velocity_of(const Case2D& c, const Grid2D& grid);
 /// Cell average of the initial condition over cell (i, j) (so the discrete mass is exact).
 double initial_cell_value(const Case2D& c, const Grid2D& grid, long i, long j);
+/// Refuse (InputError) a grid PETSc cannot index, or a run whose arrays on `ranks` ranks exceed
+/// the machine's memory (config/resources.hpp). run_transient_2d calls it first.
+void check_run_size_2d(const Case2D& c, int ranks);
 /// Tolerances ([numerics]) and integrator switches ([solver]) of the case.
 CvodePetscOptions cvode_options_of(const Case2D& c);
 
@@ -49,6 +52,7 @@ struct Transient2DOutcome {
   double max_rss_mb = 0.0;             // MB, peak resident set, max over ranks
   double sum_rss_mb = 0.0;             // MB, peak resident set summed over ranks
   std::optional<std::string> failure;  // set when CVODE failed; the data up to then is kept
+  bool stopped = false;                // a rank's StopCheck asked to stop after the last output
 };
 
 /// Field diagnostics of a gathered c [ny][nx] (rank 0).
@@ -64,7 +68,11 @@ using FieldObserver2D =
 
 /// Integrate from the case's initial condition to run.t_end, reporting every
 /// run.output_interval. Initialises PETSc if needed. A CVODE failure is returned in `failure`.
+/// `stop` is asked on every rank after each output time (as numerics::StopCheck in 1D); when any
+/// rank says so, all stop there together with `stopped` set.
+using StopCheck = std::function<bool()>;
 Transient2DOutcome run_transient_2d(const Case2D& c, MPI_Comm comm,
-                                    const FieldObserver2D& observer = {});
+                                    const FieldObserver2D& observer = {},
+                                    const StopCheck& stop = {});
 
 }  // namespace segmix::numerics2d
