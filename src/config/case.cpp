@@ -112,7 +112,7 @@ const KeySpec kSharedKeys[] = {
     {.name = "mixture.phi",
      .real_default = kMixture.phi,
      .bounds = interval(kLoosestShearedBed, true, kDensestPacking, true),
-     .bounds_note = "(a sheared bed of spheres: below 0.5 it has lost its enduring contacts, "
+     .bounds_note = "(a bed of spheres: below 0.4 it is no longer a dense granular flow, "
                     "above 0.74 it is denser than the densest packing, pi/sqrt(18) = 0.7405)",
      .help = "solid fraction; bulk density `rho_B = phi rho_bar`"},
     {.name = "flow.shear_rate",

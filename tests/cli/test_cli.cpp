@@ -97,12 +97,12 @@ std::vector<BadInput> bad_inputs() {
        replace_line(kValidSize, "overburden_lithostatic = 1.0", "overburden_lithostatic = -2"),
        "flow.overburden_lithostatic: must be >= 0, got -2"},
       {"phi above 1", replace_line(kValidSize, "phi = 0.6", "phi = 1.2"),
-       "mixture.phi: must lie in [0.5, 0.74], got 1.2 (a sheared bed of spheres: below 0.5 it "
-       "has lost its enduring contacts, above 0.74 it is denser than the densest packing, "
+       "mixture.phi: must lie in [0.4, 0.74], got 1.2 (a bed of spheres: below 0.4 it is no "
+       "longer a dense granular flow, above 0.74 it is denser than the densest packing, "
        "pi/sqrt(18) = 0.7405)"},
       {"phi zero", replace_line(kValidSize, "phi = 0.6", "phi = 0"),
-       "mixture.phi: must lie in [0.5, 0.74], got 0 (a sheared bed of spheres: below 0.5 it "
-       "has lost its enduring contacts, above 0.74 it is denser than the densest packing, "
+       "mixture.phi: must lie in [0.4, 0.74], got 0 (a bed of spheres: below 0.4 it is no "
+       "longer a dense granular flow, above 0.74 it is denser than the densest packing, "
        "pi/sqrt(18) = 0.7405)"},
       {"c0 outside", replace_line(kValidSize, "c0 = 0.5", "c0 = 1.5"),
        "initial.c0: must lie in [0, 1], got 1.5"},

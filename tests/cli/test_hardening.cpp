@@ -198,7 +198,7 @@ TEST(CliExitCodes, NonPhysicalInputsAreBadInputAndFailuresKeepTheirResults) {
   const auto dir = scratch_dir();
   const std::string dflt = "segmix: error: <built-in default case>: ";
   const std::string phi_note =
-      " (a sheared bed of spheres: below 0.5 it has lost its enduring contacts, above 0.74 it "
+      " (a bed of spheres: below 0.4 it is no longer a dense granular flow, above 0.74 it "
       "is denser than the densest packing, pi/sqrt(18) = 0.7405)\n";
   // phi = 1e-320 segregated the bed beyond double precision (exit 3); in the DEM phi = 1e-4
   // was a segmentation fault, 0.01 "random insertion failed" (exit 4), 0.99 was accepted.
@@ -210,7 +210,7 @@ TEST(CliExitCodes, NonPhysicalInputsAreBadInputAndFailuresKeepTheirResults) {
     const auto r = run_segmix(std::string(cmd) + " --set mixture.phi=" + phi + " -o out.h5", dir);
     expect_refused(r, dir, std::string(cmd) + " phi " + phi);
     EXPECT_EQ(r.err,
-              dflt + "mixture.phi (from --set): must lie in [0.5, 0.74], got " + phi + phi_note);
+              dflt + "mixture.phi (from --set): must lie in [0.4, 0.74], got " + phi + phi_note);
   }
   // A top-level `dem = 1` was ignored by the continuum commands.
   write_file(dir / "case.toml", "dem = 1\n" + slurp(kP20));

@@ -37,12 +37,14 @@ std::string_view to_string(PressureMode m);
 std::string_view to_string(CutoffShape s);
 std::string_view to_string(InitialKind k);
 
-/// The solid fractions a case accepts, [0.5, 0.74]. Above: the densest packing of equal spheres
-/// is pi/sqrt(18) = 0.7405 (Kepler's conjecture), 0.74 keeps the message short. Below: the
-/// loosest packing of spheres that bears a load (random loose packing) is about 0.55, and a
-/// dense sheared bed dilates only a little below it; at phi -> 0 the bed weighs nothing and S ~
-/// P^(-1/2) diverges (phi = 1e-320 segregated the bed beyond double precision).
-inline constexpr double kLoosestShearedBed = 0.5;
+/// The solid fractions a case accepts, [0.4, 0.74]. Above: the densest packing of equal spheres
+/// is pi/sqrt(18) = 0.7405 (Kepler's conjecture), 0.74 keeps the message short. Below: random
+/// loose packing of spheres is about 0.55 and a sheared bed dilates below it (segmix's DEM
+/// measures 0.55 on the standard cell at I = 0.16 and 0.49 in a small wall-bounded cell), but
+/// a bed below 0.4 is no longer a dense granular flow, for which the closures were made; at
+/// phi -> 0 the bed weighs nothing and S ~ P^(-1/2) diverges (phi = 1e-320 segregated the bed
+/// beyond double precision).
+inline constexpr double kLoosestShearedBed = 0.4;
 inline constexpr double kDensestPacking = 0.74;
 
 /// Largest absolute tolerance on c accepted: c is a volume fraction in [0, 1], and at
@@ -61,7 +63,7 @@ struct MixtureParams {
   double d = 0.0;      // m, particle diameter (required for density)
   double rho_L = 0.0;  // kg/m^3, light-particle density (required for density)
   double rho_H = 0.0;  // kg/m^3, heavy-particle density, > rho_L (required for density)
-  double phi = 0.6;    // -, solid fraction, in [0.5, 0.74]; default 0.6 (docs/model.md section 1:
+  double phi = 0.6;    // -, solid fraction, in [0.4, 0.74]; default 0.6 (docs/model.md section 1:
                        //    not in the paper)
 
   double d_bar() const;                             // m: (d_S + d_L)/2 or d
