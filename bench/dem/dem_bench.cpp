@@ -4,9 +4,10 @@
 //   Standard cell: size mixture d = 2/4 mm (+-10 %), rho = 2500 kg/m^3, l = w = 35 mm,
 //   h = 25 mm (about 2,430 particles), P = rho_B g h, gdot = 5 1/s, the manuscript's contact
 //   law, dt = t_c/40. The large cell (l = 280 mm, about 19,400 particles) is the settled
-//   standard cell tiled 8 times along x (exactly periodic, so a valid settled state).
+//   standard cell tiled 8 times along x (exactly periodic, so a valid settled state); the huge
+//   cell (210 x 245 mm, 102,060 particles) tiles it 6 times along x and 7 along z.
 //
-//   segmix-dem-bench [--state FILE] [--steps N] [--threads LIST] [--cells small,large]
+//   segmix-dem-bench [--state FILE] [--steps N] [--threads LIST] [--cells small,large,huge]
 //                    [--repetitions R] [--per-cpu]
 //
 // Sheared state: the standard cell is filled, settled and sheared for 0.05 s (once; with
@@ -25,10 +26,13 @@
 // Each measurement also times a fixed scalar loop (calibration_ms, about 165 ms on an idle
 // core of the development machine): when it is slower than usual, the machine was busy.
 // Output: one JSON object per measurement on stdout (particles, threads, steps, wall_s,
-// particle_steps_per_s, per_thread, memory_bytes_per_particle, rebuilds, calibration_ms,
-// load), then one "summary" object per (cell, threads).
+// particle_steps_per_s, per_thread, memory_bytes_per_particle (the engine's arrays),
+// peak_rss_bytes_per_particle (the process's peak resident set, getrusage, over this cell's
+// particles: measure the huge cell alone, `--cells huge`, for its figure), rebuilds,
+// calibration_ms, load), then one "summary" object per (cell, threads).
 
 #include <sched.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -120,16 +124,27 @@ std::vector<int> parse_list(const std::string& s) {
   return v;
 }
 
-dem::Engine tiled(const dem::Engine& e, int tiles) {
+double peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1024.0 * static_cast<double>(u.ru_maxrss);  // ru_maxrss in KiB on Linux
+}
+
+// The settled cell repeated tiles_x times along x and tiles_z times along z: periodic in both,
+// so the copies join into one valid settled bed.
+dem::Engine tiled(const dem::Engine& e, int tiles_x, int tiles_z) {
   dem::EngineParams prm = e.params();
-  const double l = prm.length;
-  prm.length = l * tiles;
+  const double l = prm.length, w = prm.width;
+  prm.length = l * tiles_x;
+  prm.width = w * tiles_z;
+  const int tiles = tiles_x * tiles_z;
   const dem::Particles& src = e.particles();
   dem::Particles p;
   for (int t = 0; t < tiles; ++t) {
+    const double dx = (t % tiles_x) * l, dz = (t / tiles_x) * w;
     for (std::size_t i = 0; i < src.size(); ++i) {
       const std::size_t k = p.size();
-      p.add(src.x[i] + t * l, src.y[i], src.z[i], src.radius[i],
+      p.add(src.x[i] + dx, src.y[i], src.z[i] + dz, src.radius[i],
             src.mass[i] / (4.0 / 3.0 * 3.141592653589793 * std::pow(src.radius[i], 3)),
             src.species[i], static_cast<std::int32_t>(k));
       p.vx[k] = src.vx[i];
@@ -183,7 +198,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: segmix-dem-bench [--state FILE] [--steps N] [--threads 1,2] "
-                   "[--cells small,large] [--repetitions R] [--per-cpu]\n");
+                   "[--cells small,large,huge] [--repetitions R] [--per-cpu]\n");
       return 1;
     }
   }
@@ -225,7 +240,13 @@ int main(int argc, char** argv) {
     sched_setaffinity(0, sizeof set, &set);
   };
   for (const auto& which : cells) {
-    const int tiles = which == "large" ? 8 : 1;
+    if (which != "small" && which != "large" && which != "huge") {
+      std::fprintf(stderr, "unknown cell %s (small, large, huge)\n", which.c_str());
+      return 1;
+    }
+    const int tiles_x = which == "small" ? 1 : (which == "large" ? 8 : 6);
+    const int tiles_z = which == "huge" ? 7 : 1;
+    const int tiles = tiles_x * tiles_z;
     std::vector<std::vector<double>> rates(threads.size());
     std::vector<std::vector<double>> rates_by_cpu(cpus.size());
     std::size_t particles = 0;
@@ -233,10 +254,10 @@ int main(int argc, char** argv) {
       pin(cpu);  // before the engine copy: its team's threads inherit the affinity
       const double calib = calibration_ms();
       const double load = load_average();
-      dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles);
+      dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles_x, tiles_z);
       e.set_threads(nt);
       e.run(200);
-      const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : 600);
+      const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : (tiles == 8 ? 600 : 150));
       const auto r0 = e.rebuilds();
       const auto t0 = std::chrono::steady_clock::now();
       e.run(n_steps);
@@ -248,11 +269,13 @@ int main(int argc, char** argv) {
       std::printf(
           "{\"cell\": \"%s\", \"particles\": %zu, \"threads\": %d, \"cpu\": %d, \"steps\": %ld, "
           "\"wall_s\": %.4f, \"particle_steps_per_s\": %.4g, \"per_thread\": %.4g, "
-          "\"memory_bytes_per_particle\": %.0f, \"rebuilds\": %lld, "
+          "\"memory_bytes_per_particle\": %.0f, \"peak_rss_bytes_per_particle\": %.0f, "
+          "\"rebuilds\": %lld, "
           "\"contacts_per_particle\": %.3f, \"list_entries_per_particle\": %.3f, "
           "\"calibration_ms\": %.1f, \"load\": %.2f}\n",
           which.c_str(), e.particles().size(), nt, cpu, n_steps, wall, rate, rate / nt,
-          static_cast<double>(e.memory_bytes()) / n, static_cast<long long>(e.rebuilds() - r0),
+          static_cast<double>(e.memory_bytes()) / n, peak_rss_bytes() / n,
+          static_cast<long long>(e.rebuilds() - r0),
           contacts_per_particle(e), static_cast<double>(e.neighbours().neighbour.size()) / n, calib,
           load);
       std::fflush(stdout);
