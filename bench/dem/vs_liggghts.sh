@@ -10,8 +10,15 @@
 # timed, like the peer's settling), then every round restarts from that settled checkpoint and
 # shears 9,600 steps; the figure is the sheared phase's particle_steps_per_s.
 # Both programs are pinned to the same CPU (CPU, default 1: the VM's two vCPUs can differ by
-# 15-30 % for minutes) and alternate, ROUNDS rounds (default 5). Each line records the time,
-# the load average and both rates; the last lines give the medians and their ratio.
+# 15-30 % for minutes) and alternate, ROUNDS rounds (default 5); each round also runs segmix on
+# 2 threads (unpinned) on the same cell. Each line records the time, the load average and the
+# rates; the summary gives the medians, their ratio, and the 2-thread efficiency
+# E = rate(2 threads) / (2 rate(1 thread)).
+# Then (unless SCALE=0) segmix-dem-bench (built with the benchmarks) measures the manuscript
+# cell (19,440 grains) on 1 and 2 threads and the 100k cell (102,060 grains) on 2 threads, each
+# in its own process: its summary lines give the manuscript cell's efficiency, and the 100k
+# cell's per-thread rate against the standard cell's 1-thread rate with its peak RSS per
+# particle (the goals: E >= 0.9, per-thread rate within 15 %, at most 1 kB per particle).
 # Run it on a quiet machine (stop background campaigns first).
 set -euo pipefail
 peer=${1:?usage: vs_liggghts.sh PEER_BENCH [build-dir]}
@@ -31,25 +38,38 @@ taskset -c "$cpu" "$segmix" dem "$here/peer_cell.toml" --threads 1 --quiet --jso
 
 json_field() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])" "$@"; }
 
-seg=() peer_rates=()
+seg=() seg2=() peer_rates=()
 for r in $(seq 1 "$rounds"); do
   cp "$work/settled.ckpt" "$work/round.ckpt"
   taskset -c "$cpu" "$segmix" dem --restart "$work/round.ckpt" --set run.t_end=0.031 --set run.output_interval=0.03 \
     --threads 1 --quiet --json > "$work/round.json"
   s=$(json_field "$work/round.json" particle_steps_per_s)
+  cp "$work/settled.ckpt" "$work/round.ckpt"
+  "$segmix" dem --restart "$work/round.ckpt" --set run.t_end=0.031 --set run.output_interval=0.03 \
+    --threads 2 --quiet --json > "$work/round2.json"
+  s2=$(json_field "$work/round2.json" particle_steps_per_s)
   p=$(taskset -c "$cpu" bash "$peer" 0.06 5000)
-  seg+=("$s") peer_rates+=("$p")
-  printf '{"round": %d, "utc": "%s", "load": "%s", "segmix": %.4g, "liggghts": %.4g, "ratio": %.3f}\n' \
-    "$r" "$(date -u +%T)" "$(cut -d' ' -f1-3 /proc/loadavg)" "$s" "$p" \
+  seg+=("$s") seg2+=("$s2") peer_rates+=("$p")
+  printf '{"round": %d, "utc": "%s", "load": "%s", "segmix": %.4g, "segmix_2_threads": %.4g, "liggghts": %.4g, "ratio": %.3f}\n' \
+    "$r" "$(date -u +%T)" "$(cut -d' ' -f1-3 /proc/loadavg)" "$s" "$s2" "$p" \
     "$(python3 -c "print($s/$p)")"
 done
-python3 - "${seg[*]}" "${peer_rates[*]}" <<'PY'
+python3 - "${seg[*]}" "${peer_rates[*]}" "${seg2[*]}" <<'PY'
 import statistics, sys
 s = [float(v) for v in sys.argv[1].split()]
 p = [float(v) for v in sys.argv[2].split()]
-ms, mp = statistics.median(s), statistics.median(p)
+s2 = [float(v) for v in sys.argv[3].split()]
+ms, mp, ms2 = statistics.median(s), statistics.median(p), statistics.median(s2)
 print(f'{{"summary": true, "rounds": {len(s)}, "segmix_median": {ms:.4g}, '
       f'"liggghts_median": {mp:.4g}, "ratio_of_medians": {ms / mp:.3f}, '
       f'"ratio_min": {min(a / b for a, b in zip(s, p)):.3f}, '
-      f'"ratio_max": {max(a / b for a, b in zip(s, p)):.3f}}}')
+      f'"ratio_max": {max(a / b for a, b in zip(s, p)):.3f}, '
+      f'"segmix_2_threads_median": {ms2:.4g}, "two_thread_efficiency": {ms2 / (2 * ms):.3f}}}')
 PY
+if [ "${SCALE:-1}" != 0 ]; then
+  bench="$(dirname "$segmix")/segmix-dem-bench"
+  state="$work/bench_state.ckpt"
+  echo "# manuscript cell (1 and 2 threads, 1-thread runs pinned to each CPU) and 100k cell (2 threads)"
+  "$bench" --state "$state" --cells small,large --threads 1,2 --repetitions "${SCALE_REPS:-3}" --per-cpu
+  "$bench" --state "$state" --cells huge --threads 2 --repetitions "${SCALE_REPS:-3}"
+fi
