@@ -16,6 +16,7 @@ gtest_discover_tests(segmix_unit_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOU
 
 # End-to-end tests of the segmix executable: bad input, output files, shipped cases.
 add_executable(segmix_cli_tests cli/test_cli.cpp cli/test_cases.cpp cli/test_outputs.cpp
+  cli/test_transient_file.cpp
   cli/test_hardening.cpp)
 target_link_libraries(segmix_cli_tests PRIVATE segmix_core GTest::gtest_main segmix_warnings)
 target_compile_definitions(segmix_cli_tests PRIVATE

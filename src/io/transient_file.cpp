@@ -1,5 +1,7 @@
 #include "segmix/io/transient_file.hpp"
 
+#include <algorithm>
+
 #include "segmix/io/schema.hpp"
 #include "segmix/io/xdmf.hpp"
 
@@ -51,9 +53,26 @@ void TransientFile::append(double t, std::span<const double> c, double yR,
   if (mass) mass_.append(std::span(&*mass, 1));
   times_.push_back(t);
   h5_.flush();
+  const auto size = std::filesystem::file_size(out_.temporary_path());
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - published_at_).count();
+  if (published_rows_ == 0 ||
+      static_cast<double>(size - std::min(size, published_bytes_)) >=
+          kPublishGrowth * static_cast<double>(published_bytes_) ||
+      waited >= std::max(kPublishAfter, 10.0 * copy_seconds_)) {
+    published_bytes_ = size;
+    publish_rows();
+  }
+}
+
+void TransientFile::publish_rows() {
+  const auto start = std::chrono::steady_clock::now();
   out_.publish_copy();
-  ++published_rows_;
-  publish_xdmf();
+  published_rows_ = times_.size();
+  ++publications_;
+  publish_xdmf(published_rows_);
+  published_at_ = std::chrono::steady_clock::now();
+  copy_seconds_ = std::chrono::duration<double>(published_at_ - start).count();
 }
 
 void TransientFile::finish(const std::string& status, const Numbers& numbers) {
@@ -62,10 +81,12 @@ void TransientFile::finish(const std::string& status, const Numbers& numbers) {
   for (auto* d : {&series_t_, &yR_, &mass_, &profiles_t_, &c_}) d->close();
   h5_.close();
   out_.publish();
-  publish_xdmf();
+  published_rows_ = times_.size();
+  ++publications_;
+  publish_xdmf(published_rows_);
 }
 
-void TransientFile::publish_xdmf() const {
+void TransientFile::publish_xdmf(std::size_t rows) const {
   // A 1D profile is drawn as a column a tenth of the depth wide (it has no width).
   XdmfMesh mesh{grid_.y_edges.size() - 1, grid_.y_edges.back(), 1, grid_.y_edges.back() / 10.0};
   if (grid_.x_edges) {
@@ -73,7 +94,7 @@ void TransientFile::publish_xdmf() const {
     mesh.width = grid_.x_edges->back();
   }
   const std::vector<std::string> timed{"/profiles/c"};
-  write_xdmf(out_.target(), mesh, times_, timed, {}, times_.size());
+  write_xdmf(out_.target(), mesh, std::span(times_).first(rows), timed, {}, rows);
 }
 
 }  // namespace segmix::io

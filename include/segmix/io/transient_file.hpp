@@ -4,13 +4,21 @@
 //   /grid/y, /grid/y_edges (and /grid/x, /grid/x_edges in 2D)
 //   /series/t, /series/yR (and /series/mass in 2D)     one row per output time
 //   /profiles/t (= /series/t), /profiles/c [n_t, n_y(, n_x)]
-// Every row is published as it is appended: the file is written under a temporary name and a
-// copy is renamed onto the target after each row (io::AtomicOutput::publish_copy), with the XDMF
-// listing the rows so far. A user can open a long run while it goes; a killed run leaves every
-// completed output time. finish() writes the final attributes (status says where a failed run
-// stopped) and publishes the file for the last time. A failed write throws io::WriteError; the
-// target then keeps its last published copy (published_rows() output times).
+// The rows are published as they are appended: the file is written under a temporary name and
+// a copy is renamed onto the target (io::AtomicOutput::publish_copy), with the XDMF listing the
+// rows published. A user can open a long run while it goes; a killed run leaves every output
+// time published. A copy costs the whole file, so publishing every row would make a run of N
+// rows cost O(N^2) (a tiny output interval took minutes per second of run): a row is published
+// when it is the first, when the rows since the last copy add at least kPublishGrowth of the
+// published size (so the bytes copied stay below (1 + 1/kPublishGrowth) times the final
+// size), or when kPublishAfter seconds and ten times the last copy's duration have passed since
+// it (so a slow run stays live, at most a tenth of its time copying). finish() writes the final
+// attributes (status says where a failed run stopped) and publishes the file for the last
+// time. A failed write throws io::WriteError; the target then keeps its last published copy
+// (published_rows() output times).
 
+#include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <span>
@@ -42,15 +50,25 @@ class TransientFile {
               const std::vector<std::pair<std::string, double>>& numbers);
   /// Output times whose copy reached the target (what a reader has if a later write fails).
   std::size_t published_rows() const noexcept { return published_rows_; }
+  /// Copies published so far (finish's included).
+  std::size_t publications() const noexcept { return publications_; }
+
+  static constexpr double kPublishGrowth = 0.1;  // -, growth of the file that forces a copy
+  static constexpr double kPublishAfter = 1.0;   // s, the longest a slow run waits for a copy
 
  private:
-  void publish_xdmf() const;
+  void publish_rows();
+  void publish_xdmf(std::size_t rows) const;
   TransientGrid grid_;
   AtomicOutput out_;
   H5Writer h5_;
   H5GrowingDataset series_t_, yR_, mass_, profiles_t_, c_;
   std::vector<double> times_;
   std::size_t published_rows_ = 0;
+  std::size_t publications_ = 0;
+  std::uintmax_t published_bytes_ = 0;                  // size of the last published copy
+  std::chrono::steady_clock::time_point published_at_;  // when it was published
+  double copy_seconds_ = 0.0;                           // how long that copy took
 };
 
 /// Cell edges 0, h/n, ..., h of n uniform cells on [0, h].
