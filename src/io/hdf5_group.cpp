@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "segmix/config/input_error.hpp"
+#include "segmix/io/atomic_output.hpp"
 
 namespace segmix::io {
 
@@ -46,11 +47,14 @@ std::string header_lines(std::uintmax_t size, std::uint64_t sum) {
   return fmt::format("{}size {}\nfnv1a64 {:016x}\n", kHeaderTitle, size, sum);
 }
 
+// Every call checked here writes (a state file is read through open(), which refuses what it
+// cannot read as bad input): a failure is a write error, reported in one line (a full disk
+// while checkpointing is "cannot write", exit status 3 or 4 as docs/output-safety.md says).
 void check(herr_t status, const char* what, const std::string& object) {
-  if (status < 0) throw std::runtime_error(fmt::format("HDF5: {} failed for {}", what, object));
+  if (status < 0) throw WriteError(fmt::format("cannot write {} (HDF5's {} failed)", object, what));
 }
 hid_t check_id(hid_t id, const char* what, const std::string& object) {
-  if (id < 0) throw std::runtime_error(fmt::format("HDF5: {} failed for {}", what, object));
+  if (id < 0) throw WriteError(fmt::format("cannot write {} (HDF5's {} failed)", object, what));
   return id;
 }
 
@@ -409,7 +413,7 @@ void H5StateFile::close() {
   f.seekp(0);
   f.write(head.data(), static_cast<std::streamsize>(head.size()));
   f.close();
-  if (ec || !f) throw std::runtime_error("cannot write the header of " + p);
+  if (ec || !f) throw WriteError("cannot write the header of " + p);
 }
 
 H5StateFile H5StateFile::open(const std::filesystem::path& path) {

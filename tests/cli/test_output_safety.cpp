@@ -219,6 +219,24 @@ TEST(FullDisk, SteadyCsvThatDoesNotFitExitsFour) {
   EXPECT_TRUE(fs::is_empty(disk.path()));
 }
 
+// A DEM checkpoint that does not fit (16 KiB disk): one line naming the checkpoint, exit 3
+// with the run's output kept (its windows so far), nothing left on the full disk.
+TEST(FullDisk, DemCheckpointThatDoesNotFitIsOneLineAndKeepsTheOutput) {
+  const auto dir = scratch_dir();
+  SmallDisk disk(dir, 16);
+  MOUNT_OR_SKIP(disk);
+  const auto r = run_segmix("dem '" + kTinyDem + "' --quiet -o d.h5 --checkpoint full/c.ckpt", dir);
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_EQ(lines(r.err), 1u) << r.err;
+  EXPECT_TRUE(std::regex_search(
+      r.err, std::regex("^segmix: error: cannot write full/c\\.ckpt\\.partial-[0-9]+ \\(HDF5's "
+                        "H5[A-Za-z]+ failed\\); d\\.h5 keeps the [0-9]+ output windows? "
+                        "published before\n$")))
+      << r.err;
+  EXPECT_TRUE(fs::is_empty(disk.path()));
+  EXPECT_TRUE(fs::exists(dir / "d.h5"));
+}
+
 TEST(FullDisk, RunThatFillsTheDiskKeepsTheRowsPublishedBefore) {
   const auto dir = scratch_dir();
   SmallDisk disk(dir, 16 * 1024);
