@@ -53,14 +53,17 @@ void TransientFile::append(double t, std::span<const double> c, double yR,
   if (mass) mass_.append(std::span(&*mass, 1));
   times_.push_back(t);
   h5_.flush();
-  const auto size = std::filesystem::file_size(out_.temporary_path());
+  // The rows' own bytes, not the file's size: HDF5 allocates whole chunks (64 output times of
+  // a 1D profile), so the size grows in steps that would hold a copy back for a chunk.
+  pending_bytes_ += (c.size() + 3 + (mass ? 1 : 0)) * sizeof(double);
   const double waited =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - published_at_).count();
   if (published_rows_ == 0 ||
-      static_cast<double>(size - std::min(size, published_bytes_)) >=
+      static_cast<double>(pending_bytes_) >=
           kPublishGrowth * static_cast<double>(published_bytes_) ||
       waited >= std::max(kPublishAfter, 10.0 * copy_seconds_)) {
-    published_bytes_ = size;
+    published_bytes_ = std::filesystem::file_size(out_.temporary_path());
+    pending_bytes_ = 0;
     publish_rows();
   }
 }

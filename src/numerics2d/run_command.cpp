@@ -96,7 +96,7 @@ Run2DResult run_2d_command(const Case2D& c, const Run2DCommand& cmd) {
   // A rank other than the first may be the one that received the signal: SIGTERM then.
   const int sig =
       r.stopped ? (io::StopSignals::requested() ? io::StopSignals::requested() : SIGTERM) : 0;
-  const Run2DResult result{r.failure, sig, r.times.back(), r.times.size()};
+  Run2DResult result{r.failure, sig, r.times.back(), r.times.size()};
   if (rank != 0) return result;
 
   const auto& s = r.stats;

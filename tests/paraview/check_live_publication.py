@@ -66,12 +66,23 @@ def text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
-def check_xdmf_rows(h5path, t):
+def check_xdmf_rows(h5path, t, dem=False):
     """The XDMF is re-published just after the HDF5 file: a kill between the two leaves it one
-    output time behind, never ahead (every time it lists is in the file)."""
+    publication behind, never ahead (every time it lists is in the file). A DEM run publishes
+    every output window, so it is at most one window behind; a continuum run publishes when the
+    rows since its last copy hold 10 % of that copy's bytes (io/transient_file.hpp), so at most
+    that many rows plus one behind."""
     listed = xdmf_times(h5path)
-    check(listed == list(t[: len(listed)]) and len(t) - len(listed) in (0, 1),
-          f"{h5path}: XDMF times {listed[-3:]} vs the file's {list(t[-3:])}")
+    behind = len(t) - len(listed)
+    if dem:
+        allowed = 1
+    else:
+        with h5py.File(h5path, "r") as f:
+            row_bytes = 8 * (f["/profiles/c"][0].size + 3)
+        allowed = 2 + int(0.1 * os.path.getsize(h5path) / row_bytes)
+    check(listed == list(t[: len(listed)]) and 0 <= behind <= allowed,
+          f"{h5path}: XDMF times {listed[-3:]} vs the file's {list(t[-3:])} "
+          f"({behind} behind, at most {allowed})")
 
 
 def xdmf_times(h5path):
@@ -123,6 +134,6 @@ with h5py.File("live_dem.h5", "r") as f:
     check(c.min() >= 0.0 and c.max() <= 1.0, "DEM: c outside [0, 1]")
     check(text(f.attrs["status"]) == "running", f"DEM: status {f.attrs['status']}")
     check(f["/series/t"][-1] >= t[-1] - 1e-9, "DEM: series shorter than the profiles")
-    check_xdmf_rows("live_dem.h5", t)
+    check_xdmf_rows("live_dem.h5", t, dem=True)
 
 finish("live-publication")

@@ -9,8 +9,8 @@
 // rows published. A user can open a long run while it goes; a killed run leaves every output
 // time published. A copy costs the whole file, so publishing every row would make a run of N
 // rows cost O(N^2) (a tiny output interval took minutes per second of run): a row is published
-// when it is the first, when the rows since the last copy add at least kPublishGrowth of the
-// published size (so the bytes copied stay below (1 + 1/kPublishGrowth) times the final
+// when it is the first, when the rows since the last copy hold at least kPublishGrowth of the
+// published size in bytes (so the bytes copied stay below (1 + 1/kPublishGrowth) times the final
 // size), or when kPublishAfter seconds and ten times the last copy's duration have passed since
 // it (so a slow run stays live, at most a tenth of its time copying). finish() writes the final
 // attributes (status says where a failed run stopped) and publishes the file for the last
@@ -67,6 +67,7 @@ class TransientFile {
   std::size_t published_rows_ = 0;
   std::size_t publications_ = 0;
   std::uintmax_t published_bytes_ = 0;                  // size of the last published copy
+  std::uintmax_t pending_bytes_ = 0;                    // bytes of the rows appended since
   std::chrono::steady_clock::time_point published_at_;  // when it was published
   double copy_seconds_ = 0.0;                           // how long that copy took
 };
