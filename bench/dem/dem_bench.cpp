@@ -275,9 +275,8 @@ int main(int argc, char** argv) {
           "\"calibration_ms\": %.1f, \"load\": %.2f}\n",
           which.c_str(), e.particles().size(), nt, cpu, n_steps, wall, rate, rate / nt,
           static_cast<double>(e.memory_bytes()) / n, peak_rss_bytes() / n,
-          static_cast<long long>(e.rebuilds() - r0),
-          contacts_per_particle(e), static_cast<double>(e.neighbours().neighbour.size()) / n, calib,
-          load);
+          static_cast<long long>(e.rebuilds() - r0), contacts_per_particle(e),
+          static_cast<double>(e.neighbours().neighbour.size()) / n, calib, load);
       std::fflush(stdout);
       pin(-1);
       return rate;

@@ -430,10 +430,10 @@ int run_calibrate(const CalibrateCliOptions& o) {
           "--fit p_crit fits the cutoff in multiples of rho_B g h: give "
           "model.p_crit_lithostatic (its starting value) instead of model.p_crit (Pa)");
     }
-    const bool smooth_cutoff = (c.model.p_crit || c.model.p_crit_lithostatic ||
-                                std::find(r.constants.begin(), r.constants.end(),
-                                          Constant::PCrit) != r.constants.end()) &&
-                               c.model.cutoff == config::CutoffShape::Smooth;
+    const bool smooth_cutoff =
+        (c.model.p_crit || c.model.p_crit_lithostatic ||
+         std::find(r.constants.begin(), r.constants.end(), Constant::PCrit) != r.constants.end()) &&
+        c.model.cutoff == config::CutoffShape::Smooth;
     if (r.constants[k] == Constant::InertialCritical && smooth_cutoff) {
       throw config::InputError(c.source, "model.cutoff",
                                "--fit I_c needs the step cutoff or none: the inertial weakening "

@@ -44,8 +44,9 @@ double Case::segregation_prefactor() const {
 }
 
 physics::SegregationFieldParams Case::segregation_field_params() const {
-  physics::SegregationFieldParams p{segregation_prefactor(), overburden(), rho_B(), flow.gravity,
-                                    flow.height,             model.pressure, p_crit(), model.cutoff};
+  physics::SegregationFieldParams p{
+      segregation_prefactor(), overburden(), rho_B(),     flow.gravity, flow.height,
+      model.pressure,          p_crit(),     model.cutoff};
   if (model.I_c)
     p.inertial_scale = physics::inertial_weakening_scale(flow.shear_rate, mixture.d_bar(),
                                                          mixture.rho_bar(), *model.I_c);
@@ -199,8 +200,9 @@ const KeySpec kSharedKeys[] = {
      .bounds = kPositive,
      .rule = "not with `model.cutoff = \"smooth\"`",
      .default_note = "absent (the manuscript's `S(P)`)",
-     .help = "inertial weakening `S = K P^(-1/2) / (1 + I/I_c)`, `I = gdot d_bar / sqrt(P/rho_bar)` "
-             "at the pressure used (docs/model.md section 7)"},
+     .help =
+         "inertial weakening `S = K P^(-1/2) / (1 + I/I_c)`, `I = gdot d_bar / sqrt(P/rho_bar)` "
+         "at the pressure used (docs/model.md section 7)"},
     {.name = "numerics.cells",
      .type = Integer,
      .int_default = kNumerics.cells,

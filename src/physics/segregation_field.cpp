@@ -47,8 +47,9 @@ double x_minus_log1p(double x) {
 double SegregationField::S(double y) const {
   if (y < cutoff_height()) return 0.0;
   const double P = pressure_used(y);
-  if (!(P > 0.0)) return p_.inertial_scale > 0.0 ? p_.K / p_.inertial_scale
-                                                 : std::numeric_limits<double>::infinity();
+  if (!(P > 0.0))
+    return p_.inertial_scale > 0.0 ? p_.K / p_.inertial_scale
+                                   : std::numeric_limits<double>::infinity();
   if (smooth()) return p_.K / std::sqrt(P) * std::exp(-P / *p_.P_crit);
   return p_.K / (std::sqrt(P) + p_.inertial_scale);
 }

@@ -108,8 +108,7 @@ TEST(CaseReader, SegregationPrefactorsAndCutoffShape) {
   // the inertial weakening: a = gdot d_bar sqrt(rho_bar) / I_c, recorded in the resolved case
   const auto w = test_support::make_case({"model.I_c=0.2"});
   EXPECT_NEAR(w.segregation_field_params().inertial_scale,
-              w.flow.shear_rate * w.mixture.d_bar() * std::sqrt(w.mixture.rho_bar()) / 0.2,
-              1e-12);
+              w.flow.shear_rate * w.mixture.d_bar() * std::sqrt(w.mixture.rho_bar()) / 0.2, 1e-12);
   EXPECT_NE(w.resolved_toml.find("I_c = 0.2"), std::string::npos);
   EXPECT_EQ(base.segregation_field_params().inertial_scale, 0.0);
   EXPECT_EQ(message_of({"model.I_c=-1"}),

@@ -102,8 +102,8 @@ TEST(SegregationField, InertialWeakeningMatchesHandValuesAndQuadrature) {
   const double a = inertial_weakening_scale(25.0, 0.003, 2500.0, 0.1);
   EXPECT_NEAR(a, 37.5, 1e-12);
   // 1 + I/I_c = 1 + a / sqrt(P): the two forms agree
-  EXPECT_NEAR(1.0 + inertial_number(25.0, 0.003, 2500.0, 367.5) / 0.1,
-              1.0 + a / std::sqrt(367.5), 1e-14);
+  EXPECT_NEAR(1.0 + inertial_number(25.0, 0.003, 2500.0, 367.5) / 0.1, 1.0 + a / std::sqrt(367.5),
+              1e-14);
   SegregationFieldParams mean{1.0e-3, 367.5, 1500.0, 9.8, 0.025, PressureMode::Mean, std::nullopt};
   mean.inertial_scale = a;
   EXPECT_NEAR(SegregationField(mean).integral(0.0, 0.025), 4.099791297149769e-07, 1e-21);

@@ -5,8 +5,8 @@
 // Constants theta (any subset): A_s = model.S_size_prefactor, A_d = model.S_density_prefactor,
 // C_D = model.C_D, P_c = model.p_crit_lithostatic (the cutoff in multiples of each run's
 // rho_B g h; fittable with model.cutoff = "smooth", docs/model.md section 2), I_c = model.I_c
-// (the inertial weakening S = K P^(-1/2) / (1 + I/I_c), docs/model.md section 7). They are fitted as
-// q = ln theta: theta stays positive, and a difference step in q is relative in theta.
+// (the inertial weakening S = K P^(-1/2) / (1 + I/I_c), docs/model.md section 7). They are fitted
+// as q = ln theta: theta stays positive, and a difference step in q is relative in theta.
 //
 // Each run i is measured once, as `segmix compare` measures it (comparison.hpp), on its own
 // stored case with the calibration's [model]; the continuum runs on the DEM's bed from the
