@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The figures of docs/validation.md, from the shipped DEM runs in dem_reference/ (no DEM is
 # run): for each run, `segmix compare` against its case, writing the comparison's HDF5, its
-# JSON summary and its plot (profiles and yR(t), DEM against continuum) into OUTDIR.
+# JSON summary and its plot (profiles and yR(t), DEM against continuum) into OUTDIR; every
+# finished run of the reference campaign likewise, with the command recorded in its NAME.json;
+# then yR_f against the overburden, DEM points and continuum curves (scripts/plot_campaign.py).
 #   scripts/validation_figures.sh OUTDIR [build-dir]
 # Needs Debian's python3-matplotlib and python3-h5py (installed by scripts/bootstrap.sh).
 set -euo pipefail
@@ -21,3 +23,14 @@ for entry in "${runs[@]}"; do
     --plot "$out/compare_$name.png" --json > "$out/compare_$name.json"
   echo "wrote $out/compare_$name.{h5,json,png}"
 done
+# The campaign's runs, each with the comparison command recorded beside it.
+for record in "$here"/dem_reference/campaign/*.json; do
+  name=$(basename "$record" .json)
+  cmd=$(/usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1])).get('compare_command', ''))" "$record")
+  [ -n "$cmd" ] || continue
+  read -r -a words <<< "$cmd"
+  (cd "$here" && "$segmix" "${words[@]:1}" -o "$out/compare_$name.h5" --plot "$out/compare_$name.png" \
+    > "$out/compare_$name.json")
+  echo "wrote $out/compare_$name.{h5,json,png}"
+done
+/usr/bin/python3 "$here/scripts/plot_campaign.py" "$out" "$segmix"
