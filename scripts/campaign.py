@@ -12,9 +12,12 @@ For each run not yet complete:
      `t_first`;
   2. `segmix compare CASE --set ... --dem WIP/NAME.h5 --window T/2:T --json` gives the DEM's
      fitted relaxation time tau of yR(t) = a + (b - a) exp(-t/tau);
-  3. while T < 5 tau (plus the margin of `min_tau`), T = max(1.25 T, 6 tau) rounded up to the
-     output interval, and the run continues from its checkpoint;
-  4. the finished HDF5 moves to dem_reference/campaign/NAME.h5 with NAME.json beside it: the
+  3. while T < 5 tau, or yR(t) still drifts over the second half of the run (its least-squares
+     slope times T/2 above twice compare's standard error of yR_f: the shipped runs showed a
+     slow second stage after the fitted tau), T = max(1.25 T, 6 tau) rounded up to the output
+     interval, and the run continues from its checkpoint;
+  4. the finished HDF5 moves to dem_reference/campaign/NAME.h5, its last checkpoint to
+     NAME.ckpt (so that a run found too short later can be extended), with NAME.json beside it: the
      case, the overrides, every command run, the commit, the seed, the wall time, the
      particle-steps per second, tau and the relaxation times covered;
   5. `segmix compare CASE --set ... --dem dem_reference/campaign/NAME.h5 --json` (the plateau
@@ -74,6 +77,17 @@ def run_logged(cmd, log):
 
 def round_up(t, step):
     return math.ceil(t / step - 1e-9) * step
+
+
+def drift_over(h5, t0, t1):
+    """The least-squares slope of yR(t) over [t0, t1] times (t1 - t0): how far yR still
+    moves across the window."""
+    import h5py
+    import numpy as np
+    with h5py.File(h5, "r") as f:
+        t, y = f["/series/t"][()], f["/series/yR"][()]
+    m = (t >= t0) & (t <= t1)
+    return float(np.polyfit(t[m], y[m], 1)[0] * (t1 - t0)) if m.sum() >= 3 else float("inf")
 
 
 def overrides(spec, defaults):
@@ -150,9 +164,13 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
             return
         dem = json.loads(out)["dem"]
         tau, covered = dem["tau"], dem["relaxation_times_run"]
+        drift = drift_over(h5, t_end / 2, t_end)
         state["tau"], state["relaxation_times_run"] = tau, covered
-        print(f"  tau = {tau:.3g} s, the run covers {covered:.2f} tau", flush=True)
-        if covered >= 5.0 and t_end >= float(spec.get("t_min", 0.0)):
+        state["drift_second_half"] = drift
+        print(f"  tau = {tau:.3g} s, the run covers {covered:.2f} tau; yR drifts by {drift:+.4f} "
+              f"over its second half (yR_f error {dem['yR_final_error']:.4f})", flush=True)
+        if (covered >= 5.0 and abs(drift) <= 2.0 * dem["yR_final_error"]
+                and t_end >= float(spec.get("t_min", 0.0))):
             break
         state["t_end"] = round_up(max(1.25 * t_end, 6.0 * tau), interval)
         state_file.write_text(json.dumps(state, indent=1))
@@ -160,11 +178,13 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
         return
     out_dir.mkdir(parents=True, exist_ok=True)
     shutil.copy2(h5, out_dir / f"{name}.h5")
+    shutil.copy2(ckpt, out_dir / f"{name}.ckpt")
     record = {"name": name, "case": spec["case"], "set": sets, "output_interval": interval,
               "note": spec.get("note", ""), "seed": state["summary"].get("seed"),
               "threads": args.threads, "segments": state["segments"],
               "wall_s": sum(s["wall_s"] for s in state["segments"]),
               "tau": state["tau"], "relaxation_times_run": state["relaxation_times_run"],
+              "drift_second_half": state.get("drift_second_half"),
               "summary": state["summary"]}
     (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
     add_comparison(name, spec, defaults, args, out_dir)
