@@ -14,8 +14,9 @@ For each run not yet complete:
      fitted relaxation time tau of yR(t) = a + (b - a) exp(-t/tau);
   3. while T < 5 tau, or yR(t) still drifts over the second half of the run (its least-squares
      slope times T/2 above twice compare's standard error of yR_f: the shipped runs showed a
-     slow second stage after the fitted tau), T = max(1.25 T, 6 tau) rounded up to the output
-     interval, and the run continues from its checkpoint;
+     slow second stage after the fitted tau) and the run has not yet covered 15 tau,
+     T = max(1.25 T, 6 tau) rounded up to the output interval, and the run continues from its
+     checkpoint;
   4. the finished HDF5 moves to dem_reference/campaign/NAME.h5, its last checkpoint to
      NAME.ckpt (so that a run found too short later can be extended), with NAME.json beside it: the
      case, the overrides, every command run, the commit, the seed, the wall time, the
@@ -169,8 +170,11 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
         state["drift_second_half"] = drift
         print(f"  tau = {tau:.3g} s, the run covers {covered:.2f} tau; yR drifts by {drift:+.4f} "
               f"over its second half (yR_f error {dem['yR_final_error']:.4f})", flush=True)
-        if (covered >= 5.0 and abs(drift) <= 2.0 * dem["yR_final_error"]
-                and t_end >= float(spec.get("t_min", 0.0))):
+        # A plateau that wanders (size_X4_g25: +0.005, then -0.012 over the second halves of
+        # 18 and 23 s) never meets the drift rule: past 15 tau the run stops, with its drift
+        # recorded, and the wandering is part of yR_f's uncertainty (docs/validation.md).
+        settled = abs(drift) <= 2.0 * dem["yR_final_error"] or covered >= 15.0
+        if covered >= 5.0 and settled and t_end >= float(spec.get("t_min", 0.0)):
             break
         state["t_end"] = round_up(max(1.25 * t_end, 6.0 * tau), interval)
         state_file.write_text(json.dumps(state, indent=1))
