@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../dem/tiny_cell.hpp"
+#include "../support/h5_read.hpp"
 #include "cli_support.hpp"
 
 using namespace segmix::test_support;
@@ -42,29 +43,7 @@ void expect_refused(const CommandResult& r, const std::filesystem::path& dir,
   }
 }
 
-std::string h5_status(const std::filesystem::path& p) {
-  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  const hid_t a = H5Aopen(f, "status", H5P_DEFAULT);
-  const hid_t t = H5Aget_type(a);
-  std::string s(H5Tget_size(t), '\0');
-  H5Aread(a, t, s.data());
-  H5Tclose(t);
-  H5Aclose(a);
-  H5Fclose(f);
-  return s.substr(0, s.find('\0'));
-}
-
-std::vector<double> h5_doubles(const std::filesystem::path& p, const char* name) {
-  const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
-  const hid_t s = H5Dget_space(d);
-  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(s)));
-  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(s);
-  H5Dclose(d);
-  H5Fclose(f);
-  return v;
-}
+std::string h5_status(const std::filesystem::path& p) { return h5_root_attribute(p, "status"); }
 
 const std::string kCase2D = std::string(SEGMIX_SOURCE_DIR) + "/cases/2d/patch_low_overburden.toml";
 const std::string kP20 =

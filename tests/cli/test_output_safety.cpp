@@ -34,11 +34,13 @@
 #include <thread>
 #include <vector>
 
+#include "../support/h5_read.hpp"
 #include "cli_support.hpp"
 
 extern char** environ;
 
 namespace fs = std::filesystem;
+using segmix::test_support::h5_string_attribute;
 using segmix::test_support::run_segmix;
 using segmix::test_support::scratch_dir;
 using segmix::test_support::slurp;
@@ -88,15 +90,7 @@ H5Summary h5_summary(const fs::path& file, const char* dataset) {
     H5Sclose(sp);
     H5Dclose(ds);
   }
-  if (H5Aexists(f, "status") > 0) {
-    const hid_t a = H5Aopen(f, "status", H5P_DEFAULT);
-    const hid_t type = H5Aget_type(a);
-    std::string v(H5Tget_size(type), '\0');
-    H5Aread(a, type, v.data());
-    s.status = v.substr(0, v.find('\0'));
-    H5Tclose(type);
-    H5Aclose(a);
-  }
+  if (H5Aexists(f, "status") > 0) s.status = h5_string_attribute(f, "status");
   H5Fclose(f);
   return s;
 }

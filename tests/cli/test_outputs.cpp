@@ -11,23 +11,13 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "../support/h5_read.hpp"
 #include "cli_support.hpp"
 #include "segmix/io/schema.hpp"
 
 using namespace segmix::test_support;
 
 namespace {
-
-std::string string_attribute(hid_t obj, const char* name) {
-  const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-  if (a < 0) return "<missing " + std::string(name) + ">";
-  const hid_t type = H5Aget_type(a);
-  std::string value(H5Tget_size(type), '\0');
-  H5Aread(a, type, value.data());
-  H5Tclose(type);
-  H5Aclose(a);
-  return value.substr(0, value.find('\0'));
-}
 
 // Every dataset of `file` with its "units" attribute.
 std::vector<std::pair<std::string, std::string>> datasets_and_units(const std::string& file) {
@@ -44,7 +34,7 @@ std::vector<std::pair<std::string, std::string>> datasets_and_units(const std::s
         auto* visit = static_cast<Visit*>(data);
         if (info->type != H5O_TYPE_DATASET) return 0;
         const hid_t ds = H5Dopen2(visit->file, name, H5P_DEFAULT);
-        visit->out->emplace_back("/" + std::string(name), string_attribute(ds, "units"));
+        visit->out->emplace_back("/" + std::string(name), h5_string_attribute(ds, "units"));
         H5Dclose(ds);
         return 0;
       },
@@ -114,22 +104,22 @@ TEST(OutputSchema, EveryDatasetHasItsSchemaUnitAndEveryFileItsProvenance) {
     }
     const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
     ASSERT_GE(f, 0);
-    EXPECT_EQ(string_attribute(f, "kind"), job.kind);
-    EXPECT_EQ(string_attribute(f, "schema"), "segmix-output");
+    EXPECT_EQ(h5_string_attribute(f, "kind"), job.kind);
+    EXPECT_EQ(h5_string_attribute(f, "schema"), "segmix-output");
     double version = 0.0;
     const hid_t a = H5Aopen(f, "schema_version", H5P_DEFAULT);
     H5Aread(a, H5T_NATIVE_DOUBLE, &version);
     H5Aclose(a);
     EXPECT_EQ(version, segmix::io::kSchemaVersion);
     // Every number attribute is a schema scalar, with its unit in the root attribute "units".
-    const auto units = nlohmann::json::parse(string_attribute(f, "units"));
+    const auto units = nlohmann::json::parse(h5_string_attribute(f, "units"));
     EXPECT_EQ(units.contains("yR_final"), job.kind != "sweep") << file;
     for (const auto& [name, unit] : units.items())
       EXPECT_EQ(unit.get<std::string>(), segmix::io::scalar(name).unit) << file << " " << name;
     const auto j = segmix::io::provenance_json();
     for (const char* key :
          {"segmix_version", "segmix_commit", "sundials_version", "petsc_version", "hdf5_version"})
-      EXPECT_EQ(string_attribute(f, key), j[key].get<std::string>()) << file << " " << key;
+      EXPECT_EQ(h5_string_attribute(f, key), j[key].get<std::string>()) << file << " " << key;
     H5Fclose(f);
   }
 }

@@ -9,35 +9,18 @@
 // rule every row was copied (N copies). A copy the target holds is always a whole file: read
 // mid-run it has as many times as profile rows, and they are the first rows appended.
 #include <gtest/gtest.h>
-#include <hdf5.h>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <vector>
 
+#include "../support/h5_read.hpp"
 #include "cli_support.hpp"
 #include "segmix/io/transient_file.hpp"
 
 using namespace segmix;
 
-namespace {
-
-/// The number of rows of a 1D or 2D dataset in `file` (its first dimension).
-hsize_t rows_of(const std::filesystem::path& file, const char* dataset) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return 0;
-  const hid_t d = H5Dopen2(f, dataset, H5P_DEFAULT);
-  const hid_t s = H5Dget_space(d);
-  hsize_t dims[2] = {0, 0};
-  H5Sget_simple_extent_dims(s, dims, nullptr);
-  H5Sclose(s);
-  H5Dclose(d);
-  H5Fclose(f);
-  return dims[0];
-}
-
-}  // namespace
+using test_support::h5_rows;
 
 TEST(TransientFile, LongRunIsPublishedInLinearlyManyCopiesEachAWholeFile) {
   const auto dir = test_support::scratch_dir();
@@ -53,7 +36,7 @@ TEST(TransientFile, LongRunIsPublishedInLinearlyManyCopiesEachAWholeFile) {
     file.append(0.01 * static_cast<double>(k), c, 0.5);
     if (k % 500 == 499) {
       // what a reader opening the target now finds: a whole file, its rows the first ones
-      const hsize_t t_rows = rows_of(path, "/series/t"), c_rows = rows_of(path, "/profiles/c");
+      const hsize_t t_rows = h5_rows(path, "/series/t"), c_rows = h5_rows(path, "/profiles/c");
       EXPECT_EQ(t_rows, c_rows) << k;
       EXPECT_EQ(t_rows, file.published_rows()) << k;
       EXPECT_GE(t_rows, seen_before) << k;
@@ -70,6 +53,6 @@ TEST(TransientFile, LongRunIsPublishedInLinearlyManyCopiesEachAWholeFile) {
   EXPECT_GE(file.publications(), 2u);  // the first row, and growth since
   file.finish("complete", {});
   EXPECT_EQ(file.published_rows(), rows);
-  EXPECT_EQ(rows_of(path, "/series/t"), rows);
-  EXPECT_EQ(rows_of(path, "/profiles/c"), rows);
+  EXPECT_EQ(h5_rows(path, "/series/t"), rows);
+  EXPECT_EQ(h5_rows(path, "/profiles/c"), rows);
 }

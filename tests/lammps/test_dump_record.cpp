@@ -24,6 +24,7 @@
 #include <fstream>
 
 #include "../cli/cli_support.hpp"
+#include "../support/h5_read.hpp"
 #include "segmix/compare/source_record.hpp"
 #include "segmix/config/case_reader.hpp"
 #include "segmix/dem/export_lammps.hpp"
@@ -80,18 +81,6 @@ void expect_rows_near(const std::vector<double>& a, const std::vector<double>& b
     }
     EXPECT_NEAR(a[k], b[k], tol) << what << " [" << k << "]";
   }
-}
-
-std::vector<double> read_h5(const fs::path& file, const char* name) {
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  const hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
-  const hid_t space = H5Dget_space(ds);
-  std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
-  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(space);
-  H5Dclose(ds);
-  H5Fclose(f);
-  return v;
 }
 
 #define REQUIRE_LMP()                                                                 \
@@ -229,15 +218,15 @@ TEST(DumpRecord, LammpsRunThroughCompareMatchesAReferenceComputedFromItsFiles) {
               dem["C_D"].get<double>());
   for (const char* key : {"height", "phi", "rho_B", "D_z", "C_D"})
     EXPECT_NEAR(dem[key].get<double>() / ref[key].get<double>(), 1.0, 1e-10) << key;
-  const auto t = read_h5(dir / "cmp.h5", "/series/t");
-  const auto yR = read_h5(dir / "cmp.h5", "/series/yR");
+  const auto t = h5_doubles(dir / "cmp.h5", "/series/t");
+  const auto yR = h5_doubles(dir / "cmp.h5", "/series/yR");
   ASSERT_EQ(t.size(), 21u);
   ASSERT_EQ(ref["t"].size(), t.size());
   for (std::size_t k = 0; k < t.size(); ++k) {
     EXPECT_NEAR(t[k], ref["t"][k].get<double>(), 1e-12) << k;
     EXPECT_NEAR(yR[k], ref["yR"][k].get<double>(), 1e-10) << k;
   }
-  const auto c0 = read_h5(dir / "cmp.h5", "/compare/dem_c_initial");
+  const auto c0 = h5_doubles(dir / "cmp.h5", "/compare/dem_c_initial");
   ASSERT_EQ(ref["c"][0].size(), c0.size());
   for (std::size_t b = 0; b < c0.size(); ++b) {
     if (ref["c"][0][b].is_null()) {
