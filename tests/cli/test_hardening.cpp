@@ -117,8 +117,15 @@ TEST(CliResourceLimits, RunsBeyondTheMachineAreRefusedUpFront) {
     else
       EXPECT_EQ(before_machine_part(r.err), expected) << args;
   }
-  // Threads the system will not start (here: no address space for their stacks) used to
-  // abort in std::thread; now the members started are joined and the run is refused.
+}
+
+// Threads the system will not start (here: no address space for their stacks) used to abort
+// in std::thread; now the members started are joined and the run is refused.
+TEST(CliResourceLimits, ThreadsTheSystemWillNotStartAreRefused) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves its shadow memory beyond any ulimit -v";
+#endif
+  const auto dir = scratch_dir();
   const std::string cmd = "cd '" + dir.string() +
                           "' && ulimit -v 1000000 && '" SEGMIX_EXE
                           "' dem --threads 1024 --quiet --set run.t_end=0.01 --set "
