@@ -14,7 +14,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -49,6 +48,28 @@ void Neighbours::index_reverse(std::size_t n) {
   for (std::size_t i = 0; i < n; ++i)
     std::fill(list_.owner.begin() + list_.offset[i], list_.owner.begin() + list_.offset[i + 1],
               static_cast<std::int32_t>(i));
+}
+
+void Neighbours::keep_touching_entries() {
+  // Only the entries with a spring (pairs touching at some step since they were listed) carry
+  // anything to the new list: the others would give it a zero spring, as a pair not found
+  // does. Under half of the entries touch (docs/dem.md section 8).
+  const NeighbourList& l = list_;
+  old_list_.offset.resize(l.offset.size());
+  old_list_.neighbour.clear();
+  old_list_.spring.clear();
+  if (l.offset.empty()) return;
+  old_list_.offset[0] = 0;
+  for (std::size_t i = 0; i + 1 < l.offset.size(); ++i) {
+    for (std::int64_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+      const Vec3& s = l.spring[static_cast<std::size_t>(k)];
+      if (s.x != 0.0 || s.y != 0.0 || s.z != 0.0) {
+        old_list_.neighbour.push_back(l.neighbour[static_cast<std::size_t>(k)]);
+        old_list_.spring.push_back(s);
+      }
+    }
+    old_list_.offset[i + 1] = static_cast<std::int64_t>(old_list_.neighbour.size());
+  }
 }
 
 void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
@@ -94,60 +115,49 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   // Reorder the particles by cell; the old list keeps old indices, order_ maps new -> old.
   p.permute(order_, scratch_d_, scratch_i_);
   for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(i);
-  std::swap(old_list_, list_);
+  keep_touching_entries();
   const bool have_old = old_list_.offset.size() == n + 1;
 
-  // Candidate pairs: every j > i in the adjacent cells closer than r_i + r_j + skin.
-  bool overflow = true;
-  while (overflow) {
-    overflow = false;
-    tmp_neigh_.resize(n * capacity_);
-    tmp_count_.assign(n, 0);
-    const std::size_t cap = capacity_;
-    std::atomic<int> over{0};
-    auto find_candidates = [&](int t) {
-      int o = 0;
-      for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
-        const std::size_t i = static_cast<std::size_t>(ii);
-        const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
-        std::int32_t cnt = 0;
-        grid.for_each_adjacent(cell_of_[i], [&](int c2) {
-          for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
-            const std::size_t j = static_cast<std::size_t>(jj);
-            if (j <= i) continue;  // half list: each pair under its lower index
-            // closer than the skin: a candidate contact
-            if (spheres_touch(box.branch(xi, yi, zi, p.x[j], p.y[j], p.z[j]),
-                              ri + p.radius[j] + skin)) {
-              if (static_cast<std::size_t>(cnt) < cap) tmp_neigh_[i * cap + cnt] = jj;
-              ++cnt;
-            }
-          }
-        });
-        tmp_count_[i] = cnt;
-        if (static_cast<std::size_t>(cnt) > cap) o = 1;
-      }
-      if (o) over.store(1, std::memory_order_relaxed);
-    };
-    tm.run(find_candidates);
-    if (over.load(std::memory_order_relaxed)) {
-      capacity_ *= 2;
-      overflow = true;
+  // Candidate pairs: every j > i in the adjacent cells closer than r_i + r_j + skin, each
+  // member appending its rows' candidates, in row order, to its own buffer.
+  candidates_.resize(static_cast<std::size_t>(tm.size()));
+  tmp_count_.resize(n);
+  auto find_candidates = [&](int t) {
+    std::vector<std::int32_t>& mine = candidates_[static_cast<std::size_t>(t)];
+    mine.clear();
+    for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+      const std::size_t before = mine.size();
+      grid.for_each_adjacent(cell_of_[i], [&](int c2) {
+        for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
+          const std::size_t j = static_cast<std::size_t>(jj);
+          if (j <= i) continue;  // half list: each pair under its lower index
+          // closer than the skin: a candidate contact
+          if (spheres_touch(box.branch(xi, yi, zi, p.x[j], p.y[j], p.z[j]),
+                            ri + p.radius[j] + skin))
+            mine.push_back(jj);
+        }
+      });
+      tmp_count_[i] = static_cast<std::int32_t>(mine.size() - before);
     }
-  }
+  };
+  tm.run(find_candidates);
   list_.offset.resize(n + 1);
   list_.offset[0] = 0;
   for (std::size_t i = 0; i < n; ++i) list_.offset[i + 1] = list_.offset[i] + tmp_count_[i];
   const std::size_t total = static_cast<std::size_t>(list_.offset[n]);
   list_.neighbour.resize(total);
   list_.spring.resize(total);
-  const std::size_t cap = capacity_;
   auto carry_springs = [&](int t) {
+    const std::vector<std::int32_t>& mine = candidates_[static_cast<std::size_t>(t)];
+    std::size_t next = 0;  // this member's rows' candidates, in row order
     for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       const std::int64_t base = list_.offset[i];
       const std::int32_t oi = order_[i];
       for (std::int32_t k = 0; k < tmp_count_[i]; ++k) {
-        const std::int32_t j = tmp_neigh_[i * cap + k];
+        const std::int32_t j = mine[next++];
         list_.neighbour[base + k] = j;
         Vec3 s{};
         if (have_old) {
@@ -230,18 +240,19 @@ void Neighbours::read_checkpoint(const io::H5Group& g, std::size_t n, bool may_b
 }
 
 std::size_t Neighbours::memory_bytes() const {
-  auto bytes = [](const NeighbourList& l) {
-    return l.offset.capacity() * sizeof(std::int64_t) +
-           l.neighbour.capacity() * sizeof(std::int32_t) + l.spring.capacity() * sizeof(Vec3) +
-           l.rev_offset.capacity() * sizeof(std::int64_t) +
-           l.rev_entry.capacity() * sizeof(std::int64_t) + l.pair.capacity() * sizeof(PairForce) +
-           l.owner.capacity() * sizeof(std::int32_t);
-  };
-  return bytes(list_) + bytes(old_list_) + scratch_rev_.capacity() * sizeof(std::int64_t) +
-         (tmp_neigh_.capacity() + tmp_count_.capacity() + cell_of_.capacity() +
-          cell_start_.capacity() + order_.capacity() + scratch_i_.capacity()) *
-             sizeof(std::int32_t) +
-         scratch_d_.capacity() * sizeof(double);
+  const auto& l = list_;
+  std::size_t bytes =
+      (l.offset.capacity() + l.rev_offset.capacity() + l.rev_entry.capacity() +
+       old_list_.offset.capacity() + scratch_rev_.capacity()) *
+          sizeof(std::int64_t) +
+      (l.neighbour.capacity() + l.owner.capacity() + old_list_.neighbour.capacity() +
+       tmp_count_.capacity() + cell_of_.capacity() + cell_start_.capacity() + order_.capacity() +
+       scratch_i_.capacity()) *
+          sizeof(std::int32_t) +
+      (l.spring.capacity() + old_list_.spring.capacity()) * sizeof(Vec3) +
+      l.pair.capacity() * sizeof(PairForce) + scratch_d_.capacity() * sizeof(double);
+  for (const auto& c : candidates_) bytes += c.capacity() * sizeof(std::int32_t);
+  return bytes;
 }
 
 }  // namespace segmix::dem

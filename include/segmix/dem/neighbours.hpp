@@ -10,10 +10,11 @@
 //              |x_i - x_j| < r_i + r_j + skin (minimum image). No contact is missed while every
 //              particle is within skin/2 of where it was at the build.
 //   history    at a rebuild the particles are re-sorted by cell, and each pair of the new list
-//              takes the spring of the same pair in the old list (looked up by old indices: under
-//              the lower old index, with its sign flipped when the new owner is the old
-//              neighbour, since n is from j to i); a new pair starts with none. Periodic wraps
-//              do not touch the springs: the list is keyed by particles, not images.
+//              takes the spring of the same pair in the old list (looked up by old indices:
+//              under the lower old index, with its sign flipped when the new owner is the old
+//              neighbour, since n is from j to i); a new pair starts with none. Of the old list
+//              only the entries with a nonzero spring are kept for this. Periodic wraps do not
+//              touch the springs: the list is keyed by particles, not images.
 //   checkpoint the list as it is (offset, neighbour, spring: the entry order fixes the order of
 //              every force sum, so a restart must not rebuild it), indices into the
 //              particles' arrays in the order the checkpoint stores them (docs/dem.md section 5)
@@ -128,13 +129,20 @@ class Neighbours {
  private:
   double skin_;
   NeighbourList list_;
-  NeighbourList old_list_;  // the previous list, for the spring transfer
+  /// Copy the entries of list_ with a nonzero spring to old_list_ (before a rebuild).
+  void keep_touching_entries();
+  // The previous list's entries with a spring, for the spring transfer (its old indices).
+  struct PreviousList {
+    std::vector<std::int64_t> offset;
+    std::vector<std::int32_t> neighbour;
+    std::vector<Vec3> spring;
+  } old_list_;
   // scratch buffers of the rebuild
-  std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_neigh_, tmp_count_;
+  std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_count_;
+  std::vector<std::vector<std::int32_t>> candidates_;  // per team member, its rows' candidates
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;
   std::vector<std::int64_t> scratch_rev_;
-  std::size_t capacity_ = 48;  // candidate slots per particle (doubled on overflow)
 };
 
 }  // namespace segmix::dem
