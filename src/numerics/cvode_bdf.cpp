@@ -122,13 +122,7 @@ void CvodeBdf::advance_to(double tout, std::span<double> c_out) {
   if (flag < 0) {
     CVodeGetCurrentTime(m.mem.get(), &t_reached);
     m.t = t_reached;
-    // CVodeGetReturnFlagName returns a malloc'ed string that the caller frees.
-    const std::unique_ptr<char, decltype(&std::free)> name(CVodeGetReturnFlagName(flag),
-                                                           &std::free);
-    throw IntegrationFailure(
-        fmt::format("CVODE failed at t = {:.6g} s on the way to {:.6g} s: {} ({})", t_reached, tout,
-                    name ? name.get() : "?", m.last_error),
-        t_reached);
+    throw detail::cvode_failure(flag, t_reached, tout, m.last_error);
   }
   m.t = t_reached;
   const double* y = N_VGetArrayPointer(m.y.get());

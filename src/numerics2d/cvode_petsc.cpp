@@ -264,10 +264,7 @@ void CvodePetsc::advance_to(double tout) {
   if (flag < 0) {
     CVodeGetCurrentTime(m.mem.get(), &t_reached);
     m.t = t_reached;
-    throw numerics::IntegrationFailure(
-        fmt::format("CVODE failed at t = {:.6g} s on the way to {:.6g} s: {} ({})", t_reached, tout,
-                    CVodeGetReturnFlagName(flag), m.last_error),
-        t_reached);
+    throw numerics::detail::cvode_failure(flag, t_reached, tout, m.last_error);
   }
   m.t = t_reached;
 }
