@@ -153,8 +153,9 @@ inline void add_pair(V4& acc4, V2& acc2, const double* e, const V4& s) {
 
 // Pass B is compiled twice, for the baseline x86-64 and for AVX-512 (no FMA, so the arithmetic
 // is the same IEEE operations in both: only the sums above use wider registers), and the
-// loader picks the clone for the CPU.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// loader picks the clone for the CPU. Not under ThreadSanitizer: the clone's resolver runs
+// while the loader relocates, before TSan's runtime is up, and its instrumented code crashes.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
 #define SEGMIX_CLONES __attribute__((target_clones("avx512f", "default")))
 #else
 #define SEGMIX_CLONES
