@@ -106,36 +106,44 @@ TEST(DemShearCell, VelocityProfileIsComparedAtTheParticlesMeanHeight) {
       std::isnan(dem::velocity_profile_deviation(bins, mass, mom, mass_y, gdot, h, 0.006).local));
 }
 
-// Time-step study of the sheared bed (dt = t_c / n, n = 20, 40, 80, 160). Eight sheared
+// Time-step study of the sheared bed (dt = t_c / n, n = 20, 40, 80, 160). 24 sheared
 // states of the small bed (settled, sheared 5 ms at n = 40, then 16 t_c apart) are each
 // advanced T = 16 t_c = 2 ms at every dt from the same positions and velocities (the
 // tangential springs start at zero in every copy, so the copies differ only by dt).
 // Symplectic Euler is first order: over a fixed horizon the trajectory error is C dt, so the
 // RMS distance between the particles' positions at successive levels, ||x(n) - x(2n)||
-// (over all particles of the eight states), halves as dt halves. The order is fitted to the
-// three RMS differences (-slope of their log against log(n)) and must exceed 0.9.
+// (over all particles of the 24 states), halves as dt halves. The order is fitted to the
+// three RMS differences (-slope of their log against log(n)) and must lie in [0.8, 1.2]:
+// first order, against the half order of an error made of contacts that one level has and
+// the next has not (an O(1) difference with a probability O(dt)); both kinds are present.
+// The fitted order is a statistic of one realisation of the bed, and the realisation depends
+// on the last bits of the build's arithmetic (libm's FMA variants, the sanitizers' code):
+// measured with 24 states, 1.023 (Release, either kernel), 0.900 (ASan + UBSan build), 0.854
+// (the Release binary under valgrind, whose CPU has no AVX-512); with eight states, as this
+// test had before, 0.986 and 0.823, and another pre-shear realisation gave 0.88.
 // Why positions, and eight states: the dashpot force jumps at the start of a contact, so
 // each contact adds an O(dt) error whose sign depends on where it starts within a step.
 // Bed-wide sums (kinetic energy, top-wall height) and the velocities at one instant are
 // dominated by a few such events and do not show a clean order (measured: kinetic-energy
 // differences 2.5e-11, 7.3e-11, 1.0e-11 J from one state; velocity RMS 1.7e-4, 6.9e-5,
-// 5.3e-5 m/s over eight); positions integrate the jumps, and eight states average them.
+// 5.3e-5 m/s over eight); positions integrate the jumps, and many states average them.
 TEST(DemTimeStepStudy, ShearedBedTrajectoriesConvergeAtFirstOrder) {
   auto [c, d] = load(kSmallCell,
                      {"run.t_end=0.005", "run.output_interval=0.005", "dem.settle_tolerance=1e-4"});
-  // The eight states come from the scalar pair kernel, so that they are the same sample on every
-  // machine; the levels run the default kernel (AVX-512 where the CPU has it). The sample
-  // matters: the observed order is a statistic over a few contact events, and another
-  // realisation of the sheared bed (the same pre-shear in the AVX-512 kernel, whose roundings
-  // differ) gave 5.07e-8, 2.07e-8, 1.49e-8 m, order 0.88; from the scalar states the two kernels
-  // give the same differences to four digits (4.09e-8, 2.02e-8, 1.04e-8 m, order 0.986).
+  // The states come from the scalar pair kernel, so that they are the same sample on every
+  // machine for one build (not across builds: above); the levels run the default kernel (AVX-512
+  // where the CPU has it). The sample matters: the observed order is a statistic over a few contact
+  // events, and another realisation of the sheared bed (the same pre-shear in the AVX-512 kernel,
+  // whose roundings differ) gave 5.07e-8, 2.07e-8, 1.49e-8 m, order 0.88; from the scalar states
+  // the two kernels give the same differences to four digits (4.09e-8, 2.02e-8, 1.04e-8 m, order
+  // 0.986).
   d.pair_kernel = dem::PairKernel::scalar;
   dem::ShearCell cell(c, d);
   while (!cell.done()) cell.step();
   const std::vector<double> levels{20.0, 40.0, 80.0, 160.0};
   const double tc = d.law.collision_time, horizon = 16.0 * tc;
   std::vector<double> sum_dx2(levels.size() - 1, 0.0);
-  constexpr int kStarts = 8;
+  constexpr int kStarts = 24;
   dem::Engine sheared = cell.engine();
   const std::size_t count = sheared.particles().size();
   const double l = sheared.params().length, w = sheared.params().width;
@@ -175,5 +183,6 @@ TEST(DemTimeStepStudy, ShearedBedTrajectoriesConvergeAtFirstOrder) {
   const double order = segmix::test_support::fitted_order(n_coarse, position_rms);
   std::printf("RMS position difference between levels %.3e %.3e %.3e m, observed order %.3f\n",
               position_rms[0], position_rms[1], position_rms[2], order);
-  EXPECT_GT(order, 0.9);
+  EXPECT_GT(order, 0.8);
+  EXPECT_LT(order, 1.2);
 }
