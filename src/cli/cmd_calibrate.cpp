@@ -413,10 +413,16 @@ int run_calibrate(const CalibrateCliOptions& o) {
   r.constants = parse_constants(o, stored);
   for (const auto& rec : records) r.sources.push_back(rec.source);
   const std::size_t n = r.constants.size();
-  if (records.size() < n) {
+  // Each run gives one residual per figure: one run's yR_f and tau can fix S and C_D (whether
+  // they do, the normal matrix says: "the runs do not constrain" below).
+  auto residuals = [&](std::size_t runs) { return runs * figures.size(); };
+  if (residuals(records.size()) < n) {
     throw config::InputError(
         "--dem", fmt::format("{} run{}", records.size(), records.size() > 1 ? "s" : ""),
-        fmt::format("fewer runs than constants to fit ({}): give at least {} runs", n, n));
+        fmt::format("{} residual{} ({} figure{} a run, --residuals), fewer than the {} constants "
+                    "to fit: give more runs or figures",
+                    residuals(records.size()), residuals(records.size()) > 1 ? "s" : "",
+                    figures.size(), figures.size() > 1 ? "s" : "", n));
   }
   compare::CalibrationProblem pb;
   pb.constants = r.constants;
@@ -448,9 +454,10 @@ int run_calibrate(const CalibrateCliOptions& o) {
   std::vector<std::size_t> train;
   for (std::size_t i = 0; i < pb.runs.size(); ++i)
     if (std::find(named.begin(), named.end(), i) == named.end()) train.push_back(i);
-  if (train.size() < n) {
+  if (residuals(train.size()) < n) {
     throw config::InputError("--holdout-runs", joined(o.holdout_runs),
-                             fmt::format("leaves {} runs to fit {} constants", train.size(), n));
+                             fmt::format("leaves {} runs ({} residuals) to fit {} constants",
+                                         train.size(), residuals(train.size()), n));
   }
   const auto folds = folds_of(o, pb.runs, n);
   if (o.bootstrap != 0 && (o.bootstrap < 2 || train.size() < 2)) {

@@ -16,6 +16,8 @@
 //    C_D = 0.050, I_c = 0.15 at (P / rho_B g h, gdot) = (1, 25), (1, 5), (8, 25), (3, 10)
 //    (I from 0.03 to 0.2) -> calibrate --fit S_prefactor,C_D,I_c recovers all three within
 //    twice their stated errors, and writes I_c into the calibrated case.
+// 3c. One run's three figures (yR_f, tau, D_z) fix S and C_D: recovered within twice their
+//    errors.
 // 4. Bad input: exit 2, one line, nothing written; an unconstrained constant: exit 3.
 // 5. The shipped 60 s standard-cell run: C_D fitted from it agrees with compare's measured
 //    0.0444 +- 0.0018 within the stated uncertainties.
@@ -179,6 +181,28 @@ TEST(CalibrateCli, RecoversTheConstantsOfSyntheticRunsAndWritesACaseSteadyAccept
   EXPECT_NE(a["yR_final"], base["yR_final"]);  // the calibrated constants did change the model
 }
 
+// One run has three figures: its yR_f fixes S / C_D, its D_z fixes C_D, and its tau the two
+// together, so S and C_D can be fitted to it alone (a run whose relaxation time disagrees with
+// its measured D_z shows up in the chi^2).
+TEST(CalibrateCli, OneRunsThreeFiguresFixBothConstants) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  const auto r = run_segmix("calibrate case.toml --dem p3.h5 --fit S_prefactor,C_D --json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double truth[2] = {0.30, 0.050};
+  for (int k = 0; k < 2; ++k) {
+    const auto& c = j["constants"][k];
+    const double value = number_of(c["value"]), error = number_of(c["error"]);
+    std::printf("%s = %.5f +- %.5f, truth %.3f\n", c["name"].get<std::string>().c_str(), value,
+                error, truth[k]);
+    EXPECT_LT(std::fabs(value - truth[k]), 2.0 * error) << c;
+    EXPECT_LT(error, 0.05 * truth[k]) << c;
+  }
+  EXPECT_TRUE(j["converged"].get<bool>());
+}
+
 TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kStartCase);
@@ -258,9 +282,9 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
       {"calibrate case.toml --dem a.h5 --fit C_D,S_factor -o out.toml",
        "segmix: error: --fit: S_factor: unknown constant (accepted: S_prefactor, "
        "S_size_prefactor, S_density_prefactor, C_D, p_crit, I_c)\n"},
-      {"calibrate case.toml --dem a.h5 -o out.toml",
-       "segmix: error: --dem: 1 run: fewer runs than constants to fit (2): give at least 2 "
-       "runs\n"},
+      {"calibrate case.toml --dem a.h5 --residuals yR_f -o out.toml",
+       "segmix: error: --dem: 1 run: 1 residual (1 figure a run, --residuals), fewer than the 2 "
+       "constants to fit: give more runs or figures\n"},
       {"calibrate case.toml --set mixture.d_L=0.005 --dem a.h5 --fit C_D -o out.toml",
        "segmix: error: case.toml: mixture.d_L: = 0.005 does not match the DEM run a.h5 "
        "(0.004)\n"},
