@@ -171,18 +171,20 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
     const __m256i vi = _mm256_mask_loadu_epi32(last, live, OWN + k);
     const __m256i vj = _mm256_mask_loadu_epi32(vi, live, NB + k);
     // The eight entries' rows usually lie within eight consecutive particles: then i's data is
-    // one contiguous load and a permute instead of a gather. The load is masked to those rows:
-    // the particles after them may be another thread's, being integrated in its pass B (or lie
-    // past the end of the arrays).
+    // one contiguous load and a permute instead of a gather. Near the end of this call's rows
+    // the load is masked to the rows needed: the particles after them may be another thread's,
+    // being integrated in its pass B (or lie past the end of the arrays).
     const std::int32_t row0 = OWN[k];
     const std::int32_t rows = OWN[k + n - 1] - row0 + 1;
     const bool near = rows <= 8;
+    const bool inside = row0 + 8 <= end;
     const __mmask8 row_lanes = static_cast<__mmask8>((1u << std::min(rows, 8)) - 1u);
     const __m512i lane_of_i = _mm512_cvtepi32_epi64(_mm256_sub_epi32(vi, _mm256_set1_epi32(row0)));
     auto of_i = [&](__mmask8 m, const double* a) SEGMIX_AVX512_LAMBDA {
-      return near ? _mm512_maskz_permutexvar_pd(m, lane_of_i,
-                                                _mm512_maskz_loadu_pd(row_lanes, a + row0))
-                  : gather(m, vi, a);
+      if (!near) return gather(m, vi, a);
+      const __m512d rows_i =
+          inside ? _mm512_loadu_pd(a + row0) : _mm512_maskz_loadu_pd(row_lanes, a + row0);
+      return _mm512_maskz_permutexvar_pd(m, lane_of_i, rows_i);
     };
 
     const __m512d dx = wrap(_mm512_sub_pd(of_i(live, X), gather(live, vj, X)), half_l, len_l);
