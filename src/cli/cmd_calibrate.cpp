@@ -25,6 +25,7 @@
 #include "segmix/cli/common.hpp"
 #include "segmix/compare/calibration.hpp"
 #include "segmix/io/atomic_output.hpp"
+#include "segmix/io/output_guard.hpp"
 #include "segmix/io/schema.hpp"
 
 namespace segmix::cli {
@@ -396,7 +397,13 @@ void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
 
 int run_calibrate(const CalibrateCliOptions& o) {
   const config::Case c = load_shared_case(o.case_path, o.overrides);
-  if (o.output) io::check_output_path(*o.output, "-o");
+  // -o checked and locked before any DEM run is read (io/output_guard.hpp): not an input, not
+  // a device, not in use by another run.
+  io::OutputGuard guard;
+  if (o.case_path) guard.input(*o.case_path, "the case file");
+  for (const auto& p : o.dem) guard.input(p, "a DEM run (--dem)");
+  if (o.output) guard.output(*o.output, "-o");
+  guard.check_and_lock();
   const auto figures = parse_names<Figure>(o.residuals, compare::kFigureNames, "--residuals");
   if (o.holdout && !o.holdout_runs.empty())
     throw config::InputError("--holdout", std::to_string(*o.holdout),

@@ -304,17 +304,27 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
        "given)\n"},
       {"calibrate case.toml --dem a.h5 --fit C_D --residuals yR_f,D_z,yR_f -o out.toml",
        "segmix: error: --residuals: yR_f: given twice\n"},
+      // -o used to overwrite whatever it named, the DEM run it read included.
+      {"calibrate case.toml --dem a.h5 c.h5 --fit C_D -o a.h5",
+       "segmix: error: -o: a.h5: is a DEM run (--dem) (a.h5), an input of this command; give "
+       "the output another name\n"},
+      {"calibrate case.toml --dem a.h5 c.h5 --fit C_D -o case.toml",
+       "segmix: error: -o: case.toml: is the case file (case.toml), an input of this command; "
+       "give the output another name\n"},
       {"calibrate case.toml --dem a.h5 --fit p_crit --set model.p_crit=500 -o out.toml",
        "segmix: error: case.toml: model.p_crit: --fit p_crit fits the cutoff in multiples of "
        "rho_B g h: give model.p_crit_lithostatic (its starting value) instead of model.p_crit "
        "(Pa)\n"},
   };
+  const auto run_a = slurp(dir / "a.h5");
   for (const auto& b : bad) {
     const auto r = run_segmix(b.args, dir);
     EXPECT_EQ(r.status, 2) << b.args;
     EXPECT_EQ(r.err, b.message) << b.args;
     EXPECT_FALSE(std::filesystem::exists(dir / "out.toml")) << b.args;
   }
+  EXPECT_EQ(slurp(dir / "a.h5"), run_a);  // the inputs untouched
+  EXPECT_EQ(slurp(dir / "case.toml"), kStartCase);
 }
 
 // The step cutoff in mean mode at 20 rho_B g h is far above the run's P_bar = 1.5 rho_B g h:
