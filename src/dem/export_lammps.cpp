@@ -25,6 +25,7 @@
 #include "segmix/config/input_error.hpp"
 #include "segmix/dem/shear_cell.hpp"
 #include "segmix/io/dump_reader.hpp"
+#include "segmix/io/output_guard.hpp"
 
 namespace segmix::dem {
 
@@ -723,16 +724,27 @@ void write_lammps_deck(const LammpsDeck& deck, const std::filesystem::path& dir)
                                  fmt::format("already holds {} of an earlier run; choose an "
                                              "empty directory",
                                              entry.path().filename().string()));
-  for (const auto& [name, text] : files)
-    if (fs::exists(dir / name))
-      throw config::InputError(dir.string(), "",
-                               fmt::format("already holds {}; choose an empty directory (an "
-                                           "export never overwrites)",
-                                           name));
+  auto refuse_existing_deck = [&] {
+    for (const auto& [name, text] : files)
+      if (fs::exists(dir / name))
+        throw config::InputError(dir.string(), "",
+                                 fmt::format("already holds {}; choose an empty directory (an "
+                                             "export never overwrites)",
+                                             name));
+  };
+  refuse_existing_deck();
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
     throw config::InputError(dir.string(), "", "cannot create the directory");
+  // Each deck file locked (io/output_guard.hpp) until the deck is written: a second export into
+  // DIR at the same time stops here instead of mixing its files with this one's. The checks
+  // above run again under the lock, for an export that finished in between.
+  io::OutputGuard guard;
+  for (const auto& [name, text] : files)
+    if (!text->empty()) guard.output(dir / name, dir.string());
+  guard.check_and_lock();
+  refuse_existing_deck();
   // Each file is written under a temporary name and renamed, so a failed export leaves no
   // half-written deck under the names LAMMPS reads.
   std::vector<fs::path> written;

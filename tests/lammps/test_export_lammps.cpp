@@ -30,6 +30,8 @@
 #include <regex>
 #include <sstream>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "segmix/config/case_reader.hpp"
@@ -526,6 +528,23 @@ TEST(LammpsExport, CommandLineWritesTheDeckOnceAndRefusesToOverwrite) {
   EXPECT_NE(err.find("dem.gain: the stabilising drag would have A dt / m ="), std::string::npos)
       << err;
   EXPECT_FALSE(fs::exists(dir.string() + "_3"));
+  // An export into the same folder at the same time: its deck files are locked (here: held by
+  // this process, as the first export would), and the second one stops without writing.
+  const fs::path busy = dir.string() + "_4";
+  fs::create_directory(busy);
+  const fs::path lock = busy / (std::string(dem::kLammpsDataName) + ".lock");
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  const std::string pid = std::to_string(::getpid());
+  ASSERT_EQ(::write(fd, pid.data(), pid.size()), static_cast<ssize_t>(pid.size()));
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  EXPECT_EQ(run("--engine lammps " + case_file.string() + " " + busy.string(), err), 2);
+  const std::string data = (busy / dem::kLammpsDataName).string();
+  EXPECT_EQ(err, "segmix: error: " + busy.string() + ": " + data + ": output " + data +
+                     " is in use by process " + pid + "\n");
+  ::close(fd);
+  EXPECT_FALSE(fs::exists(busy / dem::kLammpsInputName));
+  EXPECT_FALSE(fs::exists(busy / dem::kLammpsDataName));
 }
 
 TEST(LammpsExport, DeckStopsWithStatus3WhenTheBedDoesNotSettleInTime) {
