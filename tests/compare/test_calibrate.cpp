@@ -26,6 +26,7 @@
 
 #include <cmath>
 #include <regex>
+#include <span>
 
 #include <fmt/format.h>
 
@@ -84,6 +85,20 @@ void write_truth_runs(const std::filesystem::path& dir) {
 }
 
 double number_of(const nlohmann::json& j) { return j.get<double>(); }
+
+// Each fitted constant k of the JSON result lies within twice its error (the field `error`)
+// of truth[k], and that error is below max_relative times truth[k] (the data constrain it).
+void expect_recovered(const nlohmann::json& j, std::span<const double> truth, const char* error,
+                      double max_relative) {
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const auto& c = j["constants"][k];
+    const double value = number_of(c["value"]), err = number_of(c[error]);
+    std::printf("%s = %.5f +- %.5f, truth %.3f\n", c["name"].get<std::string>().c_str(), value, err,
+                truth[k]);
+    EXPECT_LT(std::fabs(value - truth[k]), 2.0 * err) << c;
+    EXPECT_LT(err, max_relative * truth[k]) << c;
+  }
+}
 
 // A run of the truth with the inertial weakening at shear rate gdot (t_end long enough for five
 // relaxation times, which scale as 1/gdot).
@@ -192,14 +207,7 @@ TEST(CalibrateCli, OneRunsThreeFiguresFixBothConstants) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const double truth[2] = {0.30, 0.050};
-  for (int k = 0; k < 2; ++k) {
-    const auto& c = j["constants"][k];
-    const double value = number_of(c["value"]), error = number_of(c["error"]);
-    std::printf("%s = %.5f +- %.5f, truth %.3f\n", c["name"].get<std::string>().c_str(), value,
-                error, truth[k]);
-    EXPECT_LT(std::fabs(value - truth[k]), 2.0 * error) << c;
-    EXPECT_LT(error, 0.05 * truth[k]) << c;
-  }
+  expect_recovered(j, truth, "error", 0.05);
   EXPECT_TRUE(j["converged"].get<bool>());
 }
 
@@ -221,14 +229,7 @@ TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const double truth[3] = {0.30, 0.050, 0.15};
-  for (int k = 0; k < 3; ++k) {
-    const auto& c = j["constants"][k];
-    const double value = number_of(c["value"]), error = number_of(c["error_scaled"]);
-    std::printf("%s = %.5f +- %.5f, truth %.3f\n", c["name"].get<std::string>().c_str(), value,
-                error, truth[k]);
-    EXPECT_LT(std::fabs(value - truth[k]), 2.0 * error) << c;
-    EXPECT_LT(error, 0.2 * truth[k]) << c;  // the data do constrain it
-  }
+  expect_recovered(j, truth, "error_scaled", 0.2);
   EXPECT_EQ(j["constants"][2]["name"], "I_c");
   EXPECT_NE(slurp(dir / "cal.toml").find("\nI_c = "), std::string::npos);
 }
