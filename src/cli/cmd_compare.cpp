@@ -119,20 +119,19 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
     std::string sources;
     for (const auto& s : r.sources) sources += (sources.empty() ? "" : "\n") + s;
     h5.attribute("/", "dem_runs", sources);
-    io::write_scalars(h5, {{"yR_final", r.yR_f.value},
-                           {"yR_final_error", r.yR_f.error},
-                           {"tau", r.relaxation.tau},
-                           {"window_start", r.window_start},
-                           {"window_end", r.window_end},
-                           {"C_D", r.C_D.value},
-                           {"C_D_error", r.C_D.error},
-                           {"D_z", r.D_z.value},
-                           {"D_z_error", r.D_z.error},
-                           {"D_z_predicted", r.D_z_predicted},
-                           {"height", r.height},
-                           {"phi", r.phi},
-                           {"rho_B", r.rho_B},
-                           {"overburden", r.overburden}});
+    io::Numbers numbers{{"yR_final", r.yR_f.value},   {"yR_final_error", r.yR_f.error},
+                        {"tau", r.relaxation.tau},    {"window_start", r.window_start},
+                        {"window_end", r.window_end}, {"C_D", r.C_D.value},
+                        {"C_D_error", r.C_D.error},   {"D_z", r.D_z.value},
+                        {"D_z_error", r.D_z.error},   {"D_z_predicted", r.D_z_predicted},
+                        {"height", r.height},         {"phi", r.phi},
+                        {"rho_B", r.rho_B},           {"overburden", r.overburden}};
+    if (r.has_D_y)
+      numbers.insert(numbers.end(), {{"D_y", r.D_y.value},
+                                     {"D_y_error", r.D_y.error},
+                                     {"C_D_y", r.C_D_y.value},
+                                     {"C_D_y_error", r.C_D_y.error}});
+    io::write_scalars(h5, numbers);
     h5.close();
   }
   out.publish();
@@ -158,6 +157,14 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"relaxation_times_run", r.relaxation_times_run},
               {"window", {r.window_start, r.window_end}},
               {"window_detected", r.window_detected}};
+  if (r.has_D_y) {
+    j["dem"]["D_y"] = r.D_y.value;
+    j["dem"]["D_y_error"] = r.D_y.error;
+    j["dem"]["C_D_y"] = r.C_D_y.value;
+    j["dem"]["C_D_y_error"] = r.C_D_y.error;
+    j["dem"]["D_y_windows"] = r.D_y_windows;
+    j["D_y_relative_error"] = (r.D_z_predicted - r.D_y.value) / r.D_y.value;
+  }
   j["D_z_predicted"] = r.D_z_predicted;
   j["D_z_relative_error"] = (r.D_z_predicted - r.D_z.value) / r.D_z.value;
   for (int k = 0; k < 2; ++k) {
@@ -187,6 +194,15 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
       "{:.4g} ({:+.1f} %)\n",
       r.D_z.value, r.D_z.error, r.C_D.value, r.C_D.error, r.D_z_predicted,
       100.0 * (r.D_z_predicted - r.D_z.value) / r.D_z.value);
+  if (r.has_D_y)
+    fmt::print(
+        "  D_y                {:.4g} +- {:.2g} m^2/s (C_D_y = {:.4f} +- {:.4f}, {} windows); case "
+        "predicts {:.4g} ({:+.1f} %)\n",
+        r.D_y.value, r.D_y.error, r.C_D_y.value, r.C_D_y.error, r.D_y_windows, r.D_z_predicted,
+        100.0 * (r.D_z_predicted - r.D_y.value) / r.D_y.value);
+  else
+    fmt::print(
+        "  D_y                not measured (runs without MSD_y windows in the fit window)\n");
   fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
              r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
   fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,

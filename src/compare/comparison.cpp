@@ -181,6 +181,22 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   const double gdot = c.flow.shear_rate, d_bar = c.mixture.d_bar();
   out.C_D = {out.D_z.value / (gdot * d_bar * d_bar), out.D_z.error / (gdot * d_bar * d_bar)};
   out.D_z_predicted = physics::diffusion_coefficient(c.model.C_D, gdot, d_bar);
+  std::vector<Estimate> gradient;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (!runs[k].has_msd_y) break;
+    const dem::GradientDiffusivity g =
+        dem::fit_gradient_diffusivity(runs[k].msd_y, cases[k].d.fit_start, cases[k].d.fit_end);
+    if (g.windows < 2) break;  // no error from one window
+    gradient.push_back({g.value, g.error});
+    out.D_y_windows += g.windows;
+  }
+  out.has_D_y = gradient.size() == runs.size();
+  if (out.has_D_y) {
+    out.D_y = combine(gradient);
+    out.C_D_y = {out.D_y.value / (gdot * d_bar * d_bar), out.D_y.error / (gdot * d_bar * d_bar)};
+  } else {
+    out.D_y_windows = 0;
+  }
 
   // ---- relaxation and the plateau window ----
   out.relaxation = fit_relaxation(out.t, out.yR);

@@ -89,6 +89,18 @@ DemRecord read_dem_record(const std::filesystem::path& path) {
   r.yR = read_doubles(f, path, "/series/yR");
   r.wall_y = read_doubles(f, path, "/series/wall_y");
   r.msd_z = read_doubles(f, path, "/series/msd_z");
+  // the MSD_y windows of D_y: in the output of every segmix whose DEM measures D_y
+  if (exists(f, "/msd_y/t_origin")) {
+    r.has_msd_y = true;
+    r.msd_y.t_origin = read_doubles(f, path, "/msd_y/t_origin");
+    r.msd_y.t_lag = read_doubles(f, path, "/msd_y/t_lag");
+    r.msd_y.t_end = read_doubles(f, path, "/msd_y/t_end");
+    r.msd_y.msd_lag = read_doubles(f, path, "/msd_y/lag");
+    r.msd_y.msd_end = read_doubles(f, path, "/msd_y/end");
+    for (const auto* v : {&r.msd_y.t_lag, &r.msd_y.t_end, &r.msd_y.msd_lag, &r.msd_y.msd_end})
+      if (v->size() != r.msd_y.t_origin.size())
+        not_a_run(path, "the /msd_y datasets have different lengths");
+  }
   r.profile_t = read_doubles(f, path, "/profiles/t");
   // Bin centres: /grid/y since output schema 1 (docs/output.md), /profiles/y before.
   r.profile_y = read_doubles(f, path, exists(f, "/grid/y") ? "/grid/y" : "/profiles/y");

@@ -219,6 +219,11 @@ DemRecord record_from_source(io::DemSource& src, const std::string& case_toml,
     r.yR.push_back(dem::segregation_index(bins, vr, vt, h));
     r.wall_y.push_back(h);
     r.msd_z.push_back(dem::msd_z(p, width));
+    // the MSD_y windows: a lag of dem.msd_y_lag_strain, in whole frame spacings (the first)
+    if (frames == 1)
+      r.msd_y.lag_samples = dem::GradientWindows::samples_per_lag(
+          rc.d.msd_y_lag_strain, c.flow.shear_rate, static_cast<double>(s) * schedule.dt);
+    r.msd_y.sample(p, r.t.back(), h);
 
     // the first window holds the frame at the start of shear and those up to W steps after it
     const std::int64_t j = s == 0 ? 0 : (s - 1) / W;
@@ -262,6 +267,7 @@ DemRecord record_from_source(io::DemSource& src, const std::string& case_toml,
   r.rho_B = grain_mass / (area * r.height);
   // not used by the comparison; NaN when the run wrote no wall pressure
   r.wall_pressure = pressures.empty() ? kNaN : mean_of(pressures);
+  r.has_msd_y = true;
   r.D_z = dem::fit_diffusivity(r.t, r.msd_z, rc.d.fit_start, rc.d.fit_end);
   if (!std::isfinite(r.D_z))
     throw InputError(

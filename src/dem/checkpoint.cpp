@@ -49,7 +49,8 @@ std::optional<std::uint32_t> binary_version(const std::filesystem::path& path) {
   return version;
 }
 
-/// Open a checkpoint for reading: refused (InputError) unless it is a version-6 checkpoint.
+/// Open a checkpoint for reading: refused (InputError) unless it is a checkpoint of
+/// kCheckpointVersion.
 io::H5StateFile open_checkpoint(const std::filesystem::path& path) {
   const std::string src = path.string();
   if (const auto v = binary_version(path)) refuse_version(src, *v, " (a binary checkpoint)");

@@ -112,6 +112,69 @@ double msd_z(const Particles& p, double width) {
   return s / static_cast<double>(n);
 }
 
+double msd_y(const Particles& p, double band_low, double band_high) {
+  auto in_band = [&](std::size_t i) {
+    return p.y_origin[i] >= band_low && p.y_origin[i] <= band_high;
+  };
+  double sum[2] = {0.0, 0.0}, count[2] = {0.0, 0.0};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!in_band(i)) continue;
+    const auto s = static_cast<std::size_t>(p.species[i]);
+    sum[s] += p.y[i] - p.y_origin[i];
+    count[s] += 1.0;
+  }
+  if (count[0] + count[1] == 0.0) return 0.0;
+  const double mean[2] = {count[0] > 0.0 ? sum[0] / count[0] : 0.0,
+                          count[1] > 0.0 ? sum[1] / count[1] : 0.0};
+  double ss = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!in_band(i)) continue;
+    const double d = p.y[i] - p.y_origin[i] - mean[static_cast<std::size_t>(p.species[i])];
+    ss += d * d;
+  }
+  return ss / (count[0] + count[1]);
+}
+
+std::int64_t GradientWindows::samples_per_lag(double lag_strain, double gdot, double spacing) {
+  return std::max<std::int64_t>(1, std::llround(lag_strain / (gdot * spacing)));
+}
+
+void GradientWindows::sample(Particles& p, double t, double h) {
+  if (position == 2 * lag_samples) {
+    t_origin.push_back(open_t_origin);
+    t_lag.push_back(open_t_lag);
+    t_end.push_back(t);
+    msd_lag.push_back(open_msd_lag);
+    msd_end.push_back(msd_y(p, band_low, band_high));
+    position = 0;
+  }
+  if (position == 0) {
+    p.y_origin = p.y;
+    band_low = 0.25 * h;
+    band_high = 0.75 * h;
+    open_t_origin = t;
+  } else if (position == lag_samples) {
+    open_t_lag = t;
+    open_msd_lag = msd_y(p, band_low, band_high);
+  }
+  ++position;
+}
+
+GradientDiffusivity fit_gradient_diffusivity(const GradientWindows& w, double t0, double t1) {
+  std::vector<double> d;
+  for (std::size_t k = 0; k < w.t_origin.size(); ++k)
+    if (w.t_origin[k] >= t0 - 1e-12 && w.t_end[k] <= t1 + 1e-12)
+      d.push_back((w.msd_end[k] - w.msd_lag[k]) / (2.0 * (w.t_end[k] - w.t_lag[k])));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (d.empty()) return {nan, nan, 0};
+  const double n = static_cast<double>(d.size());
+  double mean = 0.0;
+  for (const double x : d) mean += x / n;
+  double ss = 0.0;
+  for (const double x : d) ss += (x - mean) * (x - mean);
+  return {mean, d.size() > 1 ? std::sqrt(ss / (n - 1.0) / n) : 0.0, d.size()};
+}
+
 double fit_diffusivity(std::span<const double> t, std::span<const double> msd, double t0,
                        double t1) {
   double st = 0, sm = 0, stt = 0, stm = 0;

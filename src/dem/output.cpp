@@ -23,6 +23,10 @@ io::Numbers summary_numbers(const Summary& s, const RunInfo& info) {
                       {"shear_steps", static_cast<double>(s.shear_steps)},
                       {"D_z", s.D_z},
                       {"C_D", s.C_D},
+                      {"D_y", s.D_y},
+                      {"D_y_error", s.D_y_error},
+                      {"C_D_y", s.C_D_y},
+                      {"D_y_windows", static_cast<double>(s.D_y_windows)},
                       {"yR_final", s.yR_final},
                       {"phi", s.phi},
                       {"rho_B", s.rho_B},
@@ -64,6 +68,11 @@ void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, 
   io::write_field(h5, "/series/phi", m.phi);
   io::write_field(h5, "/series/kinetic_energy", m.kinetic_energy);
   io::write_field(h5, "/series/msd_z", m.msd);
+  io::write_field(h5, "/msd_y/t_origin", m.gradient.t_origin);
+  io::write_field(h5, "/msd_y/t_lag", m.gradient.t_lag);
+  io::write_field(h5, "/msd_y/t_end", m.gradient.t_end);
+  io::write_field(h5, "/msd_y/lag", m.gradient.msd_lag);
+  io::write_field(h5, "/msd_y/end", m.gradient.msd_end);
   io::write_field(h5, "/profiles/t", m.profile_t);
   const std::vector<hsize_t> shape{static_cast<hsize_t>(m.profile_t.size()),
                                    static_cast<hsize_t>(nb)};

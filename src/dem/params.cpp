@@ -122,13 +122,18 @@ const KeySpec kDemKeys[] = {
      .unit = "s",
      .real_default = kDem.fit_start,
      .bounds = config::kNonNegative,
-     .help = "start of the `D_z` fit window, after the shear starts"},
+     .help = "start of the `D_z` and `D_y` fit window, after the shear starts"},
     {.name = "dem.fit_end",
      .unit = "s",
      .real_default = kDem.fit_end,
      .bounds = config::kPositive,
      .rule = "> `dem.fit_start`",
-     .help = "end of the `D_z` fit window, after the shear starts"},
+     .help = "end of the `D_z` and `D_y` fit window, after the shear starts"},
+    {.name = "dem.msd_y_lag_strain",
+     .real_default = kDem.msd_y_lag_strain,
+     .bounds = config::kPositive,
+     .bounds_note = "(strain units gdot t)",
+     .help = "lag of the `MSD_y` windows that measure `D_y`: a window is two lags long"},
     {.name = "dem.type_map",
      .type = String,
      .text_default = kDem.type_map,
@@ -179,6 +184,7 @@ DemParams parse_dem_params(config::CaseReader& r) {
   d.fit_start = config::read_real(r, t["dem.fit_start"]);
   d.fit_end = config::read_real(r, t["dem.fit_end"]);
   if (!(d.fit_end > d.fit_start)) r.fail("dem.fit_end", "must exceed dem.fit_start");
+  d.msd_y_lag_strain = config::read_real(r, t["dem.msd_y_lag_strain"]);
   d.type_map = config::read_string(r, t["dem.type_map"]);
   if (!d.type_map.empty()) {
     try {

@@ -27,6 +27,7 @@ void Particles::add(double px, double py, double pz, double r, double rho, std::
   y_ref[k] = py;
   z_ref[k] = pz;
   z_origin[k] = pz;
+  y_origin[k] = py;
   radius[k] = r;
   mass[k] = m;
   derive_inverses(k);
@@ -82,6 +83,7 @@ constexpr ArrayField<double> kDoubleFields[] = {
     {"y_ref", &Particles::y_ref, "m", "position at the last neighbour-list build"},
     {"z_ref", &Particles::z_ref, "m", "position at the last neighbour-list build"},
     {"z_origin", &Particles::z_origin, "m", "unwrapped z at the start of shear (MSD origin)"},
+    {"y_origin", &Particles::y_origin, "m", "y at the origin of the open MSD_y window"},
 };
 constexpr ArrayField<std::int32_t> kIntFields[] = {
     {"species", &Particles::species, "1", "0 sinking species, 1 rising species"},

@@ -215,6 +215,8 @@ ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles partic
   output_every_ = schedule.output_every;
   settle_check_every_ = steps_for(0.01, dt);
   meas_.bins = profile_bins(c, d);
+  meas_.gradient.lag_samples = GradientWindows::samples_per_lag(
+      d.msd_y_lag_strain, c.flow.shear_rate, static_cast<double>(sample_every_) * dt);
   const std::size_t nb = static_cast<std::size_t>(meas_.bins.count);
   for (auto* v : {&meas_.w_vol_rising, &meas_.w_vol_total, &meas_.w_mass, &meas_.w_mom,
                   &meas_.w_force, &meas_.dev_mass, &meas_.dev_mom, &meas_.dev_mass_y})
@@ -355,6 +357,7 @@ void ShearCell::sample() {
   meas_.phi.push_back(particle_volume_ / (area() * wall.y));
   meas_.kinetic_energy.push_back(engine_.kinetic_energy());
   meas_.msd.push_back(msd_z(p, width_));
+  meas_.gradient.sample(engine_.particles(), t, wall.y);
   for (std::size_t b = 0; b < nb; ++b) {
     meas_.w_vol_rising[b] += vr[b];
     meas_.w_vol_total[b] += vt[b];
@@ -409,6 +412,12 @@ Summary ShearCell::summary() const {
   const double gdot = case_.flow.shear_rate, dbar = case_.mixture.d_bar();
   s.D_z = fit_diffusivity(meas_.t, meas_.msd, dem_.fit_start, dem_.fit_end);
   s.C_D = s.D_z / (gdot * dbar * dbar);
+  const GradientDiffusivity dy =
+      fit_gradient_diffusivity(meas_.gradient, dem_.fit_start, dem_.fit_end);
+  s.D_y = dy.value;
+  s.D_y_error = dy.error;
+  s.D_y_windows = dy.windows;
+  s.C_D_y = s.D_y / (gdot * dbar * dbar);
   s.yR_final = meas_.yR.empty() ? nan : meas_.yR.back();
   auto mean_of = [&](const std::vector<double>& v) {
     if (v.empty()) return nan;
@@ -496,6 +505,20 @@ constexpr MeasurementArray kMeasurementArrays[] = {
     {"fit_mass_y", &Measurements::dev_mass_y, "kg m", Extent::Bins},
 };
 
+// The closed MSD_y windows, one entry per window.
+struct GradientArray {
+  const char* name;
+  std::vector<double> GradientWindows::*array;
+  const char* unit;
+};
+constexpr GradientArray kGradientArrays[] = {
+    {"msd_y_t_origin", &GradientWindows::t_origin, "s"},
+    {"msd_y_t_lag", &GradientWindows::t_lag, "s"},
+    {"msd_y_t_end", &GradientWindows::t_end, "s"},
+    {"msd_y_lag", &GradientWindows::msd_lag, "m^2"},
+    {"msd_y_end", &GradientWindows::msd_end, "m^2"},
+};
+
 }  // namespace
 
 void Measurements::write_checkpoint(const io::H5Group& g) const {
@@ -513,6 +536,16 @@ void Measurements::write_checkpoint(const io::H5Group& g) const {
   g.describe("fit_mass", "sums over the samples with t >= dem.fit_start");
   g.write_scalar("window_samples", w_samples, "1");
   g.write_scalar("fit_samples", dev_samples, "1");
+  for (const auto& a : kGradientArrays) g.write(a.name, gradient.*a.array, a.unit);
+  g.describe("msd_y_t_origin", "closed MSD_y windows: origin time (measurements.hpp)");
+  g.write_scalar("msd_y_lag_samples", gradient.lag_samples, "1");
+  g.write_scalar("msd_y_position", gradient.position, "1");
+  g.describe("msd_y_position", "samples since the open window's origin, 0 = none open");
+  g.write_scalar("msd_y_band_low", gradient.band_low, "m");
+  g.write_scalar("msd_y_band_high", gradient.band_high, "m");
+  g.write_scalar("msd_y_open_t_origin", gradient.open_t_origin, "s");
+  g.write_scalar("msd_y_open_t_lag", gradient.open_t_lag, "s");
+  g.write_scalar("msd_y_open_lag", gradient.open_msd_lag, "m^2");
   g.write_scalar("settle_time", settle_time, "s");
   g.write_scalar("settled_bottom_pressure", settled_bottom_pressure, "Pa");
   g.write_scalar("settled_height", settled_height, "m");
@@ -539,6 +572,19 @@ Measurements Measurements::read_checkpoint(const io::H5Group& g) {
   m.dev_samples = g.read_scalar_int64("fit_samples", "1");
   if (m.w_samples < 0) g.fail("window_samples", "is negative");
   if (m.dev_samples < 0) g.fail("fit_samples", "is negative");
+  GradientWindows& w = m.gradient;
+  const std::size_t closed = g.read_doubles("msd_y_t_origin", "s").size();
+  for (const auto& a : kGradientArrays) w.*a.array = g.read_doubles(a.name, a.unit, closed);
+  w.lag_samples = g.read_scalar_int64("msd_y_lag_samples", "1");
+  w.position = g.read_scalar_int64("msd_y_position", "1");
+  if (w.lag_samples < 1) g.fail("msd_y_lag_samples", "is not >= 1");
+  if (w.position < 0 || w.position > 2 * w.lag_samples)
+    g.fail("msd_y_position", "is not in 0 .. 2 msd_y_lag_samples");
+  w.band_low = g.read_scalar_double("msd_y_band_low", "m");
+  w.band_high = g.read_scalar_double("msd_y_band_high", "m");
+  w.open_t_origin = g.read_scalar_double("msd_y_open_t_origin", "s");
+  w.open_t_lag = g.read_scalar_double("msd_y_open_t_lag", "s");
+  w.open_msd_lag = g.read_scalar_double("msd_y_open_lag", "m^2");
   m.settle_time = g.read_scalar_double("settle_time", "s");
   m.settled_bottom_pressure = g.read_scalar_double("settled_bottom_pressure", "Pa");
   m.settled_height = g.read_scalar_double("settled_height", "m");

@@ -235,7 +235,9 @@ Scan scan_numbers(hid_t f) {
 // = 0.45: fewer particles for the same h) leaves its top bins empty; c and u_x there are 0, with
 // phi and mass 0 beside them and the attributes fill_value, fill_where saying so, and no
 // dataset, root attribute or --json number of the run is a NaN. A run too short for D_z (2
-// samples in the fit window) leaves D_z and C_D out.
+// samples in the fit window) leaves D_z and C_D out; one without a closed MSD_y window in it
+// (2 strain units at gdot 5 1/s are 0.4 s) leaves D_y, D_y_error and C_D_y out, says
+// D_y_windows = 0, and has the /msd_y datasets empty.
 TEST(DemCli, NoNaNInAnyOutputDataset) {
   const auto h5 = dir() / "nonan.h5";
   const Result r = run(tiny() + " --quiet --json --set mixture.phi=0.45 -o " + h5.string());
@@ -244,10 +246,14 @@ TEST(DemCli, NoNaNInAnyOutputDataset) {
   const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   const Scan scan = scan_numbers(f);
-  EXPECT_EQ(scan.datasets, 18u);  // /grid 2, /series 8, /profiles 8
+  EXPECT_EQ(scan.datasets, 23u);  // /grid 2, /series 8, /msd_y 5, /profiles 8
   EXPECT_GT(scan.values, 100u);
   EXPECT_TRUE(scan.not_finite.empty()) << scan.not_finite.front();
   EXPECT_GT(H5Aexists(f, "D_z"), 0);
+  for (const char* absent : {"D_y", "D_y_error", "C_D_y"})
+    EXPECT_EQ(H5Aexists(f, absent), 0) << absent;
+  EXPECT_EQ(r.out.find("\"D_y\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"D_y_windows\": 0"), std::string::npos) << r.out;
 
   auto dataset = [&](const char* path) {
     const hid_t ds = H5Dopen2(f, path, H5P_DEFAULT);
@@ -337,7 +343,7 @@ TEST(DemCli, RestartFromAnotherCheckpointVersionExitsTwo) {
     EXPECT_EQ(r.err, "segmix: error: " + b.string() + ": checkpoint version " +
                          std::to_string(version) +
                          " was written by another segmix (a binary checkpoint); this build reads "
-                         "version 6 only: finish the run with the segmix that wrote it, or run "
+                         "version 7 only: finish the run with the segmix that wrote it, or run "
                          "the case again from its file (segmix dem CASE) with this one\n");
     EXPECT_FALSE(fs::exists(c));
     EXPECT_EQ(slurp(b), before);

@@ -188,7 +188,7 @@ TEST(DemRestart, OtherVersionIsRefusedSayingWhatToDo) {
     {
       const io::H5Group run = f.root().create_group("run");
       run.write_text("format", "segmix DEM checkpoint");
-      run.write_scalar("version", std::int64_t{7}, "1");
+      run.write_scalar("version", std::int64_t{dem::kCheckpointVersion + 1}, "1");
     }
     f.close();
   }
@@ -197,7 +197,10 @@ TEST(DemRestart, OtherVersionIsRefusedSayingWhatToDo) {
     FAIL() << "a checkpoint of another version was accepted";
   } catch (const config::InputError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("checkpoint version 7 was written by another segmix"), std::string::npos) << m;
+    EXPECT_NE(m.find("checkpoint version " + std::to_string(dem::kCheckpointVersion + 1) +
+                     " was written by another segmix"),
+              std::string::npos)
+        << m;
     EXPECT_NE(m.find("reads version " + std::to_string(dem::kCheckpointVersion) + " only"),
               std::string::npos)
         << m;
@@ -325,7 +328,7 @@ TEST(DemRestart, BinaryVersion5IsRefusedSayingWhatToDo) {
   ASSERT_TRUE(std::filesystem::exists(v5));
   EXPECT_EQ(refusal(v5), v5.string() +
                              ": checkpoint version 5 was written by another segmix (a binary "
-                             "checkpoint); this build reads version 6 only: finish the run "
+                             "checkpoint); this build reads version 7 only: finish the run "
                              "with the segmix that wrote it, or run the case again from its "
                              "file (segmix dem CASE) with this one");
   auto [c, d] = load(1);

@@ -18,7 +18,9 @@
 //             values averaged over each bin)
 //   yR_f:     (yR_f,cont - yR_f,DEM) / yR_f,DEM, significant when |difference| > 2 sigma_DEM
 //   yR(t):    RMS of yR_cont(t) - yR_DEM(t) over the DEM's samples; tau_DEM / tau_cont
-// and D_z is compared with the case's prediction C_D gdot d_bar^2.
+// and D_z is compared with the case's prediction C_D gdot d_bar^2. D_y, the gradient-direction
+// diffusivity the model's diffusion term stands for, is reported beside it where the runs
+// measured it (each run's mean over its MSD_y windows, with their standard error).
 
 #include <array>
 #include <optional>
@@ -57,6 +59,11 @@ struct Comparison {
   double overburden = 0.0;                      // Pa, as the DEM imposed it
   Estimate D_z, C_D;                            // m^2/s, -
   double D_z_predicted = 0.0;                   // m^2/s, case C_D gdot d_bar^2
+  // gradient-direction D_y and C_D_y = D_y/(gdot d_bar^2) over the fit window, when every run
+  // holds MSD_y windows there (dem/measurements.hpp); the windows summed over the runs
+  bool has_D_y = false;
+  Estimate D_y, C_D_y;  // m^2/s, -
+  std::size_t D_y_windows = 0;
   double window_start = 0.0, window_end = 0.0;  // s
   bool window_detected = true;
   Estimate yR_f;                      // DEM plateau value

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "segmix/config/case.hpp"
+#include "segmix/dem/measurements.hpp"
 #include "segmix/dem/params.hpp"
 
 namespace segmix::compare {
@@ -26,6 +27,10 @@ struct DemRecord {
   double bin_width = 0.0;      // m, profile bin width
   // series, one entry per sample (t = sheared time)
   std::vector<double> t, yR, wall_y, msd_z;  // s, -, m, m^2
+  // the closed MSD_y windows of D_y (dem/measurements.hpp); none in the output of segmix
+  // before the DEM measured D_y
+  dem::GradientWindows msd_y;
+  bool has_msd_y = false;
   // profiles: one row per output window ending at profile_t, bins centred at profile_y
   std::vector<double> profile_t, profile_y;  // s, m
   std::vector<double> c;                     // -, rising species' volume fraction [rows x bins]

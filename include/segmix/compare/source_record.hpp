@@ -14,14 +14,17 @@
 //     MSD_z,k mean of (dz_i - mean dz)^2, dz_i the unwrapped spanwise displacement since
 //             frame 0: z + iz w from the image flags, or, without them, a crossing counted
 //             whenever z jumps by more than w/2 between two frames;
+//     MSD_y    the windows of D_y (dem::GradientWindows), one sample per frame, a lag of
+//             n = max(1, round(dem.msd_y_lag_strain / (gdot (t_1 - t_0)))) frame spacings;
 //   output window j (dem's schedule: run.output_interval in steps; frame 0 in the first window,
 //   frame k in window ceil(s_k / W) - 1 otherwise), from the sums over its n frames:
 //     c(y) = sum V_rising / sum V,  u_x(y) = sum m v_x / sum m,  phi(y) = sum V / (n l w dy);
 //   scalars: height = mean of h over the series rows from step_0 to the last frame's step (the
 //   frames' h_k without a series), phi = mean of V_grains / (l w h) over the same samples,
 //   rho_B = M_grains / (l w height), D_z = half the slope of MSD_z(t) fitted over [dem.fit_start,
-//   dem.fit_end] (dem::fit_diffusivity), C_D = D_z / (gdot d_bar^2). Masses are rho (4/3) pi r^3
-//   with the species' density from the case; y is measured from the bottom wall at y = 0.
+//   dem.fit_end] (dem::fit_diffusivity), C_D = D_z / (gdot d_bar^2), D_y over the same window.
+//   Masses are rho (4/3) pi r^3 with the species' density from the case; y is measured from the
+//   bottom wall at y = 0.
 //
 // Every inconsistency (frames out of time order, a frame with other atoms than the first, an
 // output window without a frame, too few frames to fit D_z) is config::InputError naming the

@@ -29,8 +29,9 @@
 namespace segmix::dem {
 
 // 1-5: the binary format of earlier segmix (magic "SGMXDEM\0", then a u32 version), refused
-// with a message saying what to do; 6: HDF5 groups of named fields
-inline constexpr std::uint32_t kCheckpointVersion = 6;
+// with a message saying what to do; 6: HDF5 groups of named fields; 7: with the MSD_y windows
+// (/particles/y_origin, /measurements/msd_y_*)
+inline constexpr std::uint32_t kCheckpointVersion = 7;
 
 /// Where a run's parameters came from, stored in its checkpoints.
 struct CaseOrigin {

@@ -9,8 +9,21 @@
 //     (the kinetic part, of order rho u'^2, is three orders smaller here and left out), with
 //     the contact forces the step applied (as the wall pressures are);
 //   - yR (docs/model.md) from a c(y) profile, through physics::segregation_index;
-//   - MSD_z from unwrapped z, and D_z = slope / 2 of a straight-line fit of MSD_z(t).
+//   - MSD_z from unwrapped z, and D_z = slope / 2 of a straight-line fit of MSD_z(t);
+//   - MSD_y in windows, and the gradient-direction diffusivity D_y (the one the continuum
+//     model's diffusion term stands for; the manuscript measures D_z): a window opens at a
+//     sample with the origin y0_i = y_i and the band of the bed's central half,
+//     h/4 <= y0_i <= 3 h/4 (so that few of its grains meet a wall within the window); at its
+//     n-th and 2n-th samples (times t_1, t_2)
+//       MSD_y = mean over the band's grains of (dy_i - <dy>_s)^2,  dy_i = y_i - y0_i,
+//     <dy>_s the mean of the grain's species (the segregation drift is not diffusion), and
+//       D_y,window = (MSD_y(t_2) - MSD_y(t_1)) / (2 (t_2 - t_1)),
+//     which cancels the offset of the short-time (ballistic) part of MSD_y as long as
+//     t_1 - t_0 exceeds the velocity correlation time (~ 1/gdot). The next window opens at t_2.
+//     D_y is the mean over the windows inside the fit window, its error their standard error
+//     (the windows do not overlap, and the increments of two of them are uncorrelated).
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -83,6 +96,39 @@ ProfileDeviation velocity_profile_deviation(const Bins& bins, std::span<const do
 /// Mean squared z displacement (m^2) since z_origin, from unwrapped z, after removing the
 /// mean displacement (a rigid drift of the bed is not diffusion).
 double msd_z(const Particles& p, double width);
+
+/// MSD_y (m^2) about each species' mean displacement since y_origin, over the particles whose
+/// y_origin lies in [band_low, band_high]; 0 when none does.
+double msd_y(const Particles& p, double band_low, double band_high);
+
+/// The MSD_y windows of a run (see the top of this file), fed one sample at a time: by the
+/// shear cell at its samples, by the readers of other engines at their frames.
+struct GradientWindows {
+  std::int64_t lag_samples = 1;  // n, samples from a window's origin to its first lag
+  // the closed windows: origin, first and second lag times (s), MSD_y at the two lags (m^2)
+  std::vector<double> t_origin, t_lag, t_end, msd_lag, msd_end;
+  // the open window: samples since its origin (0: none open), band (m), origin and lag
+  std::int64_t position = 0;
+  double band_low = 0.0, band_high = 0.0;                            // m
+  double open_t_origin = 0.0, open_t_lag = 0.0, open_msd_lag = 0.0;  // s, s, m^2
+
+  /// The samples per lag for a lag of `lag_strain` strain units (gdot t) at shear rate gdot
+  /// with samples `spacing` s apart: max(1, round(lag_strain / (gdot spacing))).
+  static std::int64_t samples_per_lag(double lag_strain, double gdot, double spacing);
+
+  /// One sample at sheared time t (s) with the bed's height h (m): closes the open window at
+  /// its 2n-th sample, opens a window (setting p.y_origin) when none is open, takes MSD_y at
+  /// the n-th.
+  void sample(Particles& p, double t, double h);
+};
+
+/// D_y (m^2/s) over the windows with t_0 >= t0 and t_2 <= t1, and its standard error; the
+/// number of windows (error 0 with one window, value and error NaN with none).
+struct GradientDiffusivity {
+  double value = 0.0, error = 0.0;  // m^2/s
+  std::size_t windows = 0;
+};
+GradientDiffusivity fit_gradient_diffusivity(const GradientWindows& w, double t0, double t1);
 
 /// Least-squares slope of y(t) over t0 <= t <= t1, halved: D = MSD slope / 2 (m^2/s).
 /// NaN when fewer than 3 samples lie in the window.

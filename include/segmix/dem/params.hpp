@@ -52,6 +52,8 @@ struct DemParams {
   double max_overlap = 0.2;          // -, instability when delta > this * smaller radius
   double fit_start = 0.1;            // s after shear start, D_z fit window; default 0.1
   double fit_end = 3.0;              // s after shear start, D_z fit window; default 3
+  double msd_y_lag_strain = 2.0;     // -, lag of the MSD_y windows in strain units gdot t
+                                     //    (measurements.hpp); default 2
   std::string type_map;              // -, "TYPE=SPECIES,..." (ranges "1-16=0"): species of
                                      //    another engine's atom types, for reading its
                                      //    dumps back (docs/scale.md); "" = none; default ""

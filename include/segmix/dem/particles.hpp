@@ -39,6 +39,8 @@ struct Particles {
   std::vector<double> bottom_force;
   // unwrapped z at the start of shear (MSD origin), m
   std::vector<double> z_origin;
+  // y at the origin of the open MSD_y window (measurements.hpp: GradientWindows), m
+  std::vector<double> y_origin;
 
   std::size_t size() const noexcept { return x.size(); }
 
@@ -75,11 +77,11 @@ struct Particles {
   void derive_inverses(std::size_t k);
   template <class Self, class FD, class FI>
   static void visit_arrays(Self& p, FD& fd, FI& fi) {
-    for (auto* a : {&p.x,     &p.y,        &p.z,           &p.vx,           &p.vy,
-                    &p.vz,    &p.wx,       &p.wy,          &p.wz,           &p.radius,
-                    &p.mass,  &p.inv_mass, &p.inv_inertia, &p.sbx,          &p.sby,
-                    &p.sbz,   &p.stx,      &p.sty,         &p.stz,          &p.x_ref,
-                    &p.y_ref, &p.z_ref,    &p.top_force,   &p.bottom_force, &p.z_origin})
+    for (auto* a : {&p.x,           &p.y,       &p.z,     &p.vx,     &p.vy,        &p.vz,
+                    &p.wx,          &p.wy,      &p.wz,    &p.radius, &p.mass,      &p.inv_mass,
+                    &p.inv_inertia, &p.sbx,     &p.sby,   &p.sbz,    &p.stx,       &p.sty,
+                    &p.stz,         &p.x_ref,   &p.y_ref, &p.z_ref,  &p.top_force, &p.bottom_force,
+                    &p.z_origin,    &p.y_origin})
       fd(*a);
     for (auto* a : {&p.species, &p.id, &p.image_x, &p.image_z}) fi(*a);
   }

@@ -70,6 +70,8 @@ struct Measurements {
   // x-momentum and mass x height of the particles whose centres are in each bin
   std::vector<double> dev_mass, dev_mom, dev_mass_y;
   std::int64_t dev_samples = 0;
+  // the MSD_y windows of D_y (measurements.hpp)
+  GradientWindows gradient;
   // settling record
   double settle_time = 0.0;              // s
   double settled_bottom_pressure = 0.0;  // Pa, bottom-wall force / (l w) when settled
@@ -87,10 +89,14 @@ struct Summary {
   std::int64_t steps = 0;        // all steps (settling + shear)
   std::int64_t shear_steps = 0;  // steps of the sheared phase
   double D_z = 0.0, C_D = 0.0;   // m^2/s, -
-  double yR_final = 0.0;         // -
-  double phi = 0.0;              // -, mean over the sheared phase
-  double rho_B = 0.0;            // kg/m^3, phi * rho_bar (measured)
-  double height = 0.0;           // m, mean top-wall height while shearing
+  // gradient-direction diffusivity from the MSD_y windows in the fit window, its standard
+  // error, C_D_y = D_y / (gdot d_bar^2), and the windows it is the mean of
+  double D_y = 0.0, D_y_error = 0.0, C_D_y = 0.0;  // m^2/s, m^2/s, -
+  std::size_t D_y_windows = 0;
+  double yR_final = 0.0;  // -
+  double phi = 0.0;       // -, mean over the sheared phase
+  double rho_B = 0.0;     // kg/m^3, phi * rho_bar (measured)
+  double height = 0.0;    // m, mean top-wall height while shearing
   // Deviation of the time-averaged profile from the imposed one over the interior (bins at
   // least d_bar from either wall), bin by bin at the mean height y_p of the particles in the
   // bin: max |u - gdot y_p| / (gdot h), and max |u - gdot y_p| / (gdot y_p).
