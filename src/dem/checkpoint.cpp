@@ -31,9 +31,9 @@ constexpr std::array<char, 8> kBinaryMagic = {'S', 'G', 'M', 'X', 'D', 'E', 'M',
   throw config::InputError(
       source, "",
       fmt::format("checkpoint version {} was written by another segmix{}; this build reads "
-                  "version {} only: finish the run with the segmix that wrote it, or run the "
-                  "case again from its file (segmix dem CASE) with this one",
-                  found, kind, kCheckpointVersion));
+                  "versions {} to {} only: finish the run with the segmix that wrote it, or run "
+                  "the case again from its file (segmix dem CASE) with this one",
+                  found, kind, kOldestReadableVersion, kCheckpointVersion));
 }
 
 /// The version of a binary checkpoint (versions 1-5), if `path` is one.
@@ -49,8 +49,8 @@ std::optional<std::uint32_t> binary_version(const std::filesystem::path& path) {
   return version;
 }
 
-/// Open a checkpoint for reading: refused (InputError) unless it is a checkpoint of
-/// kCheckpointVersion.
+/// Open a checkpoint for reading: refused (InputError) unless it is a checkpoint of version
+/// kOldestReadableVersion to kCheckpointVersion.
 io::H5StateFile open_checkpoint(const std::filesystem::path& path) {
   const std::string src = path.string();
   if (const auto v = binary_version(path)) refuse_version(src, *v, " (a binary checkpoint)");
@@ -62,7 +62,8 @@ io::H5StateFile open_checkpoint(const std::filesystem::path& path) {
   if (run.read_text("format") != kFormat)
     run.fail("format", fmt::format("is not \"{}\": not a segmix DEM checkpoint", kFormat));
   const std::int64_t version = run.read_scalar_int64("version", "1");
-  if (version != kCheckpointVersion) refuse_version(src, version, "");
+  if (version < kOldestReadableVersion || version > kCheckpointVersion)
+    refuse_version(src, version, "");
   return file;
 }
 

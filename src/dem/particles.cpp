@@ -110,7 +110,13 @@ void Particles::write_checkpoint(const io::H5Group& g) const {
 Particles Particles::read_checkpoint(const io::H5Group& g) {
   Particles p;
   const std::size_t n = g.read_doubles("x", "m").size();
-  for (const auto& f : kDoubleFields) p.*f.array = g.read_doubles(f.name, f.unit, n);
+  for (const auto& f : kDoubleFields) {
+    // checkpoint version 6 has no y_origin: no MSD_y window was open (y precedes it)
+    if (f.array == &Particles::y_origin && !g.has(f.name))
+      p.y_origin = p.y;
+    else
+      p.*f.array = g.read_doubles(f.name, f.unit, n);
+  }
   for (const auto& f : kIntFields) p.*f.array = g.read_int32(f.name, f.unit, n);
   // the identities are 0 .. n-1, each once (the shear cell sums in identity order)
   std::vector<char> seen(n, 0);

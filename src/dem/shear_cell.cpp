@@ -572,7 +572,16 @@ Measurements Measurements::read_checkpoint(const io::H5Group& g) {
   m.dev_samples = g.read_scalar_int64("fit_samples", "1");
   if (m.w_samples < 0) g.fail("window_samples", "is negative");
   if (m.dev_samples < 0) g.fail("fit_samples", "is negative");
+  m.settle_time = g.read_scalar_double("settle_time", "s");
+  m.settled_bottom_pressure = g.read_scalar_double("settled_bottom_pressure", "Pa");
+  m.settled_height = g.read_scalar_double("settled_height", "m");
   GradientWindows& w = m.gradient;
+  // checkpoint version 6 has no MSD_y windows: none is open or closed, and the samples per lag
+  // are the cell's (lag_samples = 0 says so to ShearCell::read_checkpoint)
+  if (!g.has("msd_y_t_origin")) {
+    w.lag_samples = 0;
+    return m;
+  }
   const std::size_t closed = g.read_doubles("msd_y_t_origin", "s").size();
   for (const auto& a : kGradientArrays) w.*a.array = g.read_doubles(a.name, a.unit, closed);
   w.lag_samples = g.read_scalar_int64("msd_y_lag_samples", "1");
@@ -585,9 +594,6 @@ Measurements Measurements::read_checkpoint(const io::H5Group& g) {
   w.open_t_origin = g.read_scalar_double("msd_y_open_t_origin", "s");
   w.open_t_lag = g.read_scalar_double("msd_y_open_t_lag", "s");
   w.open_msd_lag = g.read_scalar_double("msd_y_open_lag", "m^2");
-  m.settle_time = g.read_scalar_double("settle_time", "s");
-  m.settled_bottom_pressure = g.read_scalar_double("settled_bottom_pressure", "Pa");
-  m.settled_height = g.read_scalar_double("settled_height", "m");
   return m;
 }
 
@@ -635,6 +641,7 @@ void ShearCell::read_checkpoint(const io::H5Group& root) {
   fill_height_ = fill_height;
   settle_stage_ = static_cast<std::int32_t>(settle_stage);
   release_time_ = release_time;
+  if (m.gradient.lag_samples == 0) m.gradient.lag_samples = meas_.gradient.lag_samples;
   meas_ = std::move(m);
   recompute_totals();
   // A restart with a longer run.t_end continues shearing a finished run.

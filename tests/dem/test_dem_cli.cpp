@@ -343,8 +343,8 @@ TEST(DemCli, RestartFromAnotherCheckpointVersionExitsTwo) {
     EXPECT_EQ(r.err, "segmix: error: " + b.string() + ": checkpoint version " +
                          std::to_string(version) +
                          " was written by another segmix (a binary checkpoint); this build reads "
-                         "version 7 only: finish the run with the segmix that wrote it, or run "
-                         "the case again from its file (segmix dem CASE) with this one\n");
+                         "versions 6 to 7 only: finish the run with the segmix that wrote it, or "
+                         "run the case again from its file (segmix dem CASE) with this one\n");
     EXPECT_FALSE(fs::exists(c));
     EXPECT_EQ(slurp(b), before);
   }

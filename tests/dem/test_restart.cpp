@@ -50,8 +50,14 @@ void expect_same(const dem::ShearCell& a, const dem::ShearCell& b) {
     if (!std::isnan(ma.ux[k])) {
       EXPECT_EQ(ma.ux[k], mb.ux[k]);
     }
+  EXPECT_EQ(ma.gradient.position, mb.gradient.position);
+  EXPECT_TRUE(ma.gradient.t_origin == mb.gradient.t_origin);
+  EXPECT_TRUE(ma.gradient.msd_lag == mb.gradient.msd_lag);
+  EXPECT_TRUE(ma.gradient.msd_end == mb.gradient.msd_end);
+  EXPECT_EQ(ma.gradient.open_msd_lag, mb.gradient.open_msd_lag);
   const auto sa = a.summary(), sb = b.summary();
   EXPECT_EQ(sa.D_z, sb.D_z);
+  EXPECT_TRUE(sa.D_y == sb.D_y || (std::isnan(sa.D_y) && std::isnan(sb.D_y)));
   EXPECT_EQ(sa.yR_final, sb.yR_final);
 }
 
@@ -201,7 +207,8 @@ TEST(DemRestart, OtherVersionIsRefusedSayingWhatToDo) {
                      " was written by another segmix"),
               std::string::npos)
         << m;
-    EXPECT_NE(m.find("reads version " + std::to_string(dem::kCheckpointVersion) + " only"),
+    EXPECT_NE(m.find("reads versions " + std::to_string(dem::kOldestReadableVersion) + " to " +
+                     std::to_string(dem::kCheckpointVersion) + " only"),
               std::string::npos)
         << m;
     EXPECT_NE(m.find("run the case again from its file (segmix dem CASE)"), std::string::npos) << m;
@@ -328,12 +335,47 @@ TEST(DemRestart, BinaryVersion5IsRefusedSayingWhatToDo) {
   ASSERT_TRUE(std::filesystem::exists(v5));
   EXPECT_EQ(refusal(v5), v5.string() +
                              ": checkpoint version 5 was written by another segmix (a binary "
-                             "checkpoint); this build reads version 7 only: finish the run "
+                             "checkpoint); this build reads versions 6 to 7 only: finish the run "
                              "with the segmix that wrote it, or run the case again from its "
                              "file (segmix dem CASE) with this one");
   auto [c, d] = load(1);
   dem::ShearCell cell(c, d);
   EXPECT_THROW(dem::restore_checkpoint(v5, cell), config::InputError);
+}
+
+// tests/dem/data/tiny_v6.ckpt (README.md there): a checkpoint of version 6, before the MSD_y
+// windows, of the tiny cell sheared 0.005 s. It is read: y_origin = y, no window open or closed,
+// the samples per lag the cell's own; continuing it, the first window opens at the first sample
+// after the restart, and the state it continues from is one a version-7 checkpoint carries
+// exactly (written and read back, the two cells step on bit for bit).
+TEST(DemRestart, Version6CheckpointContinuesWithFreshMsdYWindows) {
+  const std::filesystem::path v6 =
+      std::filesystem::path(SEGMIX_SOURCE_DIR) / "tests/dem/data/tiny_v6.ckpt";
+  const dem::CaseOrigin origin = dem::read_checkpoint_origin(v6);
+  auto loaded = dem::load_dem_case(origin.text, origin.source, {{"run.t_end=0.05"}});
+  loaded.dem.msd_y_lag_strain = 0.05;  // 2 samples of 0.005 s at gdot 5 1/s
+  dem::ShearCell cell = dem::restore_shear_cell(v6, loaded.shared, loaded.dem);
+  const auto& p = cell.engine().particles();
+  const auto& w = cell.measurements().gradient;
+  ASSERT_EQ(p.size(), 74u);
+  EXPECT_TRUE(p.y_origin == p.y);
+  EXPECT_EQ(w.position, 0);
+  EXPECT_EQ(w.lag_samples, 2);
+  EXPECT_TRUE(w.t_origin.empty());
+  const double t_restart = cell.sheared_time();
+  EXPECT_NEAR(t_restart, 0.005, 1e-12);
+
+  const auto copy = std::filesystem::temp_directory_path() / "segmix_dem_v6_to_v7.ckpt";
+  dem::write_checkpoint(copy, cell, origin);
+  dem::ShearCell again = dem::restore_shear_cell(copy, loaded.shared, loaded.dem);
+  while (!cell.done()) cell.advance(1 << 20);
+  while (!again.done()) again.advance(1 << 20);
+  expect_same(cell, again);
+  ASSERT_GE(w.t_origin.size(), 2u);  // samples at 0.01 .. 0.05: windows from 0.01 and 0.03
+  EXPECT_NEAR(w.t_origin[0], t_restart + 0.005, 1e-12);
+  EXPECT_NEAR(w.t_end[0], t_restart + 0.025, 1e-12);
+  EXPECT_EQ(cell.summary().D_y_windows, 1u);  // the fit window ends at dem.fit_end = 0.03 s
+  std::filesystem::remove(copy);
 }
 
 TEST(DemRestart, CheckpointIsOneGroupPerOwnerWithUnitsOnEveryDataset) {

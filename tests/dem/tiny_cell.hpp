@@ -1,7 +1,8 @@
 #pragma once
 // A tiny density-mixture shear cell shared by the DEM tests (about 70 particles, l = w = 13 mm,
 // h = 10 mm, P = 2 rho_B g h): it settles within a few thousand steps (settle_tolerance 1e3),
-// then shears for 0.03 s with samples every 0.005 s.
+// then shears for 0.03 s with samples every 0.005 s, and MSD_y windows of two lags of 2 samples
+// (dem.msd_y_lag_strain = 0.05), so that a checkpoint falls inside an open window.
 #include <string>
 #include <vector>
 
@@ -34,6 +35,7 @@ settle_tolerance = 1e3
 sample_interval = 0.005
 fit_start = 0.0
 fit_end = 0.03
+msd_y_lag_strain = 0.05
 )";
 
 struct LoadedCell {

@@ -32,6 +32,9 @@ namespace segmix::dem {
 // with a message saying what to do; 6: HDF5 groups of named fields; 7: with the MSD_y windows
 // (/particles/y_origin, /measurements/msd_y_*)
 inline constexpr std::uint32_t kCheckpointVersion = 7;
+// The oldest version read: 6 differs from 7 only in the MSD_y windows, which a restart from it
+// starts afresh (Particles and Measurements read_checkpoint); its trajectory continues as it was.
+inline constexpr std::uint32_t kOldestReadableVersion = 6;
 
 /// Where a run's parameters came from, stored in its checkpoints.
 struct CaseOrigin {
