@@ -1,7 +1,8 @@
 // segmix compare: the continuum model held against DEM runs of the same case
 // (compare/comparison.hpp has the equations and the statistics).
 //
-//   segmix compare CASE.toml --dem RUN.h5 [RUN2.h5 ...] [--window T0:T1] [--json] [-o OUT.h5]
+//   segmix compare CASE.toml --dem RUN.h5 [RUN2.h5 ...] [--window T0:T1]
+//                  [--diffusion-window T0:T1] [--json] [-o OUT.h5]
 //                  [--plot FILE.png]
 //   segmix compare CASE.toml --dem DUMP... [--dem DUMP...] ...
 //
@@ -34,11 +35,12 @@ namespace {
 struct CompareCliOptions {
   CommonOptions common;
   std::vector<std::vector<std::string>> dem;  // one group per --dem
-  std::optional<std::string> window;
+  std::optional<std::string> window, diffusion_window;
   std::optional<std::filesystem::path> plot;
 };
 
-std::pair<double, double> parse_window(const std::string& text) {
+// T0:T1 of the option `option` (seconds of sheared time).
+std::pair<double, double> parse_window(const std::string& text, const std::string& option) {
   const auto colon = text.find(':');
   auto number = [&](const std::string& s) {
     std::size_t used = 0;
@@ -49,13 +51,13 @@ std::pair<double, double> parse_window(const std::string& text) {
       used = 0;
     }
     if (used == 0 || used != s.size() || !std::isfinite(v))
-      throw config::InputError("--window", text, fmt::format("\"{}\" is not a number", s));
+      throw config::InputError(option, text, fmt::format("\"{}\" is not a number", s));
     return v;
   };
   if (colon == std::string::npos)
-    throw config::InputError("--window", text, "must be T0:T1 (seconds of sheared time)");
+    throw config::InputError(option, text, "must be T0:T1 (seconds of sheared time)");
   const double t0 = number(text.substr(0, colon)), t1 = number(text.substr(colon + 1));
-  if (!(t1 > t0 && t0 >= 0.0)) throw config::InputError("--window", text, "needs 0 <= T0 < T1");
+  if (!(t1 > t0 && t0 >= 0.0)) throw config::InputError(option, text, "needs 0 <= T0 < T1");
   return {t0, t1};
 }
 
@@ -156,7 +158,8 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"tau_error", r.relaxation.tau_error},
               {"relaxation_times_run", r.relaxation_times_run},
               {"window", {r.window_start, r.window_end}},
-              {"window_detected", r.window_detected}};
+              {"window_detected", r.window_detected},
+              {"diffusion_window", {r.diffusion_start, r.diffusion_end}}};
   if (r.has_D_y) {
     j["dem"]["D_y"] = r.D_y.value;
     j["dem"]["D_y_error"] = r.D_y.error;
@@ -251,7 +254,9 @@ int run_compare(const CompareCliOptions& o) {
   // written, and the exit status says the run was asked to stop (docs/output-safety.md).
   const io::StopSignals stop;
   compare::CompareOptions options;
-  if (o.window) options.window = parse_window(*o.window);
+  if (o.window) options.window = parse_window(*o.window, "--window");
+  if (o.diffusion_window)
+    options.diffusion_window = parse_window(*o.diffusion_window, "--diffusion-window");
   std::vector<compare::DemRecord> runs;
   for (const auto& group : o.dem)
     for (auto& r : compare::read_dem_runs(group, c.resolved_toml, c.source))
@@ -301,6 +306,11 @@ void register_compare(CLI::App& app, int& exit_status) {
       ->type_name("RUN.h5|DUMP");
   sub->add_option("--window", opts->window,
                   "Plateau window in sheared time (default: from 4 relaxation times to the end)")
+      ->type_name("T0:T1");
+  sub->add_option("--diffusion-window", opts->diffusion_window,
+                  "Sheared time over which D_z and D_y are fitted (default: each run's "
+                  "[dem.fit_start, dem.fit_end]); e.g. the plateau, where no segregation drift "
+                  "is left")
       ->type_name("T0:T1");
   sub->add_option("--plot", opts->plot, "Draw profiles and yR(t), DEM against continuum (PNG)")
       ->type_name("FILE.png");

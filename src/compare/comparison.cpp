@@ -48,13 +48,14 @@ void check_matches(const config::Case& c, const config::Case& run, const std::st
   mismatch("flow.overburden", c.overburden(), run.overburden());
 }
 
-// D_z over the run's fit window, and its error from the scatter of the slopes over three
-// equal parts of the window (MSD_z is cumulative, so its samples are not independent).
-// D_z of one run with its error from the scatter of the slopes of the fit window's three
-// thirds. A third with fewer than 3 samples has no slope: the run cannot give D_z an
-// uncertainty, which the comparison needs (it is refused, naming what would do).
-Estimate diffusion_of(const DemRecord& r, const dem::DemParams& d) {
-  const double t0 = d.fit_start, t1 = std::min(d.fit_end, r.t.back());
+// D_z of one run over its fit window [t0, t1] (dem::fit_diffusivity, as the run computed it
+// over [dem.fit_start, dem.fit_end]), with its error from the scatter of the slopes of the
+// window's three thirds (MSD_z is cumulative, so its samples are not independent). A third
+// with fewer than 3 samples has no slope: the run cannot give D_z an uncertainty, which the
+// comparison needs (it is refused, naming what would do). `window`: [t0, t1] is
+// --diffusion-window's, not the run's [dem.fit_start, dem.fit_end].
+Estimate diffusion_of(const DemRecord& r, double t0, double t1_fit, bool window) {
+  const double t1 = std::min(t1_fit, r.t.back());
   auto samples = [&](double a, double b) {
     return std::count_if(r.t.begin(), r.t.end(), [&](double t) { return t >= a && t <= b; });
   };
@@ -69,21 +70,22 @@ Estimate diffusion_of(const DemRecord& r, const dem::DemParams& d) {
   double parts[3];
   for (int k = 0; k < 3; ++k) {
     const double a = t0 + k * (t1 - t0) / 3, b = t0 + (k + 1) * (t1 - t0) / 3;
-    if (samples(a, b) < 3) {
+    if (!(t1 > t0) || samples(a, b) < 3) {
       throw config::InputError(
           r.source, "--dem",
-          fmt::format("D_z has no uncertainty: its fit window [dem.fit_start, min(dem.fit_end, "
-                      "end of run)] = [{:.4g}, {:.4g}] s holds {} samples, and each third needs "
-                      "at least 3 (the run's samples are {:.4g} s apart; run it longer or lower "
-                      "dem.fit_start)",
-                      t0, t1, samples(t0, t1), r.t.size() > 1 ? r.t[1] - r.t[0] : 0.0));
+          fmt::format("D_z has no uncertainty: its fit window [{}, min({}, end of run)] = "
+                      "[{:.4g}, {:.4g}] s holds {} samples, and each third needs at least 3 (the "
+                      "run's samples are {:.4g} s apart; run it longer or {})",
+                      window ? "T0" : "dem.fit_start", window ? "T1" : "dem.fit_end", t0, t1,
+                      samples(t0, t1), r.t.size() > 1 ? r.t[1] - r.t[0] : 0.0,
+                      window ? "widen --diffusion-window" : "lower dem.fit_start"));
     }
     parts[k] = 0.5 * slope(a, b);
   }
   const double mean = (parts[0] + parts[1] + parts[2]) / 3.0;
   double ss = 0.0;
   for (const double p : parts) ss += (p - mean) * (p - mean);
-  return {r.D_z, std::sqrt(ss / 2.0 / 3.0)};
+  return {dem::fit_diffusivity(r.t, r.msd_z, t0, t1_fit), std::sqrt(ss / 2.0 / 3.0)};
 }
 
 }  // namespace
@@ -174,18 +176,23 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
     out.phi += r.phi / n_runs;
     out.rho_B += r.rho_B / n_runs;
     for (std::size_t i = 0; i < r.t.size(); ++i) out.yR[i] += r.yR[i] / n_runs;
-    diffusion.push_back(diffusion_of(r, cases[k].d));
+    const auto [t0, t1] =
+        options.diffusion_window.value_or(std::pair{cases[k].d.fit_start, cases[k].d.fit_end});
+    diffusion.push_back(diffusion_of(r, t0, t1, options.diffusion_window.has_value()));
   }
   out.overburden = cases[0].c.overburden();
   out.D_z = combine(diffusion);
+  std::tie(out.diffusion_start, out.diffusion_end) =
+      options.diffusion_window.value_or(std::pair{cases[0].d.fit_start, cases[0].d.fit_end});
   const double gdot = c.flow.shear_rate, d_bar = c.mixture.d_bar();
   out.C_D = {out.D_z.value / (gdot * d_bar * d_bar), out.D_z.error / (gdot * d_bar * d_bar)};
   out.D_z_predicted = physics::diffusion_coefficient(c.model.C_D, gdot, d_bar);
   std::vector<Estimate> gradient;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     if (!runs[k].has_msd_y) break;
-    const dem::GradientDiffusivity g =
-        dem::fit_gradient_diffusivity(runs[k].msd_y, cases[k].d.fit_start, cases[k].d.fit_end);
+    const auto [t0, t1] =
+        options.diffusion_window.value_or(std::pair{cases[k].d.fit_start, cases[k].d.fit_end});
+    const dem::GradientDiffusivity g = dem::fit_gradient_diffusivity(runs[k].msd_y, t0, t1);
     if (g.windows < 2) break;  // no error from one window
     gradient.push_back({g.value, g.error});
     out.D_y_windows += g.windows;

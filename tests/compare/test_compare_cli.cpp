@@ -102,6 +102,12 @@ TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
        "segmix: error: short.h5: --dem: D_z has no uncertainty: its fit window [dem.fit_start, "
        "min(dem.fit_end, end of run)] = [0.1, 0.5] s holds 5 samples, and each third needs at "
        "least 3 (the run's samples are 0.1 s apart; run it longer or lower dem.fit_start)\n"},
+      {"compare case.toml --dem run.h5 --diffusion-window 2:1 -o out.h5",
+       "segmix: error: --diffusion-window: 2:1: needs 0 <= T0 < T1\n"},
+      {"compare case.toml --dem run.h5 --diffusion-window 24.79:40 -o out.h5",
+       "segmix: error: run.h5: --dem: D_z has no uncertainty: its fit window [T0, min(T1, end of "
+       "run)] = [24.79, 25] s holds 5 samples, and each third needs at least 3 (the run's "
+       "samples are 0.05 s apart; run it longer or widen --diffusion-window)\n"},
   };
   for (const auto& b : bad) {
     const auto r = run_segmix(b.args, dir);
@@ -114,7 +120,8 @@ TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
 // The shipped 60 s run of the standard cell (size 2/4 mm, h = 25 mm, P = rho_B g h,
 // gdot = 5 1/s, seed 1; docs/validation.md): yR_f of the DEM 0.856 +- 0.004 over 37.5-60 s,
 // of the continuum on the DEM's bed 0.858 (+0.2 %, within 2 sigma); the DEM relaxes in
-// tau = 9.37 s, the continuum in 17.3 s (ratio 0.54); C_D = 0.0444 +- 0.0018 against 0.042.
+// tau = 9.37 s, the continuum in 17.3 s (ratio 0.54); C_D = 0.0444 +- 0.0018 against 0.042
+// over the run's fit window 0.1-3 s.
 TEST(CompareCli, ShippedStandardCellRunKeepsItsStatedFigures) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", R"([mixture]
@@ -140,4 +147,14 @@ overburden_lithostatic = 1.0
   EXPECT_NEAR(cont["yR_final_relative_error"].get<double>(), 0.002, 0.005);
   EXPECT_FALSE(cont["yR_final_significant"].get<bool>());
   EXPECT_NEAR(cont["tau_ratio_dem_over_continuum"].get<double>(), 0.54, 0.02);
+  // D_z over the run's own fit window unless --diffusion-window says otherwise; no D_y (the run
+  // predates the MSD_y windows)
+  EXPECT_EQ(j["dem"]["diffusion_window"], nlohmann::json::parse("[0.1, 3.0]"));
+  EXPECT_FALSE(j["dem"].contains("D_y"));
+  const auto same =
+      run_segmix("compare case.toml --json --diffusion-window 0.1:3 --dem '" SEGMIX_SOURCE_DIR
+                 "/dem_reference/standard_size_P1_60s_2691dd9.h5'",
+                 dir);
+  ASSERT_EQ(same.status, 0) << same.err;
+  EXPECT_EQ(nlohmann::json::parse(same.out)["dem"]["D_z"], j["dem"]["D_z"]);
 }

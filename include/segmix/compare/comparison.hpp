@@ -37,6 +37,9 @@ namespace segmix::compare {
 
 struct CompareOptions {
   std::optional<std::pair<double, double>> window;  // s of sheared time; default: detected
+  // s of sheared time over which D_z and D_y are fitted; default: each run's
+  // [dem.fit_start, dem.fit_end]
+  std::optional<std::pair<double, double>> diffusion_window;
 };
 
 struct ContinuumCurve {
@@ -54,11 +57,12 @@ struct ContinuumCurve {
 };
 
 struct Comparison {
-  std::vector<std::string> sources;             // the DEM files
-  double height = 0.0, phi = 0.0, rho_B = 0.0;  // the DEM bed (means over the runs)
-  double overburden = 0.0;                      // Pa, as the DEM imposed it
-  Estimate D_z, C_D;                            // m^2/s, -
-  double D_z_predicted = 0.0;                   // m^2/s, case C_D gdot d_bar^2
+  std::vector<std::string> sources;                   // the DEM files
+  double height = 0.0, phi = 0.0, rho_B = 0.0;        // the DEM bed (means over the runs)
+  double overburden = 0.0;                            // Pa, as the DEM imposed it
+  Estimate D_z, C_D;                                  // m^2/s, -
+  double D_z_predicted = 0.0;                         // m^2/s, case C_D gdot d_bar^2
+  double diffusion_start = 0.0, diffusion_end = 0.0;  // s, the window D_z and D_y are fitted over
   // gradient-direction D_y and C_D_y = D_y/(gdot d_bar^2) over the fit window, when every run
   // holds MSD_y windows there (dem/measurements.hpp); the windows summed over the runs
   bool has_D_y = false;
