@@ -2,7 +2,8 @@
 // squares (compare/calibration.hpp has the objective, the weights and the uncertainties).
 //
 //   segmix calibrate [CASE.toml] --dem RUN.h5 [RUN.h5 ...] [--fit S_prefactor,C_D,p_crit]
-//                    [--residuals yR_f,tau,D_z] [--holdout N | --holdout-runs NAME,...]
+//                    [--residuals yR_f,tau,D_z,D_y] [--diffusion-window T0:T1|plateau]
+//                    [--holdout N | --holdout-runs NAME,...]
 //                    [--bootstrap B] [--seed S] [--json] [-o CALIBRATED.toml]
 //
 // Each run is measured on its own stored case; CASE (default: the built-in case) gives the
@@ -41,6 +42,7 @@ struct CalibrateCliOptions {
   std::vector<std::filesystem::path> dem;
   std::vector<std::string> fit{"S_prefactor", "C_D"};
   std::vector<std::string> residuals{"yR_f", "tau", "D_z"};
+  std::optional<std::string> diffusion_window;
   std::optional<long> holdout;
   std::vector<std::string> holdout_runs;
   long bootstrap = 0;
@@ -226,8 +228,12 @@ nlohmann::json to_json(const config::Case& c, const compare::CalibrationProblem&
            {"tau", run.dem.relaxation.tau},
            {"tau_error", number(run.dem.relaxation.tau_error)},
            {"D_z", run.dem.D_z.value},
-           {"D_z_error", run.dem.D_z.error}}},
-         {"model", {{"yR_final", number(p.yR_f)}, {"tau", number(p.tau)}, {"D_z", p.D_z}}}});
+           {"D_z_error", run.dem.D_z.error},
+           {"D_y", number(run.dem.has_D_y ? run.dem.D_y.value : std::nan(""))},
+           {"D_y_error", number(run.dem.has_D_y ? run.dem.D_y.error : std::nan(""))},
+           {"diffusion_window", {run.dem.diffusion_start, run.dem.diffusion_end}}}},
+         {"model",
+          {{"yR_final", number(p.yR_f)}, {"tau", number(p.tau)}, {"D_z", p.D}, {"D_y", p.D}}}});
   }
   j["runs"] = runs;
   if (r.bootstrap) {
@@ -312,7 +318,7 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
                fmt::format("{:.4g} +- {}", run.dem.relaxation.tau,
                            shown(run.dem.relaxation.tau_error, "{:.2g}")),
                shown(p.tau), fmt::format("{:.4g} +- {:.2g}", run.dem.D_z.value, run.dem.D_z.error),
-               shown(p.D_z));
+               shown(p.D));
   }
   if (r.holdout) {
     const auto& h = *r.holdout;
@@ -455,7 +461,10 @@ int run_calibrate(const CalibrateCliOptions& o) {
     r.start[static_cast<Eigen::Index>(k)] = compare::starting_value(c.model, r.constants[k]);
   }
   pb.model = compare::with_constants(c.model, r.constants, r.start);
-  for (const auto& rec : records) pb.runs.push_back(compare::prepare_run(rec, pb.model, figures));
+  compare::CompareOptions measure;
+  if (o.diffusion_window) set_diffusion_window(measure, *o.diffusion_window);
+  for (const auto& rec : records)
+    pb.runs.push_back(compare::prepare_run(rec, pb.model, figures, 1e-8, measure));
 
   const auto named = named_holdout(o, pb.runs);
   std::vector<std::size_t> train;
@@ -541,10 +550,15 @@ void register_calibrate(CLI::App& app, int& exit_status) {
       ->type_name("NAME,...");
   sub->add_option("--residuals", opts->residuals,
                   "DEM figures in the objective, each weighted by its standard error: yR_f, "
-                  "tau, D_z")
+                  "tau, D_z, D_y (the diffusivity across the flow; C_D gdot d_bar^2 is "
+                  "compared with D_z, D_y or both)")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("NAME,...");
+  sub->add_option("--diffusion-window", opts->diffusion_window,
+                  "Sheared time over which each run's D_z and D_y are fitted (default: its "
+                  "[dem.fit_start, dem.fit_end]), or \"plateau\": each run's plateau window")
+      ->type_name("T0:T1|plateau");
   sub->add_option("--holdout", opts->holdout,
                   "Hold out consecutive groups of N runs in turn and predict their yR_f from "
                   "the others (1: leave-one-out)")

@@ -2,7 +2,7 @@
 // (compare/comparison.hpp has the equations and the statistics).
 //
 //   segmix compare CASE.toml --dem RUN.h5 [RUN2.h5 ...] [--window T0:T1]
-//                  [--diffusion-window T0:T1] [--json] [-o OUT.h5]
+//                  [--diffusion-window T0:T1|plateau] [--json] [-o OUT.h5]
 //                  [--plot FILE.png]
 //   segmix compare CASE.toml --dem DUMP... [--dem DUMP...] ...
 //
@@ -38,28 +38,6 @@ struct CompareCliOptions {
   std::optional<std::string> window, diffusion_window;
   std::optional<std::filesystem::path> plot;
 };
-
-// T0:T1 of the option `option` (seconds of sheared time).
-std::pair<double, double> parse_window(const std::string& text, const std::string& option) {
-  const auto colon = text.find(':');
-  auto number = [&](const std::string& s) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(s, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != s.size() || !std::isfinite(v))
-      throw config::InputError(option, text, fmt::format("\"{}\" is not a number", s));
-    return v;
-  };
-  if (colon == std::string::npos)
-    throw config::InputError(option, text, "must be T0:T1 (seconds of sheared time)");
-  const double t0 = number(text.substr(0, colon)), t1 = number(text.substr(colon + 1));
-  if (!(t1 > t0 && t0 >= 0.0)) throw config::InputError(option, text, "needs 0 <= T0 < T1");
-  return {t0, t1};
-}
 
 // The two continuum curves: the case's C_D, then the DEM's measured C_D.
 const char* kCurveNames[2] = {"case_C_D", "measured_C_D"};
@@ -255,8 +233,7 @@ int run_compare(const CompareCliOptions& o) {
   const io::StopSignals stop;
   compare::CompareOptions options;
   if (o.window) options.window = parse_window(*o.window, "--window");
-  if (o.diffusion_window)
-    options.diffusion_window = parse_window(*o.diffusion_window, "--diffusion-window");
+  if (o.diffusion_window) set_diffusion_window(options, *o.diffusion_window);
   std::vector<compare::DemRecord> runs;
   for (const auto& group : o.dem)
     for (auto& r : compare::read_dem_runs(group, c.resolved_toml, c.source))
@@ -309,9 +286,9 @@ void register_compare(CLI::App& app, int& exit_status) {
       ->type_name("T0:T1");
   sub->add_option("--diffusion-window", opts->diffusion_window,
                   "Sheared time over which D_z and D_y are fitted (default: each run's "
-                  "[dem.fit_start, dem.fit_end]); e.g. the plateau, where no segregation drift "
-                  "is left")
-      ->type_name("T0:T1");
+                  "[dem.fit_start, dem.fit_end]), or \"plateau\": the plateau window, where "
+                  "no segregation drift is left to bias D_y")
+      ->type_name("T0:T1|plateau");
   sub->add_option("--plot", opts->plot, "Draw profiles and yR(t), DEM against continuum (PNG)")
       ->type_name("FILE.png");
   sub->callback(

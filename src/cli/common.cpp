@@ -3,12 +3,15 @@
 #include <fmt/format.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <new>
 #include <string_view>
 #include <utility>
 
+#include "segmix/compare/comparison.hpp"
+#include "segmix/config/input_error.hpp"
 #include "segmix/io/atomic_output.hpp"
 
 namespace segmix::cli {
@@ -149,6 +152,35 @@ int guarded(const std::function<int()>& body) {
     report() << "segmix: internal error: " << one_line(e.what()) << '\n';
     return kExitInternalError;
   }
+}
+
+// T0:T1 of the option `option` (seconds of sheared time).
+std::pair<double, double> parse_window(const std::string& text, const std::string& option) {
+  const auto colon = text.find(':');
+  auto number = [&](const std::string& s) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size() || !std::isfinite(v))
+      throw config::InputError(option, text, fmt::format("\"{}\" is not a number", s));
+    return v;
+  };
+  if (colon == std::string::npos)
+    throw config::InputError(option, text, "must be T0:T1 (seconds of sheared time)");
+  const double t0 = number(text.substr(0, colon)), t1 = number(text.substr(colon + 1));
+  if (!(t1 > t0 && t0 >= 0.0)) throw config::InputError(option, text, "needs 0 <= T0 < T1");
+  return {t0, t1};
+}
+
+void set_diffusion_window(compare::CompareOptions& options, const std::string& text) {
+  if (text == "plateau")
+    options.diffusion_on_plateau = true;
+  else
+    options.diffusion_window = parse_window(text, "--diffusion-window");
 }
 
 }  // namespace segmix::cli

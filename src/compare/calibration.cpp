@@ -37,10 +37,10 @@ LeastSquaresOptions fit_options() {
 Estimate dem_figure(const CalibrationRun& r, Figure f) {
   if (f == Figure::YRFinal) return r.dem.yR_f;
   if (f == Figure::Tau) return {r.dem.relaxation.tau, r.dem.relaxation.tau_error};
-  return r.dem.D_z;
+  return f == Figure::Dz ? r.dem.D_z : r.dem.D_y;
 }
 double model_value(const Prediction& p, Figure f) {
-  return f == Figure::YRFinal ? p.yR_f : f == Figure::Tau ? p.tau : p.D_z;
+  return f == Figure::YRFinal ? p.yR_f : f == Figure::Tau ? p.tau : p.D;
 }
 
 Eigen::VectorXd theta_of(const Eigen::VectorXd& q) { return q.array().exp(); }
@@ -168,21 +168,30 @@ config::ModelParams with_constants(config::ModelParams m, std::span<const Consta
 }
 
 CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& model,
-                           std::span<const Figure> figures, double rtol_cap) {
+                           std::span<const Figure> figures, double rtol_cap,
+                           const CompareOptions& options) {
   CalibrationRun run;
   run.source = record.source;
   run.name = std::filesystem::path(record.source).stem().string();
   run.stored = stored_case(record);
   run.stored.model = model;
   const DemRecord one[1] = {record};
-  run.dem = measure_runs(run.stored, one);
+  run.dem = measure_runs(run.stored, one, options);
   run.dem.relaxation.tau_error *= correlation_factor(run.dem);
   run.bed = continuum_on_bed(run.stored, run.dem);
   run.bed.c.numerics.rtol = std::min(run.bed.c.numerics.rtol, rtol_cap);
   run.bed.c.numerics.atol = std::min(run.bed.c.numerics.atol, 1e-3 * rtol_cap);
   const double d_bar = run.stored.mixture.d_bar();
-  run.D_z_scale = run.stored.flow.shear_rate * d_bar * d_bar;
+  run.D_scale = run.stored.flow.shear_rate * d_bar * d_bar;
   for (const Figure f : figures) {
+    if (f == Figure::Dy && !run.dem.has_D_y) {
+      throw config::InputError(
+          run.source, "--dem",
+          fmt::format("has no D_y: fewer than 2 MSD_y windows in [{:.4g}, {:.4g}] s of sheared "
+                      "time (a run of a segmix before D_y, or too short; leave D_y out with "
+                      "--residuals)",
+                      run.dem.diffusion_start, run.dem.diffusion_end));
+    }
     // An error below 1e-9 of the value is round-off of an exact series (a synthetic run).
     const double s = dem_figure(run, f).error, v = dem_figure(run, f).value;
     if (!(s > 1e-9 * std::fabs(v)) || !std::isfinite(s)) {
@@ -197,7 +206,7 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
 }
 
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model) {
-  Prediction p{kNaN, kNaN, model.C_D * run.D_z_scale};
+  Prediction p{kNaN, kNaN, model.C_D * run.D_scale};
   config::Case c = run.bed.c;
   c.model = model;
   const auto transient = numerics::run_transient_case(c, run.bed.initial);

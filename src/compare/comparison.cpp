@@ -169,42 +169,14 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   // ---- the DEM bed and its series (means over the runs) ----
   out.t = first.t;
   out.yR.assign(first.t.size(), 0.0);
-  std::vector<Estimate> diffusion;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const auto& r = runs[k];
     out.height += r.height / n_runs;
     out.phi += r.phi / n_runs;
     out.rho_B += r.rho_B / n_runs;
     for (std::size_t i = 0; i < r.t.size(); ++i) out.yR[i] += r.yR[i] / n_runs;
-    const auto [t0, t1] =
-        options.diffusion_window.value_or(std::pair{cases[k].d.fit_start, cases[k].d.fit_end});
-    diffusion.push_back(diffusion_of(r, t0, t1, options.diffusion_window.has_value()));
   }
   out.overburden = cases[0].c.overburden();
-  out.D_z = combine(diffusion);
-  std::tie(out.diffusion_start, out.diffusion_end) =
-      options.diffusion_window.value_or(std::pair{cases[0].d.fit_start, cases[0].d.fit_end});
-  const double gdot = c.flow.shear_rate, d_bar = c.mixture.d_bar();
-  out.C_D = {out.D_z.value / (gdot * d_bar * d_bar), out.D_z.error / (gdot * d_bar * d_bar)};
-  out.D_z_predicted = physics::diffusion_coefficient(c.model.C_D, gdot, d_bar);
-  std::vector<Estimate> gradient;
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (!runs[k].has_msd_y) break;
-    const auto [t0, t1] =
-        options.diffusion_window.value_or(std::pair{cases[k].d.fit_start, cases[k].d.fit_end});
-    const dem::GradientDiffusivity g = dem::fit_gradient_diffusivity(runs[k].msd_y, t0, t1);
-    if (g.windows < 2) break;  // no error from one window
-    gradient.push_back({g.value, g.error});
-    out.D_y_windows += g.windows;
-  }
-  out.has_D_y = gradient.size() == runs.size();
-  if (out.has_D_y) {
-    out.D_y = combine(gradient);
-    out.C_D_y = {out.D_y.value / (gdot * d_bar * d_bar), out.D_y.error / (gdot * d_bar * d_bar)};
-  } else {
-    out.D_y_windows = 0;
-  }
-
   // ---- relaxation and the plateau window ----
   out.relaxation = fit_relaxation(out.t, out.yR);
   out.relaxation_times_run = out.t.back() / out.relaxation.tau;
@@ -239,6 +211,39 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
         fmt::format("holds {} samples of yR and {} whole profile windows ({:.3g} s each) of the "
                     "DEM run (sheared time 0 to {:.3g} s): need at least 2 and 1",
                     samples, rows.size(), profile_interval, out.t.back()));
+  }
+
+  // ---- diffusion, over each run's fit window, the given one, or the plateau ----
+  auto diffusion_window = [&](std::size_t k) {
+    if (options.diffusion_on_plateau) return std::pair{out.window_start, out.window_end};
+    return options.diffusion_window.value_or(std::pair{cases[k].d.fit_start, cases[k].d.fit_end});
+  };
+  const bool given = options.diffusion_on_plateau || options.diffusion_window.has_value();
+  std::vector<Estimate> diffusion;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const auto [t0, t1] = diffusion_window(k);
+    diffusion.push_back(diffusion_of(runs[k], t0, t1, given));
+  }
+  out.D_z = combine(diffusion);
+  std::tie(out.diffusion_start, out.diffusion_end) = diffusion_window(0);
+  const double gdot = c.flow.shear_rate, d_bar = c.mixture.d_bar();
+  out.C_D = {out.D_z.value / (gdot * d_bar * d_bar), out.D_z.error / (gdot * d_bar * d_bar)};
+  out.D_z_predicted = physics::diffusion_coefficient(c.model.C_D, gdot, d_bar);
+  std::vector<Estimate> gradient;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (!runs[k].has_msd_y) break;
+    const auto [t0, t1] = diffusion_window(k);
+    const dem::GradientDiffusivity g = dem::fit_gradient_diffusivity(runs[k].msd_y, t0, t1);
+    if (g.windows < 2) break;  // no error from one window
+    gradient.push_back({g.value, g.error});
+    out.D_y_windows += g.windows;
+  }
+  out.has_D_y = gradient.size() == runs.size();
+  if (out.has_D_y) {
+    out.D_y = combine(gradient);
+    out.C_D_y = {out.D_y.value / (gdot * d_bar * d_bar), out.D_y.error / (gdot * d_bar * d_bar)};
+  } else {
+    out.D_y_windows = 0;
   }
 
   // ---- DEM plateau values, per run then combined ----

@@ -8,6 +8,10 @@
 //   MSD_z     2 D t, plus seeded Gaussian noise of sd `msd_noise` (m^2) when it is not 0; the
 //             stored D_z is then the least-squares slope / 2 over the case's dem.fit window
 //             (default 0.1-3 s), as the DEM fits it
+//   MSD_y     when D_y_factor > 0: windows of two lags of one sample (origins every 0.1 s),
+//             MSD_y = 2 D_y (t - t_0) + b with D_y = D_y_factor D, an offset b = 2 D_y 0.02 s (a
+//             ballistic part the two-lag difference cancels), and seeded Gaussian noise of
+//             relative sd D_y_noise on each lag's value
 //   stored    the resolved case (with its [dem] section), the bed as the case has it
 
 #include <gtest/gtest.h>
@@ -29,6 +33,8 @@ struct DressedRun {
   double yR_noise = 0.003;  // -, sd
   double msd_noise = 0.0;   // m^2, sd; 0: MSD_z = 2 D t exactly
   unsigned long seed = 3;   // of the noise
+  double D_y_factor = 0.0;  // -, D_y / D; 0: no MSD_y windows (a run of a segmix before them)
+  double D_y_noise = 0.05;  // -, relative sd of each MSD_y value
 };
 
 inline void write_continuum_as_dem(const std::filesystem::path& path, const DressedRun& run) {
@@ -76,6 +82,24 @@ inline void write_continuum_as_dem(const std::filesystem::path& path, const Dres
   h5.write("/series/yR", yR);
   h5.write("/series/wall_y", std::vector<double>(transient.times.size(), c.flow.height));
   h5.write("/series/msd_z", msd);
+  if (run.D_y_factor > 0.0) {
+    const double D_y = run.D_y_factor * D;
+    std::vector<double> t0, t1, t2, m1, m2;
+    for (std::size_t k = 0; k + 2 < transient.times.size(); k += 2) {
+      t0.push_back(transient.times[k]);
+      t1.push_back(transient.times[k + 1]);
+      t2.push_back(transient.times[k + 2]);
+      for (auto [t, m] : {std::pair{t1.back(), &m1}, std::pair{t2.back(), &m2}}) {
+        const double exact = 2.0 * D_y * (t - t0.back() + 0.02);
+        m->push_back(exact * (1.0 + run.D_y_noise * noise(rng)));
+      }
+    }
+    h5.write("/msd_y/t_origin", t0);
+    h5.write("/msd_y/t_lag", t1);
+    h5.write("/msd_y/t_end", t2);
+    h5.write("/msd_y/lag", m1);
+    h5.write("/msd_y/end", m2);
+  }
   h5.write("/profiles/t", pt);
   h5.write("/profiles/y", y);
   h5.write("/profiles/c", prof, {pt.size(), y.size()});

@@ -5,6 +5,8 @@
 //    D_i)/sigma_i)^2 (s_i = gdot_i d_bar_i^2) is minimised by the weighted mean
 //    C_D = sum w_i c_i / sum w_i, c_i = D_i/s_i, w_i = (s_i/sigma_i)^2, with error
 //    (sum w_i)^(-1/2). The hold-out means against hand values (python3).
+// 1b. Likewise with the D_y residuals alone (runs whose D_y is 1.5 D): the weighted mean of
+//    D_y / s_i, over each run's fit window or, with --diffusion-window plateau, its plateau.
 // 2. Synthetic truth: continuum runs with A_s = 0.30, C_D = 0.050 (not the defaults 0.26,
 //    0.042), size mixture 2/4 mm, h = 25 mm, gdot = 25 1/s, P = 1, 3 and 8 rho_B g h, dressed as
 //    DEM runs (dressed_run.hpp: yR noise sd 0.003, MSD noise sd 2e-7 m^2) -> calibrate recovers
@@ -86,6 +88,22 @@ void write_truth_runs(const std::filesystem::path& dir) {
 
 double number_of(const nlohmann::json& j) { return j.get<double>(); }
 
+// The C_D fitted from the residuals of one diffusivity alone (figure "D_z" or "D_y", the runs
+// at gdot 25 1/s, d_bar 3 mm) is the closed form: the weighted mean of D_i / s_i, weights
+// (s_i / sigma_i)^2, with error (sum of the weights)^(-1/2).
+void expect_weighted_mean(const nlohmann::json& j, const std::string& figure) {
+  double sw = 0.0, swc = 0.0;
+  for (const auto& run : j["runs"]) {
+    const double s = 25.0 * 0.003 * 0.003;
+    const double c = run["dem"][figure].get<double>() / s;
+    const double w = std::pow(s / run["dem"][figure + "_error"].get<double>(), 2);
+    sw += w, swc += w * c;
+  }
+  const auto& k = j["constants"][0];
+  EXPECT_NEAR(k["value"].get<double>(), swc / sw, 1e-7 * swc / sw);
+  EXPECT_NEAR(k["error"].get<double>(), 1.0 / std::sqrt(sw), 1e-5 / std::sqrt(sw));
+}
+
 // Each fitted constant k of the JSON result lies within twice its error (the field `error`)
 // of truth[k], and that error is below max_relative times truth[k] (the data constrain it).
 void expect_recovered(const nlohmann::json& j, std::span<const double> truth, const char* error,
@@ -142,18 +160,48 @@ TEST(CalibrateCli, DiffusionAloneGivesTheWeightedMeanOfTheRuns) {
       "calibrate case.toml --dem p1.h5 p3.h5 p8.h5 --fit C_D --residuals D_z --json", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  double sw = 0.0, swc = 0.0;
-  for (const auto& run : j["runs"]) {
-    const double s = 25.0 * 0.003 * 0.003;
-    const double c = number_of(run["dem"]["D_z"]) / s;
-    const double w = std::pow(s / number_of(run["dem"]["D_z_error"]), 2);
-    sw += w, swc += w * c;
-  }
-  const auto& k = j["constants"][0];
-  EXPECT_EQ(k["name"], "C_D");
-  EXPECT_NEAR(number_of(k["value"]), swc / sw, 1e-7 * swc / sw);
-  EXPECT_NEAR(number_of(k["error"]), 1.0 / std::sqrt(sw), 1e-5 / std::sqrt(sw));
+  EXPECT_EQ(j["constants"][0]["name"], "C_D");
+  expect_weighted_mean(j, "D_z");
   EXPECT_EQ(j["dof"], 2);
+}
+
+TEST(CalibrateCli, DiffusionAcrossTheFlowAloneGivesTheWeightedMeanOfTheRunsDy) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  const double P[2] = {1.0, 8.0};
+  for (int k = 0; k < 2; ++k) {
+    DressedRun run{size_case(P[k], 0.30, 0.050), 0.003, 2e-7, static_cast<unsigned long>(21 + k)};
+    run.D_y_factor = 1.5;
+    write_continuum_as_dem(dir / fmt::format("y{}.h5", P[k]), run);
+  }
+  for (const char* window : {"", " --diffusion-window plateau"}) {
+    const auto r = run_segmix(
+        std::string("calibrate case.toml --dem y1.h5 y8.h5 --fit C_D --residuals D_y --json") +
+            window,
+        dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    expect_weighted_mean(j, "D_y");
+    for (const auto& run : j["runs"]) {
+      const auto& span = run["dem"]["diffusion_window"];
+      if (*window) {
+        EXPECT_GT(number_of(span[0]), 3.0) << span;  // 4 tau
+      } else {
+        EXPECT_EQ(span, nlohmann::json::parse("[0.1, 3.0]"));
+      }
+    }
+    const auto& k = j["constants"][0];
+    // the 5 % noise of 29 (or more) windows a run: C_D within 3 % of 1.5 x 0.050
+    EXPECT_NEAR(number_of(k["value"]), 0.075, 0.03 * 0.075);
+  }
+  // a run without MSD_y windows cannot give D_y
+  write_truth_runs(dir);
+  const auto r = run_segmix("calibrate case.toml --dem y1.h5 p1.h5 --fit C_D --residuals D_y", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err,
+            "segmix: error: p1.h5: --dem: has no D_y: fewer than 2 MSD_y windows in [0.1, 3] s of "
+            "sheared time (a run of a segmix before D_y, or too short; leave D_y out with "
+            "--residuals)\n");
 }
 
 TEST(CalibrateCli, RecoversTheConstantsOfSyntheticRunsAndWritesACaseSteadyAccepts) {

@@ -12,6 +12,7 @@
 //    run too short to give D_z an uncertainty: exit 2, one line, nothing written.
 // 3. Regression on the shipped 60 s run of the standard cell (dem_reference/, docs/validation.md):
 //    the figures the documentation states stay what they are.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -157,4 +158,22 @@ overburden_lithostatic = 1.0
                  dir);
   ASSERT_EQ(same.status, 0) << same.err;
   EXPECT_EQ(nlohmann::json::parse(same.out)["dem"]["D_z"], j["dem"]["D_z"]);
+  // "plateau": over the plateau window, 37.5-60 s here: C_D = 0.059 +- 0.009 (the figure of
+  // docs/validation.md), the same as that window given by hand
+  const auto plateau =
+      run_segmix("compare case.toml --json --diffusion-window plateau --dem '" SEGMIX_SOURCE_DIR
+                 "/dem_reference/standard_size_P1_60s_2691dd9.h5'",
+                 dir);
+  ASSERT_EQ(plateau.status, 0) << plateau.err;
+  const auto p = nlohmann::json::parse(plateau.out)["dem"];
+  EXPECT_EQ(p["diffusion_window"], p["window"]);
+  EXPECT_NEAR(p["C_D"].get<double>(), 0.0587, 0.0005);
+  EXPECT_NEAR(p["C_D_error"].get<double>(), 0.0092, 0.0005);
+  const auto hand = run_segmix(
+      fmt::format("compare case.toml --json --diffusion-window {:.17g}:{:.17g} --dem '{}'",
+                  p["window"][0].get<double>(), p["window"][1].get<double>(),
+                  SEGMIX_SOURCE_DIR "/dem_reference/standard_size_P1_60s_2691dd9.h5"),
+      dir);
+  ASSERT_EQ(hand.status, 0) << hand.err;
+  EXPECT_EQ(nlohmann::json::parse(hand.out)["dem"]["D_z"], p["D_z"]);
 }

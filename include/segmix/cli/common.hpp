@@ -14,12 +14,17 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
 #include "segmix/config/case.hpp"
 #include "segmix/io/output_guard.hpp"
 #include "segmix/numerics2d/case_2d.hpp"
+
+namespace segmix::compare {
+struct CompareOptions;
+}
 
 namespace segmix::cli {
 
@@ -88,6 +93,12 @@ int guarded(const std::function<int()>& body);
 
 /// Each subcommand registers itself: declares its options and sets its callback, which stores
 /// the exit status in `exit_status`.
+/// T0:T1 of the option `option` (seconds of sheared time, 0 <= T0 < T1); InputError naming
+/// the option otherwise.
+std::pair<double, double> parse_window(const std::string& text, const std::string& option);
+/// --diffusion-window: "plateau", or T0:T1.
+void set_diffusion_window(compare::CompareOptions& options, const std::string& text);
+
 void register_steady(CLI::App& app, int& exit_status);
 /// `petsc_options`: the PETSc part of the command line, for 2D runs (must outlive the parse).
 void register_run(CLI::App& app, int& exit_status, const std::vector<std::string>& petsc_options);

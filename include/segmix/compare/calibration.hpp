@@ -21,6 +21,10 @@
 //             to the naive standard error of the fit's residuals (the fit assumes independent
 //             samples; a DEM's yR(t) is correlated: 13 for the shipped 60 s run)
 //   r_i,Dz  = (C_D gdot_i d_bar_i^2 - D_z,i^DEM) / sigma(D_z,i^DEM)
+//   r_i,Dy  = (C_D gdot_i d_bar_i^2 - D_y,i^DEM) / sigma(D_y,i^DEM)   (the model's one, isotropic
+//             diffusivity against the DEM's across the flow, where the model's diffusion acts)
+//   D_z and D_y over each run's [dem.fit_start, dem.fit_end], or over its plateau window
+//   (CompareOptions::diffusion_on_plateau: the segregation drift biases D_y before it)
 //   chi^2(q) = sum r^2, minimised by Levenberg-Marquardt (least_squares.hpp, known errors).
 // Uncertainties:
 //   covariance  C_q = (J^T J)^-1 at the minimum, C_theta = diag(theta) C_q diag(theta); with
@@ -62,8 +66,8 @@ inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
 /// of 20 rho_B g h, and I_c = 0.1, mid-way through the dense range 0.01 < I < 0.3.
 inline constexpr double kInertialCriticalStart = 0.1;
 
-enum class Figure { YRFinal, Tau, Dz };
-inline constexpr std::string_view kFigureNames[] = {"yR_f", "tau", "D_z"};
+enum class Figure { YRFinal, Tau, Dz, Dy };
+inline constexpr std::string_view kFigureNames[] = {"yR_f", "tau", "D_z", "D_y"};
 
 std::string_view name_of(Constant k);
 std::string_view key_of(Constant k);
@@ -79,19 +83,19 @@ config::ModelParams with_constants(config::ModelParams model, std::span<const Co
 
 /// One DEM run, measured once.
 struct CalibrationRun {
-  std::string source;      // the file, as given
-  std::string name;        // its stem (for --holdout-runs)
-  config::Case stored;     // the run's own case, with the calibration's [model]
-  Comparison dem;          // the DEM side (measure_runs)
-  BedSetup bed;            // the continuum on the DEM's bed
-  double D_z_scale = 0.0;  // m^2/s per unit C_D: gdot d_bar^2
+  std::string source;    // the file, as given
+  std::string name;      // its stem (for --holdout-runs)
+  config::Case stored;   // the run's own case, with the calibration's [model]
+  Comparison dem;        // the DEM side (measure_runs)
+  BedSetup bed;          // the continuum on the DEM's bed
+  double D_scale = 0.0;  // m^2/s per unit C_D: gdot d_bar^2
 };
 
 /// Continuum figures of one run for the constants in `model`; NaN where the solve failed.
 struct Prediction {
   double yR_f = 0.0;  // -, mean of yR(t) over the DEM's plateau window
   double tau = 0.0;   // s, relaxation time of yR(t)
-  double D_z = 0.0;   // m^2/s, C_D gdot d_bar^2
+  double D = 0.0;     // m^2/s, C_D gdot d_bar^2: the model's diffusivity, the same every way
 };
 
 struct CalibrationProblem {
@@ -104,9 +108,11 @@ struct CalibrationProblem {
 /// Measure `record` on its stored case with `model`. `rtol_cap`: the continuum's relative
 /// tolerance is at most this (the differences of the Jacobian need residuals smooth to well
 /// below their step). InputError for a run the comparison refuses, or a figure in `figures`
-/// whose uncertainty is zero or not finite (its residual cannot be weighted).
+/// whose uncertainty is zero or not finite (its residual cannot be weighted), or D_y of a run
+/// without MSD_y windows. `options`: the diffusion window (the plateau window is detected).
 CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& model,
-                           std::span<const Figure> figures, double rtol_cap = 1e-8);
+                           std::span<const Figure> figures, double rtol_cap = 1e-8,
+                           const CompareOptions& options = {});
 
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model);
 

@@ -40,6 +40,7 @@ struct CompareOptions {
   // s of sheared time over which D_z and D_y are fitted; default: each run's
   // [dem.fit_start, dem.fit_end]
   std::optional<std::pair<double, double>> diffusion_window;
+  bool diffusion_on_plateau = false;  // D_z and D_y over the plateau window instead
 };
 
 struct ContinuumCurve {
