@@ -18,6 +18,8 @@
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <numeric>
@@ -306,8 +308,10 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
   if (r.bootstrap)
     fmt::print("  bootstrap: {} of {} resamples of the runs refitted (seed {})\n",
                r.bootstrap->used, r.bootstrap->replicates, r.bootstrap->seed);
+  // the diffusivity column: D_y where the objective holds it, else D_z
+  const bool across = std::find(r.figures.begin(), r.figures.end(), Figure::Dy) != r.figures.end();
   fmt::print("  {:<28} {:>18} {:>9} {:>17} {:>9} {:>20} {:>10}\n", "run", "yR_f DEM", "model",
-             "tau DEM (s)", "model", "D_z DEM (m^2/s)", "model");
+             "tau DEM (s)", "model", across ? "D_y DEM (m^2/s)" : "D_z DEM (m^2/s)", "model");
   for (std::size_t i = 0; i < pb.runs.size(); ++i) {
     const auto& run = pb.runs[i];
     const auto& p = r.predictions[i];
@@ -317,7 +321,9 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
                shown(p.yR_f, "{:.4f}"),
                fmt::format("{:.4g} +- {}", run.dem.relaxation.tau,
                            shown(run.dem.relaxation.tau_error, "{:.2g}")),
-               shown(p.tau), fmt::format("{:.4g} +- {:.2g}", run.dem.D_z.value, run.dem.D_z.error),
+               shown(p.tau),
+               fmt::format("{:.4g} +- {:.2g}", across ? run.dem.D_y.value : run.dem.D_z.value,
+                           across ? run.dem.D_y.error : run.dem.D_z.error),
                shown(p.D));
   }
   if (r.holdout) {
