@@ -57,6 +57,7 @@ add_library(segmix_compare
   compare/dem_record.cpp
   compare/source_record.cpp
   compare/comparison.cpp
+  compare/dem_versus.cpp
   compare/calibration.cpp
 )
 add_library(segmix::compare ALIAS segmix_compare)

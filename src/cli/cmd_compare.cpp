@@ -5,6 +5,9 @@
 //                  [--diffusion-window T0:T1|plateau] [--json] [-o OUT.h5]
 //                  [--plot FILE.png]
 //   segmix compare CASE.toml --dem DUMP... [--dem DUMP...] ...
+//   segmix compare CASE.toml --dem RUN.h5 --versus DUMP... ...   (DEM against DEM,
+//                  compare/dem_versus.hpp: each figure of the --versus runs beside the --dem
+//                  runs', over the --dem runs' plateau and diffusion windows)
 //
 // Several runs are seeds of one case: their scatter is the DEM's uncertainty. Each --dem
 // names segmix DEM HDF5 files (each a run) or the dump files of one LAMMPS/LIGGGHTS run (files
@@ -20,6 +23,7 @@
 
 #include "segmix/cli/common.hpp"
 #include "segmix/compare/comparison.hpp"
+#include "segmix/compare/dem_versus.hpp"
 #include "segmix/compare/source_record.hpp"
 #include "segmix/dem/measurements.hpp"
 #include "segmix/io/atomic_output.hpp"
@@ -34,7 +38,8 @@ namespace {
 
 struct CompareCliOptions {
   CommonOptions common;
-  std::vector<std::vector<std::string>> dem;  // one group per --dem
+  std::vector<std::vector<std::string>> dem;     // one group per --dem
+  std::vector<std::vector<std::string>> versus;  // one group per --versus
   std::optional<std::string> window, diffusion_window;
   std::optional<std::filesystem::path> plot;
 };
@@ -115,6 +120,43 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
     h5.close();
   }
   out.publish();
+}
+
+nlohmann::json to_json(const compare::DemVersus& v, const compare::Comparison& b) {
+  nlohmann::json j;
+  j["runs"] = b.sources;
+  for (const auto& f : v.figures)
+    j["figures"][f.name] = {{"dem", f.a.value},       {"dem_error", f.a.error},
+                            {"versus", f.b.value},    {"versus_error", f.b.error},
+                            {"relative", f.relative}, {"z", f.z},
+                            {"agree", f.agree},       {"unit", f.unit}};
+  j["u_x"] = {{"y", v.y},
+              {"dem", v.ux_a},
+              {"dem_error", v.ux_a_error},
+              {"versus", v.ux_b},
+              {"versus_error", v.ux_b_error},
+              {"max_z", v.ux_max_z},
+              {"chi2_per_bin", v.ux_chi2_per_bin},
+              {"agree", v.ux_agree}};
+  return j;
+}
+
+void print_versus(const compare::DemVersus& v, const compare::Comparison& b) {
+  fmt::print("segmix compare --versus: {} against the --dem runs, over their windows\n",
+             b.sources.size() == 1 ? b.sources.front() : fmt::format("{} runs", b.sources.size()));
+  fmt::print("  {:<6} {:>24} {:>24} {:>9} {:>7}  {}\n", "figure", "--dem", "--versus", "relative",
+             "z", "agree (z <= 2)");
+  for (const auto& f : v.figures)
+    fmt::print("  {:<6} {:>24} {:>24} {:>+8.2f}% {:>7.2f}  {}\n", f.name,
+               fmt::format("{:.5g} +- {:.2g}", f.a.value, f.a.error),
+               fmt::format("{:.5g} +- {:.2g}", f.b.value, f.b.error), 100.0 * f.relative, f.z,
+               f.agree ? "yes" : "NO");
+  if (v.y.empty())
+    fmt::print("  u_x(y) not compared (a side holds no u_x profiles)\n");
+  else
+    fmt::print("  u_x(y) over {} bins inside both beds: max z {:.2f}, chi^2/n {:.2f}: {}\n",
+               v.y.size(), v.ux_max_z, v.ux_chi2_per_bin,
+               v.ux_agree ? "agree (chi^2/n <= 2)" : "DIFFER (chi^2/n > 2)");
 }
 
 nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
@@ -219,6 +261,8 @@ int run_compare(const CompareCliOptions& o) {
   declare_inputs(guard, o.common.case_path, c);
   for (const auto& group : o.dem)
     for (const auto& p : compare::dem_run_inputs(group)) guard.input(p, "a --dem run");
+  for (const auto& group : o.versus)
+    for (const auto& p : compare::dem_run_inputs(group)) guard.input(p, "a --versus run");
   if (o.common.h5_output) guard.data_output(*o.common.h5_output, "-o");
   const auto plot_h5 =
       o.plot ? std::optional(std::filesystem::path(o.plot->string() + ".tmp.h5")) : std::nullopt;
@@ -246,6 +290,20 @@ int run_compare(const CompareCliOptions& o) {
   } catch (const std::runtime_error& e) {
     throw NumericalFailure(e.what());
   }
+  // the --versus side over the --dem side's plateau and diffusion windows
+  std::optional<compare::Comparison> other;
+  std::optional<compare::DemVersus> versus;
+  if (!o.versus.empty()) {
+    std::vector<compare::DemRecord> b;
+    for (const auto& group : o.versus)
+      for (auto& run : compare::read_dem_runs(group, c.resolved_toml, c.source))
+        b.push_back(std::move(run));
+    compare::CompareOptions same;
+    same.window = std::pair{r.window_start, r.window_end};
+    same.diffusion_window = std::pair{r.diffusion_start, r.diffusion_end};
+    other = compare::measure_runs(c, b, same);
+    versus = compare::compare_dem_sides(r, *other);
+  }
   if (o.common.h5_output) write_h5(*o.common.h5_output, c, r);
   if (o.plot) {
     // Draw from the -o file, or from a temporary one beside the plot.
@@ -257,10 +315,14 @@ int run_compare(const CompareCliOptions& o) {
     if (!o.common.h5_output) std::filesystem::remove(h5);
     if (status != 0) throw std::runtime_error(fmt::format("the plot script failed: {}", cmd));
   }
-  if (o.common.json)
-    std::cout << to_json(c, r).dump() << '\n';
-  else
+  if (o.common.json) {
+    auto j = to_json(c, r);
+    if (versus) j["versus"] = to_json(*versus, *other);
+    std::cout << j.dump() << '\n';
+  } else {
     print_summary(c, r);
+    if (versus) print_versus(*versus, *other);
+  }
   const int sig = io::StopSignals::requested();
   return sig ? io::StopSignals::exit_status(sig) : 0;
 }
@@ -280,6 +342,11 @@ void register_compare(CLI::App& app, int& exit_status) {
                   "patterns; repeat --dem for another run; type map from dem.type_map; "
                   "docs/scale.md). Several runs = seeds, their scatter is the uncertainty")
       ->required()
+      ->type_name("RUN.h5|DUMP");
+  sub->add_option("--versus", opts->versus,
+                  "Another DEM run of the case, held against the --dem runs figure by figure "
+                  "with both uncertainties over their windows (LAMMPS or LIGGGHTS dumps of the "
+                  "exported deck, or other seeds; read as --dem reads; repeat for another run)")
       ->type_name("RUN.h5|DUMP");
   sub->add_option("--window", opts->window,
                   "Plateau window in sheared time (default: from 4 relaxation times to the end)")

@@ -94,25 +94,6 @@ std::vector<Constant> unconstrained_of(const Eigen::MatrixXd& J, std::span<const
   return out;
 }
 
-// The relaxation fit's error assumes independent samples; a DEM's yR(t) is correlated over
-// many samples. The factor by which the blocked standard error of the fit's residuals exceeds
-// their naive one (sqrt(n / n_eff)) scales the error to the correlated series' (at least 1).
-double correlation_factor(const Comparison& dem) {
-  const auto& t = dem.t;
-  const auto& rel = dem.relaxation;
-  std::vector<double> res(t.size());
-  double ss = 0.0;
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    res[k] = dem.yR[k] -
-             (rel.plateau + (rel.start - rel.plateau) * std::exp(-(t[k] - t.front()) / rel.tau));
-    ss += res[k] * res[k];
-  }
-  const double n = static_cast<double>(t.size());
-  const double naive = std::sqrt(ss / (n - 1.0) / n);
-  const double blocked = block_average(res).error;
-  return naive > 0.0 ? std::max(1.0, blocked / naive) : 1.0;
-}
-
 }  // namespace
 
 std::string_view name_of(Constant k) { return kConstantNames[static_cast<int>(k)]; }
@@ -177,7 +158,7 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
   run.stored.model = model;
   const DemRecord one[1] = {record};
   run.dem = measure_runs(run.stored, one, options);
-  run.dem.relaxation.tau_error *= correlation_factor(run.dem);
+  run.dem.relaxation.tau_error *= relaxation_correlation_factor(run.dem);
   run.bed = continuum_on_bed(run.stored, run.dem);
   run.bed.c.numerics.rtol = std::min(run.bed.c.numerics.rtol, rtol_cap);
   run.bed.c.numerics.atol = std::min(run.bed.c.numerics.atol, 1e-3 * rtol_cap);

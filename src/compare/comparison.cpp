@@ -253,8 +253,15 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   out.inside.assign(bins, 0);
   for (std::size_t b = 0; b < bins; ++b)
     out.inside[b] = first.profile_y[b] + 0.5 * first.bin_width <= out.height + 1e-12;
-  std::vector<std::vector<Estimate>> bin_estimates(bins);
+  std::vector<std::vector<Estimate>> bin_estimates(bins), ux_estimates(bins);
+  const bool ux =
+      std::all_of(runs.begin(), runs.end(), [](const DemRecord& r) { return !r.ux.empty(); });
+  std::vector<Estimate> heights;
   for (const auto& r : runs) {
+    std::vector<double> h;
+    for (std::size_t i = 0; i < r.t.size(); ++i)
+      if (r.t[i] >= out.window_start && r.t[i] <= out.window_end) h.push_back(r.wall_y[i]);
+    heights.push_back(block_average(h));
     std::vector<double> window;
     for (std::size_t i = 0; i < r.t.size(); ++i)
       if (r.t[i] >= out.window_start && r.t[i] <= out.window_end) window.push_back(r.yR[i]);
@@ -265,8 +272,14 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
       for (const std::size_t k : rows) values.push_back(r.c_at(k, b));
       bin_estimates[b].push_back(values.size() >= 2 ? block_average(values)
                                                     : Estimate{values[0], kNaN});
+      if (!ux) continue;
+      values.clear();
+      for (const std::size_t k : rows) values.push_back(r.ux[k * bins + b]);
+      ux_estimates[b].push_back(values.size() >= 2 ? block_average(values)
+                                                   : Estimate{values[0], kNaN});
     }
   }
+  out.plateau_height = combine(heights);
   out.yR_f = combine(plateau);
   out.profile_c.resize(bins);
   out.profile_c_error.resize(bins);
@@ -277,8 +290,31 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
     out.profile_c_error[b] = e.error;
     for (const auto& r : runs) out.initial_c[b] += r.c_at(0, b) / n_runs;
   }
+  if (ux) {
+    for (std::size_t b = 0; b < bins; ++b) {
+      const Estimate e = combine(ux_estimates[b]);
+      out.profile_ux.push_back(e.value);
+      out.profile_ux_error.push_back(e.error);
+    }
+  }
 
   return out;
+}
+
+double relaxation_correlation_factor(const Comparison& dem) {
+  const auto& t = dem.t;
+  const auto& rel = dem.relaxation;
+  std::vector<double> res(t.size());
+  double ss = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    res[k] = dem.yR[k] -
+             (rel.plateau + (rel.start - rel.plateau) * std::exp(-(t[k] - t.front()) / rel.tau));
+    ss += res[k] * res[k];
+  }
+  const double n = static_cast<double>(t.size());
+  const double naive = std::sqrt(ss / (n - 1.0) / n);
+  const double blocked = block_average(res).error;
+  return naive > 0.0 ? std::max(1.0, blocked / naive) : 1.0;
 }
 
 BedSetup continuum_on_bed(const config::Case& c, const Comparison& out) {

@@ -12,6 +12,8 @@
 //             MSD_y = 2 D_y (t - t_0) + b with D_y = D_y_factor D, an offset b = 2 D_y 0.02 s (a
 //             ballistic part the two-lag difference cancels), and seeded Gaussian noise of
 //             relative sd D_y_noise on each lag's value
+//   u_x(y)    when ux_noise > 0: gdot y at the bin centres plus seeded Gaussian noise of sd
+//             ux_noise (m/s), in every profile window
 //   stored    the resolved case (with its [dem] section), the bed as the case has it
 
 #include <gtest/gtest.h>
@@ -35,6 +37,7 @@ struct DressedRun {
   unsigned long seed = 3;   // of the noise
   double D_y_factor = 0.0;  // -, D_y / D; 0: no MSD_y windows (a run of a segmix before them)
   double D_y_noise = 0.05;  // -, relative sd of each MSD_y value
+  double ux_noise = 0.0;    // m/s, sd; 0: no u_x profiles (a file of the first DEM output)
 };
 
 inline void write_continuum_as_dem(const std::filesystem::path& path, const DressedRun& run) {
@@ -103,6 +106,12 @@ inline void write_continuum_as_dem(const std::filesystem::path& path, const Dres
   h5.write("/profiles/t", pt);
   h5.write("/profiles/y", y);
   h5.write("/profiles/c", prof, {pt.size(), y.size()});
+  if (run.ux_noise > 0.0) {
+    std::vector<double> ux;
+    for (std::size_t k = 0; k < pt.size(); ++k)
+      for (const double yc : y) ux.push_back(c.flow.shear_rate * yc + run.ux_noise * noise(rng));
+    h5.write("/profiles/u_x", ux, {pt.size(), y.size()});
+  }
   h5.attribute("/", "case", c.resolved_toml);  // holds the [dem] section read above
   h5.attribute("/", "height", c.flow.height);
   h5.attribute("/", "phi", c.mixture.phi);

@@ -10,6 +10,9 @@
 //    RMS (bin averaging), C_D = 0.042 to 1e-9 (measured: +0.20 %, 1.003, 0.0008).
 // 2. Bad input: a file that is not a DEM run, a case of another mixture, an empty window, a
 //    run too short to give D_z an uncertainty: exit 2, one line, nothing written.
+// 2b. --versus (DEM against DEM): a run against itself agrees in every figure with z = 0; two
+//    seeds of the noise of one truth agree (every z <= 2, u_x(y) chi^2/n <= 2); a run of
+//    C_D = 0.063 against one of 0.042 differs in D_z and C_D by 50 % (z far above 2) and in tau.
 // 3. Regression on the shipped 60 s run of the standard cell (dem_reference/, docs/validation.md):
 //    the figures the documentation states stay what they are.
 #include <fmt/format.h>
@@ -50,6 +53,42 @@ void write_continuum_as_dem(const std::filesystem::path& path) {
 }
 
 }  // namespace
+
+TEST(CompareCli, VersusHoldsTwoDemSidesFigureByFigure) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kCase);
+  const auto dressed = [](std::string c, unsigned long seed) {
+    DressedRun run{std::move(c), 0.003, 2e-7, seed};
+    run.ux_noise = 0.002;
+    return run;
+  };
+  write_continuum_as_dem(dir / "a.h5", dressed(kCase, 3));
+  write_continuum_as_dem(dir / "b.h5", dressed(kCase, 4));
+  std::string faster = std::string(kCase) + "[model]\nC_D = 0.063\n";
+  write_continuum_as_dem(dir / "c.h5", dressed(faster, 5));
+  auto versus = [&](const char* b) {
+    const auto r = run_segmix(
+        std::string("compare case.toml --json --dem a.h5 --diffusion-window plateau --versus ") + b,
+        dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out)["versus"];
+  };
+  const auto self = versus("a.h5");
+  for (const char* f : {"h", "phi", "yR_f", "tau", "D_z", "C_D"}) {
+    EXPECT_EQ(self["figures"][f]["z"].get<double>(), 0.0) << f;
+    EXPECT_TRUE(self["figures"][f]["agree"].get<bool>()) << f;
+  }
+  EXPECT_EQ(self["u_x"]["chi2_per_bin"].get<double>(), 0.0);
+  const auto seeds = versus("b.h5");
+  for (const char* f : {"yR_f", "tau", "D_z", "C_D"})
+    EXPECT_TRUE(seeds["figures"][f]["agree"].get<bool>()) << f << seeds["figures"][f];
+  EXPECT_GT(seeds["u_x"]["y"].size(), 10u);
+  EXPECT_TRUE(seeds["u_x"]["agree"].get<bool>()) << seeds["u_x"]["chi2_per_bin"];
+  const auto other = versus("c.h5");
+  EXPECT_NEAR(other["figures"]["C_D"]["relative"].get<double>(), 0.042 / 0.063 - 1.0, 0.01);
+  EXPECT_GT(other["figures"]["D_z"]["z"].get<double>(), 10.0);
+  EXPECT_FALSE(other["figures"]["tau"]["agree"].get<bool>());
+}
 
 TEST(CompareCli, ContinuumDressedAsDemIsFoundEqualToTheContinuum) {
   const auto dir = scratch_dir();

@@ -78,8 +78,17 @@ struct Comparison {
   std::vector<double> profile_y;      // m, bin centres
   std::vector<std::uint8_t> inside;   // bin entirely inside the bed (compared)
   std::vector<double> profile_c, profile_c_error, initial_c;  // DEM plateau and start
-  std::array<ContinuumCurve, 2> continuum;                    // [0]: case C_D, [1]: measured C_D
+  // u_x(y) over the plateau's output windows (m/s), with its standard error; empty when a run
+  // holds no u_x profiles (files of the first DEM output)
+  std::vector<double> profile_ux, profile_ux_error;
+  Estimate plateau_height;  // m, mean top-wall height over the plateau window (blocked error)
+  std::array<ContinuumCurve, 2> continuum;  // [0]: case C_D, [1]: measured C_D
 };
+
+/// The factor (>= 1) by which the blocked standard error of the relaxation fit's residuals
+/// exceeds their naive one, sqrt(n / n_eff): the fit's tau error assumes independent samples,
+/// a DEM's yR(t) is correlated; multiply tau_error by it for the correlated series' error.
+double relaxation_correlation_factor(const Comparison& dem);
 
 /// The DEM side of compare_runs (every field but `continuum`), with the same checks.
 Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
