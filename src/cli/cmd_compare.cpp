@@ -188,6 +188,11 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
     j["dem"]["D_y_windows"] = r.D_y_windows;
     j["D_y_relative_error"] = (r.D_z_predicted - r.D_y.value) / r.D_y.value;
   }
+  if (!r.D_y_band.empty()) {
+    std::vector<double> value, error;
+    for (const auto& e : r.D_y_band) value.push_back(e.value), error.push_back(e.error);
+    j["dem"]["D_y_profile"] = {{"y", r.D_y_band_y}, {"D_y", value}, {"D_y_error", error}};
+  }
   j["D_z_predicted"] = r.D_z_predicted;
   j["D_z_relative_error"] = (r.D_z_predicted - r.D_z.value) / r.D_z.value;
   for (int k = 0; k < 2; ++k) {
@@ -226,6 +231,15 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
   else
     fmt::print(
         "  D_y                not measured (runs without MSD_y windows in the fit window)\n");
+  if (!r.D_y_band.empty()) {
+    fmt::print(
+        "  D_y through the bed (eighths by origin, bottom first; C_D_y = D_y/(gdot d_bar^2)):\n");
+    const double scale = c.flow.shear_rate * c.mixture.d_bar() * c.mixture.d_bar();
+    for (std::size_t b = 0; b < r.D_y_band.size(); ++b)
+      fmt::print("    y = {:6.2f} mm   D_y {:.4g} +- {:.2g} m^2/s   C_D_y {:.4f}\n",
+                 1e3 * r.D_y_band_y[b], r.D_y_band[b].value, r.D_y_band[b].error,
+                 r.D_y_band[b].value / scale);
+  }
   fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
              r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
   fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,

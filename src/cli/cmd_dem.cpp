@@ -185,6 +185,11 @@ int run_dem(const DemOptions& o) {
     j["software"] = io::provenance_json();
     j["velocity_profile"] = {
         {"y", s.profile_y}, {"y_particles", s.profile_y_particles}, {"u_x_mean", s.profile_ux}};
+    if (s.D_y_band_windows > 0)
+      j["D_y_profile"] = {{"y", s.D_y_band_y},
+                          {"D_y", s.D_y_band},
+                          {"D_y_error", s.D_y_band_error},
+                          {"windows", s.D_y_band_windows}};
     std::cout << j.dump(2) << '\n';
   }
   return out.signal ? 128 + out.signal : 0;

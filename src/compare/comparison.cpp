@@ -238,6 +238,20 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
     gradient.push_back({g.value, g.error});
     out.D_y_windows += g.windows;
   }
+  std::vector<std::vector<Estimate>> bands(dem::GradientWindows::kBands);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const auto [t0, t1] = diffusion_window(k);
+    const dem::GradientProfile g = dem::fit_gradient_profile(runs[k].msd_y, t0, t1);
+    if (g.bands.front().windows < 2) break;
+    if (k == 0) out.D_y_band_y = g.y;
+    for (std::size_t b = 0; b < bands.size(); ++b)
+      bands[b].push_back({g.bands[b].value, g.bands[b].error});
+  }
+  if (bands.front().size() == runs.size()) {
+    for (const auto& b : bands) out.D_y_band.push_back(combine(b));
+  } else {
+    out.D_y_band_y.clear();
+  }
   out.has_D_y = gradient.size() == runs.size();
   if (out.has_D_y) {
     out.D_y = combine(gradient);

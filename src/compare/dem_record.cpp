@@ -100,6 +100,17 @@ DemRecord read_dem_record(const std::filesystem::path& path) {
     for (const auto* v : {&r.msd_y.t_lag, &r.msd_y.t_end, &r.msd_y.msd_lag, &r.msd_y.msd_end})
       if (v->size() != r.msd_y.t_origin.size())
         not_a_run(path, "the /msd_y datasets have different lengths");
+    // the bands: in the output of every segmix whose DEM measures D_y through the bed
+    if (exists(f, "/msd_y/band_t_origin")) {
+      auto& w = r.msd_y;
+      w.band_t_origin = read_doubles(f, path, "/msd_y/band_t_origin");
+      w.band_height = read_doubles(f, path, "/msd_y/band_height");
+      w.band_lag = read_doubles(f, path, "/msd_y/band_lag");
+      w.band_end = read_doubles(f, path, "/msd_y/band_end");
+      const std::size_t n = w.band_t_origin.size(), nb = dem::GradientWindows::kBands;
+      if (w.band_height.size() != n || w.band_lag.size() != n * nb || w.band_end.size() != n * nb)
+        not_a_run(path, "the /msd_y band datasets have different lengths");
+    }
   }
   r.profile_t = read_doubles(f, path, "/profiles/t");
   // Bin centres: /grid/y since output schema 1 (docs/output.md), /profiles/y before.

@@ -140,12 +140,22 @@ std::int64_t GradientWindows::samples_per_lag(double lag_strain, double gdot, do
 }
 
 void GradientWindows::sample(Particles& p, double t, double h) {
+  auto bands = [&](std::vector<double>& out) {
+    const double hb = open_height / kBands;
+    for (int b = 0; b < kBands; ++b) out.push_back(msd_y(p, b * hb, (b + 1) * hb));
+  };
   if (position == 2 * lag_samples) {
     t_origin.push_back(open_t_origin);
     t_lag.push_back(open_t_lag);
     t_end.push_back(t);
     msd_lag.push_back(open_msd_lag);
     msd_end.push_back(msd_y(p, band_low, band_high));
+    if (open_has_bands) {
+      band_t_origin.push_back(open_t_origin);
+      band_height.push_back(open_height);
+      band_lag.insert(band_lag.end(), open_band_lag.begin(), open_band_lag.end());
+      bands(band_end);
+    }
     position = 0;
   }
   if (position == 0) {
@@ -153,18 +163,20 @@ void GradientWindows::sample(Particles& p, double t, double h) {
     band_low = 0.25 * h;
     band_high = 0.75 * h;
     open_t_origin = t;
+    open_height = h;
+    open_has_bands = true;
   } else if (position == lag_samples) {
     open_t_lag = t;
     open_msd_lag = msd_y(p, band_low, band_high);
+    open_band_lag.clear();
+    bands(open_band_lag);
   }
   ++position;
 }
 
-GradientDiffusivity fit_gradient_diffusivity(const GradientWindows& w, double t0, double t1) {
-  std::vector<double> d;
-  for (std::size_t k = 0; k < w.t_origin.size(); ++k)
-    if (w.t_origin[k] >= t0 - 1e-12 && w.t_end[k] <= t1 + 1e-12)
-      d.push_back((w.msd_end[k] - w.msd_lag[k]) / (2.0 * (w.t_end[k] - w.t_lag[k])));
+namespace {
+// Mean of the windows' D and its standard error (0 with one window, NaN with none).
+GradientDiffusivity mean_of_windows(const std::vector<double>& d) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (d.empty()) return {nan, nan, 0};
   const double n = static_cast<double>(d.size());
@@ -173,6 +185,42 @@ GradientDiffusivity fit_gradient_diffusivity(const GradientWindows& w, double t0
   double ss = 0.0;
   for (const double x : d) ss += (x - mean) * (x - mean);
   return {mean, d.size() > 1 ? std::sqrt(ss / (n - 1.0) / n) : 0.0, d.size()};
+}
+}  // namespace
+
+GradientDiffusivity fit_gradient_diffusivity(const GradientWindows& w, double t0, double t1) {
+  std::vector<double> d;
+  for (std::size_t k = 0; k < w.t_origin.size(); ++k)
+    if (w.t_origin[k] >= t0 - 1e-12 && w.t_end[k] <= t1 + 1e-12)
+      d.push_back((w.msd_end[k] - w.msd_lag[k]) / (2.0 * (w.t_end[k] - w.t_lag[k])));
+  return mean_of_windows(d);
+}
+
+GradientProfile fit_gradient_profile(const GradientWindows& w, double t0, double t1) {
+  constexpr int nb = GradientWindows::kBands;
+  std::vector<std::vector<double>> d(nb);
+  double height = 0.0;
+  std::size_t windows = 0;
+  for (std::size_t k = 0; k < w.band_t_origin.size(); ++k) {
+    // the window's lag times: those of the closed window of the same origin
+    const auto it = std::lower_bound(w.t_origin.begin(), w.t_origin.end(), w.band_t_origin[k]);
+    const auto i = static_cast<std::size_t>(it - w.t_origin.begin());
+    if (i >= w.t_origin.size() || w.t_origin[i] < t0 - 1e-12 || w.t_end[i] > t1 + 1e-12) continue;
+    const double span = 2.0 * (w.t_end[i] - w.t_lag[i]);
+    for (int b = 0; b < nb; ++b) {
+      const std::size_t at = k * nb + static_cast<std::size_t>(b);
+      d[static_cast<std::size_t>(b)].push_back((w.band_end[at] - w.band_lag[at]) / span);
+    }
+    height += w.band_height[k];
+    ++windows;
+  }
+  GradientProfile out;
+  for (int b = 0; b < nb; ++b) {
+    out.bands.push_back(mean_of_windows(d[static_cast<std::size_t>(b)]));
+    out.y.push_back(windows ? (b + 0.5) / nb * height / static_cast<double>(windows)
+                            : std::numeric_limits<double>::quiet_NaN());
+  }
+  return out;
 }
 
 double fit_diffusivity(std::span<const double> t, std::span<const double> msd, double t0,

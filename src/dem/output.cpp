@@ -73,6 +73,18 @@ void write_results_h5(const std::filesystem::path& path, const ShearCell& cell, 
   io::write_field(h5, "/msd_y/t_end", m.gradient.t_end);
   io::write_field(h5, "/msd_y/lag", m.gradient.msd_lag);
   io::write_field(h5, "/msd_y/end", m.gradient.msd_end);
+  const std::vector<hsize_t> band_shape{static_cast<hsize_t>(m.gradient.band_t_origin.size()),
+                                        static_cast<hsize_t>(GradientWindows::kBands)};
+  io::write_field(h5, "/msd_y/band_t_origin", m.gradient.band_t_origin);
+  io::write_field(h5, "/msd_y/band_height", m.gradient.band_height);
+  io::write_field(h5, "/msd_y/band_lag", m.gradient.band_lag, band_shape);
+  io::write_field(h5, "/msd_y/band_end", m.gradient.band_end, band_shape);
+  // D_y band by band over the fit window, where a window falls inside it
+  if (s.D_y_band_windows > 0) {
+    io::write_field(h5, "/msd_y/band_y", s.D_y_band_y);
+    io::write_field(h5, "/msd_y/band_D_y", s.D_y_band);
+    io::write_field(h5, "/msd_y/band_D_y_error", s.D_y_band_error);
+  }
   io::write_field(h5, "/profiles/t", m.profile_t);
   const std::vector<hsize_t> shape{static_cast<hsize_t>(m.profile_t.size()),
                                    static_cast<hsize_t>(nb)};

@@ -418,6 +418,16 @@ Summary ShearCell::summary() const {
   s.D_y_error = dy.error;
   s.D_y_windows = dy.windows;
   s.C_D_y = s.D_y / (gdot * dbar * dbar);
+  const GradientProfile profile =
+      fit_gradient_profile(meas_.gradient, dem_.fit_start, dem_.fit_end);
+  s.D_y_band_windows = profile.bands.front().windows;
+  if (s.D_y_band_windows > 0) {
+    for (std::size_t b = 0; b < profile.bands.size(); ++b) {
+      s.D_y_band.push_back(profile.bands[b].value);
+      s.D_y_band_error.push_back(profile.bands[b].error);
+      s.D_y_band_y.push_back(profile.y[b]);
+    }
+  }
   s.yR_final = meas_.yR.empty() ? nan : meas_.yR.back();
   auto mean_of = [&](const std::vector<double>& v) {
     if (v.empty()) return nan;
@@ -546,6 +556,18 @@ void Measurements::write_checkpoint(const io::H5Group& g) const {
   g.write_scalar("msd_y_open_t_origin", gradient.open_t_origin, "s");
   g.write_scalar("msd_y_open_t_lag", gradient.open_t_lag, "s");
   g.write_scalar("msd_y_open_lag", gradient.open_msd_lag, "m^2");
+  g.write("msd_y_band_t_origin", gradient.band_t_origin, "s");
+  g.describe("msd_y_band_t_origin", "closed MSD_y windows with band data: origin time");
+  g.write("msd_y_band_height", gradient.band_height, "m");
+  const auto band_shape = [&](std::size_t windows) {
+    return std::vector<hsize_t>{static_cast<hsize_t>(windows),
+                                static_cast<hsize_t>(GradientWindows::kBands)};
+  };
+  g.write("msd_y_band_lag", gradient.band_lag, "m^2", band_shape(gradient.band_t_origin.size()));
+  g.write("msd_y_band_end", gradient.band_end, "m^2", band_shape(gradient.band_t_origin.size()));
+  g.write_scalar("msd_y_open_height", gradient.open_height, "m");
+  g.write_flag("msd_y_open_has_bands", gradient.open_has_bands);
+  g.write("msd_y_open_band_lag", gradient.open_band_lag, "m^2");
   g.write_scalar("settle_time", settle_time, "s");
   g.write_scalar("settled_bottom_pressure", settled_bottom_pressure, "Pa");
   g.write_scalar("settled_height", settled_height, "m");
@@ -594,6 +616,23 @@ Measurements Measurements::read_checkpoint(const io::H5Group& g) {
   w.open_t_origin = g.read_scalar_double("msd_y_open_t_origin", "s");
   w.open_t_lag = g.read_scalar_double("msd_y_open_t_lag", "s");
   w.open_msd_lag = g.read_scalar_double("msd_y_open_lag", "m^2");
+  // checkpoint version 7 has no band data: the bands start with the next window opened
+  if (!g.has("msd_y_band_t_origin")) {
+    w.open_has_bands = false;
+    return m;
+  }
+  const std::size_t banded = g.read_doubles("msd_y_band_t_origin", "s").size();
+  if (banded > closed) g.fail("msd_y_band_t_origin", "holds more windows than msd_y_t_origin");
+  w.band_t_origin = g.read_doubles("msd_y_band_t_origin", "s", banded);
+  w.band_height = g.read_doubles("msd_y_band_height", "m", banded);
+  const auto per_band = static_cast<std::size_t>(GradientWindows::kBands);
+  w.band_lag = g.read_doubles("msd_y_band_lag", "m^2", banded * per_band);
+  w.band_end = g.read_doubles("msd_y_band_end", "m^2", banded * per_band);
+  w.open_height = g.read_scalar_double("msd_y_open_height", "m");
+  w.open_has_bands = g.read_flag("msd_y_open_has_bands");
+  w.open_band_lag = g.read_doubles("msd_y_open_band_lag", "m^2");
+  if (!w.open_band_lag.empty() && w.open_band_lag.size() != per_band)
+    g.fail("msd_y_open_band_lag", "holds neither 0 nor kBands values");
   return m;
 }
 

@@ -246,7 +246,7 @@ TEST(DemCli, NoNaNInAnyOutputDataset) {
   const hid_t f = H5Fopen(h5.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   const Scan scan = scan_numbers(f);
-  EXPECT_EQ(scan.datasets, 23u);  // /grid 2, /series 8, /msd_y 5, /profiles 8
+  EXPECT_EQ(scan.datasets, 27u);  // /grid 2, /series 8, /msd_y 5 + 4 of the bands, /profiles 8
   EXPECT_GT(scan.values, 100u);
   EXPECT_TRUE(scan.not_finite.empty()) << scan.not_finite.front();
   EXPECT_GT(H5Aexists(f, "D_z"), 0);
@@ -343,7 +343,7 @@ TEST(DemCli, RestartFromAnotherCheckpointVersionExitsTwo) {
     EXPECT_EQ(r.err, "segmix: error: " + b.string() + ": checkpoint version " +
                          std::to_string(version) +
                          " was written by another segmix (a binary checkpoint); this build reads "
-                         "versions 6 to 7 only: finish the run with the segmix that wrote it, or "
+                         "versions 6 to 8 only: finish the run with the segmix that wrote it, or "
                          "run the case again from its file (segmix dem CASE) with this one\n");
     EXPECT_FALSE(fs::exists(c));
     EXPECT_EQ(slurp(b), before);

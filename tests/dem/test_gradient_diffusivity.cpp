@@ -90,6 +90,40 @@ TEST(DemGradientDiffusivity, WindowsRecoverTheWalksDiffusivityDespiteJitterDrift
   EXPECT_TRUE(std::isnan(none.value));
 }
 
+TEST(DemGradientDiffusivity, BandsResolveADiffusivityThatGrowsWithHeight) {
+  const double D = 4e-6, h = 0.08, dt_s = 0.01;
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  dem::Particles p;
+  std::vector<double> Di;
+  for (int i = 0; i < 40000; ++i) {
+    const double y = h * uniform(rng);
+    p.add(0.0, y, 0.0, 1e-3, 2500.0, i % 2, i);
+    Di.push_back(D * (1.0 + y / h));
+  }
+  dem::GradientWindows w;
+  w.lag_samples = 5;
+  for (int k = 0; k < 201; ++k) {
+    for (std::size_t i = 0; k > 0 && i < p.size(); ++i)
+      p.y[i] += std::sqrt(2.0 * Di[i] * dt_s) * normal(rng);
+    w.sample(p, k * dt_s, h);
+  }
+  ASSERT_EQ(w.band_t_origin.size(), 20u);
+  EXPECT_EQ(w.band_lag.size(), 20u * dem::GradientWindows::kBands);
+  const dem::GradientProfile prof = dem::fit_gradient_profile(w, 0.0, 10.0);
+  ASSERT_EQ(prof.bands.size(), 8u);
+  for (int b = 1; b < 7; ++b) {
+    const auto& e = prof.bands[static_cast<std::size_t>(b)];
+    const double expected = D * (1.0 + (b + 0.5) / 8.0);
+    EXPECT_EQ(e.windows, 20u);
+    EXPECT_LT(std::abs(e.value - expected), 4.0 * e.error)
+        << b << ": " << e.value << " +- " << e.error;
+    EXPECT_LT(e.error, 0.03 * expected) << b;
+    EXPECT_NEAR(prof.y[static_cast<std::size_t>(b)], (b + 0.5) / 8.0 * h, 1e-12);
+  }
+}
+
 TEST(DemGradientDiffusivity, SamplesPerLagRoundTheStrainToWholeSamplesAndAtLeastOne) {
   // 2 strain units at gdot 25 1/s are 0.08 s: 8 samples of 0.01 s, 1 frame of 0.25 s
   EXPECT_EQ(dem::GradientWindows::samples_per_lag(2.0, 25.0, 0.01), 8);

@@ -55,6 +55,10 @@ void expect_same(const dem::ShearCell& a, const dem::ShearCell& b) {
   EXPECT_TRUE(ma.gradient.msd_lag == mb.gradient.msd_lag);
   EXPECT_TRUE(ma.gradient.msd_end == mb.gradient.msd_end);
   EXPECT_EQ(ma.gradient.open_msd_lag, mb.gradient.open_msd_lag);
+  EXPECT_TRUE(ma.gradient.band_t_origin == mb.gradient.band_t_origin);
+  EXPECT_TRUE(ma.gradient.band_lag == mb.gradient.band_lag);
+  EXPECT_TRUE(ma.gradient.band_end == mb.gradient.band_end);
+  EXPECT_TRUE(ma.gradient.open_band_lag == mb.gradient.open_band_lag);
   const auto sa = a.summary(), sb = b.summary();
   EXPECT_EQ(sa.D_z, sb.D_z);
   EXPECT_TRUE(sa.D_y == sb.D_y || (std::isnan(sa.D_y) && std::isnan(sb.D_y)));
@@ -335,7 +339,7 @@ TEST(DemRestart, BinaryVersion5IsRefusedSayingWhatToDo) {
   ASSERT_TRUE(std::filesystem::exists(v5));
   EXPECT_EQ(refusal(v5), v5.string() +
                              ": checkpoint version 5 was written by another segmix (a binary "
-                             "checkpoint); this build reads versions 6 to 7 only: finish the run "
+                             "checkpoint); this build reads versions 6 to 8 only: finish the run "
                              "with the segmix that wrote it, or run the case again from its "
                              "file (segmix dem CASE) with this one");
   auto [c, d] = load(1);

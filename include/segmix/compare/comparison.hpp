@@ -69,6 +69,11 @@ struct Comparison {
   bool has_D_y = false;
   Estimate D_y, C_D_y;  // m^2/s, -
   std::size_t D_y_windows = 0;
+  // D_y through the bed (dem::fit_gradient_profile), bottom band first, when every run holds
+  // at least 2 band windows in the diffusion window: the bands' mean heights (of the first
+  // run) and each band's D_y combined over the runs; empty otherwise
+  std::vector<double> D_y_band_y;               // m
+  std::vector<Estimate> D_y_band;               // m^2/s
   double window_start = 0.0, window_end = 0.0;  // s
   bool window_detected = true;
   Estimate yR_f;                      // DEM plateau value

@@ -30,10 +30,11 @@ namespace segmix::dem {
 
 // 1-5: the binary format of earlier segmix (magic "SGMXDEM\0", then a u32 version), refused
 // with a message saying what to do; 6: HDF5 groups of named fields; 7: with the MSD_y windows
-// (/particles/y_origin, /measurements/msd_y_*)
-inline constexpr std::uint32_t kCheckpointVersion = 7;
-// The oldest version read: 6 differs from 7 only in the MSD_y windows, which a restart from it
-// starts afresh (Particles and Measurements read_checkpoint); its trajectory continues as it was.
+// (/particles/y_origin, /measurements/msd_y_*); 8: and their bands (/measurements/msd_y_band_*)
+inline constexpr std::uint32_t kCheckpointVersion = 8;
+// The oldest version read: 6 and 7 differ from 8 only in the MSD_y windows and their bands,
+// which a restart from them starts afresh (Particles and Measurements read_checkpoint); the
+// trajectory continues as it was.
 inline constexpr std::uint32_t kOldestReadableVersion = 6;
 
 /// Where a run's parameters came from, stored in its checkpoints.

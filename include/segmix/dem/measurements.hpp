@@ -104,13 +104,25 @@ double msd_y(const Particles& p, double band_low, double band_high);
 /// The MSD_y windows of a run (see the top of this file), fed one sample at a time: by the
 /// shear cell at its samples, by the readers of other engines at their frames.
 struct GradientWindows {
+  /// The bed's height at a window's origin in kBands equal bands: each window also takes MSD_y
+  /// of the grains whose origin lies in each band, for D_y through the bed (the walls' bands
+  /// included: a grain there meets a wall, and the bands show how much that lowers D_y).
+  static constexpr int kBands = 8;
+
   std::int64_t lag_samples = 1;  // n, samples from a window's origin to its first lag
   // the closed windows: origin, first and second lag times (s), MSD_y at the two lags (m^2)
   std::vector<double> t_origin, t_lag, t_end, msd_lag, msd_end;
+  // the closed windows with band data (all of them but those of a run restarted from a
+  // checkpoint before the bands): origin time (s), bed height at the origin (m), MSD_y of each
+  // band at the two lags [windows x kBands] (m^2)
+  std::vector<double> band_t_origin, band_height, band_lag, band_end;
   // the open window: samples since its origin (0: none open), band (m), origin and lag
   std::int64_t position = 0;
   double band_low = 0.0, band_high = 0.0;                            // m
   double open_t_origin = 0.0, open_t_lag = 0.0, open_msd_lag = 0.0;  // s, s, m^2
+  double open_height = 0.0;                                          // m, bed height at its origin
+  bool open_has_bands = true;         // false: opened before a restart from an older checkpoint
+  std::vector<double> open_band_lag;  // m^2, [kBands] at its first lag
 
   /// The samples per lag for a lag of `lag_strain` strain units (gdot t) at shear rate gdot
   /// with samples `spacing` s apart: max(1, round(lag_strain / (gdot spacing))).
@@ -129,6 +141,13 @@ struct GradientDiffusivity {
   std::size_t windows = 0;
 };
 GradientDiffusivity fit_gradient_diffusivity(const GradientWindows& w, double t0, double t1);
+/// D_y of each band (kBands, bottom first) over the band windows inside [t0, t1], and the
+/// bands' mean centre heights (m, (b + 1/2) / kBands of the windows' heights).
+struct GradientProfile {
+  std::vector<GradientDiffusivity> bands;
+  std::vector<double> y;  // m
+};
+GradientProfile fit_gradient_profile(const GradientWindows& w, double t0, double t1);
 
 /// Least-squares slope of y(t) over t0 <= t <= t1, halved: D = MSD slope / 2 (m^2/s).
 /// NaN when fewer than 3 samples lie in the window.

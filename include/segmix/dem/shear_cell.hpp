@@ -93,6 +93,10 @@ struct Summary {
   // error, C_D_y = D_y / (gdot d_bar^2), and the windows it is the mean of
   double D_y = 0.0, D_y_error = 0.0, C_D_y = 0.0;  // m^2/s, m^2/s, -
   std::size_t D_y_windows = 0;
+  // D_y through the bed: each band's over the band windows in the fit window (bottom first),
+  // at the bands' mean centre heights; empty, and D_y_band_windows 0, without such a window
+  std::vector<double> D_y_band, D_y_band_error, D_y_band_y;  // m^2/s, m^2/s, m
+  std::size_t D_y_band_windows = 0;
   double yR_final = 0.0;  // -
   double phi = 0.0;       // -, mean over the sheared phase
   double rho_B = 0.0;     // kg/m^3, phi * rho_bar (measured)
