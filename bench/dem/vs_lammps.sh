@@ -24,7 +24,9 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
-# the deck without its outputs, running STEPS steps from the restart
+# the deck without its frames, wall series and restart files (its files it includes beside
+# it), running STEPS steps from the restart
+cp "$deck"/*.lmp "$work"/ 2>/dev/null || true
 grep -v -E '^(dump|dump_modify|restart|fix +series) ' "$deck/in.resume" |
   sed -E "s/^run .*/run $steps/" > "$work/in.bench"
 # segmix: the same simulated time (dt of the deck: its timestep line)
@@ -32,9 +34,10 @@ dt=$(awk '$1 == "timestep" { print $2; exit }' "$work/in.bench")
 t0=$(python3 -c "import h5py,sys; print(h5py.File(sys.argv[1],'r')['shear_cell/sheared_time'][()])" "$checkpoint" 2>/dev/null ||
   /usr/bin/python3 -c "import h5py,sys; print(h5py.File(sys.argv[1],'r')['shear_cell/sheared_time'][()])" "$checkpoint")
 t_end=$(python3 -c "print(repr($t0 + $steps * $dt))")
-atoms=$(awk '/^[0-9]+ atoms/ { print $1; exit }' "$deck/data.shear")
+# the grains (the data file's atoms also count the top wall's)
+atoms=$(/usr/bin/python3 -c "import h5py,sys; print(h5py.File(sys.argv[1],'r')['particles/x'].shape[0])" "$checkpoint")
 
-echo "# $(date -u +%FT%TZ) $(uname -n) nproc=$(nproc) steps=$steps dt=$dt atoms=$atoms rounds=$rounds"
+echo "# $(date -u +%FT%TZ) $(uname -n) nproc=$(nproc) steps=$steps dt=$dt grains=$atoms rounds=$rounds"
 echo "# $(lmp -h 2>/dev/null | grep -m1 -i 'Large-scale' || echo lmp) / segmix $("$segmix" --version | head -1)"
 echo "# round n engine wall_s particle_steps_per_s load1"
 for r in $(seq 1 "$rounds"); do
