@@ -227,7 +227,8 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   out.D_z = combine(diffusion);
   std::tie(out.diffusion_start, out.diffusion_end) = diffusion_window(0);
   const double gdot = c.flow.shear_rate, d_bar = c.mixture.d_bar();
-  out.C_D = {out.D_z.value / (gdot * d_bar * d_bar), out.D_z.error / (gdot * d_bar * d_bar)};
+  const double per_C_D = gdot * d_bar * d_bar;  // m^2/s of D per unit C_D
+  out.C_D = {out.D_z.value / per_C_D, out.D_z.error / per_C_D};
   out.D_z_predicted = physics::diffusion_coefficient(c.model.C_D, gdot, d_bar);
   std::vector<Estimate> gradient;
   for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -255,7 +256,7 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   out.has_D_y = gradient.size() == runs.size();
   if (out.has_D_y) {
     out.D_y = combine(gradient);
-    out.C_D_y = {out.D_y.value / (gdot * d_bar * d_bar), out.D_y.error / (gdot * d_bar * d_bar)};
+    out.C_D_y = {out.D_y.value / per_C_D, out.D_y.error / per_C_D};
   } else {
     out.D_y_windows = 0;
   }
@@ -267,6 +268,10 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   out.inside.assign(bins, 0);
   for (std::size_t b = 0; b < bins; ++b)
     out.inside[b] = first.profile_y[b] + 0.5 * first.bin_width <= out.height + 1e-12;
+  // a bin's mean over the plateau's output windows (no error from a single window)
+  auto plateau_estimate = [](std::span<const double> values) {
+    return values.size() >= 2 ? block_average(values) : Estimate{values[0], kNaN};
+  };
   std::vector<std::vector<Estimate>> bin_estimates(bins), ux_estimates(bins);
   const bool ux =
       std::all_of(runs.begin(), runs.end(), [](const DemRecord& r) { return !r.ux.empty(); });
@@ -284,13 +289,11 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
       std::vector<double> values;
       values.reserve(rows.size());
       for (const std::size_t k : rows) values.push_back(r.c_at(k, b));
-      bin_estimates[b].push_back(values.size() >= 2 ? block_average(values)
-                                                    : Estimate{values[0], kNaN});
+      bin_estimates[b].push_back(plateau_estimate(values));
       if (!ux) continue;
       values.clear();
       for (const std::size_t k : rows) values.push_back(r.ux[k * bins + b]);
-      ux_estimates[b].push_back(values.size() >= 2 ? block_average(values)
-                                                   : Estimate{values[0], kNaN});
+      ux_estimates[b].push_back(plateau_estimate(values));
     }
   }
   out.plateau_height = combine(heights);
