@@ -158,7 +158,7 @@ dem::Engine tiled(const dem::Engine& e, int tiles_x, int tiles_z) {
   dem::TopWall wall = e.top_wall();
   wall.mass *= tiles;
   dem::Engine out(prm, std::move(p), wall);
-  out.stabiliser() = e.stabiliser();
+  out.forcing() = e.forcing();
   return out;
 }
 

@@ -36,6 +36,13 @@ target_link_libraries(segmix_dem
 target_compile_options(segmix_dem PRIVATE $<$<CONFIG:Release>:-O3>
                        $<$<BOOL:${SEGMIX_DEM_NATIVE}>:-march=native>)
 
+# Pass B (engine.cpp) is compiled twice, for baseline x86-64 and for AVX-512 (target_clones).
+# AVX-512F has fused multiply-adds of its own, and GCC contracts a * b + c into one where it may
+# (-ffp-contract=fast, its default): the AVX-512 clone would then round differently from the
+# baseline one, and a trajectory would depend on the CPU. Contraction off keeps the two clones
+# the same IEEE operations, so `dem.pair_kernel = scalar` is bitwise reproducible on any x86-64.
+set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+
 # GCC 12's own AVX-512 intrinsics (_mm512_sqrt_pd and others start from _mm512_undefined_pd, a
 # self-initialised variable) trip -Wmaybe-uninitialized once inlined; nothing of ours, and a
 # pragma does not reach the header's inlined code.

@@ -173,8 +173,14 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   const bool top = params_.top_wall;
   const double y_top = wall.y;
   const Vec3 v_top{wall.ux, wall.vy, 0.0};
-  const bool drag = stab_.active;
-  const Stabiliser::Pass st = stab_.pass();
+  // the body-forcing terms acting now, and the components they act on (forcing.hpp)
+  const unsigned forced = forcing_.components();
+  LinearForceBlock lin;
+  for (int comp = 0; comp < 3; ++comp) {
+    if ((forced & (1u << comp)) == 0) continue;
+    std::fill_n(lin.b[comp], kForcingBlock, 0.0);
+    std::fill_n(lin.A[comp], kForcingBlock, 0.0);
+  }
 
   double* __restrict X = p_.x.data();
   double* __restrict Y = p_.y.data();
@@ -212,113 +218,128 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   double max_disp2 = 0.0;
   FixedForce top_force = out.sum;
 
-  for (std::int64_t i = begin; i < end; ++i) {
-    const double ri = R[i], mi = M[i];
-    const double yi = Y[i];
-    // The sums of F and of n x F_t (arm; torque = -r_i arm) over i's entries, the six
-    // components side by side in two short vectors (F, arm_x | arm_y, arm_z): the same additions
-    // in the same order as one component at a time, so bitwise the same sums in fewer
-    // instructions.
-    V4 fa4{0.0, 0.0, 0.0, 0.0};
-    V2 fa2{0.0, 0.0};
-    const V4 keep{1.0, 1.0, 1.0, 1.0};
-    for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
-      add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[k]), keep);
-    }
-    // i is the j of these entries: force -F (x - y is x + (-y) exactly), and n x F_t is
-    // unchanged under n -> -n, F_t -> -F_t
-    const V4 flip{-1.0, -1.0, -1.0, 1.0};
-    for (std::int64_t q = ROFF[i]; q < ROFF[i + 1]; ++q) {
-      add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[RENT[q]]), flip);
-    }
-    Vec3 f{fa4[0], fa4[1], fa4[2]};
-    const Vec3 arm{fa4[3], fa2[0], fa2[1]};
-    Vec3 t = (-ri) * arm;
-    f.y -= mi * g;
-    const Vec3 vi{VX[i], VY[i], VZ[i]};
-    const Vec3 wi{WX[i], WY[i], WZ[i]};
-    // Walls: flat frictional planes, same law with m_eff = m_i, r_wall = 0.
-    // One wall: its contact if touching, else its spring goes once the contact has ended (the
-    // flag spares reading the spring arrays of the particles away from the walls).
-    // (always inlined: as a call it cost 20 % more instructions in this pass, callgrind)
-    auto touch_wall = [&](double delta, Vec3 nrm, Vec3 v_wall, double* SX, double* SY, double* SZ,
-                          std::uint8_t bit, Vec3& fw) __attribute__((always_inline)) {
-      if (delta > 0.0) {
-        Vec3 s{SX[i], SY[i], SZ[i]};
-        fw = wall_contact(c, dt, delta, nrm, v_wall, vi, wi, ri, mi, s, f, t);
-        SX[i] = s.x;
-        SY[i] = s.y;
-        SZ[i] = s.z;
-        WALL[i] |= bit;
-        return true;
+  for (std::int64_t block = begin; block < end; block += kForcingBlock) {
+    const std::int64_t block_end = std::min(end, block + kForcingBlock);
+    // the forcing terms' b and A for this block (one call per term and block)
+    if (forced != 0) evaluate_forcing(block, block_end, lin);
+    for (std::int64_t i = block; i < block_end; ++i) {
+      const std::int64_t slot = i - block;
+      const double ri = R[i], mi = M[i];
+      const double yi = Y[i];
+      // The sums of F and of n x F_t (arm; torque = -r_i arm) over i's entries, the six
+      // components side by side in two short vectors (F, arm_x | arm_y, arm_z): the same additions
+      // in the same order as one component at a time, so bitwise the same sums in fewer
+      // instructions.
+      V4 fa4{0.0, 0.0, 0.0, 0.0};
+      V2 fa2{0.0, 0.0};
+      const V4 keep{1.0, 1.0, 1.0, 1.0};
+      for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
+        add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[k]), keep);
       }
-      if (WALL[i] & bit) {
-        SX[i] = SY[i] = SZ[i] = 0.0;
-        WALL[i] &= static_cast<std::uint8_t>(~bit);
+      // i is the j of these entries: force -F (x - y is x + (-y) exactly), and n x F_t is
+      // unchanged under n -> -n, F_t -> -F_t
+      const V4 flip{-1.0, -1.0, -1.0, 1.0};
+      for (std::int64_t q = ROFF[i]; q < ROFF[i + 1]; ++q) {
+        add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[RENT[q]]), flip);
       }
-      return false;
-    };
-    Vec3 fw;
-    double fb = 0.0;  // load carried by the bottom wall (upward on the particle)
-    if (bottom && touch_wall(wall_overlap(ri, yi), Vec3{0.0, 1.0, 0.0}, Vec3{}, SBX, SBY, SBZ,
-                             kBottomSpring, fw))
-      fb = fw.y;
-    BOTF[i] = fb;
-    double ft = 0.0;  // push of the particle on the top wall (upward)
-    if (top && touch_wall(wall_overlap(ri, y_top - yi), Vec3{0.0, -1.0, 0.0}, v_top, STX, STY, STZ,
-                          kTopSpring, fw)) {
-      ft = -fw.y;
-      top_force += to_fixed(ft);
+      Vec3 f{fa4[0], fa4[1], fa4[2]};
+      const Vec3 arm{fa4[3], fa2[0], fa2[1]};
+      Vec3 t = (-ri) * arm;
+      f.y -= mi * g;
+      const Vec3 vi{VX[i], VY[i], VZ[i]};
+      const Vec3 wi{WX[i], WY[i], WZ[i]};
+      // Walls: flat frictional planes, same law with m_eff = m_i, r_wall = 0.
+      // One wall: its contact if touching, else its spring goes once the contact has ended (the
+      // flag spares reading the spring arrays of the particles away from the walls).
+      // (always inlined: as a call it cost 20 % more instructions in this pass, callgrind)
+      auto touch_wall = [&](double delta, Vec3 nrm, Vec3 v_wall, double* SX, double* SY, double* SZ,
+                            std::uint8_t bit, Vec3& fw) __attribute__((always_inline)) {
+        if (delta > 0.0) {
+          Vec3 s{SX[i], SY[i], SZ[i]};
+          fw = wall_contact(c, dt, delta, nrm, v_wall, vi, wi, ri, mi, s, f, t);
+          SX[i] = s.x;
+          SY[i] = s.y;
+          SZ[i] = s.z;
+          WALL[i] |= bit;
+          return true;
+        }
+        if (WALL[i] & bit) {
+          SX[i] = SY[i] = SZ[i] = 0.0;
+          WALL[i] &= static_cast<std::uint8_t>(~bit);
+        }
+        return false;
+      };
+      Vec3 fw;
+      double fb = 0.0;  // load carried by the bottom wall (upward on the particle)
+      if (bottom && touch_wall(wall_overlap(ri, yi), Vec3{0.0, 1.0, 0.0}, Vec3{}, SBX, SBY, SBZ,
+                               kBottomSpring, fw))
+        fb = fw.y;
+      BOTF[i] = fb;
+      double ft = 0.0;  // push of the particle on the top wall (upward)
+      if (top && touch_wall(wall_overlap(ri, y_top - yi), Vec3{0.0, -1.0, 0.0}, v_top, STX, STY,
+                            STZ, kTopSpring, fw)) {
+        ft = -fw.y;
+        top_force += to_fixed(ft);
+      }
+      TOPF[i] = ft;
+      // Symplectic Euler: v(n+1) = v(n) + F(x(n), v(n)) dt / m, x(n+1) = x(n) + v(n+1) dt.
+      // A forced component takes its F = b - A v implicitly (v at n+1), stable for any A: the
+      // stabilising drag's A dt / m reaches 3 k_A at the manuscript's highest overburden and
+      // lowest shear rate, where the explicit update would diverge for k_A > 2/3.
+      const double a = IM[i] * dt;
+      // (each slot of the block's rows is used once and handed back zeroed: the terms add to
+      // zeroed rows, and zeroing here costs two stores to lines in cache, not another loop)
+      auto forced_velocity = [&](int comp, double v, double f_other)
+          __attribute__((always_inline)) {
+        const double u = implicit_velocity(v, f_other, lin.b[comp][slot], lin.A[comp][slot], a);
+        lin.b[comp][slot] = 0.0;
+        lin.A[comp][slot] = 0.0;
+        return u;
+      };
+      const double vx = (forced & kForcingX) ? forced_velocity(0, vi.x, f.x) : vi.x + f.x * a;
+      const double vy = (forced & kForcingY) ? forced_velocity(1, vi.y, f.y) : vi.y + f.y * a;
+      const double vz = (forced & kForcingZ) ? forced_velocity(2, vi.z, f.z) : vi.z + f.z * a;
+      VX[i] = vx;
+      VY[i] = vy;
+      VZ[i] = vz;
+      const double b = II[i] * dt;
+      WX[i] = wi.x + t.x * b;
+      WY[i] = wi.y + t.y * b;
+      WZ[i] = wi.z + t.z * b;
+      double x = X[i] + vx * dt;
+      double z = Z[i] + vz * dt;
+      const double y = yi + vy * dt;
+      if (x >= l) {
+        x -= l;
+        ++IX[i];
+      } else if (x < 0.0) {
+        x += l;
+        --IX[i];
+      }
+      if (z >= w) {
+        z -= w;
+        ++IZ[i];
+      } else if (z < 0.0) {
+        z += w;
+        --IZ[i];
+      }
+      X[i] = x;
+      Y[i] = y;
+      Z[i] = z;
+      const double ddx = wrap_dx(x - XR[i]);
+      const double ddy = y - YR[i];
+      const double ddz = wrap_dz(z - ZR[i]);
+      max_disp2 = std::max(max_disp2, ddx * ddx + ddy * ddy + ddz * ddz);
     }
-    TOPF[i] = ft;
-    // Symplectic Euler: v(n+1) = v(n) + F(x(n), v(n)) dt / m, x(n+1) = x(n) + v(n+1) dt.
-    // The stabilising drag F_x = A (gdot y - u_x) is taken implicitly in u_x (u_x at n+1), so
-    // it is stable for any gain: A dt / m reaches 3 k_A at the manuscript's highest
-    // overburden and lowest shear rate, where the explicit update would diverge for k_A > 2/3.
-    const double a = IM[i] * dt;
-    double vx;
-    if (drag) {
-      // A_i = k_A P(y) d_i^2 / (gdot d_bar) with d_i = 2 r_i.
-      vx = st.implicit_velocity(vi.x, f.x, st.coefficient(yi, ri), yi, a);
-    } else {
-      vx = vi.x + f.x * a;
-    }
-    const double vy = vi.y + f.y * a, vz = vi.z + f.z * a;
-    VX[i] = vx;
-    VY[i] = vy;
-    VZ[i] = vz;
-    const double b = II[i] * dt;
-    WX[i] = wi.x + t.x * b;
-    WY[i] = wi.y + t.y * b;
-    WZ[i] = wi.z + t.z * b;
-    double x = X[i] + vx * dt;
-    double z = Z[i] + vz * dt;
-    const double y = yi + vy * dt;
-    if (x >= l) {
-      x -= l;
-      ++IX[i];
-    } else if (x < 0.0) {
-      x += l;
-      --IX[i];
-    }
-    if (z >= w) {
-      z -= w;
-      ++IZ[i];
-    } else if (z < 0.0) {
-      z += w;
-      --IZ[i];
-    }
-    X[i] = x;
-    Y[i] = y;
-    Z[i] = z;
-    const double ddx = wrap_dx(x - XR[i]);
-    const double ddy = y - YR[i];
-    const double ddz = wrap_dz(z - ZR[i]);
-    max_disp2 = std::max(max_disp2, ddx * ddx + ddy * ddy + ddz * ddz);
   }
   out.flag = out.flag || max_disp2 > trigger2;  // rebuild after the next step
   out.alarm = out.alarm || max_disp2 > limit2;  // ... which may miss contacts
   out.sum = top_force;
+}
+
+void Engine::evaluate_forcing(std::int64_t begin, std::int64_t end, LinearForceBlock& out) const {
+  for (const auto& term : forcing_.terms())
+    if (term->components() != 0) term->add(p_, begin, end, out);
 }
 
 void Engine::advance_top_wall(TopWall& wall, FixedForce top_force) const {
@@ -369,7 +390,7 @@ void Engine::write_checkpoint(const io::H5Group& root) const {
   p_.write_checkpoint(root.create_group("particles"));
   neighbours_.write_checkpoint(root.create_group("neighbours"));
   wall_.write_checkpoint(root.create_group("top_wall"));
-  stab_.write_checkpoint(root.create_group("stabiliser"));
+  for (const auto& term : forcing_.terms()) term->write_checkpoint(root.create_group(term->name()));
 }
 
 void Engine::read_checkpoint(const io::H5Group& root) {
@@ -380,13 +401,14 @@ void Engine::read_checkpoint(const io::H5Group& root) {
   const bool before = g.read_flag("rebuild_before_next_step");
   const bool after = g.read_flag("rebuild_after_next_step");
   const TopWall wall = TopWall::read_checkpoint(root.group("top_wall"));
-  const Stabiliser stab = Stabiliser::read_checkpoint(root.group("stabiliser"));
+  ForcingTerms forcing = forcing_;
+  for (const auto& term : forcing.terms()) term->read_checkpoint(root.group(term->name()));
   Particles p = Particles::read_checkpoint(root.group("particles"));
   // the last read that can fail: a refused checkpoint leaves the engine as it was
   neighbours_.read_checkpoint(root.group("neighbours"), p.size(), before);
   p_ = std::move(p);
   wall_ = wall;
-  stab_ = stab;
+  forcing_ = std::move(forcing);
   time_ = time;
   steps_ = steps;
   rebuilds_ = rebuilds;

@@ -1,7 +1,9 @@
-// The forcing terms' groups of a checkpoint (include/segmix/dem/forcing.hpp, docs/dem.md
-// section 5): the top wall's state and the stabilising drag's constants, field by field.
+// The forcing terms (include/segmix/dem/forcing.hpp, docs/dem.md sections 1-3): the stabilising
+// drag's coefficients for a block of particles, and each term's checkpoint group, field by
+// field (docs/dem.md section 5).
 #include "segmix/dem/forcing.hpp"
 
+#include "segmix/dem/particles.hpp"
 #include "segmix/io/hdf5_group.hpp"
 
 namespace segmix::dem {
@@ -31,6 +33,26 @@ TopWall TopWall::read_checkpoint(const io::H5Group& g) {
   return w;
 }
 
+void Stabiliser::add(const Particles& p, std::int64_t begin, std::int64_t end,
+                     LinearForceBlock& out) const {
+  // A_i = k_A P(y_i) d_i^2 / (gdot d_bar), the particle-independent parts once per block
+  const double scale = stabilising_scale(gain, shear_rate, d_bar);
+  const double p_bottom = p_top + rho_B_g * height;  // P(0)
+  const double rg = rho_B_g, gdot = shear_rate;
+  // (locals and restrict: the block's rows alias neither the particle arrays nor this term, so
+  // the loop vectorises)
+  const double* __restrict Y = p.y.data() + begin;
+  const double* __restrict R = p.radius.data() + begin;
+  double* __restrict Ax = out.A[0];
+  double* __restrict bx = out.b[0];
+  const std::int64_t n = end - begin;
+  for (std::int64_t k = 0; k < n; ++k) {
+    const double A = stabilising_coefficient(scale, p_bottom - rg * Y[k], 2.0 * R[k]);
+    Ax[k] += A;
+    bx[k] += A * gdot * Y[k];
+  }
+}
+
 void Stabiliser::write_checkpoint(const io::H5Group& g) const {
   g.write_flag("active", active);
   g.write_scalar("gain", gain, "1");
@@ -41,16 +63,22 @@ void Stabiliser::write_checkpoint(const io::H5Group& g) const {
   g.write_scalar("height", height, "m");
 }
 
-Stabiliser Stabiliser::read_checkpoint(const io::H5Group& g) {
-  Stabiliser s;
-  s.active = g.read_flag("active");
-  s.gain = g.read_scalar_double("gain", "1");
-  s.shear_rate = g.read_scalar_double("shear_rate", "1/s");
-  s.d_bar = g.read_scalar_double("d_bar", "m");
-  s.p_top = g.read_scalar_double("p_top", "Pa");
-  s.rho_B_g = g.read_scalar_double("rho_B_g", "Pa/m");
-  s.height = g.read_scalar_double("height", "m");
-  return s;
+void Stabiliser::read_checkpoint(const io::H5Group& g) {
+  // every field read before any is replaced: a refused group leaves the term as it was
+  const bool a = g.read_flag("active");
+  const double k = g.read_scalar_double("gain", "1");
+  const double s = g.read_scalar_double("shear_rate", "1/s");
+  const double d = g.read_scalar_double("d_bar", "m");
+  const double pt = g.read_scalar_double("p_top", "Pa");
+  const double rg = g.read_scalar_double("rho_B_g", "Pa/m");
+  const double h = g.read_scalar_double("height", "m");
+  active = a;
+  gain = k;
+  shear_rate = s;
+  d_bar = d;
+  p_top = pt;
+  rho_B_g = rg;
+  height = h;
 }
 
 }  // namespace segmix::dem

@@ -202,6 +202,8 @@ ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles partic
       fill_height_(fill_height),
       engine_(engine_params(c, d), fill ? fill_box(c, d, fill_height_) : std::move(particles)) {
   const double dt = engine_.params().dt;
+  // the cell's body forcing: the stabilising drag, inactive until the shear starts
+  engine_.forcing().add(Stabiliser{});
   TopWall& wall = engine_.top_wall();
   wall.y = fill_height_;
   wall.mass = c.overburden() * area() / c.flow.gravity;
@@ -320,7 +322,7 @@ void ShearCell::start_shear() {
     p.wz[i] = -0.5 * gdot;
     p.z_origin[i] = p.z[i] + p.image_z[i] * width_;
   }
-  Stabiliser& st = engine_.stabiliser();
+  Stabiliser& st = *engine_.forcing().find<Stabiliser>();
   st.active = dem_.gain > 0.0;
   st.gain = dem_.gain;
   st.shear_rate = gdot;

@@ -157,7 +157,7 @@ TEST(DemTimeStepStudy, ShearedBedTrajectoriesConvergeAtFirstOrder) {
       prm.threads = 1;
       prm.pair_kernel = dem::PairKernel::automatic;
       dem::Engine e(prm, sheared.particles(), sheared.top_wall());
-      e.stabiliser() = sheared.stabiliser();
+      e.forcing() = sheared.forcing();
       e.run(static_cast<std::int64_t>(std::llround(horizon / prm.dt)));
       const auto& p = e.particles();
       position[lv].resize(count);

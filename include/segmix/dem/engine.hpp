@@ -9,10 +9,12 @@
 //   forces.hpp      pass A: each pair once, through the one contact geometry and the kernels
 //                   of contact_kernels.hpp; its force is stored in the list entry
 //   this file       pass B: each particle sums its entries and the reverse entries that name
-//                   it (a fixed order, set by the list alone), adds the walls (forces.hpp),
-//                   gravity and the stabilising drag, and is integrated by symplectic Euler:
+//                   it (a fixed order, set by the list alone), adds the walls (forces.hpp) and
+//                   gravity, and is integrated by symplectic Euler:
 //                     v(n+1) = v(n) + F(x(n), v(n)) dt/m,   x(n+1) = x(n) + v(n+1) dt
-//                   (the drag F_x = A_i (gdot y - u_x) implicitly in u_x, stable for any gain)
+//   forcing.hpp     what the cell adds: body-forcing terms F = b - A v, taken implicitly in v
+//                   (the shear cell's stabilising drag), evaluated block by block in pass B;
+//                   and the top wall, a moving boundary with its own equation of motion
 //   scheduler.hpp   the threads: regions of steps without barriers, load balance; its exact
 //                   sum per step is the particles' push on the top wall (fixed point), so
 //                   every thread advances its own bitwise-equal copy of the wall
@@ -22,8 +24,10 @@
 // rebuilds, reorderings and periodic wraps (it is keyed by the pair, not by the image).
 //
 // Checkpoints (docs/dem.md section 5): the engine writes its counters to the group /engine
-// and has each part it owns write its own group (/particles, /neighbours, /top_wall,
-// /stabiliser); reading them back restores the state bitwise, whatever the thread counts.
+// and has each part it owns write its own group (/particles, /neighbours, /top_wall, and one
+// per forcing term, e.g. /stabiliser); reading them back restores the state bitwise, whatever
+// the thread counts. A term's group is read into the term the engine already holds: whoever
+// sets up the engine (ShearCell) adds its terms before reading a checkpoint.
 
 #include <cstddef>
 #include <cstdint>
@@ -79,8 +83,9 @@ class Engine : private StepPasses {
   const Particles& particles() const noexcept { return p_; }
   TopWall& top_wall() noexcept { return wall_; }
   const TopWall& top_wall() const noexcept { return wall_; }
-  Stabiliser& stabiliser() noexcept { return stab_; }
-  const Stabiliser& stabiliser() const noexcept { return stab_; }
+  /// The body-forcing terms (forcing.hpp), added up in pass B in the order they were added.
+  ForcingTerms& forcing() noexcept { return forcing_; }
+  const ForcingTerms& forcing() const noexcept { return forcing_; }
   const NeighbourList& neighbours() const noexcept { return neighbours_.list(); }
 
   double time() const noexcept { return time_; }
@@ -92,7 +97,7 @@ class Engine : private StepPasses {
   bool rebuild_after_next_step() const noexcept { return rebuild_after_step_; }
 
   /// Write the engine's state to the checkpoint root `root`: /engine (time, counters, pending
-  /// rebuilds), /particles, /neighbours, /top_wall, /stabiliser.
+  /// rebuilds), /particles, /neighbours, /top_wall, and each forcing term's group.
   void write_checkpoint(const io::H5Group& root) const;
   /// Replace the state by the one write_checkpoint wrote to `root` (the parameters stay this
   /// engine's). Throws config::InputError naming the file and the dataset when a part is
@@ -124,11 +129,15 @@ class Engine : private StepPasses {
   void pass_a(int t, std::int64_t begin, std::int64_t end) override;
   void before_pass_b(int t, ExactSum previous_total) override;
   void pass_b(int t, std::int64_t begin, std::int64_t end, PassReport& report) override;
-  // Pass B: sum each particle's pair forces, add walls, gravity and the stabilising force,
+  // Pass B: sum each particle's pair forces, add walls, gravity and the forcing terms,
   // integrate; report the rebuild trigger (flag), the skin limit (alarm) and the exact push
   // on the top wall (sum).
   void gather_and_integrate(std::int64_t begin, std::int64_t end, const TopWall& wall,
                             PassReport& out);
+  // Add the forcing terms' b and A for the particles [begin, end) (<= kForcingBlock) to the
+  // zeroed rows of `out`; kept out of line so that pass B's loop stays small.
+  __attribute__((noinline)) void evaluate_forcing(std::int64_t begin, std::int64_t end,
+                                                  LinearForceBlock& out) const;
   void advance_top_wall(TopWall& wall, FixedForce top_force) const;
   /// Recompute the state derived from the list and the particles (after a rebuild or a
   /// restore): the reverse index from offset/neighbour, and the wall-spring flags from the
@@ -140,7 +149,7 @@ class Engine : private StepPasses {
   PairKernel pair_kernel_ = PairKernel::scalar;  // params_.pair_kernel resolved for this CPU
   Particles p_;
   TopWall wall_;
-  Stabiliser stab_;
+  ForcingTerms forcing_;
   PeriodicBox box_;
   Neighbours neighbours_;
   // Per particle: bit 0 if its bottom-wall spring may be non-zero (it touched the wall at the
