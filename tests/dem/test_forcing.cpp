@@ -130,13 +130,14 @@ TEST(DemForcing, TwoTermsAddTheirCoefficients) {
 }
 
 TEST(DemForcing, EveryParticleOfEveryBlockIsForcedWhateverTheThreads) {
-  // 3 x 7 x 7 = 147 particles far apart: two full blocks of 64 and a partial one of 19
+  // two full blocks and a partial one of 19, on a lattice of spacing 2.5 mm (gaps of 1.5 mm,
+  // beyond the skin: no contacts)
+  const int count = 2 * kForcingBlock + 19;
   Particles p;
-  std::int32_t id = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 7; ++j)
-      for (int k = 0; k < 7; ++k, ++id)
-        p.add(0.005 + 0.015 * i, 0.004 + 0.006 * j, 0.004 + 0.006 * k, 5.0e-4, 2500.0, 0, id);
+  for (std::int32_t id = 0; id < count; ++id) {
+    const int i = id % 20, j = (id / 20) % 20, k = id / 400;
+    p.add(0.00125 + 0.0025 * i, 0.00125 + 0.0025 * j, 0.00125 + 0.0025 * k, 5.0e-4, 2500.0, 0, id);
+  }
   LinearTestForce f;
   f.mask = kForcingX;
   f.slope[0] = 1.0e-3;  // N/m: b_x = 1e-3 y
@@ -149,7 +150,7 @@ TEST(DemForcing, EveryParticleOfEveryBlockIsForcedWhateverTheThreads) {
   e1.run(1);
   e2.run(1);
   const Particles& q = e1.particles();
-  ASSERT_EQ(q.size(), 147u);
+  ASSERT_EQ(q.size(), static_cast<std::size_t>(count));
   for (std::size_t i = 0; i < q.size(); ++i) {
     // one step from rest, A = 0: u_x = (0 + (0 + b) a) / 1, b at the particle's y at step 0
     // (v_y = 0, so y is still the y of step 0)

@@ -39,8 +39,10 @@ namespace segmix::dem {
 
 struct Particles;
 
-/// Particles per call of a body-forcing term (pass B evaluates the terms block by block).
-inline constexpr int kForcingBlock = 64;
+/// Particles per call of a body-forcing term (pass B evaluates the terms block by block). 256
+/// and not 64: interleaved A/B on the 19,440-grain cell, 1 thread, 64 cost 3 % against the
+/// drag computed inline, 256 0.5 % (docs/dem.md section 3); the rows take 12 kB of L1.
+inline constexpr int kForcingBlock = 256;
 
 /// Components a body-forcing term acts on (bit mask).
 enum ForcingComponent : unsigned { kForcingX = 1u, kForcingY = 2u, kForcingZ = 4u };
