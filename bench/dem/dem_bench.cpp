@@ -140,6 +140,7 @@ dem::Engine tiled(const dem::Engine& e, int tiles_x, int tiles_z) {
   const int tiles = tiles_x * tiles_z;
   const dem::Particles& src = e.particles();
   dem::Particles p;
+  p.reserve(static_cast<std::size_t>(tiles) * src.size());
   for (int t = 0; t < tiles; ++t) {
     const double dx = (t % tiles_x) * l, dz = (t / tiles_x) * w;
     for (std::size_t i = 0; i < src.size(); ++i) {

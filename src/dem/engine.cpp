@@ -204,8 +204,8 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   double* __restrict BOTF = p_.bottom_force.data();
   const NeighbourList& nl = neighbours_.list();
   const std::int64_t* __restrict OFF = nl.offset.data();
-  const std::int64_t* __restrict ROFF = nl.rev_offset.data();
-  const std::int64_t* __restrict RENT = nl.rev_entry.data();
+  const std::int32_t* __restrict ROFF = nl.rev_offset.data();
+  const std::int32_t* __restrict RENT = nl.rev_entry.data();
   const PairForce* __restrict PF = nl.pair.data();
   std::uint8_t* __restrict WALL = wall_springs_.data();
   // wall springs (bottom, top)

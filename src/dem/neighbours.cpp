@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -32,17 +33,29 @@ CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side
       csz(w / nz),
       y0(y_lo) {}
 
+namespace {
+// Free a vector's storage (clear() keeps the capacity).
+template <class V>
+void release(V& v) {
+  V().swap(v);
+}
+}  // namespace
+
 void Neighbours::index_reverse(std::size_t n) {
   const std::size_t m = list_.neighbour.size();
+  // 32-bit entry indices: half the bytes pass B reads per reverse entry
+  if (m > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    throw std::length_error(fmt::format(
+        "dem: the neighbour list has {} entries, more than the 2^31 - 1 it can index", m));
   list_.rev_offset.assign(n + 1, 0);
   for (std::size_t k = 0; k < m; ++k)
     ++list_.rev_offset[static_cast<std::size_t>(list_.neighbour[k]) + 1];
   for (std::size_t j = 0; j < n; ++j) list_.rev_offset[j + 1] += list_.rev_offset[j];
   list_.rev_entry.resize(m);
-  scratch_rev_.assign(list_.rev_offset.begin(), list_.rev_offset.end() - 1);
+  std::vector<std::int32_t> cursor(list_.rev_offset.begin(), list_.rev_offset.end() - 1);
   for (std::size_t k = 0; k < m; ++k)
-    list_.rev_entry[static_cast<std::size_t>(scratch_rev_[list_.neighbour[k]]++)] =
-        static_cast<std::int64_t>(k);
+    list_.rev_entry[static_cast<std::size_t>(cursor[list_.neighbour[k]]++)] =
+        static_cast<std::int32_t>(k);
   list_.pair.resize(m);
   list_.owner.resize(m);
   for (std::size_t i = 0; i < n; ++i)
@@ -117,6 +130,13 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(i);
   keep_touching_entries();
   const bool have_old = old_list_.offset.size() == n + 1;
+  // The arrays derived from the list (index_reverse rebuilds them at the end) are not needed
+  // while it is rebuilt: released now, the rebuild's scratch takes their place instead of
+  // adding to them (100k cell: peak RSS per particle, docs/dem.md section 8).
+  release(list_.pair);
+  release(list_.owner);
+  release(list_.rev_entry);
+  release(list_.rev_offset);
 
   // Candidate pairs: every j > i in the adjacent cells closer than r_i + r_j + skin, each
   // member appending its rows' candidates, in row order, to its own buffer.
@@ -190,7 +210,21 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
     p.y_ref[i] = p.y[i];
     p.z_ref[i] = p.z[i];
   }
+  release_scratch();
   index_reverse(n);
+}
+
+void Neighbours::release_scratch() {
+  release(old_list_.offset);
+  release(old_list_.neighbour);
+  release(old_list_.spring);
+  release(cell_of_);
+  release(cell_start_);
+  release(order_);
+  release(tmp_count_);
+  release(candidates_);
+  release(scratch_d_);
+  release(scratch_i_);
 }
 
 void Neighbours::write_checkpoint(const io::H5Group& g) const {
@@ -242,10 +276,9 @@ void Neighbours::read_checkpoint(const io::H5Group& g, std::size_t n, bool may_b
 std::size_t Neighbours::memory_bytes() const {
   const auto& l = list_;
   std::size_t bytes =
-      (l.offset.capacity() + l.rev_offset.capacity() + l.rev_entry.capacity() +
-       old_list_.offset.capacity() + scratch_rev_.capacity()) *
-          sizeof(std::int64_t) +
-      (l.neighbour.capacity() + l.owner.capacity() + old_list_.neighbour.capacity() +
+      (l.offset.capacity() + old_list_.offset.capacity()) * sizeof(std::int64_t) +
+      (l.rev_offset.capacity() + l.rev_entry.capacity() + l.neighbour.capacity() +
+       l.owner.capacity() + old_list_.neighbour.capacity() +
        tmp_count_.capacity() + cell_of_.capacity() + cell_start_.capacity() + order_.capacity() +
        scratch_i_.capacity()) *
           sizeof(std::int32_t) +

@@ -169,6 +169,7 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
     }
     if (!ok_all) continue;  // retry taller
     Particles p;
+    p.reserve(order.size());
     for (std::size_t q = 0; q < order.size(); ++q) {
       const Spec& s = spec[order[q]];
       p.add(px[q], py[q], pz[q], s.radius, s.rho, s.species, static_cast<std::int32_t>(q));

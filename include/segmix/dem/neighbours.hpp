@@ -89,8 +89,8 @@ struct NeighbourList {
   std::vector<std::int32_t> neighbour;  // j of each entry
   std::vector<Vec3> spring;             // m, tangential spring beta of entry (i, j)
   // derived from the above (rebuilt by Neighbours::index_reverse), not state:
-  std::vector<std::int64_t> rev_offset;  // size N+1
-  std::vector<std::int64_t> rev_entry;   // entries k with neighbour[k] == j, by j
+  std::vector<std::int32_t> rev_offset;  // size N+1
+  std::vector<std::int32_t> rev_entry;   // entries k with neighbour[k] == j, by j
   std::vector<PairForce> pair;           // per entry, the pair force of the current step
   std::vector<std::int32_t> owner;       // per entry, its row i (for passes over flat entries)
 };
@@ -137,12 +137,13 @@ class Neighbours {
     std::vector<std::int32_t> neighbour;
     std::vector<Vec3> spring;
   } old_list_;
-  // scratch buffers of the rebuild
+  // scratch buffers of the rebuild, released when it ends (so that they and the list's
+  // derived arrays, released when it starts, are never held at once: the peak memory)
   std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_count_;
   std::vector<std::vector<std::int32_t>> candidates_;  // per team member, its rows' candidates
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;
-  std::vector<std::int64_t> scratch_rev_;
+  void release_scratch();
 };
 
 }  // namespace segmix::dem

@@ -44,6 +44,12 @@ struct Particles {
 
   std::size_t size() const noexcept { return x.size(); }
 
+  /// Room for n particles in every array (no growth slack when the count is known).
+  void reserve(std::size_t n) {
+    for_each_array([n](std::vector<double>& a) { a.reserve(n); },
+                   [n](std::vector<std::int32_t>& a) { a.reserve(n); });
+  }
+
   /// Append a particle at rest (density rho kg/m^3, radius r m) with the given identity.
   void add(double px, double py, double pz, double r, double rho, std::int32_t spec,
            std::int32_t ident);
