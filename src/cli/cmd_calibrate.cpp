@@ -394,6 +394,10 @@ void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
   if (m.p_crit || m.p_crit_lithostatic)
     os << "cutoff = \"" << config::to_string(m.cutoff) << "\"\n";
   if (m.I_c) os << "I_c = " << config::format_value(*m.I_c) << "\n";
+  if (m.S_pressure_exponent != 0.5)
+    os << "S_pressure_exponent = " << config::format_value(m.S_pressure_exponent) << "\n";
+  if (m.S_shear_exponent != 0.0)
+    os << "S_shear_exponent = " << config::format_value(m.S_shear_exponent) << "\n";
   toml::table rest = toml::parse(base.resolved_toml);
   rest.erase("model");
   os << "\n" << rest << "\n";
@@ -463,6 +467,14 @@ int run_calibrate(const CalibrateCliOptions& o) {
       throw config::InputError(c.source, "model.cutoff",
                                "--fit I_c needs the step cutoff or none: the inertial weakening "
                                "is not combined with model.cutoff = \"smooth\"");
+    }
+    const bool fits_I_c = std::find(r.constants.begin(), r.constants.end(),
+                                    Constant::InertialCritical) != r.constants.end();
+    if (r.constants[k] == Constant::SPressureExponent &&
+        (smooth_cutoff || fits_I_c || c.model.I_c)) {
+      throw config::InputError(c.source, smooth_cutoff ? "model.cutoff" : "model.I_c",
+                               "--fit S_pressure_exponent needs the step cutoff or none and no "
+                               "inertial weakening (no closed-form integral otherwise)");
     }
     r.start[static_cast<Eigen::Index>(k)] = compare::starting_value(c.model, r.constants[k]);
   }
@@ -548,9 +560,11 @@ void register_calibrate(CLI::App& app, int& exit_status) {
                   "DEM runs (segmix dem -o output), each measured on its own stored case")
       ->required()
       ->type_name("RUN.h5 ...");
-  sub->add_option("--fit", opts->fit,
-                  "Constants to fit: S_prefactor (of the runs' mixture kind), S_size_prefactor, "
-                  "S_density_prefactor, C_D, p_crit (model.p_crit_lithostatic), I_c")
+  sub->add_option(
+         "--fit", opts->fit,
+         "Constants to fit: S_prefactor (of the runs' mixture kind), S_size_prefactor, "
+         "S_density_prefactor, C_D, p_crit (model.p_crit_lithostatic), I_c, S_pressure_exponent, "
+         "S_shear_exponent")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("NAME,...");

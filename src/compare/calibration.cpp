@@ -112,11 +112,16 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
       return m.p_crit_lithostatic;
     case Constant::InertialCritical:
       return m.I_c;
+    case Constant::SPressureExponent:
+      return m.S_pressure_exponent;
+    case Constant::SShearExponent:
+      return m.S_shear_exponent;
   }
   return std::nullopt;
 }
 
 double starting_value(const config::ModelParams& m, Constant k) {
+  if (k == Constant::SShearExponent && !(m.S_shear_exponent > 0.0)) return kShearExponentStart;
   return value_of(m, k).value_or(k == Constant::InertialCritical
                                      ? kInertialCriticalStart
                                      : physics::kDefaultCriticalPressureLithostatic);
@@ -142,6 +147,12 @@ config::ModelParams with_constants(config::ModelParams m, std::span<const Consta
         break;
       case Constant::InertialCritical:
         m.I_c = v;
+        break;
+      case Constant::SPressureExponent:
+        m.S_pressure_exponent = v;
+        break;
+      case Constant::SShearExponent:
+        m.S_shear_exponent = v;
         break;
     }
   }

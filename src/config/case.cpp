@@ -50,6 +50,16 @@ physics::SegregationFieldParams Case::segregation_field_params() const {
   if (model.I_c)
     p.inertial_scale = physics::inertial_weakening_scale(flow.shear_rate, mixture.d_bar(),
                                                          mixture.rho_bar(), *model.I_c);
+  // The power law (docs/model.md section 7.2): S = K' P^(-n) with
+  // K' = K (rho_bar g d_bar)^(n - 1/2) (gdot sqrt(d_bar/g))^(-alpha); at the defaults K' = K.
+  if (model.S_shear_exponent != 0.0)
+    p.K *= std::pow(flow.shear_rate * std::sqrt(mixture.d_bar() / flow.gravity),
+                    -model.S_shear_exponent);
+  if (model.S_pressure_exponent != 0.5) {
+    p.K *= std::pow(mixture.rho_bar() * flow.gravity * mixture.d_bar(),
+                    model.S_pressure_exponent - 0.5);
+    p.pressure_exponent = model.S_pressure_exponent;
+  }
   return p;
 }
 
@@ -203,6 +213,17 @@ const KeySpec kSharedKeys[] = {
      .help =
          "inertial weakening `S = K P^(-1/2) / (1 + I/I_c)`, `I = gdot d_bar / sqrt(P/rho_bar)` "
          "at the pressure used (docs/model.md section 7)"},
+    {.name = "model.S_pressure_exponent",
+     .real_default = kModel.S_pressure_exponent,
+     .bounds = interval(0.0, true, 2.0, false),
+     .rule = "other than 0.5: not with `model.cutoff = \"smooth\"` or `model.I_c`; 1 or more: "
+             "not in local mode without overburden",
+     .help = "`n` of the power law `S = K P^(-1/2) (P / (rho_bar g d_bar))^(1/2 - n) (gdot "
+             "sqrt(d_bar/g))^(-alpha)` (docs/model.md section 7.2); 0.5: the manuscript's"},
+    {.name = "model.S_shear_exponent",
+     .real_default = kModel.S_shear_exponent,
+     .bounds = interval(-2.0, true, 2.0, true),
+     .help = "`alpha` of the same power law: `S` falls as `gdot^(-alpha)`; 0: the manuscript's"},
     {.name = "numerics.cells",
      .type = Integer,
      .int_default = kNumerics.cells,
@@ -349,13 +370,21 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
   else if (r.has("model.cutoff"))
     r.fail("model.cutoff", "needs a critical pressure: model.p_crit or model.p_crit_lithostatic");
   m.I_c = r.optional_double("model.I_c");
+  const bool smooth = (m.p_crit || m.p_crit_lithostatic) && m.cutoff == CutoffShape::Smooth;
   if (m.I_c) {
     check_bounds(r, t["model.I_c"], *m.I_c);
-    if ((m.p_crit || m.p_crit_lithostatic) && m.cutoff == CutoffShape::Smooth)
+    if (smooth)
       r.fail("model.I_c",
              "cannot be combined with model.cutoff = \"smooth\" (the product has no closed-form "
              "integral over a cell); use the step cutoff or leave the cutoff out");
   }
+  m.S_pressure_exponent = read_real(r, t["model.S_pressure_exponent"]);
+  m.S_shear_exponent = read_real(r, t["model.S_shear_exponent"]);
+  if (m.S_pressure_exponent != 0.5 && (smooth || m.I_c))
+    r.fail("model.S_pressure_exponent",
+           std::string("= ") + format_value(m.S_pressure_exponent) + " cannot be combined with " +
+               (smooth ? "model.cutoff = \"smooth\"" : "model.I_c") +
+               " (no closed-form integral over a cell); keep 0.5 or leave the other out");
   return m;
 }
 
@@ -409,6 +438,12 @@ Case read_case(CaseReader& reader) {
   c.mixture = parse_mixture(reader);
   c.flow = parse_flow(reader);
   c.model = parse_model(reader, c.mixture.kind);
+  if (c.model.S_pressure_exponent >= 1.0 && c.model.pressure == PressureMode::Local &&
+      !(c.overburden() > 0.0))
+    reader.fail("model.S_pressure_exponent",
+                fmt::format("= {} makes S = K P^(-n) unintegrable at the top wall, where P = 0 "
+                            "without overburden in local mode; use n < 1 or an overburden",
+                            format_value(c.model.S_pressure_exponent)));
   c.numerics = parse_numerics(reader);
   c.initial = parse_initial(reader);
   // A species whose mean concentration is below the absolute tolerance on c is not resolved:

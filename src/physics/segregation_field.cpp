@@ -4,12 +4,22 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include "segmix/physics/closures.hpp"
 
 namespace segmix::physics {
 
-SegregationField::SegregationField(const SegregationFieldParams& p) : p_(p) {}
+SegregationField::SegregationField(const SegregationFieldParams& p) : p_(p) {
+  if (!(p_.pressure_exponent >= 0.0 && p_.pressure_exponent < 2.0))
+    throw std::invalid_argument("SegregationField: the pressure exponent must be in [0, 2)");
+  if (power_law() && (smooth() || p_.inertial_scale > 0.0))
+    throw std::invalid_argument(
+        "SegregationField: a pressure exponent other than 1/2 has no closed-form integral with "
+        "the smooth cutoff or the inertial weakening");
+}
+
+bool SegregationField::power_law() const { return p_.pressure_exponent != 0.5; }
 
 double SegregationField::pressure_used(double y) const {
   return p_.mode == PressureMode::Mean ? mid_height_pressure(p_.P_top, p_.rho_B, p_.g, p_.h)
@@ -51,6 +61,7 @@ double SegregationField::S(double y) const {
     return p_.inertial_scale > 0.0 ? p_.K / p_.inertial_scale
                                    : std::numeric_limits<double>::infinity();
   if (smooth()) return p_.K / std::sqrt(P) * std::exp(-P / *p_.P_crit);
+  if (power_law()) return p_.K * std::pow(P, -p_.pressure_exponent);
   return p_.K / (std::sqrt(P) + p_.inertial_scale);
 }
 
@@ -65,6 +76,18 @@ double SegregationField::integral(double a, double b) const {
     const double Pc = *p_.P_crit, ua = std::sqrt(Pa / Pc), ub = std::sqrt(Pb / Pc);
     const double diff = ub > 0.5 ? std::erfc(ub) - std::erfc(ua) : std::erf(ua) - std::erf(ub);
     return p_.K * std::sqrt(std::numbers::pi * Pc) / (p_.rho_B * p_.g) * diff;
+  }
+  if (power_law()) {
+    // (Pa^(1-n) - Pb^(1-n)) / (1-n) = Pb^(1-n) expm1((1-n) L) / (1-n), L = ln(Pa/Pb) =
+    // log1p((Pa - Pb)/Pb): no cancellation for short intervals (Pa - Pb = rho_B g (b - lo))
+    // (n >= 1: the integral up to P = 0 diverges; the case refuses n >= 1 without overburden)
+    const double m = 1.0 - p_.pressure_exponent;  // in (-1, 1]
+    if (!(Pb > 0.0))
+      return m > 0.0 ? p_.K * std::pow(Pa, m) / (m * p_.rho_B * p_.g)
+                     : std::numeric_limits<double>::infinity();
+    const double L = std::log1p(p_.rho_B * p_.g * (b - lo) / Pb);
+    const double ratio = std::fabs(m) < 1e-12 ? L : std::expm1(m * L) / m;
+    return p_.K * std::pow(Pb, m) * ratio / (p_.rho_B * p_.g);
   }
   // sqrt(Pa) - sqrt(Pb) = (Pa - Pb) / (sqrt(Pa) + sqrt(Pb)) avoids cancellation for short
   // intervals; Pa - Pb = rho_B g (b - lo) exactly.

@@ -130,6 +130,14 @@ std::string inertial_case(double P_lithostatic, double gdot) {
   return std::regex_replace(c, std::regex("C_D = 0.05"), "C_D = 0.05\nI_c = 0.15");
 }
 
+// The same size cell under the power law S = K P^(-1/2) (P/(rho_bar g d_bar))^(1/2 - n)
+// (gdot sqrt(d_bar/g))^(-alpha) with n = 0.8, alpha = 0.4 (docs/model.md section 7.2).
+std::string power_law_case(double P_lithostatic, double gdot) {
+  const std::string c = inertial_case(P_lithostatic, gdot);
+  return std::regex_replace(c, std::regex("I_c = 0.15"),
+                            "S_pressure_exponent = 0.8\nS_shear_exponent = 0.4");
+}
+
 }  // namespace
 
 TEST(Calibration, HoldoutMeansOfHandValues) {
@@ -280,6 +288,43 @@ TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
   expect_recovered(j, truth, "error_scaled", 0.2);
   EXPECT_EQ(j["constants"][2]["name"], "I_c");
   EXPECT_NE(slurp(dir / "cal.toml").find("\nI_c = "), std::string::npos);
+}
+
+TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
+  // four synthetic runs (the continuum dressed as DEM, noise 0.003 on yR) at two pressures and
+  // three shear rates: A_s, C_D, n and alpha recovered within twice their scaled errors
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  const std::pair<double, double> runs[] = {{1.0, 25.0}, {1.0, 5.0}, {8.0, 25.0}, {3.0, 10.0}};
+  std::string files;
+  for (std::size_t k = 0; k < std::size(runs); ++k) {
+    const auto [P, gdot] = runs[k];
+    const std::string name = fmt::format("w{}_{}.h5", P, gdot);
+    write_continuum_as_dem(dir / name, DressedRun{power_law_case(P, gdot), 0.003, 2e-7, 31ul + k});
+    files += " " + name;
+  }
+  const auto r = run_segmix("calibrate case.toml --dem" + files +
+                                " --fit S_prefactor,C_D,S_pressure_exponent,S_shear_exponent "
+                                "--json -o cal.toml",
+                            dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double truth[4] = {0.30, 0.050, 0.8, 0.4};
+  expect_recovered(j, truth, "error_scaled", 0.2);
+  EXPECT_EQ(j["constants"][2]["name"], "S_pressure_exponent");
+  EXPECT_EQ(j["constants"][3]["name"], "S_shear_exponent");
+  const std::string cal = slurp(dir / "cal.toml");
+  EXPECT_NE(cal.find("\nS_pressure_exponent = "), std::string::npos);
+  EXPECT_NE(cal.find("\nS_shear_exponent = "), std::string::npos);
+  // the exponent has no closed-form integral with the inertial weakening: refused, exit 2
+  const auto bad = run_segmix("calibrate case.toml --set model.I_c=0.1 --dem" + files +
+                                  " --fit S_prefactor,S_pressure_exponent",
+                              dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--fit S_pressure_exponent needs the step cutoff or none and no "
+                         "inertial weakening"),
+            std::string::npos)
+      << bad.err;
 }
 
 TEST(CalibrateCli, HeldOutRunErrorIsTheContinuumsBetweenTheTwoPrefactors) {

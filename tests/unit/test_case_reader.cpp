@@ -117,4 +117,31 @@ TEST(CaseReader, SegregationPrefactorsAndCutoffShape) {
             "<built-in default case>: model.I_c (from --set): cannot be combined with "
             "model.cutoff = \"smooth\" (the product has no closed-form integral over a cell); "
             "use the step cutoff or leave the cutoff out");
+  // the power law S = K P^(-1/2) (P/(rho_bar g d_bar))^(1/2 - n) (gdot sqrt(d_bar/g))^(-alpha):
+  // the field gets K' = K (rho_bar g d_bar)^(n - 1/2) (gdot sqrt(d_bar/g))^(-alpha) and n
+  const auto q =
+      test_support::make_case({"model.S_pressure_exponent=0.75", "model.S_shear_exponent=0.5"});
+  const double P_ref = q.mixture.rho_bar() * q.flow.gravity * q.mixture.d_bar();
+  const double rate = q.flow.shear_rate * std::sqrt(q.mixture.d_bar() / q.flow.gravity);
+  EXPECT_NEAR(q.segregation_field_params().K,
+              q.segregation_prefactor() * std::pow(P_ref, 0.25) * std::pow(rate, -0.5),
+              1e-12 * q.segregation_field_params().K);
+  EXPECT_EQ(q.segregation_field_params().pressure_exponent, 0.75);
+  EXPECT_NE(q.resolved_toml.find("S_pressure_exponent = 0.75"), std::string::npos);
+  EXPECT_NE(q.resolved_toml.find("S_shear_exponent = 0.5"), std::string::npos);
+  // the defaults leave the manuscript's field untouched, bitwise
+  EXPECT_EQ(base.segregation_field_params().K, base.segregation_prefactor());
+  EXPECT_EQ(base.segregation_field_params().pressure_exponent, 0.5);
+  EXPECT_EQ(message_of({"model.S_pressure_exponent=2"}),
+            "<built-in default case>: model.S_pressure_exponent (from --set): must lie in [0, 2), "
+            "got 2");
+  EXPECT_EQ(message_of({"model.S_pressure_exponent=1", "model.pressure=local",
+                        "flow.overburden_lithostatic=0"}),
+            "<built-in default case>: model.S_pressure_exponent (from --set): = 1 makes S = K "
+            "P^(-n) unintegrable at the top wall, where P = 0 without overburden in local mode; "
+            "use n < 1 or an overburden");
+  EXPECT_EQ(message_of({"model.S_pressure_exponent=0.8", "model.I_c=0.1"}),
+            "<built-in default case>: model.S_pressure_exponent (from --set): = 0.8 cannot be "
+            "combined with model.I_c (no closed-form integral over a cell); keep 0.5 or leave the "
+            "other out");
 }

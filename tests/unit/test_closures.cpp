@@ -137,6 +137,69 @@ TEST(SegregationField, InertialWeakeningMatchesHandValuesAndQuadrature) {
               1e-9 * SegregationField(none).integral(0.0, 0.025));
 }
 
+// Power law S = K P^(-n) (docs/model.md section 7.2): the closed form
+// (P_a^(1-n) - P_b^(1-n)) / ((1-n) rho_B g), computed through log1p/expm1, against quadrature on
+// long and short intervals, with a step cutoff inside the interval, and up to a top wall at
+// P = 0 (there against the antiderivative in long double); n = 1/2 is the manuscript's law to
+// round-off; the smooth cutoff and the inertial weakening are refused with n != 1/2.
+TEST(SegregationField, PowerLawIntegralMatchesQuadrature) {
+  for (const double n : {0.0, 0.3, 0.85, 0.99}) {  // (n >= 1 diverges at P = 0: below)
+    for (const double P_top : {200.0, 0.0}) {
+      SegregationFieldParams p{1.0e-3,      P_top, 1500.0, 9.8, 0.025, PressureMode::Local,
+                               std::nullopt};
+      p.pressure_exponent = n;
+      const SegregationField f(p);
+      EXPECT_NEAR(f.S(0.01), 1.0e-3 * std::pow(f.pressure_used(0.01), -n), 1e-15 * f.S(0.01));
+      for (const auto& [lo, hi] : {std::pair{0.003, 0.021}, std::pair{0.010, 0.010125},
+                                   std::pair{0.0, 0.025}, std::pair{0.024, 0.025}}) {
+        double ref = 0.0;
+        if (P_top > 0.0) {
+          ref = segmix::exact::gauss_legendre([&](double y) { return f.S(y); }, lo, hi, 64);
+        } else {
+          auto F = [&](double yy) {
+            return std::pow(static_cast<long double>(f.pressure_used(yy)), 1.0L - n) / (1.0L - n);
+          };
+          ref = static_cast<double>(1.0e-3L / (1500.0L * 9.8L) * (F(lo) - F(hi)));
+        }
+        EXPECT_NEAR(f.integral(lo, hi), ref, 1e-12 * std::fabs(ref))
+            << "n " << n << " P_top " << P_top << " [" << lo << ", " << hi << "]";
+      }
+    }
+  }
+  // a step cutoff inside the interval: the integral starts at y_c = h/2 (as in the test above)
+  SegregationFieldParams c{1.0e-3, 367.5, 1500.0, 9.8, 0.025, PressureMode::Local, 551.25};
+  c.pressure_exponent = 0.85;
+  const SegregationField fc(c);
+  EXPECT_NEAR(fc.integral(0.0, 0.02),
+              segmix::exact::gauss_legendre([&](double y) { return fc.S(y); }, 0.0125, 0.02, 64),
+              1e-13 * fc.integral(0.0, 0.02));
+  // n -> 1/2 recovers the manuscript's closed form
+  SegregationFieldParams half{1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, std::nullopt};
+  SegregationFieldParams near = half;
+  near.pressure_exponent = 0.5 + 1e-9;
+  EXPECT_NEAR(SegregationField(near).integral(0.0, 0.025),
+              SegregationField(half).integral(0.0, 0.025),
+              1e-7 * SegregationField(half).integral(0.0, 0.025));
+  SegregationFieldParams smooth{
+      1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, 500.0, CutoffShape::Smooth};
+  smooth.pressure_exponent = 0.6;
+  EXPECT_THROW(SegregationField{smooth}, std::invalid_argument);
+  SegregationFieldParams inertial = near;
+  inertial.inertial_scale = 10.0;
+  EXPECT_THROW(SegregationField{inertial}, std::invalid_argument);
+  near.pressure_exponent = 2.0;
+  EXPECT_THROW(SegregationField{near}, std::invalid_argument);
+  // n = 1 and beyond (with overburden): ln(P_a/P_b) / (rho_B g), and the general form
+  for (const double n : {1.0, 1.3}) {
+    SegregationFieldParams q{1.0e-3, 200.0, 1500.0, 9.8, 0.025, PressureMode::Local, std::nullopt};
+    q.pressure_exponent = n;
+    const SegregationField f(q);
+    const double ref =
+        segmix::exact::gauss_legendre([&](double y) { return f.S(y); }, 0.003, 0.021, 64);
+    EXPECT_NEAR(f.integral(0.003, 0.021), ref, 1e-12 * ref) << n;
+  }
+}
+
 // Smooth cutoff S = K P^(-1/2) exp(-P/P_crit): the closed form (erf, erfc past u = 1/2) against
 // quadrature, both branches; P_crit -> infinity recovers the plain law; in mean mode the hand
 // value 0.025 K / sqrt(551.25) exp(-551.25/735) = 5.0297e-7 m^2 (python3, math module).

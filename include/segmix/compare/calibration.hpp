@@ -55,13 +55,29 @@
 
 namespace segmix::compare {
 
-enum class Constant { SSizePrefactor, SDensityPrefactor, CD, PCrit, InertialCritical };
+enum class Constant {
+  SSizePrefactor,
+  SDensityPrefactor,
+  CD,
+  PCrit,
+  InertialCritical,
+  SPressureExponent,
+  SShearExponent
+};
 /// Names on the command line (--fit) and the case keys they set, in enum order.
-inline constexpr std::string_view kConstantNames[] = {"S_size_prefactor", "S_density_prefactor",
-                                                      "C_D", "p_crit", "I_c"};
+inline constexpr std::string_view kConstantNames[] = {
+    "S_size_prefactor",    "S_density_prefactor", "C_D", "p_crit", "I_c",
+    "S_pressure_exponent", "S_shear_exponent"};
 inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
-                                                     "model.S_density_prefactor", "model.C_D",
-                                                     "model.p_crit_lithostatic", "model.I_c"};
+                                                     "model.S_density_prefactor",
+                                                     "model.C_D",
+                                                     "model.p_crit_lithostatic",
+                                                     "model.I_c",
+                                                     "model.S_pressure_exponent",
+                                                     "model.S_shear_exponent"};
+/// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0: the
+/// constants are fitted in log space (positive), so a fitted alpha is > 0 (S falling with gdot).
+inline constexpr double kShearExponentStart = 0.25;
 /// Where a fit of an optional constant the case leaves unset starts: the manuscript's cutoff
 /// of 20 rho_B g h, and I_c = 0.1, mid-way through the dense range 0.01 < I < 0.3.
 inline constexpr double kInertialCriticalStart = 0.1;

@@ -93,6 +93,10 @@ struct ModelParams {
   std::optional<double> p_crit_lithostatic;          // multiples of rho_B g h; absent = no cutoff
   CutoffShape cutoff = CutoffShape::Step;            // "step" | "smooth"; default "step"
   std::optional<double> I_c;  // -, S = K P^(-1/2) / (1 + I/I_c); absent = the manuscript's S(P)
+  // S = K P^(-1/2) (P / (rho_bar g d_bar))^(1/2 - n) (gdot sqrt(d_bar / g))^(-alpha)
+  // (docs/model.md section 7.2); the defaults are the manuscript's S(P)
+  double S_pressure_exponent = 0.5;  // -, n, 0 <= n < 2; default 0.5
+  double S_shear_exponent = 0.0;     // -, alpha; default 0
 };
 
 /// [numerics]: discretisation and tolerances.

@@ -12,7 +12,13 @@
 //               with a = gdot d_bar sqrt(rho_bar) / I_c; a = 0 is the manuscript's law. Not
 //               combined with the smooth cutoff (no closed-form integral; the case refuses it).
 //
+//   power law (docs/model.md section 7.2): S = K P^(-n), n = 1/2 the manuscript's law; the
+//               case folds the reference pressure and the shear-rate factor into K. Not
+//               combined with the smooth cutoff or the inertial weakening for n != 1/2.
+//
 //   integral_a^b P(y)^(-1/2) dy = (2 / (rho_B g)) (sqrt(P(a)) - sqrt(P(b)))   (P linear in y)
+//   integral_a^b P(y)^(-n) dy   = (P(a)^(1-n) - P(b)^(1-n)) / ((1 - n) rho_B g),  0 <= n < 1,
+//                                 as P(b)^(1-n) expm1((1-n) ln(P(a)/P(b))) / ((1-n) rho_B g)
 //   integral_a^b P^(-1/2) e^(-P/P_c) dy = (sqrt(pi P_c) / (rho_B g)) (erf u_a - erf u_b),
 //                                          u = sqrt(P / P_c)   (P = P_c u^2, dP = -rho_B g dy)
 //   integral_a^b 1 / (sqrt(P(y)) + a) dy = (2 / (rho_B g)) [u_b x + a (x - ln(1 + x))],
@@ -28,7 +34,7 @@ enum class PressureMode { Mean, Local };
 enum class CutoffShape { Step, Smooth };
 
 struct SegregationFieldParams {
-  double K = 0.0;      // m Pa^(1/2), prefactor of S = K / sqrt(P) (size/density correlation)
+  double K = 0.0;      // m Pa^n, prefactor of S = K P^(-n) (size/density correlation)
   double P_top = 0.0;  // Pa, overburden at the top wall, >= 0
   double rho_B = 0.0;  // kg/m^3, bulk density, > 0
   double g = 9.8;      // m/s^2, gravity, > 0
@@ -36,7 +42,8 @@ struct SegregationFieldParams {
   PressureMode mode = PressureMode::Mean;
   std::optional<double> P_crit;  // Pa; nullopt = no cutoff
   CutoffShape cutoff = CutoffShape::Step;
-  double inertial_scale = 0.0;  // Pa^(1/2), a of the inertial weakening; 0 = none
+  double inertial_scale = 0.0;     // Pa^(1/2), a of the inertial weakening; 0 = none
+  double pressure_exponent = 0.5;  // -, n of S = K P^(-n), 0 <= n < 2; 0.5 = the manuscript's
 };
 
 class SegregationField {
@@ -55,7 +62,8 @@ class SegregationField {
   const SegregationFieldParams& params() const { return p_; }
 
  private:
-  bool smooth() const;  // a smooth cutoff is in effect
+  bool smooth() const;     // a smooth cutoff is in effect
+  bool power_law() const;  // S = K P^(-n) with n != 1/2
   SegregationFieldParams p_;
 };
 
