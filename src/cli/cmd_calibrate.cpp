@@ -500,6 +500,16 @@ int run_calibrate(const CalibrateCliOptions& o) {
                                          "given)",
                                          train.size()));
   }
+  // A resample is refitted only if it holds at least as many distinct runs as constants; with
+  // no more runs than constants, the only such resamples are the fitted set itself, whose
+  // spread (zero) would read as an error.
+  if (o.bootstrap != 0 && train.size() <= n) {
+    throw config::InputError(
+        "--bootstrap", std::to_string(o.bootstrap),
+        fmt::format("needs more runs in the fit than constants ({} runs, {} constants): every "
+                    "resample that can be refitted would be the same runs",
+                    train.size(), n));
+  }
 
   try {
     r.fit = compare::fit_constants(pb, train, r.start);

@@ -278,9 +278,8 @@ std::size_t Neighbours::memory_bytes() const {
   std::size_t bytes =
       (l.offset.capacity() + old_list_.offset.capacity()) * sizeof(std::int64_t) +
       (l.rev_offset.capacity() + l.rev_entry.capacity() + l.neighbour.capacity() +
-       l.owner.capacity() + old_list_.neighbour.capacity() +
-       tmp_count_.capacity() + cell_of_.capacity() + cell_start_.capacity() + order_.capacity() +
-       scratch_i_.capacity()) *
+       l.owner.capacity() + old_list_.neighbour.capacity() + tmp_count_.capacity() +
+       cell_of_.capacity() + cell_start_.capacity() + order_.capacity() + scratch_i_.capacity()) *
           sizeof(std::int32_t) +
       (l.spring.capacity() + old_list_.spring.capacity()) * sizeof(Vec3) +
       l.pair.capacity() * sizeof(PairForce) + scratch_d_.capacity() * sizeof(double);

@@ -138,6 +138,23 @@ std::string power_law_case(double P_lithostatic, double gdot) {
                             "S_pressure_exponent = 0.8\nS_shear_exponent = 0.4");
 }
 
+// Four synthetic runs of a truth `case_at(P / (rho_B g h), gdot)` at two pressures and three
+// shear rates (the continuum dressed as DEM: noise 0.003 on yR, seeds from `seed`), written to
+// dir as PREFIX<P>_<gdot>.h5; returns their names, each after a space.
+std::string write_runs_across_conditions(const std::filesystem::path& dir, const char* prefix,
+                                         std::string (*case_at)(double, double),
+                                         unsigned long seed) {
+  const std::pair<double, double> runs[] = {{1.0, 25.0}, {1.0, 5.0}, {8.0, 25.0}, {3.0, 10.0}};
+  std::string files;
+  for (std::size_t k = 0; k < std::size(runs); ++k) {
+    const auto [P, gdot] = runs[k];
+    const std::string name = fmt::format("{}{}_{}.h5", prefix, P, gdot);
+    write_continuum_as_dem(dir / name, DressedRun{case_at(P, gdot), 0.003, 2e-7, seed + k});
+    files += " " + name;
+  }
+  return files;
+}
+
 }  // namespace
 
 TEST(Calibration, HoldoutMeansOfHandValues) {
@@ -270,14 +287,7 @@ TEST(CalibrateCli, OneRunsThreeFiguresFixBothConstants) {
 TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kStartCase);
-  const std::pair<double, double> runs[] = {{1.0, 25.0}, {1.0, 5.0}, {8.0, 25.0}, {3.0, 10.0}};
-  std::string files;
-  for (std::size_t k = 0; k < std::size(runs); ++k) {
-    const auto [P, gdot] = runs[k];
-    const std::string name = fmt::format("i{}_{}.h5", P, gdot);
-    write_continuum_as_dem(dir / name, DressedRun{inertial_case(P, gdot), 0.003, 2e-7, 21ul + k});
-    files += " " + name;
-  }
+  const std::string files = write_runs_across_conditions(dir, "i", inertial_case, 21);
   const auto r = run_segmix("calibrate case.toml --dem" + files +
                                 " --fit S_prefactor,C_D,I_c --json -o "
                                 "cal.toml",
@@ -295,14 +305,7 @@ TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
   // three shear rates: A_s, C_D, n and alpha recovered within twice their scaled errors
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kStartCase);
-  const std::pair<double, double> runs[] = {{1.0, 25.0}, {1.0, 5.0}, {8.0, 25.0}, {3.0, 10.0}};
-  std::string files;
-  for (std::size_t k = 0; k < std::size(runs); ++k) {
-    const auto [P, gdot] = runs[k];
-    const std::string name = fmt::format("w{}_{}.h5", P, gdot);
-    write_continuum_as_dem(dir / name, DressedRun{power_law_case(P, gdot), 0.003, 2e-7, 31ul + k});
-    files += " " + name;
-  }
+  const std::string files = write_runs_across_conditions(dir, "w", power_law_case, 31);
   const auto r = run_segmix("calibrate case.toml --dem" + files +
                                 " --fit S_prefactor,C_D,S_pressure_exponent,S_shear_exponent "
                                 "--json -o cal.toml",
@@ -316,15 +319,18 @@ TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
   const std::string cal = slurp(dir / "cal.toml");
   EXPECT_NE(cal.find("\nS_pressure_exponent = "), std::string::npos);
   EXPECT_NE(cal.find("\nS_shear_exponent = "), std::string::npos);
-  // the exponent has no closed-form integral with the inertial weakening: refused, exit 2
-  const auto bad = run_segmix("calibrate case.toml --set model.I_c=0.1 --dem" + files +
-                                  " --fit S_prefactor,S_pressure_exponent",
-                              dir);
-  EXPECT_EQ(bad.status, 2);
-  EXPECT_NE(bad.err.find("--fit S_pressure_exponent needs the step cutoff or none and no "
-                         "inertial weakening"),
-            std::string::npos)
-      << bad.err;
+  // refused, exit 2: four runs for four constants leave the bootstrap nothing to resample;
+  // the exponent has no closed-form integral with the inertial weakening
+  const std::pair<std::string, std::string> refused[] = {
+      {" --fit S_prefactor,C_D,S_pressure_exponent,S_shear_exponent --bootstrap 10",
+       "--bootstrap: 10: needs more runs in the fit than constants (4 runs, 4 constants)"},
+      {" --fit S_prefactor,S_pressure_exponent --set model.I_c=0.1",
+       "--fit S_pressure_exponent needs the step cutoff or none and no inertial weakening"}};
+  for (const auto& [args, message] : refused) {
+    const auto bad = run_segmix("calibrate case.toml --dem" + files + args, dir);
+    EXPECT_EQ(bad.status, 2) << args;
+    EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
+  }
 }
 
 TEST(CalibrateCli, HeldOutRunErrorIsTheContinuumsBetweenTheTwoPrefactors) {
@@ -375,7 +381,8 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
   const std::vector<Bad> bad{
       {"calibrate case.toml --dem a.h5 --fit C_D,S_factor -o out.toml",
        "segmix: error: --fit: S_factor: unknown constant (accepted: S_prefactor, "
-       "S_size_prefactor, S_density_prefactor, C_D, p_crit, I_c)\n"},
+       "S_size_prefactor, S_density_prefactor, C_D, p_crit, I_c, S_pressure_exponent, "
+       "S_shear_exponent)\n"},
       {"calibrate case.toml --dem a.h5 --residuals yR_f -o out.toml",
        "segmix: error: --dem: 1 run: 1 residual (1 figure a run, --residuals), fewer than the 2 "
        "constants to fit: give more runs or figures\n"},
