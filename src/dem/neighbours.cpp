@@ -33,14 +33,6 @@ CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side
       csz(w / nz),
       y0(y_lo) {}
 
-namespace {
-// Free a vector's storage (clear() keeps the capacity).
-template <class V>
-void release(V& v) {
-  V().swap(v);
-}
-}  // namespace
-
 void Neighbours::index_reverse(std::size_t n) {
   const std::size_t m = list_.neighbour.size();
   // 32-bit entry indices: half the bytes pass B reads per reverse entry
@@ -130,13 +122,6 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(i);
   keep_touching_entries();
   const bool have_old = old_list_.offset.size() == n + 1;
-  // The arrays derived from the list (index_reverse rebuilds them at the end) are not needed
-  // while it is rebuilt: released now, the rebuild's scratch takes their place instead of
-  // adding to them (100k cell: peak RSS per particle, docs/dem.md section 8).
-  release(list_.pair);
-  release(list_.owner);
-  release(list_.rev_entry);
-  release(list_.rev_offset);
 
   // Candidate pairs: every j > i in the adjacent cells closer than r_i + r_j + skin, each
   // member appending its rows' candidates, in row order, to its own buffer.
@@ -210,21 +195,7 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
     p.y_ref[i] = p.y[i];
     p.z_ref[i] = p.z[i];
   }
-  release_scratch();
   index_reverse(n);
-}
-
-void Neighbours::release_scratch() {
-  release(old_list_.offset);
-  release(old_list_.neighbour);
-  release(old_list_.spring);
-  release(cell_of_);
-  release(cell_start_);
-  release(order_);
-  release(tmp_count_);
-  release(candidates_);
-  release(scratch_d_);
-  release(scratch_i_);
 }
 
 void Neighbours::write_checkpoint(const io::H5Group& g) const {

@@ -137,13 +137,13 @@ class Neighbours {
     std::vector<std::int32_t> neighbour;
     std::vector<Vec3> spring;
   } old_list_;
-  // scratch buffers of the rebuild, released when it ends (so that they and the list's
-  // derived arrays, released when it starts, are never held at once: the peak memory)
+  // scratch buffers of the rebuild, kept between rebuilds (releasing them and the list's
+  // derived arrays at each rebuild lowered the 100k cell's peak RSS by 4 % but cost 1-2 % of
+  // speed in page faults: docs/dem.md section 8)
   std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_count_;
   std::vector<std::vector<std::int32_t>> candidates_;  // per team member, its rows' candidates
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;
-  void release_scratch();
 };
 
 }  // namespace segmix::dem
