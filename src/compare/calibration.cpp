@@ -199,6 +199,10 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
 
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model) {
   Prediction p{kNaN, kNaN, model.C_D * run.D_scale};
+  // A step of the fit outside the closure's domain (the pressure exponent, fitted in log space,
+  // has no upper bound there; docs/model.md section 7.2) is a failed trial, which the
+  // Levenberg-Marquardt loop rejects by its non-finite chi^2, not an error of the run.
+  if (!(model.S_pressure_exponent >= 0.0 && model.S_pressure_exponent < 2.0)) return p;
   config::Case c = run.bed.c;
   c.model = model;
   const auto transient = numerics::run_transient_case(c, run.bed.initial);

@@ -157,6 +157,24 @@ std::string write_runs_across_conditions(const std::filesystem::path& dir, const
 
 }  // namespace
 
+TEST(Calibration, AStepOutsideThePowerLawsDomainIsAFailedTrialNotAnError) {
+  // the pressure exponent is fitted in log space, unbounded above; the closure takes n < 2
+  const auto dir = scratch_dir();
+  write_continuum_as_dem(dir / "w.h5", DressedRun{power_law_case(1.0, 25.0), 0.003, 2e-7, 5});
+  const compare::DemRecord record = compare::read_dem_record(dir / "w.h5");
+  auto reader = config::CaseReader::from_string(power_law_case(1.0, 25.0), "w");
+  config::ModelParams model = config::parse_case(reader).model;
+  const compare::Figure figures[] = {compare::Figure::YRFinal};
+  const auto run = compare::prepare_run(record, model, figures, 1e-8, {});
+  model.S_pressure_exponent = 0.8;
+  EXPECT_TRUE(std::isfinite(compare::predict(run, model).yR_f));
+  model.S_pressure_exponent = 2.5;
+  compare::Prediction p{};
+  EXPECT_NO_THROW(p = compare::predict(run, model));
+  EXPECT_TRUE(std::isnan(p.yR_f));
+  EXPECT_TRUE(std::isnan(p.tau));
+}
+
 TEST(Calibration, HoldoutMeansOfHandValues) {
   // e = 0.10, -0.05, 0.02 with sigma 0.01, 0.02, 0.01 (python3):
   //   mean e = 0.023333..., scatter SE = sqrt(sum (e - mean)^2 / 2 / 3) = 0.0433333..., the
