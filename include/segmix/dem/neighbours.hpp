@@ -138,8 +138,8 @@ class Neighbours {
     std::vector<Vec3> spring;
   } old_list_;
   // scratch buffers of the rebuild, kept between rebuilds (releasing them and the list's
-  // derived arrays at each rebuild lowered the 100k cell's peak RSS by 4 % but cost 1-2 % of
-  // speed in page faults: docs/dem.md section 8)
+  // derived arrays at each rebuild did not lower the 100k cell's peak RSS and cost 1-2 % of
+  // speed, most likely in page faults: docs/dem.md section 8)
   std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_count_;
   std::vector<std::vector<std::int32_t>> candidates_;  // per team member, its rows' candidates
   std::vector<double> scratch_d_;
