@@ -149,6 +149,22 @@ inline void add_pair(V4& acc4, V2& acc2, const double* e, const V4& s) {
   acc4 += s * v4;
   acc2 += v2;
 }
+// The sums of particle i's pair forces F and of n x F_t (arm; torque = -r_i arm) over its
+// entries, then over the reverse entries that name it (force -F: x - y is x + (-y) exactly;
+// n x F_t is unchanged under n -> -n, F_t -> -F_t), the six components side by side in two
+// short vectors (F, arm_x | arm_y, arm_z): the same additions in the same order as one
+// component at a time, so bitwise the same sums in fewer instructions.
+__attribute__((always_inline)) inline void gather_pairs(std::int64_t i, const std::int64_t* OFF,
+                                                        const std::int32_t* ROFF,
+                                                        const std::int32_t* RENT,
+                                                        const PairForce* PF, V4& fa4, V2& fa2) {
+  const V4 keep{1.0, 1.0, 1.0, 1.0};
+  for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k)
+    add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[k]), keep);
+  const V4 flip{-1.0, -1.0, -1.0, 1.0};
+  for (std::int64_t q = ROFF[i]; q < ROFF[i + 1]; ++q)
+    add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[RENT[q]]), flip);
+}
 }  // namespace
 
 // Pass B is compiled twice, for the baseline x86-64 and for AVX-512 (no FMA, so the arithmetic
@@ -163,6 +179,16 @@ inline void add_pair(V4& acc4, V2& acc2, const double* e, const V4& s) {
 
 SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t end,
                                                 const TopWall& wall, PassReport& out) {
+  if (grains_.any()) {
+    // the wall grains of [begin, end) go to their walls; the free rows between are integrated
+    const Rows free = free_rows();
+    const auto lo = static_cast<std::int64_t>(free.begin), hi = static_cast<std::int64_t>(free.end);
+    move_wall_grains(begin, std::min(end, lo), wall, out);
+    move_wall_grains(std::max(begin, hi), end, wall, out);
+    begin = std::max(begin, lo);
+    end = std::min(end, hi);
+    if (begin >= end) return;
+  }
   const ContactCoefficients c = coef_;
   const double dt = params_.dt;
   const double g = params_.gravity;
@@ -226,22 +252,9 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
       const std::int64_t slot = i - block;
       const double ri = R[i], mi = M[i];
       const double yi = Y[i];
-      // The sums of F and of n x F_t (arm; torque = -r_i arm) over i's entries, the six
-      // components side by side in two short vectors (F, arm_x | arm_y, arm_z): the same additions
-      // in the same order as one component at a time, so bitwise the same sums in fewer
-      // instructions.
       V4 fa4{0.0, 0.0, 0.0, 0.0};
       V2 fa2{0.0, 0.0};
-      const V4 keep{1.0, 1.0, 1.0, 1.0};
-      for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k) {
-        add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[k]), keep);
-      }
-      // i is the j of these entries: force -F (x - y is x + (-y) exactly), and n x F_t is
-      // unchanged under n -> -n, F_t -> -F_t
-      const V4 flip{-1.0, -1.0, -1.0, 1.0};
-      for (std::int64_t q = ROFF[i]; q < ROFF[i + 1]; ++q) {
-        add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[RENT[q]]), flip);
-      }
+      gather_pairs(i, OFF, ROFF, RENT, PF, fa4, fa2);
       Vec3 f{fa4[0], fa4[1], fa4[2]};
       const Vec3 arm{fa4[3], fa2[0], fa2[1]};
       Vec3 t = (-ri) * arm;
@@ -337,6 +350,52 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   out.sum = top_force;
 }
 
+void Engine::move_wall_grains(std::int64_t begin, std::int64_t end, const TopWall& wall,
+                              PassReport& out) {
+  if (begin >= end) return;
+  const double dt = params_.dt, l = params_.length;
+  const double trigger2 = (kRebuildTrigger * params_.skin) * (kRebuildTrigger * params_.skin);
+  const double limit2 = (kSkinLimit * params_.skin) * (kSkinLimit * params_.skin);
+  const NeighbourList& nl = neighbours_.list();
+  const auto top_begin = static_cast<std::int64_t>(p_.size() - grains_.top);
+  double max_disp2 = 0.0;
+  for (std::int64_t i = begin; i < end; ++i) {
+    V4 fa4{0.0, 0.0, 0.0, 0.0};
+    V2 fa2{0.0, 0.0};
+    gather_pairs(i, nl.offset.data(), nl.rev_offset.data(), nl.rev_entry.data(), nl.pair.data(),
+                 fa4, fa2);
+    const double fy = fa4[1];  // the particles' force on the grain, y component
+    if (i < top_begin) {
+      // a bottom grain: the load it passes to the bottom wall (upward on the bed)
+      p_.bottom_force[i] = -fy;
+      p_.top_force[i] = 0.0;
+      continue;
+    }
+    // a top grain: the particles' push on the top wall, and the grain moved with the wall
+    p_.top_force[i] = fy;
+    p_.bottom_force[i] = 0.0;
+    out.sum += to_fixed(fy);
+    p_.vx[i] = wall.ux;
+    p_.vy[i] = wall.vy;
+    p_.vz[i] = 0.0;
+    double x = p_.x[i] + wall.ux * dt;
+    if (x >= l) {
+      x -= l;
+      ++p_.image_x[i];
+    } else if (x < 0.0) {
+      x += l;
+      --p_.image_x[i];
+    }
+    p_.x[i] = x;
+    p_.y[i] = wall.y;
+    const double ddx = wrap_dx(x - p_.x_ref[i]), ddy = wall.y - p_.y_ref[i];
+    const double ddz = wrap_dz(p_.z[i] - p_.z_ref[i]);
+    max_disp2 = std::max(max_disp2, ddx * ddx + ddy * ddy + ddz * ddz);
+  }
+  out.flag = out.flag || max_disp2 > trigger2;
+  out.alarm = out.alarm || max_disp2 > limit2;
+}
+
 void Engine::evaluate_forcing(std::int64_t begin, std::int64_t end, LinearForceBlock& out) const {
   for (const auto& term : forcing_.terms())
     if (term->components() != 0) term->add(p_, begin, end, out);
@@ -362,6 +421,23 @@ void Engine::rebuild_reverse_index() {
   }
 }
 
+void Engine::set_wall_grains(WallGrains grains) {
+  if (grains.bottom + grains.top > p_.size())
+    throw std::invalid_argument("dem::Engine: more wall grains than particles");
+  grains_ = grains;
+  need_rebuild_ = true;
+}
+
+void Engine::place_top_wall(double y) {
+  wall_.y = y;
+  wall_.vy = 0.0;
+  for (std::size_t i = p_.size() - grains_.top; i < p_.size(); ++i) {
+    p_.y[i] = y;
+    p_.vy[i] = 0.0;
+  }
+  if (grains_.top > 0) need_rebuild_ = true;
+}
+
 void Engine::rebuild() {
   need_rebuild_ = false;
   rebuild_after_step_ = false;
@@ -371,7 +447,7 @@ void Engine::rebuild() {
     return;
   }
   detail::Team& tm = scheduler_.team(static_cast<std::int64_t>(p_.size()));
-  neighbours_.rebuild(p_, box_, tm, scheduler_.split());
+  neighbours_.rebuild(p_, box_, tm, scheduler_.split(), grains_);
   rebuild_reverse_index();
 }
 
@@ -387,6 +463,12 @@ void Engine::write_checkpoint(const io::H5Group& root) const {
   g.write_flag("rebuild_after_next_step", rebuild_after_step_);
   g.describe("rebuild_after_next_step",
              "a particle passed the rebuild trigger in the last step (the pipelined loop's lag)");
+  if (grains_.any()) {
+    g.write_scalar("wall_grains_bottom", static_cast<std::int64_t>(grains_.bottom), "1");
+    g.describe("wall_grains_bottom", "the first rows of /particles, glued to the bottom wall");
+    g.write_scalar("wall_grains_top", static_cast<std::int64_t>(grains_.top), "1");
+    g.describe("wall_grains_top", "the last rows of /particles, glued to the top wall");
+  }
   p_.write_checkpoint(root.create_group("particles"));
   neighbours_.write_checkpoint(root.create_group("neighbours"));
   wall_.write_checkpoint(root.create_group("top_wall"));
@@ -400,13 +482,22 @@ void Engine::read_checkpoint(const io::H5Group& root) {
   const std::int64_t rebuilds = g.read_scalar_int64("rebuilds", "1");
   const bool before = g.read_flag("rebuild_before_next_step");
   const bool after = g.read_flag("rebuild_after_next_step");
+  // absent before rough walls, and for flat walls
+  WallGrains grains;
+  if (g.has("wall_grains_bottom"))
+    grains.bottom = static_cast<std::size_t>(g.read_scalar_int64("wall_grains_bottom", "1"));
+  if (g.has("wall_grains_top"))
+    grains.top = static_cast<std::size_t>(g.read_scalar_int64("wall_grains_top", "1"));
   const TopWall wall = TopWall::read_checkpoint(root.group("top_wall"));
   ForcingTerms forcing = forcing_;
   for (const auto& term : forcing.terms()) term->read_checkpoint(root.group(term->name()));
   Particles p = Particles::read_checkpoint(root.group("particles"));
   // the last read that can fail: a refused checkpoint leaves the engine as it was
+  if (grains.bottom + grains.top > p.size())
+    g.fail("wall_grains_top", "more wall grains than particles");
   neighbours_.read_checkpoint(root.group("neighbours"), p.size(), before);
   p_ = std::move(p);
+  grains_ = grains;
   wall_ = wall;
   forcing_ = std::move(forcing);
   time_ = time;
@@ -432,7 +523,9 @@ void Engine::check_stability() const {
         << " s";
       throw InstabilityError(m.str());
     }
-    if ((params_.bottom_wall && p_.y[i] < 0.0) || (params_.top_wall && p_.y[i] > wall_.y)) {
+    const bool glued = i < grains_.bottom || i >= n - grains_.top;  // sit on their walls
+    if (!glued &&
+        ((params_.bottom_wall && p_.y[i] < 0.0) || (params_.top_wall && p_.y[i] > wall_.y))) {
       m << "dem: particle " << p_.id[i] << " passed through a wall (y = " << p_.y[i]
         << " m, top wall at " << wall_.y << " m) at t = " << time_ << " s";
       throw InstabilityError(m.str());
@@ -457,7 +550,8 @@ void Engine::check_stability() const {
 
 double Engine::kinetic_energy() const {
   double e = 0.0;
-  for (std::size_t i = 0; i < p_.size(); ++i)
+  const Rows free = free_rows();
+  for (std::size_t i = free.begin; i < free.end; ++i)
     e += 0.5 * p_.mass[i] * (p_.vx[i] * p_.vx[i] + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
   return e;
 }

@@ -220,6 +220,10 @@ TypeMapping map_types(const Particles& p, const ContactLaw& law, const LammpsExp
 
 LammpsDeck build_lammps_deck(const config::Case& c, const DemParams& d,
                              const std::string& case_source, const LammpsExportOptions& o) {
+  if (d.wall_roughness != WallRoughness::flat)
+    throw config::InputError(case_source, "dem.wall_roughness",
+                             "is \"grains\": the LAMMPS deck has flat walls only (the glued "
+                             "wall grains are not exported); use \"flat\"");
   double fill_height = 0.0;
   const Particles p = fill_box(c, d, fill_height);
   const EngineParams ep = engine_params(c, d);

@@ -25,9 +25,10 @@ WindowBin window_bin(double vol_rising, double vol_total, double mass, double mo
 }
 
 void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,
-                        std::span<double> vol_total) {
+                        std::span<double> vol_total, Rows rows) {
   const double w = bins.width;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  rows = rows.clip(p.size());
+  for (std::size_t i = rows.begin; i < rows.end; ++i) {
     const double r = p.radius[i], yc = p.y[i];
     const int b0 = std::max(0, static_cast<int>(std::floor((yc - r) / w)));
     const int b1 = std::min(bins.count - 1, static_cast<int>(std::floor((yc + r) / w)));
@@ -40,8 +41,9 @@ void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> 
 }
 
 void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double> mass,
-                         std::span<double> momentum_x, std::span<double> mass_y) {
-  for (std::size_t i = 0; i < p.size(); ++i) {
+                         std::span<double> momentum_x, std::span<double> mass_y, Rows rows) {
+  rows = rows.clip(p.size());
+  for (std::size_t i = rows.begin; i < rows.end; ++i) {
     const int b = static_cast<int>(std::floor(p.y[i] / bins.width));
     if (b < 0 || b >= bins.count) continue;
     mass[b] += p.mass[i];
@@ -98,26 +100,29 @@ double segregation_index(const Bins& bins, std::span<const double> vol_rising,
   return physics::segregation_index(m, h);
 }
 
-double msd_z(const Particles& p, double width) {
-  const std::size_t n = p.size();
-  if (n == 0) return 0.0;
+double msd_z(const Particles& p, double width, Rows rows) {
+  rows = rows.clip(p.size());
+  const std::size_t n = rows.end - rows.begin;
+  if (rows.end <= rows.begin) return 0.0;
   double mean = 0.0;
-  for (std::size_t i = 0; i < n; ++i) mean += p.z[i] + p.image_z[i] * width - p.z_origin[i];
+  for (std::size_t i = rows.begin; i < rows.end; ++i)
+    mean += p.z[i] + p.image_z[i] * width - p.z_origin[i];
   mean /= static_cast<double>(n);
   double s = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = rows.begin; i < rows.end; ++i) {
     const double d = p.z[i] + p.image_z[i] * width - p.z_origin[i] - mean;
     s += d * d;
   }
   return s / static_cast<double>(n);
 }
 
-double msd_y(const Particles& p, double band_low, double band_high) {
+double msd_y(const Particles& p, double band_low, double band_high, Rows rows) {
+  rows = rows.clip(p.size());
   auto in_band = [&](std::size_t i) {
     return p.y_origin[i] >= band_low && p.y_origin[i] <= band_high;
   };
   double sum[2] = {0.0, 0.0}, count[2] = {0.0, 0.0};
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = rows.begin; i < rows.end; ++i) {
     if (!in_band(i)) continue;
     const auto s = static_cast<std::size_t>(p.species[i]);
     sum[s] += p.y[i] - p.y_origin[i];
@@ -127,7 +132,7 @@ double msd_y(const Particles& p, double band_low, double band_high) {
   const double mean[2] = {count[0] > 0.0 ? sum[0] / count[0] : 0.0,
                           count[1] > 0.0 ? sum[1] / count[1] : 0.0};
   double ss = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = rows.begin; i < rows.end; ++i) {
     if (!in_band(i)) continue;
     const double d = p.y[i] - p.y_origin[i] - mean[static_cast<std::size_t>(p.species[i])];
     ss += d * d;
@@ -139,17 +144,17 @@ std::int64_t GradientWindows::samples_per_lag(double lag_strain, double gdot, do
   return std::max<std::int64_t>(1, std::llround(lag_strain / (gdot * spacing)));
 }
 
-void GradientWindows::sample(Particles& p, double t, double h) {
+void GradientWindows::sample(Particles& p, double t, double h, Rows rows) {
   auto bands = [&](std::vector<double>& out) {
     const double hb = open_height / kBands;
-    for (int b = 0; b < kBands; ++b) out.push_back(msd_y(p, b * hb, (b + 1) * hb));
+    for (int b = 0; b < kBands; ++b) out.push_back(msd_y(p, b * hb, (b + 1) * hb, rows));
   };
   if (position == 2 * lag_samples) {
     t_origin.push_back(open_t_origin);
     t_lag.push_back(open_t_lag);
     t_end.push_back(t);
     msd_lag.push_back(open_msd_lag);
-    msd_end.push_back(msd_y(p, band_low, band_high));
+    msd_end.push_back(msd_y(p, band_low, band_high, rows));
     if (open_has_bands) {
       band_t_origin.push_back(open_t_origin);
       band_height.push_back(open_height);
@@ -167,7 +172,7 @@ void GradientWindows::sample(Particles& p, double t, double h) {
     open_has_bands = true;
   } else if (position == lag_samples) {
     open_t_lag = t;
-    open_msd_lag = msd_y(p, band_low, band_high);
+    open_msd_lag = msd_y(p, band_low, band_high, rows);
     open_band_lag.clear();
     bands(open_band_lag);
   }

@@ -78,7 +78,7 @@ void Neighbours::keep_touching_entries() {
 }
 
 void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
-                         std::span<const std::int64_t> split) {
+                         std::span<const std::int64_t> split, WallGrains grains) {
   const std::size_t n = p.size();
   if (n == 0) {
     list_.offset.assign(1, 0);
@@ -101,18 +101,27 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   const int ncell = grid.cells();
   auto cell_index = [&](std::size_t i) { return grid.index(p.x[i], p.y[i], p.z[i]); };
 
-  // Counting sort of the particles by cell.
-  cell_of_.resize(n);
-  cell_start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
+  // Counting sort of the particles by key: the cell, or with wall grains the cell offset by
+  // the group (bottom grains, free particles, top grains), so that each group keeps its rows.
+  const bool glued = grains.any();
+  const std::size_t top_begin = n - grains.top;
+  const int nkey = glued ? 3 * ncell : ncell;
+  auto key_of = [&](std::size_t i) {
     const int cell = cell_index(i);
-    cell_of_[i] = cell;
-    ++cell_start_[cell + 1];
+    if (!glued) return cell;
+    return cell + (i < grains.bottom ? 0 : (i < top_begin ? ncell : 2 * ncell));
+  };
+  cell_of_.resize(n);
+  cell_start_.assign(static_cast<std::size_t>(nkey) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int key = key_of(i);
+    cell_of_[i] = key;
+    ++cell_start_[key + 1];
   }
-  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  for (int c = 0; c < nkey; ++c) cell_start_[c + 1] += cell_start_[c];
   order_.resize(n);
   {
-    // stable placement: scratch_i_ used as the running cursor per cell
+    // stable placement: scratch_i_ used as the running cursor per key
     scratch_i_.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i)
       order_[scratch_i_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
@@ -120,6 +129,21 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   // Reorder the particles by cell; the old list keeps old indices, order_ maps new -> old.
   p.permute(order_, scratch_d_, scratch_i_);
   for (std::size_t i = 0; i < n; ++i) cell_of_[i] = cell_index(i);
+  // The rows of each cell for the candidate search: with wall grains a cell's rows lie in
+  // three runs (one per group), merged here in row order; without, they are one run.
+  const std::int32_t* cell_start = cell_start_.data();
+  const std::int32_t* cell_row = nullptr;  // identity
+  if (glued) {
+    search_start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++search_start_[cell_of_[i] + 1];
+    for (int c = 0; c < ncell; ++c) search_start_[c + 1] += search_start_[c];
+    search_row_.resize(n);
+    scratch_i_.assign(search_start_.begin(), search_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      search_row_[scratch_i_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
+    cell_start = search_start_.data();
+    cell_row = search_row_.data();
+  }
   keep_touching_entries();
   const bool have_old = old_list_.offset.size() == n + 1;
 
@@ -135,7 +159,8 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
       const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
       const std::size_t before = mine.size();
       grid.for_each_adjacent(cell_of_[i], [&](int c2) {
-        for (std::int32_t jj = cell_start_[c2]; jj < cell_start_[c2 + 1]; ++jj) {
+        for (std::int32_t q = cell_start[c2]; q < cell_start[c2 + 1]; ++q) {
+          const std::int32_t jj = cell_row ? cell_row[q] : q;
           const std::size_t j = static_cast<std::size_t>(jj);
           if (j <= i) continue;  // half list: each pair under its lower index
           // closer than the skin: a candidate contact

@@ -125,18 +125,23 @@ std::string snapshot_name(const std::string& prefix, std::string_view part, std:
 
 namespace {
 
-io::VtpPiece particles_piece(const Particles& p) {
+// The particles as points; the wall grains (if any) with species -1 (-2 on the top wall),
+// so that a ParaView threshold on species shows the bed alone.
+io::VtpPiece particles_piece(const Particles& p, WallGrains grains) {
   const std::size_t n = p.size();
   io::VtpPiece piece;
   io::VtpArray velocity{"velocity", 3, {}, {}};
   piece.points.reserve(3 * n);
   velocity.f64.reserve(3 * n);
+  std::vector<std::int32_t> species = p.species;
   for (std::size_t i = 0; i < n; ++i) {
     piece.points.insert(piece.points.end(), {p.x[i], p.y[i], p.z[i]});
     velocity.f64.insert(velocity.f64.end(), {p.vx[i], p.vy[i], p.vz[i]});
+    if (i < grains.bottom) species[i] = -1;
+    if (i >= n - grains.top) species[i] = -2;
   }
   piece.point_data = {{"radius", 1, p.radius, {}},
-                      {"species", 1, {}, p.species},
+                      {"species", 1, {}, std::move(species)},
                       {"id", 1, {}, p.id},
                       std::move(velocity)};
   return piece;
@@ -159,7 +164,8 @@ io::VtpPiece walls_piece(const Engine& e) {
 
 void write_snapshot(const std::string& prefix, std::int64_t index, const ShearCell& cell) {
   const double t = cell.sheared_time();
-  io::write_vtp(snapshot_name(prefix, "", index), particles_piece(cell.engine().particles()), t);
+  io::write_vtp(snapshot_name(prefix, "", index),
+                particles_piece(cell.engine().particles(), cell.engine().wall_grains()), t);
   io::write_vtp(snapshot_name(prefix, "-walls", index), walls_piece(cell.engine()), t);
 }
 

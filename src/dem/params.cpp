@@ -118,6 +118,24 @@ const KeySpec kDemKeys[] = {
      .bounds = config::interval(0.0, false, 1.0, false),
      .bounds_note = "(fraction of the radius)",
      .help = "instability when an overlap exceeds this fraction of the smaller radius"},
+    {.name = "dem.wall_roughness",
+     .type = Choice,
+     .text_default = kWallRoughnessNames[static_cast<int>(kDem.wall_roughness)],
+     .choices = kWallRoughnessNames,
+     .help = "the walls: `flat` frictional planes (the manuscript's), or `grains`: each plane "
+             "with a layer of grains glued to it, centres on the plane (docs/dem.md section 2)"},
+    {.name = "dem.wall_grain_diameter",
+     .unit = "m",
+     .real_default = kDem.wall_grain_diameter,
+     .bounds = config::kNonNegative,
+     .bounds_note = "(0 = the largest nominal diameter)",
+     .help = "diameter of the wall grains (`dem.wall_roughness = \"grains\"` only)"},
+    {.name = "dem.wall_grain_coverage",
+     .real_default = kDem.wall_grain_coverage,
+     .bounds = config::interval(0.0, false, 0.5, true),
+     .bounds_note = "(random sequential placement jams at 0.547)",
+     .help = "projected area fraction of each wall covered by its grains "
+             "(`dem.wall_roughness = \"grains\"` only)"},
     {.name = "dem.fit_start",
      .unit = "s",
      .real_default = kDem.fit_start,
@@ -181,6 +199,9 @@ DemParams parse_dem_params(config::CaseReader& r) {
   d.settle_tolerance = config::read_real(r, t["dem.settle_tolerance"]);
   d.settle_max_time = config::read_real(r, t["dem.settle_max_time"]);
   d.max_overlap = config::read_real(r, t["dem.max_overlap"]);
+  d.wall_roughness = config::read_enum<WallRoughness>(r, t["dem.wall_roughness"]);
+  d.wall_grain_diameter = config::read_real(r, t["dem.wall_grain_diameter"]);
+  d.wall_grain_coverage = config::read_real(r, t["dem.wall_grain_coverage"]);
   d.fit_start = config::read_real(r, t["dem.fit_start"]);
   d.fit_end = config::read_real(r, t["dem.fit_end"]);
   if (!(d.fit_end > d.fit_start)) r.fail("dem.fit_end", "must exceed dem.fit_start");
@@ -225,15 +246,20 @@ void validate_for_dem(const config::Case& c, const DemParams& d, config::CaseRea
                                        config::to_string(kind)));
   const auto& m = c.mixture;
   const double poly = d.effective_polydispersity(m.kind);
-  const double d_max = (m.kind == config::MixtureKind::Size ? m.d_L : m.d) * (1.0 + poly);
+  const double d_free = (m.kind == config::MixtureKind::Size ? m.d_L : m.d) * (1.0 + poly);
+  // the wall grains share the neighbour grid: its cells hold the largest of all
+  const double d_max = d.wall_roughness == WallRoughness::grains
+                           ? std::max(d_free, d.effective_wall_grain_diameter(m))
+                           : d_free;
   const double cell = d_max + d.skin * m.d_bar();
+  const char* which = d_max > d_free ? " (d_max: the wall grains' diameter)" : "";
   if (box_length(c) < 3.0 * cell)
-    r.fail("flow.length", fmt::format("must be at least 3 (d_max + skin) = {} m for the DEM",
-                                      config::format_value(3.0 * cell)));
+    r.fail("flow.length", fmt::format("must be at least 3 (d_max + skin) = {} m for the DEM{}",
+                                      config::format_value(3.0 * cell), which));
   if (box_width(c) < 3.0 * cell)
-    r.fail("flow.width", fmt::format("must be at least 3 (d_max + skin) = {} m for the DEM",
-                                     config::format_value(3.0 * cell)));
-  if (c.flow.height < 2.0 * d_max)
+    r.fail("flow.width", fmt::format("must be at least 3 (d_max + skin) = {} m for the DEM{}",
+                                     config::format_value(3.0 * cell), which));
+  if (c.flow.height < 2.0 * d_free)
     r.fail("flow.height", "must be at least two largest diameters for the DEM");
   check_dem_size(c, d, r);
 }

@@ -45,7 +45,7 @@ void publish_results(const std::filesystem::path& path, const ShearCell& cell,
 
 std::string progress_line(const ShearCell& cell, double t_end, double steps_per_s) {
   const Engine& e = cell.engine();
-  const double n = static_cast<double>(e.particles().size());
+  const double n = static_cast<double>(e.free_rows().end - e.free_rows().begin);
   const std::string speed =
       fmt::format("{:.0f} steps/s  {:.3g} M particle-steps/s", steps_per_s, steps_per_s * n * 1e-6);
   if (cell.phase() == Phase::Settling)
@@ -90,7 +90,7 @@ RunOutcome run_shear_cell(const config::Case& c, const DemParams& d, const CaseO
   const std::int64_t snap_every =
       d.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(d.snapshot_interval / dt))
                                 : 0;
-  const std::size_t n = e.particles().size();
+  const std::size_t n = e.free_rows().end - e.free_rows().begin;  // the free particles
   const bool tty = ::isatty(STDERR_FILENO) != 0;
   const double progress_every = tty ? 0.5 : 30.0;
 

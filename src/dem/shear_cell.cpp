@@ -186,6 +186,68 @@ Particles fill_box(const config::Case& c, const DemParams& d, double& fill_heigh
                   config::format_value(H / 1.15)));
 }
 
+namespace {
+// One wall's grains: random sequential placement of discs of radius r in the periodic l x w
+// plane at height y, until they cover `coverage` of it (no two overlapping); appended to p.
+std::size_t place_wall_grains(Particles& p, std::mt19937_64& rng, double l, double w, double y,
+                              double r, double coverage, std::int32_t first_id) {
+  const double disc = std::numbers::pi * r * r;
+  const auto target = static_cast<std::size_t>(std::floor(coverage * l * w / disc));
+  const PeriodicBox box(l, w);
+  const CellGrid grid(l, w, y, y, 2.0 * r);
+  std::vector<std::vector<std::size_t>> in_cell(static_cast<std::size_t>(grid.cells()));
+  std::vector<double> gx, gz;
+  // at coverage 0.5 a few hundred grains need some ten thousand tries; the cap only ends a
+  // placement that has jammed (the count placed is what the run uses, and is reported)
+  for (std::size_t tries = 0; gx.size() < target && tries < 1000 * (target + 1); ++tries) {
+    const double x = l * u01(rng), z = w * u01(rng);
+    const int cell = grid.index(x, y, z);
+    bool free = true;
+    grid.for_each_adjacent(cell, [&](int c2) {
+      for (std::size_t k : in_cell[static_cast<std::size_t>(c2)])
+        free = free && !spheres_touch(box.branch(x, y, z, gx[k], y, gz[k]), 2.0 * r);
+    });
+    if (!free) continue;
+    in_cell[static_cast<std::size_t>(cell)].push_back(gx.size());
+    gx.push_back(x);
+    gz.push_back(z);
+  }
+  const double rho = kWallGrainMass / (4.0 / 3.0 * std::numbers::pi * r * r * r);
+  for (std::size_t k = 0; k < gx.size(); ++k)
+    p.add(gx[k], y, gz[k], r, rho, 0, first_id + static_cast<std::int32_t>(k));
+  return gx.size();
+}
+}  // namespace
+
+Particles fill_cell(const config::Case& c, const DemParams& d, double& fill_height,
+                    WallGrains& grains) {
+  Particles free = fill_box(c, d, fill_height);
+  grains = {};
+  if (d.wall_roughness == WallRoughness::flat) return free;
+  const double r = 0.5 * d.effective_wall_grain_diameter(c.mixture);
+  const double l = box_length(c), w = box_width(c);
+  // the grains' own stream, so that the free particles are those of the flat-wall fill
+  std::mt19937_64 rng(d.seed ^ 0x5eed'9a11'0f'9a1eULL);
+  const auto n_free = static_cast<std::int32_t>(free.size());
+  Particles p;
+  p.reserve(
+      free.size() +
+      static_cast<std::size_t>(2.0 * d.wall_grain_coverage * l * w / (std::numbers::pi * r * r)) +
+      2);
+  grains.bottom = place_wall_grains(p, rng, l, w, 0.0, r, d.wall_grain_coverage, n_free);
+  // the species' densities as fill_box gave them, so that each mass is bitwise the fill's
+  const auto& m = c.mixture;
+  const bool size_mix = m.kind == config::MixtureKind::Size;
+  const double rho_of[2] = {size_mix ? m.rho : m.rho_H, size_mix ? m.rho : m.rho_L};
+  for (std::size_t i = 0; i < free.size(); ++i)
+    p.add(free.x[i], free.y[i] + r, free.z[i], free.radius[i],
+          rho_of[static_cast<std::size_t>(free.species[i])], free.species[i], free.id[i]);
+  fill_height += 2.0 * r;
+  grains.top = place_wall_grains(p, rng, l, w, fill_height, r, d.wall_grain_coverage,
+                                 n_free + static_cast<std::int32_t>(grains.bottom));
+  return p;
+}
+
 ShearCell::ShearCell(const config::Case& c, const DemParams& d)
     : ShearCell(c, d, Particles{}, 0.0, true) {}
 
@@ -201,8 +263,10 @@ ShearCell::ShearCell(const config::Case& c, const DemParams& d, Particles partic
       length_(box_length(c)),
       width_(box_width(c)),
       fill_height_(fill_height),
-      engine_(engine_params(c, d), fill ? fill_box(c, d, fill_height_) : std::move(particles)) {
+      engine_(engine_params(c, d),
+              fill ? fill_cell(c, d, fill_height_, fill_grains_) : std::move(particles)) {
   const double dt = engine_.params().dt;
+  engine_.set_wall_grains(fill_grains_);
   // the cell's body forcing: the stabilising drag, inactive until the shear starts
   engine_.forcing().add(Stabiliser{});
   TopWall& wall = engine_.top_wall();
@@ -268,17 +332,18 @@ void ShearCell::check_settled() {
   const double t = engine_.time();
   const Particles& p = engine_.particles();
   const TopWall& wall = engine_.top_wall();
-  const double n = static_cast<double>(p.size());
+  const Rows free = free_rows();
+  const double n = static_cast<double>(free.end - free.begin);
   const double ke = engine_.kinetic_energy() + 0.5 * wall.mass * wall.vy * wall.vy;
   const double scale = (particle_mass_ / n) * case_.flow.gravity * case_.mixture.d_bar();
   const bool calm = ke / n < dem_.settle_tolerance * scale;
   if (settle_stage_ == 0 && t >= 0.05 && calm) {
-    // Stage 2: lower the wall onto the highest particle, at rest, and release it.
+    // Stage 2: lower the wall onto the highest particle, at rest, and release it (with wall
+    // grains, the grains' lowest points onto it: the engine moves them with the wall).
     double top = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.y[i] + p.radius[i]);
+    for (std::size_t i = free.begin; i < free.end; ++i) top = std::max(top, p.y[i] + p.radius[i]);
+    engine_.place_top_wall(top + (engine_.wall_grains().top > 0 ? p.radius[p.size() - 1] : 0.0));
     TopWall& w = engine_.top_wall();
-    w.y = top;
-    w.vy = 0.0;
     w.fixed = false;
     // The wall on the bed is a heavy mass on soft springs (the wall contacts' stiffness scales
     // with the particles' mass): a lightly damped oscillation of period ~20 ms at
@@ -317,12 +382,15 @@ void ShearCell::start_shear() {
   const double gdot = case_.flow.shear_rate;
   wall.ux = gdot * h_shear_;
   Particles& p = engine_.particles();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  const Rows free = free_rows();
+  for (std::size_t i = free.begin; i < free.end; ++i) {
     // start from the imposed simple shear: u = gdot y, spin = vorticity / 2 = -gdot/2 about z
     p.vx[i] = gdot * p.y[i];
     p.wz[i] = -0.5 * gdot;
     p.z_origin[i] = p.z[i] + p.image_z[i] * width_;
   }
+  // the top wall's grains move with it from the first sheared step on
+  for (std::size_t i = free.end; i < p.size(); ++i) p.vx[i] = wall.ux;
   Stabiliser& st = *engine_.forcing().find<Stabiliser>();
   st.active = dem_.gain > 0.0;
   st.gain = dem_.gain;
@@ -347,8 +415,9 @@ void ShearCell::sample() {
   auto& fy = scratch_[4];
   auto& my = scratch_[5];
   for (auto& v : scratch_) v.assign(nb, 0.0);
-  accumulate_volumes(p, meas_.bins, vr, vt);
-  accumulate_velocity(p, meas_.bins, ms, mo, my);
+  const Rows free = free_rows();
+  accumulate_volumes(p, meas_.bins, vr, vt, free);
+  accumulate_velocity(p, meas_.bins, ms, mo, my, free);
   accumulate_plane_forces(p, engine_.neighbours(), meas_.bins, fy);
   double fb = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) fb += p.bottom_force[i];
@@ -359,8 +428,8 @@ void ShearCell::sample() {
   meas_.bottom_pressure.push_back(fb / area());
   meas_.phi.push_back(particle_volume_ / (area() * wall.y));
   meas_.kinetic_energy.push_back(engine_.kinetic_energy());
-  meas_.msd.push_back(msd_z(p, width_));
-  meas_.gradient.sample(engine_.particles(), t, wall.y);
+  meas_.msd.push_back(msd_z(p, width_, free));
+  meas_.gradient.sample(engine_.particles(), t, wall.y, free);
   for (std::size_t b = 0; b < nb; ++b) {
     meas_.w_vol_rising[b] += vr[b];
     meas_.w_vol_total[b] += vt[b];
@@ -403,8 +472,7 @@ void ShearCell::flush_window() {
 
 Summary ShearCell::summary() const {
   Summary s;
-  const Particles& p = engine_.particles();
-  s.particles = p.size();
+  s.particles = free_rows().end - free_rows().begin;
   s.steps = engine_.steps();
   s.shear_steps = shear_start_step_ >= 0 ? engine_.steps() - shear_start_step_ : 0;
   s.settle_time = meas_.settle_time;
@@ -466,9 +534,11 @@ Summary ShearCell::summary() const {
 void ShearCell::recompute_totals() {
   // Summed in identity order, so the totals do not depend on the cell sorting (a restored
   // run computes bitwise the same numbers).
+  // The free particles' identities are 0 .. n-1 (the wall grains' follow them).
   const Particles& p = engine_.particles();
-  std::vector<std::int32_t> by_id(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i)
+  const Rows free = free_rows();
+  std::vector<std::int32_t> by_id(free.end - free.begin);
+  for (std::size_t i = free.begin; i < free.end; ++i)
     by_id[static_cast<std::size_t>(p.id[i])] = static_cast<std::int32_t>(i);
   particle_volume_ = 0.0;
   particle_mass_ = 0.0;

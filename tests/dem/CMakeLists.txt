@@ -11,6 +11,7 @@ add_executable(segmix_dem_tests
   test_pair_kernels.cpp
   test_gradient_diffusivity.cpp
   test_forcing.cpp
+  test_rough_walls.cpp
 )
 target_link_libraries(segmix_dem_tests PRIVATE segmix_dem GTest::gtest_main segmix_warnings)
 # test_team.cpp tests the engine's private thread team (src/dem/detail).

@@ -45,4 +45,25 @@ TEST(DemParams, UnknownKeysAndBadValuesNameTheKey) {
             "test: dem.threads (from --set): must lie in [0, 1024], got -1 (0 = all cores)");
   EXPECT_EQ(message("dem.fit_end=0.05"),
             "test: dem.fit_end (from --set): must exceed dem.fit_start");
+  EXPECT_EQ(message("dem.wall_roughness=sandpaper"),
+            "test: dem.wall_roughness (from --set): \"sandpaper\" is not one of \"flat\" or "
+            "\"grains\"");
+  EXPECT_EQ(message("dem.wall_grain_coverage=0.6"),
+            "test: dem.wall_grain_coverage (from --set): must lie in (0, 0.5], got 0.6 (random "
+            "sequential placement jams at 0.547)");
+}
+
+// Wall grains share the neighbour grid: grains too large for the box are refused as such.
+TEST(DemParams, WallGrainsTooLargeForTheBoxNameTheirDiameter) {
+  try {
+    dem::load_dem_case(
+        config::default_case_toml(), "test",
+        std::vector<std::string>{"dem.wall_roughness=grains", "dem.wall_grain_diameter=0.02"});
+    FAIL() << "no error";
+  } catch (const config::InputError& e) {
+    // 3 (0.02 + 0.1 d_bar) with the default case's d_bar = 3 mm
+    EXPECT_EQ(std::string(e.what()),
+              "test: flow.length: must be at least 3 (d_max + skin) = 0.06090000000000001 m for "
+              "the DEM (d_max: the wall grains' diameter)");
+  }
 }

@@ -121,6 +121,40 @@ TEST(DemRestart, RestartEqualsUninterruptedRunBitwise) {
   std::filesystem::remove(path);
 }
 
+// The same with rough walls (the wall grains' rows and counts are part of the state): the run
+// restored into 1 and 2 threads equals the uninterrupted 1-thread run bitwise.
+TEST(DemRestart, RoughWallsRestartAndThreadCountAreBitwise) {
+  const auto path = std::filesystem::temp_directory_path() / "segmix_dem_restart_rough.ckpt";
+  auto rough = [](int threads) {
+    std::vector<std::string> ov{"dem.threads=" + std::to_string(threads),
+                                "dem.wall_roughness=grains"};
+    auto r1 = config::CaseReader::from_string(kTinyCell, "test", ov);
+    dem::test::LoadedCell out{config::parse_case(r1), {}};
+    auto r2 = config::CaseReader::from_string(kTinyCell, "test", ov);
+    out.d = dem::parse_dem_params(r2);
+    return out;
+  };
+  auto [c, d] = rough(1);
+  dem::ShearCell full(c, d);
+  ASSERT_GT(full.engine().wall_grains().bottom, 0u);
+  while (!full.done()) full.step();
+
+  dem::ShearCell first(c, d);
+  while (first.phase() == dem::Phase::Settling) first.step();
+  for (int k = 0; k < 3001; ++k) first.step();
+  dem::write_checkpoint(path, first, {kTinyCell, "test", {"dem.wall_roughness=grains"}});
+  for (int threads : {1, 2}) {
+    auto [c2, d2] = rough(threads);
+    dem::ShearCell second(c2, d2);
+    dem::restore_checkpoint(path, second);
+    EXPECT_EQ(second.engine().wall_grains().bottom, full.engine().wall_grains().bottom);
+    EXPECT_EQ(second.engine().wall_grains().top, full.engine().wall_grains().top);
+    while (!second.done()) second.step();
+    expect_same(full, second);
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(DemRestart, PendingRebuildSurvivesTheCheckpoint) {
   // A checkpoint taken in the one step between the rebuild trigger and the rebuild (the
   // pipelined time loop's lag, engine.hpp) must carry that pending rebuild: restoring it and

@@ -16,45 +16,14 @@
 #include "segmix/config/case.hpp"
 #include "segmix/dem/measurements.hpp"
 #include "segmix/dem/shear_cell.hpp"
+#include "small_cell.hpp"
 
 using namespace segmix;
 
 namespace {
 
-const char* kSmallCell = R"(
-[mixture]
-kind = "size"
-d_S = 0.002
-d_L = 0.004
-rho = 2500.0
-[flow]
-shear_rate = 5.0
-height = 0.012
-length = 0.015
-width = 0.015
-overburden_lithostatic = 1.0
-[initial]
-kind = "mixed"
-[run]
-t_end = 0.1
-output_interval = 0.05
-[dem]
-seed = 3
-threads = 2
-)";
-
-struct Loaded {
-  config::Case c;
-  dem::DemParams d;
-};
-
-Loaded load(const std::string& toml, std::vector<std::string> overrides = {}) {
-  auto r1 = config::CaseReader::from_string(toml, "test", overrides);
-  Loaded out{config::parse_case(r1), {}};
-  auto r2 = config::CaseReader::from_string(toml, "test", overrides);
-  out.d = dem::parse_dem_params(r2);
-  return out;
-}
+using dem::test::kSmallCell;
+using dem::test::load;
 
 }  // namespace
 

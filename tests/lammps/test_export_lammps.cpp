@@ -528,6 +528,15 @@ TEST(LammpsExport, CommandLineWritesTheDeckOnceAndRefusesToOverwrite) {
   EXPECT_NE(err.find("dem.gain: the stabilising drag would have A dt / m ="), std::string::npos)
       << err;
   EXPECT_FALSE(fs::exists(dir.string() + "_3"));
+  // rough walls: the deck has flat walls only
+  EXPECT_EQ(run("--engine lammps " + case_file.string() + " " + dir.string() +
+                    "_5 --set dem.wall_roughness=grains",
+                err),
+            2);
+  EXPECT_EQ(err, "segmix: error: " + case_file.string() +
+                     ": dem.wall_roughness: is \"grains\": the LAMMPS deck has flat walls only "
+                     "(the glued wall grains are not exported); use \"flat\"\n");
+  EXPECT_FALSE(fs::exists(dir.string() + "_5"));
   // An export into the same folder at the same time: its deck files are locked (here: held by
   // this process, as the first export would), and the second one stops without writing.
   const fs::path busy = dir.string() + "_4";

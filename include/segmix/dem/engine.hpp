@@ -18,6 +18,13 @@
 //   scheduler.hpp   the threads: regions of steps without barriers, load balance; its exact
 //                   sum per step is the particles' push on the top wall (fixed point), so
 //                   every thread advances its own bitwise-equal copy of the wall
+//   wall grains     (particles.hpp: WallGrains) rows glued to a wall: pass B sums their pair
+//                   forces like any particle's and hands them to the wall (the bottom's load,
+//                   the push on the top wall) instead of integrating them; the bottom grains
+//                   stay at rest, the top grains move with the wall at its velocity:
+//                     x(n+1) = x(n) + u_wall dt,  y(n+1) = y_wall(n),  v = (u_wall, v_wall, 0)
+//                   (y one step behind the wall: the wall's next height needs this step's sum;
+//                   the lag is v_wall dt, nanometres, against micrometre overlaps)
 //
 // The summation order depends only on the list, never on the thread count or the partition:
 // results are bitwise identical for any number of threads. Spring history is carried across
@@ -87,6 +94,15 @@ class Engine : private StepPasses {
   ForcingTerms& forcing() noexcept { return forcing_; }
   const ForcingTerms& forcing() const noexcept { return forcing_; }
   const NeighbourList& neighbours() const noexcept { return neighbours_.list(); }
+  /// The rows glued to the walls (none by default). Set before the first step, or with a
+  /// rebuild pending: the first and last rows must be the grains.
+  void set_wall_grains(WallGrains grains);
+  WallGrains wall_grains() const noexcept { return grains_; }
+  /// Move the top wall to height y, at rest in y, with its grains, and rebuild the list before
+  /// the next step (the grains may have jumped by more than the skin).
+  void place_top_wall(double y);
+  /// The free particles' rows (all rows without wall grains).
+  Rows free_rows() const noexcept { return grains_.free_rows(p_.size()); }
 
   double time() const noexcept { return time_; }
   std::int64_t steps() const noexcept { return steps_; }
@@ -118,7 +134,7 @@ class Engine : private StepPasses {
   double wrap_dx(double d) const noexcept { return box_.wrap_dx(d); }
   double wrap_dz(double d) const noexcept { return box_.wrap_dz(d); }
 
-  /// Total translational kinetic energy (J), summed in index order.
+  /// Total translational kinetic energy (J) of the free particles, summed in index order.
   double kinetic_energy() const;
   /// Bytes held by the particle arrays and the neighbour list (capacity).
   std::size_t memory_bytes() const;
@@ -138,6 +154,9 @@ class Engine : private StepPasses {
   // zeroed rows of `out`; kept out of line so that pass B's loop stays small.
   __attribute__((noinline)) void evaluate_forcing(std::int64_t begin, std::int64_t end,
                                                   LinearForceBlock& out) const;
+  // Pass B of the wall grains among the rows [begin, end): their pair sums to their wall,
+  // the top grains moved with it; adds to the report like gather_and_integrate.
+  void move_wall_grains(std::int64_t begin, std::int64_t end, const TopWall& wall, PassReport& out);
   void advance_top_wall(TopWall& wall, FixedForce top_force) const;
   /// Recompute the state derived from the list and the particles (after a rebuild or a
   /// restore): the reverse index from offset/neighbour, and the wall-spring flags from the
@@ -152,6 +171,7 @@ class Engine : private StepPasses {
   ForcingTerms forcing_;
   PeriodicBox box_;
   Neighbours neighbours_;
+  WallGrains grains_;
   // Per particle: bit 0 if its bottom-wall spring may be non-zero (it touched the wall at the
   // last step), bit 1 the same for the top wall. Derived from the springs after a rebuild or
   // restore; spares the gather reading six spring arrays for the particles away from walls.

@@ -58,18 +58,19 @@ WindowBin window_bin(double vol_rising, double vol_total, double mass, double mo
                      double samples, double area, double bin_width);
 
 /// Add each particle's volume, split between bins, to vol_total and (rising species) to
-/// vol_rising. Spans have bins.count entries.
+/// vol_rising. Spans have bins.count entries. Over `rows` (the free particles: not the wall
+/// grains, particles.hpp), as every per-particle measurement below.
 void accumulate_volumes(const Particles& p, const Bins& bins, std::span<double> vol_rising,
-                        std::span<double> vol_total);
+                        std::span<double> vol_total, Rows rows = {});
 
 /// Add mass, streamwise momentum and mass x height by particle centre.
 void accumulate_velocity(const Particles& p, const Bins& bins, std::span<double> mass,
-                         std::span<double> momentum_x, std::span<double> mass_y);
+                         std::span<double> momentum_x, std::span<double> mass_y, Rows rows = {});
 
 /// Add the plane-crossing contact force (N) through each bin centre plane to `force_y`
 /// (divide by l w for the pressure): the pair forces the last step applied (stored in the
 /// list's entries by pass A, so nothing is evaluated again), across the planes between the
-/// pair's current centres.
+/// pair's current centres. Every pair, a wall grain's too: its force crosses the planes.
 void accumulate_plane_forces(const Particles& p, const NeighbourList& nl, const Bins& bins,
                              std::span<double> force_y);
 
@@ -95,11 +96,11 @@ ProfileDeviation velocity_profile_deviation(const Bins& bins, std::span<const do
 
 /// Mean squared z displacement (m^2) since z_origin, from unwrapped z, after removing the
 /// mean displacement (a rigid drift of the bed is not diffusion).
-double msd_z(const Particles& p, double width);
+double msd_z(const Particles& p, double width, Rows rows = {});
 
 /// MSD_y (m^2) about each species' mean displacement since y_origin, over the particles whose
 /// y_origin lies in [band_low, band_high]; 0 when none does.
-double msd_y(const Particles& p, double band_low, double band_high);
+double msd_y(const Particles& p, double band_low, double band_high, Rows rows = {});
 
 /// The MSD_y windows of a run (see the top of this file), fed one sample at a time: by the
 /// shear cell at its samples, by the readers of other engines at their frames.
@@ -131,7 +132,7 @@ struct GradientWindows {
   /// One sample at sheared time t (s) with the bed's height h (m): closes the open window at
   /// its 2n-th sample, opens a window (setting p.y_origin) when none is open, takes MSD_y at
   /// the n-th.
-  void sample(Particles& p, double t, double h);
+  void sample(Particles& p, double t, double h, Rows rows = {});
 };
 
 /// D_y (m^2/s) over the windows with t_0 >= t0 and t_2 <= t1, and its standard error; the

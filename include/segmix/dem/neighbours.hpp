@@ -108,9 +108,11 @@ class Neighbours {
 
   /// Re-sort the particles by cell and rebuild the list, carrying the springs over; the
   /// reference positions (x_ref) become the current ones. The candidate search and the spring
-  /// transfer run on `team`, member t over the particles [split[t], split[t+1]).
+  /// transfer run on `team`, member t over the particles [split[t], split[t+1]). The wall
+  /// grains keep their rows (the first `grains.bottom`, the last `grains.top`), each group
+  /// sorted by cell among itself.
   void rebuild(Particles& p, const PeriodicBox& box, detail::Team& team,
-               std::span<const std::int64_t> split);
+               std::span<const std::int64_t> split, WallGrains grains = {});
   /// Recompute the reverse index and size the pair-force buffer from offset/neighbour (after
   /// a rebuild or a restore).
   void index_reverse(std::size_t particles);
@@ -141,6 +143,8 @@ class Neighbours {
   // derived arrays at each rebuild did not lower the 100k cell's peak RSS and cost 1-2 % of
   // speed, most likely in page faults: docs/dem.md section 8)
   std::vector<std::int32_t> cell_of_, cell_start_, order_, tmp_count_;
+  // with wall grains, whose rows are not in cell order: the rows of each cell, by cell
+  std::vector<std::int32_t> search_start_, search_row_;
   std::vector<std::vector<std::int32_t>> candidates_;  // per team member, its rows' candidates
   std::vector<double> scratch_d_;
   std::vector<std::int32_t> scratch_i_;

@@ -30,6 +30,11 @@ namespace segmix::dem {
 /// of gdot y over the interior of the standard cell.
 inline constexpr double kDefaultStabilisingGain = 2.0;
 
+/// The walls (key dem.wall_roughness, docs/dem.md section 2): flat frictional planes (the
+/// manuscript's), or the planes with a layer of grains glued to each.
+enum class WallRoughness { flat, grains };
+inline constexpr std::string_view kWallRoughnessNames[] = {"flat", "grains"};
+
 struct DemParams {
   std::uint64_t seed = 1;                 // -, RNG seed of the fill (reproducible); default 1
   double polydispersity = -1.0;           // -, half-width of the uniform diameter spread; default
@@ -50,6 +55,11 @@ struct DemParams {
   double settle_tolerance = 1e-6;    // -, settled when KE per particle < tol * m g d_bar
   double settle_max_time = 3.0;      // s, settling longer than this is an error; default 3
   double max_overlap = 0.2;          // -, instability when delta > this * smaller radius
+  WallRoughness wall_roughness = WallRoughness::flat;  // the walls; default flat
+  double wall_grain_diameter = 0.0;  // m, diameter of the wall grains; 0 = the mixture's
+                                     //    largest nominal diameter; default 0
+  double wall_grain_coverage = 0.4;  // -, projected area fraction of each wall's grains
+                                     //    (random sequential, jams at 0.547); default 0.4
   double fit_start = 0.1;            // s after shear start, D_z fit window; default 0.1
   double fit_end = 3.0;              // s after shear start, D_z fit window; default 3
   double msd_y_lag_strain = 2.0;     // -, lag of the MSD_y windows in strain units gdot t
@@ -58,6 +68,12 @@ struct DemParams {
                                      //    another engine's atom types, for reading its
                                      //    dumps back (docs/scale.md); "" = none; default ""
 
+  /// The wall grains' diameter for a mixture (m): wall_grain_diameter, or the largest
+  /// nominal diameter (d_L for size, d for density) when that is 0.
+  double effective_wall_grain_diameter(const config::MixtureParams& m) const {
+    if (wall_grain_diameter > 0.0) return wall_grain_diameter;
+    return m.kind == config::MixtureKind::Size ? m.d_L : m.d;
+  }
   /// The effective polydispersity for a mixture kind (default 0.1 size, 0.2 density).
   double effective_polydispersity(config::MixtureKind k) const {
     if (polydispersity >= 0.0) return polydispersity;

@@ -4,8 +4,10 @@
 // here and only here, so one permutation (Particles::permute) reorders all of them together.
 // The particles write and read their own group of a checkpoint (docs/dem.md section 5).
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -14,6 +16,27 @@ class H5Group;
 }
 
 namespace segmix::dem {
+
+/// Rows [begin, end) of the particle arrays; the default is every row (end is clipped to the
+/// count by whoever reads it: Rows::clip).
+struct Rows {
+  std::size_t begin = 0;
+  std::size_t end = std::numeric_limits<std::size_t>::max();
+  Rows clip(std::size_t n) const noexcept { return {std::min(begin, n), std::min(end, n)}; }
+};
+
+/// Grains glued to the walls (rough walls, docs/dem.md section 2): the first `bottom` rows of
+/// the arrays sit on the bottom wall, at rest, and the last `top` rows move with the top wall.
+/// They keep these places through every re-sort (Neighbours::rebuild), take part in the pair
+/// contacts like any particle, and are not integrated: the engine moves them with their wall
+/// and hands their contact forces to it. The free particles are the rows between.
+struct WallGrains {
+  std::size_t bottom = 0;
+  std::size_t top = 0;
+  bool any() const noexcept { return bottom + top > 0; }
+  /// The free (integrated, measured) rows of n particles.
+  Rows free_rows(std::size_t n) const noexcept { return {bottom, n - top}; }
+};
 
 struct Particles {
   // kinematics

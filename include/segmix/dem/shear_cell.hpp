@@ -13,6 +13,11 @@
 //   overlaps particles by more than a quarter of their radius (the wall contact's stiffness
 //   is set by the particle's mass, docs/dem.md section 1).
 //
+//   Walls (dem.wall_roughness): flat frictional planes, or the planes each with a random
+//   monolayer of grains glued to it (centres on the plane, projected area fraction
+//   dem.wall_grain_coverage, no two overlapping), the engine's wall grains (particles.hpp).
+//   The grains are not measured: every per-particle figure is of the free particles.
+//
 //   Box: periodic in x (l) and z (w); bottom wall fixed at y = 0; top wall of mass
 //   M = P l w / g, free in y, translating at U = gdot h_s in x, where h_s is the wall height
 //   when shear starts. Stabilising force F_x = k_A P(y) d_i^2/(gdot d_bar) (gdot y - u_x) with
@@ -40,6 +45,15 @@ enum class Phase : std::int32_t { Settling = 0, Shearing = 1, Done = 2 };
 /// overlap in the box 0 <= y <= fill height (returned), in the arrangement of initial.kind.
 Particles fill_box(const config::Case& c, const DemParams& d, double& fill_height);
 
+/// The cell's particles: fill_box's, and with dem.wall_roughness = "grains" the wall grains,
+/// a random monolayer on each wall (grains counts them): the bottom one centred on y = 0 in
+/// the first rows, the top one on y = fill height in the last rows, the free particles lifted
+/// by a grain radius and the fill height raised by a grain diameter, so that none overlaps a
+/// grain. A grain's mass is kWallGrainMass, so a contact's m_eff is the particle's (as a flat
+/// wall's).
+Particles fill_cell(const config::Case& c, const DemParams& d, double& fill_height,
+                    WallGrains& grains);
+inline constexpr double kWallGrainMass = 1e30;  // kg
 /// The sampling schedule of a case in steps of dt = t_c / timestep_fraction (from the start of
 /// shear): a sample every dem.sample_interval, an output window every run.output_interval (at
 /// least one sample), run.t_end of shear. Readers of other engines' frames use the same one.
@@ -166,12 +180,15 @@ class ShearCell {
   void sample();
   void flush_window();
   void recompute_totals();
+  /// The free particles' rows (the wall grains' excluded).
+  Rows free_rows() const { return engine_.free_rows(); }
   double area() const { return length_ * width_; }
 
   config::Case case_;
   DemParams dem_;
   double length_, width_;
   double fill_height_ = 0.0;
+  WallGrains fill_grains_;  // the wall grains fill_cell placed (the engine holds them after)
   Engine engine_;
   Measurements meas_;
   Phase phase_ = Phase::Settling;
