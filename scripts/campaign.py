@@ -15,8 +15,12 @@ For each run not yet complete:
   3. while T < 5 tau, or yR(t) still drifts over the second half of the run (its least-squares
      slope times T/2 above twice compare's standard error of yR_f: the shipped runs showed a
      slow second stage after the fitted tau) and the run has not yet covered 15 tau,
-     T = max(1.25 T, 6 tau) rounded up to the output interval, and the run continues from its
-     checkpoint;
+     T = min(max(1.25 T, 6 tau), 2 T, t_max) rounded up to the output interval, and the run
+     continues from its checkpoint; at most doubled per segment, since a yR(t) that rises
+     almost linearly fits a tau far beyond the run (density_X20_g25: tau = 2.9e4 s at 21 s);
+  3b. a run that reaches t_max (manifest, default 150 s of shear) without meeting the rule
+     stops there, recorded with "capped": true, and its comparison takes the second half of
+     the run as the window (`--window T/2:T`): yR_f is then the level reached, not a plateau;
   4. the finished HDF5 moves to dem_reference/campaign/NAME.h5, its last checkpoint to
      NAME.ckpt (so that a run found too short later can be extended), with NAME.json beside it: the
      case, the overrides, every command run, the commit, the seed, the wall time, the
@@ -103,6 +107,9 @@ def add_comparison(name, spec, defaults, args, out_dir):
     _, set_args = overrides(spec, defaults)
     ccmd = [args.segmix_name, "compare", spec["case"], *set_args, "--dem",
             str((out_dir / f"{name}.h5").relative_to(ROOT)), "--json"]
+    if record.get("capped"):
+        t_end = record["t_end"]
+        ccmd[-1:-1] = ["--window", f"{t_end / 2:g}:{t_end:g}"]
     proc = subprocess.run([str(args.segmix)] + ccmd[1:], capture_output=True, text=True)
     if proc.returncode != 0:
         print(f"{name}: segmix compare exit {proc.returncode}: {proc.stderr.strip()}", flush=True)
@@ -123,6 +130,10 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
     h5, ckpt, log, state_file = wip / f"{name}.h5", wip / f"{name}.ckpt", wip / "log.txt", wip / "state.json"
     state = json.loads(state_file.read_text()) if state_file.exists() else {
         "t_end": float(spec.get("t_first", defaults.get("t_first", 10.0))), "segments": []}
+    t_max = float(spec.get("t_max", defaults.get("t_max", 150.0)))
+    # (a state written before the cap may ask for more)
+    state["t_end"] = min(state["t_end"], t_max)
+    capped = False
     while not stop_requested:
         t_end = state["t_end"]
         cmd = [args.segmix_name, "dem", str(case.relative_to(ROOT)), *set_args,
@@ -176,7 +187,12 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
         settled = abs(drift) <= 2.0 * dem["yR_final_error"] or covered >= 15.0
         if covered >= 5.0 and settled and t_end >= float(spec.get("t_min", 0.0)):
             break
-        state["t_end"] = round_up(max(1.25 * t_end, 6.0 * tau), interval)
+        if t_end >= t_max:
+            capped = True
+            print(f"  {name}: stopped at t_max = {t_max:g} s without meeting the rule", flush=True)
+            break
+        state["t_end"] = min(round_up(min(max(1.25 * t_end, 6.0 * tau), 2.0 * t_end), interval),
+                             t_max)
         state_file.write_text(json.dumps(state, indent=1))
     if stop_requested:
         return
@@ -189,6 +205,7 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
               "wall_s": sum(s["wall_s"] for s in state["segments"]),
               "tau": state["tau"], "relaxation_times_run": state["relaxation_times_run"],
               "drift_second_half": state.get("drift_second_half"),
+              "t_end": state["t_end"], "capped": capped,
               "summary": state["summary"]}
     (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
     add_comparison(name, spec, defaults, args, out_dir)
