@@ -151,7 +151,9 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   // member appending its rows' candidates, in row order, to its own buffer.
   candidates_.resize(static_cast<std::size_t>(tm.size()));
   tmp_count_.resize(n);
-  auto find_candidates = [&](int t) {
+  // (row_of: the q-th row of a cell's run; two instances, so that the flat walls' search
+  // has no indirection: one cost 20 % more instructions in this loop, callgrind)
+  auto search = [&](int t, auto row_of) {
     std::vector<std::int32_t>& mine = candidates_[static_cast<std::size_t>(t)];
     mine.clear();
     for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
@@ -160,7 +162,7 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
       const std::size_t before = mine.size();
       grid.for_each_adjacent(cell_of_[i], [&](int c2) {
         for (std::int32_t q = cell_start[c2]; q < cell_start[c2 + 1]; ++q) {
-          const std::int32_t jj = cell_row ? cell_row[q] : q;
+          const std::int32_t jj = row_of(q);
           const std::size_t j = static_cast<std::size_t>(jj);
           if (j <= i) continue;  // half list: each pair under its lower index
           // closer than the skin: a candidate contact
@@ -171,6 +173,12 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
       });
       tmp_count_[i] = static_cast<std::int32_t>(mine.size() - before);
     }
+  };
+  auto find_candidates = [&](int t) {
+    if (cell_row)
+      search(t, [cell_row](std::int32_t q) { return cell_row[q]; });
+    else
+      search(t, [](std::int32_t q) { return q; });
   };
   tm.run(find_candidates);
   list_.offset.resize(n + 1);
