@@ -9,6 +9,11 @@ recorded, which are the figures docs/validation.md quotes:
   curve to 1e-5 relative, the relative yR_f error to 1e-5 absolute (the report quotes it to
   0.1 %), and whether it is larger than 2 sigma of the DEM unchanged.
 
+The calibrated closures' predictions the report quotes (dem_reference/calibrated/
+predictions.json: each a `segmix compare` of a calibrated case against a campaign run) are
+run again too: their continuum yR_f and tau to 1e-5 relative, the relative yR_f error to 1e-5
+absolute.
+
     check_campaign.py SEGMIX_EXE SOURCE_DIR
 """
 import json
@@ -53,6 +58,23 @@ for path in records:
     print(f"{path.name}: DEM yR_f {got['dem']['yR_final']:.4f}, continuum "
           f"{got['continuum_case_C_D']['yR_final']:.4f} "
           f"({100 * got['continuum_case_C_D']['yR_final_relative_error']:+.1f} %)")
+
+predictions_file = source / "dem_reference/calibrated/predictions.json"
+for pred in json.loads(predictions_file.read_text()) if predictions_file.exists() else []:
+    cmd = shlex.split(pred["command"])
+    proc = subprocess.run([exe, *cmd[1:]], cwd=source, capture_output=True, text=True)
+    if proc.returncode != 0:
+        failures.append(f"{pred['name']}: {pred['command']}: exit {proc.returncode}: "
+                        f"{proc.stderr.strip()}")
+        continue
+    got = json.loads(proc.stdout)["continuum_case_C_D"]
+    close(f"{pred['name']}: yR_final", got["yR_final"], pred["yR_final"], rel=1e-5)
+    close(f"{pred['name']}: tau", got["tau"], pred["tau"], rel=1e-5)
+    close(f"{pred['name']}: yR_final_relative_error", got["yR_final_relative_error"],
+          pred["yR_final_relative_error"], abs_=1e-5)
+    checked += 1
+    print(f"{pred['name']}: predicted yR_f {got['yR_final']:.4f} "
+          f"({100 * got['yR_final_relative_error']:+.1f} % of the DEM's)")
 
 for f in failures:
     print("FAIL:", f)
