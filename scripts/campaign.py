@@ -100,6 +100,15 @@ def overrides(spec, defaults):
     return sets, [a for s in sets for a in ("--set", s)]
 
 
+def campaign_seed(spec, defaults):
+    """dem.seed of a run: its override, else its case file's, else segmix's default 1."""
+    for s in overrides(spec, defaults)[0]:
+        key, _, value = s.partition("=")
+        if key == "dem.seed":
+            return int(value)
+    return int(tomllib.loads((ROOT / spec["case"]).read_text()).get("dem", {}).get("seed", 1))
+
+
 def add_comparison(name, spec, defaults, args, out_dir):
     """Record segmix compare's figures of a finished run in its NAME.json."""
     record_file = out_dir / f"{name}.json"
@@ -200,7 +209,7 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
     shutil.copy2(h5, out_dir / f"{name}.h5")
     shutil.copy2(ckpt, out_dir / f"{name}.ckpt")
     record = {"name": name, "case": spec["case"], "set": sets, "output_interval": interval,
-              "note": spec.get("note", ""), "seed": state["summary"].get("seed"),
+              "note": spec.get("note", ""), "seed": campaign_seed(spec, defaults),
               "threads": args.threads, "segments": state["segments"],
               "wall_s": sum(s["wall_s"] for s in state["segments"]),
               "tau": state["tau"], "relaxation_times_run": state["relaxation_times_run"],
@@ -209,6 +218,7 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
               "summary": state["summary"]}
     (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
     add_comparison(name, spec, defaults, args, out_dir)
+    subprocess.run([sys.executable, str(ROOT / "scripts/campaign_table.py"), "--write"])
     shutil.rmtree(wip)
     print(f"{name}: complete ({record['wall_s']:.0f} s wall)", flush=True)
 
