@@ -29,6 +29,9 @@ For each run not yet complete:
      detected) goes into NAME.json as "compare", with its command as "compare_command": the
      figures docs/validation.md quotes, which tests/compare/check_campaign.py recomputes.
      A finished run without them (an older driver's) gets them at the driver's next start.
+A run with `fixed = true` (the short D_z runs of the Table I conditions) shears for its t_first
+only: no relaxation rule, no comparison (its figures are the summary's D_z and C_D, measured
+over dem.fit_start .. dem.fit_end).
 WIP (dem_reference/wip/NAME/) keeps the checkpoint and the partial output of an unfinished
 run; commit it before a session ends so that the next one resumes from it.
 SIGTERM or SIGINT: forwarded to segmix, which checkpoints and exits 143; the driver then stops.
@@ -176,6 +179,9 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
                                   "particles": summary.get("particles")})
         state["summary"] = summary
         state_file.write_text(json.dumps(state, indent=1))
+        if spec.get("fixed", False):
+            state["tau"], state["relaxation_times_run"] = None, None
+            break
         # The DEM's own relaxation time, fitted by segmix compare over the whole series.
         ccmd = [args.segmix_name, "compare", str(case.relative_to(ROOT)), *set_args, "--dem",
                 str(h5.relative_to(ROOT)), "--window", f"{t_end / 2:g}:{t_end:g}", "--json"]
@@ -216,8 +222,11 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
               "drift_second_half": state.get("drift_second_half"),
               "t_end": state["t_end"], "capped": capped,
               "summary": state["summary"]}
+    if spec.get("fixed", False):
+        record["fixed"] = True
     (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
-    add_comparison(name, spec, defaults, args, out_dir)
+    if not spec.get("fixed", False):
+        add_comparison(name, spec, defaults, args, out_dir)
     subprocess.run([sys.executable, str(ROOT / "scripts/campaign_table.py"), "--write"])
     shutil.rmtree(wip)
     print(f"{name}: complete ({record['wall_s']:.0f} s wall)", flush=True)
@@ -247,7 +256,8 @@ def main():
         if only and name not in only:
             continue
         if (out_dir / f"{name}.json").exists():
-            if not args.dry_run and "compare" not in json.loads((out_dir / f"{name}.json").read_text()):
+            done = json.loads((out_dir / f"{name}.json").read_text())
+            if not args.dry_run and "compare" not in done and not done.get("fixed"):
                 add_comparison(name, spec, defaults, args, out_dir)
             continue
         campaign_run(name, spec, defaults, args, out_dir, wip_root)

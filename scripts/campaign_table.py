@@ -45,12 +45,17 @@ def row(record):
             t_sheared = float(s["command"].split("run.t_end=")[1].split()[0])
             break
     capped = " (capped)" if record.get("capped") else ""
+    if record.get("fixed"):
+        summary = record["summary"]
+        relax = "fixed length"
+        y = f"C_D {summary['C_D']:.4f} (D_z {summary['D_z']:.3g} m^2/s)"
+    else:
+        relax = f"{record['tau']:.2f} s, {record['relaxation_times_run']:.1f}"
     return (f"| `{record['name']}` | `{record['case']}` | {', '.join(f'`{s}`' for s in sets)} "
             f"| {', '.join(commits)} | {seed_of(record)} | {record['threads']} "
             f"| {record['wall_s']:,.0f} s | "
             f"{(sum(rates) / len(rates) / 1e6 if rates else float('nan')):.1f} M "
-            f"| {t_sheared:g} s{capped} | {record['tau']:.2f} s, {record['relaxation_times_run']:.1f} "
-            f"| {y} |")
+            f"| {t_sheared:g} s{capped} | {relax} | {y} |")
 
 
 def table():
