@@ -1,9 +1,16 @@
 #!/usr/bin/python3
-"""yR_f against P / (rho_B g h) for the reference campaign (docs/validation.md): the DEM's
-plateau yR_f of every finished run (dem_reference/campaign/NAME.json, with its standard
-error), the continuum's steady yR_f on each run's bed (the comparison recorded with it), and
-the continuum curves of the manuscript's closures over the overburden range (`segmix sweep` of
-each mixture's case: yR_f does not depend on gdot in that model).
+"""The reference campaign against the continuum (docs/validation.md), two panels:
+
+  yR_f against P / (rho_B g h): the DEM's plateau yR_f of every finished run
+  (dem_reference/campaign/NAME.json, with 2 standard errors), the continuum's steady yR_f on
+  each run's bed (the comparison recorded with it), and continuum curves over the overburden
+  range (`segmix sweep` of each mixture's case): the manuscript's closures with the mean
+  pressure, with the local pressure, and with its cut-off P_crit = 20 rho_B g h (mean
+  pressure); and for the size mixture the calibrated power law
+  (dem_reference/calibrated/size_power_law_6runs.toml) at gdot = 25 and 10 1/s (the
+  manuscript's model does not depend on gdot; the power law does);
+  C_D against P / (rho_B g h): each run's C_D from D_z (spanwise, the manuscript's) and C_D_y
+  from D_y (across the flow), with the manuscript's 0.042 and the power law's fitted C_D.
 
     scripts/plot_campaign.py OUTDIR [SEGMIX]
 
@@ -48,35 +55,83 @@ for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
         "mixture": "size" if "size" in record["case"] else "density",
         "X": setting(record, "flow.overburden_lithostatic"),
         "gdot": setting(record, "flow.shear_rate"),
+        "variant": any(s.startswith(("flow.height", "flow.length", "dem.", "initial."))
+                       and not s.startswith(("dem.checkpoint", "dem.max_overlap"))
+                       for s in record["set"]),
         "dem_yR_f": c["dem"]["yR_final"], "dem_yR_f_error": c["dem"]["yR_final_error"],
         "continuum_yR_f": c["continuum_case_C_D"]["yR_final"],
+        "C_D": c["dem"]["C_D"], "C_D_error": c["dem"]["C_D_error"],
+        "C_D_y": c["dem"].get("C_D_y"), "C_D_y_error": c["dem"].get("C_D_y_error"),
     })
 
-curves = {}
-for mixture, case in MIXTURES.items():
-    proc = subprocess.run([segmix, "sweep", str(ROOT / case), "--key",
-                           "flow.overburden_lithostatic", "--range", "0.5:20:25", "--log",
-                           "--json"], capture_output=True, text=True, check=True)
-    j = json.loads(proc.stdout)
-    curves[mixture] = {"X": j["values"], "yR_f": j["yR_final"]}
 
-fig, ax = plt.subplots(figsize=(6.4, 4.4))
-for mixture, curve in curves.items():
-    ax.plot(curve["X"], curve["yR_f"], color=COLOURS[mixture],
-            label=f"continuum, manuscript closures ({mixture})")
+def sweep(case, *sets):
+    args = [segmix, "sweep", str(ROOT / case), "--key", "flow.overburden_lithostatic",
+            "--range", "0.5:20:25", "--log", "--json"]
+    for s in sets:
+        args += ["--set", s]
+    j = json.loads(subprocess.run(args, capture_output=True, text=True, check=True).stdout)
+    return {"X": j["values"], "yR_f": j["yR_final"]}
+
+
+# (label, mixture, case, --set overrides, line style)
+CURVES = [
+    ("manuscript, mean P", "size", MIXTURES["size"], [], "-"),
+    ("manuscript, local P", "size", MIXTURES["size"], ["model.pressure=local"], "--"),
+    ("manuscript, P_crit = 20", "size", MIXTURES["size"], ["model.p_crit_lithostatic=20"], ":"),
+    ("manuscript, mean P", "density", MIXTURES["density"], [], "-"),
+    ("manuscript, local P", "density", MIXTURES["density"], ["model.pressure=local"], "--"),
+    ("manuscript, P_crit = 20", "density", MIXTURES["density"],
+     ["model.p_crit_lithostatic=20"], ":"),
+    ("power law (6 runs), gdot 25", "size", "dem_reference/calibrated/size_power_law_6runs.toml",
+     ["flow.shear_rate=25"], "-."),
+    ("power law (6 runs), gdot 10", "size", "dem_reference/calibrated/size_power_law_6runs.toml",
+     ["flow.shear_rate=10"], (0, (1, 3))),
+]
+curves = {}
+for label, mixture, case, sets, _ in CURVES:
+    curves[f"{mixture}: {label}"] = sweep(case, *sets)
+
+fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.6))
+for label, mixture, _, _, style in CURVES:
+    curve = curves[f"{mixture}: {label}"]
+    ax.plot(curve["X"], curve["yR_f"], color=COLOURS[mixture], linestyle=style, linewidth=1.2,
+            label=f"{mixture}: {label}")
 for p in points:
-    ax.errorbar(p["X"], p["dem_yR_f"], yerr=2 * p["dem_yR_f_error"], fmt="o",
+    ax.errorbar(p["X"], p["dem_yR_f"], yerr=2 * p["dem_yR_f_error"],
+                fmt="s" if p["variant"] else "o", mfc="none" if p["variant"] else None,
                 color=COLOURS[p["mixture"]], capsize=3)
     ax.plot(p["X"], p["continuum_yR_f"], "x", color=COLOURS[p["mixture"]])
     ax.annotate(f"gdot {p['gdot']:g}", (p["X"], p["dem_yR_f"]), textcoords="offset points",
                 xytext=(6, -4), fontsize=8)
 ax.plot([], [], "ko", label="DEM plateau (2 sigma)")
-ax.plot([], [], "kx", label="continuum on the DEM's bed")
+ax.plot([], [], "ks", mfc="none", label="DEM, a control (other bed, walls or gain)")
+ax.plot([], [], "kx", label="manuscript's continuum on the DEM's bed")
 ax.set_xscale("log")
 ax.set_xlabel("P / (rho_B g h)")
 ax.set_ylabel("yR_f")
 ax.set_ylim(0, 1)
-ax.legend(fontsize=8, loc="lower left")
+ax.legend(fontsize=6.5, loc="lower left")
+# C_D from D_z and D_y
+for p in points:
+    colour = COLOURS[p["mixture"]]
+    ax2.errorbar(p["X"], p["C_D"], yerr=2 * p["C_D_error"], fmt="o", color=colour, capsize=3)
+    if p["C_D_y"] is not None:
+        ax2.errorbar(p["X"], p["C_D_y"], yerr=2 * p["C_D_y_error"], fmt="^", color=colour,
+                     capsize=3)
+ax2.axhline(0.042, color="k", linewidth=1, label="manuscript C_D = 0.042")
+fitted = [line for line in (ROOT / "dem_reference/calibrated/size_power_law_6runs.toml")
+          .read_text().splitlines() if line.startswith("C_D = ")]
+if fitted:
+    ax2.axhline(float(fitted[0].split("=")[1]), color=COLOURS["size"], linestyle="-.",
+                linewidth=1, label="power law's fitted C_D (size, yR_f and tau)")
+ax2.plot([], [], "ko", label="C_D = D_z / (gdot d_bar^2), spanwise (2 sigma)")
+ax2.plot([], [], "k^", label="C_D_y = D_y / (gdot d_bar^2), across the flow")
+ax2.set_xscale("log")
+ax2.set_xlabel("P / (rho_B g h)")
+ax2.set_ylabel("C_D")
+ax2.set_ylim(0, 0.1)
+ax2.legend(fontsize=6.5, loc="upper left")
 fig.tight_layout()
 fig.savefig(out / "campaign_yR_f.png", dpi=130)
 (out / "campaign_yR_f.json").write_text(json.dumps({"points": points, "curves": curves},
