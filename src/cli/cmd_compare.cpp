@@ -78,14 +78,14 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
     io::write_field(h5, profiles[1], bed_profile(r.profile_c_error, r.inside, profiles[1]));
     io::write_field(h5, profiles[2], bed_profile(r.initial_c, r.inside, profiles[2]));
     std::vector<double> yR, c_steady;
-    std::array<std::vector<double>, 7> per_curve;
+    std::array<std::vector<double>, 8> per_curve;
     for (const auto& curve : r.continuum) {
       yR.insert(yR.end(), curve.yR.begin(), curve.yR.end());
       c_steady.insert(c_steady.end(), curve.c_steady.begin(), curve.c_steady.end());
-      const double values[7] = {
+      const double values[8] = {
           curve.C_D,         curve.yR_f,        curve.relaxation.tau, curve.yR_f_relative_error,
-          curve.profile_rms, curve.profile_max, curve.yR_t_rms};
-      for (std::size_t k = 0; k < 7; ++k) per_curve[k].push_back(values[k]);
+          curve.profile_rms, curve.profile_max, curve.yR_t_rms,       curve.yR_f_interior};
+      for (std::size_t k = 0; k < 8; ++k) per_curve[k].push_back(values[k]);
     }
     const hsize_t curves = r.continuum.size();
     io::write_field(h5, "/compare/continuum_yR", yR, {curves, r.t.size()});
@@ -95,11 +95,14 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
       h5.attribute(name, "fill_value", dem::kEmptyBin);
       h5.attribute(name, "fill_where", "no grain in the bin (only where /compare/inside_bed == 0)");
     }
-    const char* names[7] = {"/compare/continuum_C_D", "/compare/continuum_yR_final",
+    const char* names[8] = {"/compare/continuum_C_D", "/compare/continuum_yR_final",
                             "/compare/continuum_tau", "/compare/yR_final_relative_error",
                             "/compare/profile_rms",   "/compare/profile_max",
-                            "/compare/yR_t_rms"};
-    for (std::size_t k = 0; k < 7; ++k) io::write_field(h5, names[k], per_curve[k]);
+                            "/compare/yR_t_rms",      "/compare/continuum_yR_final_interior"};
+    // (the interior index is NaN with fewer than two interior bins: written only when known)
+    for (std::size_t k = 0; k < 8; ++k)
+      if (k < 7 || std::isfinite(r.yR_f_interior.value))
+        io::write_field(h5, names[k], per_curve[k]);
     io::write_provenance(h5, "compare", c.resolved_toml);
     std::string sources;
     for (const auto& s : r.sources) sources += (sources.empty() ? "" : "\n") + s;
@@ -111,6 +114,11 @@ void write_h5(const std::filesystem::path& path, const config::Case& c,
                         {"D_z_error", r.D_z.error},   {"D_z_predicted", r.D_z_predicted},
                         {"height", r.height},         {"phi", r.phi},
                         {"rho_B", r.rho_B},           {"overburden", r.overburden}};
+    if (std::isfinite(r.yR_f_interior.value))
+      numbers.insert(numbers.end(), {{"yR_final_interior", r.yR_f_interior.value},
+                                     {"yR_final_interior_error", r.yR_f_interior.error},
+                                     {"interior_low", r.interior_lo},
+                                     {"interior_high", r.interior_hi}});
     if (r.has_D_y)
       numbers.insert(numbers.end(), {{"D_y", r.D_y.value},
                                      {"D_y_error", r.D_y.error},
@@ -180,6 +188,11 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"window", {r.window_start, r.window_end}},
               {"window_detected", r.window_detected},
               {"diffusion_window", {r.diffusion_start, r.diffusion_end}}};
+  if (std::isfinite(r.yR_f_interior.value)) {
+    j["dem"]["yR_final_interior"] = r.yR_f_interior.value;
+    j["dem"]["yR_final_interior_error"] = r.yR_f_interior.error;
+    j["dem"]["interior"] = {r.interior_lo, r.interior_hi};
+  }
   if (r.has_D_y) {
     j["dem"]["D_y"] = r.D_y.value;
     j["dem"]["D_y_error"] = r.D_y.error;
@@ -207,6 +220,12 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
         {"yR_t_rms", curve.yR_t_rms},
         {"tau", curve.relaxation.tau},
         {"tau_ratio_dem_over_continuum", curve.tau_ratio}};
+    if (std::isfinite(r.yR_f_interior.value)) {
+      auto& jc = j[std::string("continuum_") + kCurveNames[k]];
+      jc["yR_final_interior"] = curve.yR_f_interior;
+      jc["yR_final_interior_relative_error"] = curve.yR_f_interior_relative_error;
+      jc["yR_final_interior_significant"] = curve.yR_f_interior_significant;
+    }
   }
   return j;
 }
@@ -245,12 +264,26 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
   fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,
              r.window_detected ? "from 4 tau" : "given");
   fmt::print("  yR_f DEM           {:.4f} +- {:.4f}\n", r.yR_f.value, r.yR_f.error);
+  if (std::isfinite(r.yR_f_interior.value))
+    fmt::print(
+        "  yR_f interior DEM  {:.4f} +- {:.4f} (bins in {:.4g} to {:.4g} mm: a largest "
+        "diameter from the walls)\n",
+        r.yR_f_interior.value, r.yR_f_interior.error, 1e3 * r.interior_lo, 1e3 * r.interior_hi);
+  else
+    fmt::print(
+        "  yR_f interior      not measured (fewer than two bins a largest diameter from "
+        "both walls)\n");
   for (int k = 0; k < 2; ++k) {
     const auto& curve = r.continuum[static_cast<std::size_t>(k)];
     fmt::print("  continuum, C_D = {:.4f} ({})\n", curve.C_D, k == 0 ? "case" : "measured");
     fmt::print("    yR_f             {:.4f} ({:+.1f} % of the DEM's; {})\n", curve.yR_f,
                100.0 * curve.yR_f_relative_error,
                curve.yR_f_significant ? "larger than 2 sigma of the DEM" : "within 2 sigma");
+    if (std::isfinite(r.yR_f_interior.value))
+      fmt::print(
+          "    yR_f interior    {:.4f} ({:+.1f} % of the DEM's; {})\n", curve.yR_f_interior,
+          100.0 * curve.yR_f_interior_relative_error,
+          curve.yR_f_interior_significant ? "larger than 2 sigma of the DEM" : "within 2 sigma");
     fmt::print("    profile          RMS {:.4f}, max {:.4f} (c, over the bins inside the bed)\n",
                curve.profile_rms, curve.profile_max);
     fmt::print("    yR(t)            RMS difference {:.4f}; tau = {:.4g} s, tau_DEM/tau = {:.3f}\n",

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 
@@ -11,6 +12,7 @@
 #include "segmix/dem/params.hpp"
 #include "segmix/numerics/continuum_1d.hpp"
 #include "segmix/physics/closures.hpp"
+#include "segmix/physics/segregation_index.hpp"
 
 namespace segmix::compare {
 
@@ -104,6 +106,14 @@ Estimate combine(std::span<const Estimate> e) {
 }
 
 namespace {
+
+// yR over the interior slab of `cmp` from the concentration of each of its bins.
+double interior_index(const Comparison& cmp, const std::function<double(std::size_t)>& c_of_bin) {
+  physics::RisingMoments moments;
+  for (std::size_t b = 0; b < cmp.interior.size(); ++b)
+    if (cmp.interior[b]) moments.add(cmp.profile_y[b], c_of_bin(b));
+  return physics::segregation_index(moments, cmp.interior_lo, cmp.interior_hi);
+}
 
 // Mean of the continuum cells over [lo, hi] (overlap-weighted), the cells of grid g.
 double cell_average(const numerics::Grid1D& g, std::span<const double> c, double lo, double hi) {
@@ -298,6 +308,33 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   }
   out.plateau_height = combine(heights);
   out.yR_f = combine(plateau);
+  // The interior: bins at least one largest nominal diameter from either wall.
+  const auto& m = c.mixture;
+  const double margin = m.kind == config::MixtureKind::Size ? m.d_L : m.d;
+  // (the slab the index is normalised over is the one the bins cover, so that a uniform c
+  // reads 0)
+  out.interior.assign(bins, 0);
+  std::size_t interior_bins = 0;
+  out.interior_lo = out.height, out.interior_hi = 0.0;
+  for (std::size_t b = 0; b < bins; ++b) {
+    const double lo = first.profile_y[b] - 0.5 * first.bin_width, hi = lo + first.bin_width;
+    out.interior[b] = out.inside[b] && lo >= margin - 1e-12 && hi <= out.height - margin + 1e-12;
+    if (!out.interior[b]) continue;
+    ++interior_bins;
+    out.interior_lo = std::min(out.interior_lo, lo);
+    out.interior_hi = std::max(out.interior_hi, hi);
+  }
+  out.yR_f_interior = {kNaN, kNaN};
+  if (interior_bins >= 2) {
+    std::vector<Estimate> per_run;
+    for (const auto& r : runs) {
+      std::vector<double> values;
+      for (const std::size_t k : rows)
+        values.push_back(interior_index(out, [&](std::size_t b) { return r.c_at(k, b); }));
+      per_run.push_back(plateau_estimate(values));
+    }
+    out.yR_f_interior = combine(per_run);
+  }
   out.profile_c.resize(bins);
   out.profile_c_error.resize(bins);
   out.initial_c.assign(bins, 0.0);
@@ -410,6 +447,11 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     curve.profile_max = worst;
     curve.yR_f_relative_error = (curve.yR_f - out.yR_f.value) / out.yR_f.value;
     curve.yR_f_significant = std::fabs(curve.yR_f - out.yR_f.value) > 2.0 * out.yR_f.error;
+    curve.yR_f_interior = interior_index(out, [&](std::size_t b) { return curve.c_steady[b]; });
+    curve.yR_f_interior_relative_error =
+        (curve.yR_f_interior - out.yR_f_interior.value) / out.yR_f_interior.value;
+    curve.yR_f_interior_significant =
+        std::fabs(curve.yR_f_interior - out.yR_f_interior.value) > 2.0 * out.yR_f_interior.error;
     double st = 0.0;
     for (std::size_t i = 0; i < out.t.size(); ++i) st += std::pow(curve.yR[i] - out.yR[i], 2);
     curve.yR_t_rms = std::sqrt(st / static_cast<double>(out.t.size()));

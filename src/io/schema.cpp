@@ -86,6 +86,9 @@ constexpr std::array kFields{
     Field{"/compare/profile_rms", "[n_k]", "1", "RMS of continuum - DEM plateau profile"},
     Field{"/compare/profile_max", "[n_k]", "1", "max abs of continuum - DEM plateau profile"},
     Field{"/compare/yR_t_rms", "[n_k]", "1", "RMS of continuum - DEM yR(t) over the samples"},
+    Field{"/compare/continuum_yR_final_interior", "[n_k]", "1",
+          "steady yR of each continuum curve over the interior bins (a largest diameter from "
+          "either wall)"},
 };
 
 // The summary numbers (root attributes). Counts are dimensionless ("1").
@@ -134,6 +137,11 @@ constexpr std::array kScalars{
     Scalar{"tau", "s", "relaxation time of the DEM's yR(t) (compare)"},
     Scalar{"window_start", "s", "start of the plateau window, sheared time (compare)"},
     Scalar{"window_end", "s", "end of the plateau window, sheared time (compare)"},
+    Scalar{"yR_final_interior", "1",
+           "DEM's plateau yR over the interior bins, a largest diameter from the walls (compare)"},
+    Scalar{"yR_final_interior_error", "1", "standard error of yR_final_interior (compare)"},
+    Scalar{"interior_low", "m", "bottom of the interior slab of yR_final_interior (compare)"},
+    Scalar{"interior_high", "m", "top of the interior slab of yR_final_interior (compare)"},
 };
 
 }  // namespace

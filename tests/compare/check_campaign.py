@@ -4,9 +4,9 @@ again, with the recorded command, on the stored DEM data, and its figures must b
 recorded, which are the figures docs/validation.md quotes:
 
   DEM side (a function of the stored series alone): yR_f, its error, tau, C_D, its error,
-  phi, h to 1e-9 relative;
-  continuum side (CVODE, whose round-off may differ between builds): yR_f and tau of each
-  curve to 1e-5 relative, the relative yR_f error to 1e-5 absolute (the report quotes it to
+  phi, h, and where recorded the interior index and its error, to 1e-9 relative;
+  continuum side (CVODE, whose round-off may differ between builds): yR_f, tau and (where
+  recorded) the interior index of each curve to 1e-5 relative, the relative yR_f error to 1e-5 absolute (the report quotes it to
   0.1 %), and whether it is larger than 2 sigma of the DEM unchanged.
 
 The calibrated closures' predictions the report quotes (dem_reference/calibrated/
@@ -54,6 +54,12 @@ for path in records:
               w["yR_final_relative_error"], abs_=1e-5)
         if g["yR_final_significant"] != w["yR_final_significant"]:
             failures.append(f"{path.name}: {curve}.yR_final_significant changed")
+        if "yR_final_interior" in w:  # recorded since compare reports the interior index
+            close(f"{path.name}: {curve}.yR_final_interior", g["yR_final_interior"],
+                  w["yR_final_interior"], rel=1e-5)
+    if "yR_final_interior" in want["dem"]:
+        for key in ("yR_final_interior", "yR_final_interior_error"):
+            close(f"{path.name}: dem.{key}", got["dem"][key], want["dem"][key], rel=1e-9)
     checked += 1
     print(f"{path.name}: DEM yR_f {got['dem']['yR_final']:.4f}, continuum "
           f"{got['continuum_case_C_D']['yR_final']:.4f} "
@@ -72,6 +78,9 @@ for pred in json.loads(predictions_file.read_text()) if predictions_file.exists(
     close(f"{pred['name']}: tau", got["tau"], pred["tau"], rel=1e-5)
     close(f"{pred['name']}: yR_final_relative_error", got["yR_final_relative_error"],
           pred["yR_final_relative_error"], abs_=1e-5)
+    if "yR_final_interior" in pred:
+        close(f"{pred['name']}: yR_final_interior", got["yR_final_interior"],
+              pred["yR_final_interior"], rel=1e-5)
     checked += 1
     print(f"{pred['name']}: predicted yR_f {got['yR_final']:.4f} "
           f"({100 * got['yR_final_relative_error']:+.1f} % of the DEM's)")

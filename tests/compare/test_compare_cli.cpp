@@ -105,6 +105,13 @@ TEST(CompareCli, ContinuumDressedAsDemIsFoundEqualToTheContinuum) {
   EXPECT_LT(std::fabs(cont["yR_final_relative_error"].get<double>()), 0.01) << r.out;
   EXPECT_NEAR(cont["tau_ratio_dem_over_continuum"].get<double>(), 1.0, 0.03) << r.out;
   EXPECT_LT(cont["profile_rms"].get<double>(), 0.01) << r.out;
+  // the interior index (bins a largest diameter from either wall) of the continuum dressed as
+  // a DEM is the continuum's own, within the same 1 %
+  EXPECT_LT(std::fabs(cont["yR_final_interior_relative_error"].get<double>()), 0.01) << r.out;
+  EXPECT_GT(j["dem"]["yR_final_interior"].get<double>(), 0.0);
+  EXPECT_NEAR(j["dem"]["interior"][0].get<double>(), 0.0045, 1e-12);  // d_L = 4 mm, 1.5 mm bins
+  EXPECT_NEAR(cont["yR_final_interior"].get<double>(),
+              j["continuum_measured_C_D"]["yR_final_interior"].get<double>(), 1e-9);
   EXPECT_NEAR(j["dem"]["C_D"].get<double>(), 0.042, 1e-9);
   EXPECT_NEAR(j["D_z_relative_error"].get<double>(), 0.0, 1e-9);
   EXPECT_NEAR(j["continuum_measured_C_D"]["yR_final"].get<double>(), cont["yR_final"].get<double>(),

@@ -59,3 +59,25 @@ TEST(SegregationIndex, OneDimensionalSolverUsesTheSameMoments) {
   }
   EXPECT_EQ(segmix::numerics::segregation_index(grid, c), segregation_index(m, kHeight));
 }
+
+// The index over a slab y0 <= y <= y1 (the interior of a bed, compare/comparison.hpp): with
+// y0 = 0, y1 = h it is the bed's, bitwise; over the interior cells 8 .. 31 (y0 = 8 h/N, y1 =
+// 32 h/N) a profile that is uniform there reads 0 whatever the wall cells hold, and one linear
+// there, c = (y - y0) / (y1 - y0) on the slab's M = 24 cell centres, reads the closed form of
+// the linear bed above with N -> M: 2/3 - 2/(3 M^2).
+TEST(SegregationIndex, SlabIndexIgnoresTheWallCellsAndKeepsTheClosedForm) {
+  RisingMoments whole, uniform, linear;
+  const int first = 8, last = 31, m = last - first + 1;
+  const double y0 = first * kHeight / kCells, y1 = (last + 1) * kHeight / kCells;
+  for (int i = 0; i < kCells; ++i) {
+    const double c = std::exp(-3.0 * centre(i) / kHeight);
+    whole.add(centre(i), c);
+    if (i < first || i > last) continue;  // wall cells: not in the slab's moments
+    uniform.add(centre(i), 0.4);
+    linear.add(centre(i), (centre(i) - y0) / (y1 - y0));
+  }
+  EXPECT_EQ(segregation_index(whole, 0.0, kHeight), segregation_index(whole, kHeight));
+  EXPECT_NEAR(segregation_index(uniform, y0, y1), 0.0, 1e-13);
+  const double mm = m;
+  EXPECT_NEAR(segregation_index(linear, y0, y1), 2.0 / 3.0 - 2.0 / (3.0 * mm * mm), 1e-12);
+}

@@ -18,6 +18,13 @@
 //             values averaged over each bin)
 //   yR_f:     (yR_f,cont - yR_f,DEM) / yR_f,DEM, significant when |difference| > 2 sigma_DEM
 //   yR(t):    RMS of yR_cont(t) - yR_DEM(t) over the DEM's samples; tau_DEM / tau_cont
+//   interior: the same index over the bins at least one largest nominal diameter a (d_L, or
+//             d) from either wall, a <= y <= h - a (physics::segregation_index over the slab
+//             the bins cover, so that a uniform c reads 0):
+//             the bulk's segregation without the layers a flat wall orders the grains into,
+//             which the continuum (zero-flux walls, no layering) does not have. The DEM's from
+//             each plateau output window's profile, block-averaged over the windows; the
+//             continuum's from its steady profile on the same bins
 // and D_z is compared with the case's prediction C_D gdot d_bar^2. D_y, the gradient-direction
 // diffusivity the model's diffusion term stands for, is reported beside it where the runs
 // measured it (each run's mean over its MSD_y windows, with their standard error).
@@ -54,7 +61,10 @@ struct ContinuumCurve {
   double yR_f_relative_error = 0.0;  // -, (continuum - DEM) / DEM
   bool yR_f_significant = false;     // |continuum - DEM| > 2 sigma_DEM
   double yR_t_rms = 0.0;             // -, RMS over the samples of yR_cont(t) - yR_DEM(t)
-  double tau_ratio = 0.0;            // -, tau_DEM / tau_continuum
+  double yR_f_interior = 0.0;        // -, of the steady profile's interior bins (NaN: none)
+  double yR_f_interior_relative_error = 0.0;  // -, (continuum - DEM) / DEM
+  bool yR_f_interior_significant = false;     // |continuum - DEM| > 2 sigma_DEM
+  double tau_ratio = 0.0;                     // -, tau_DEM / tau_continuum
 };
 
 struct Comparison {
@@ -87,6 +97,11 @@ struct Comparison {
   // holds no u_x profiles (files of the first DEM output)
   std::vector<double> profile_ux, profile_ux_error;
   Estimate plateau_height;  // m, mean top-wall height over the plateau window (blocked error)
+  // the interior slab [interior_lo, interior_hi] (m) and its bins (entirely inside it), and
+  // the DEM's plateau index over it; NaN with fewer than two such bins
+  double interior_lo = 0.0, interior_hi = 0.0;
+  std::vector<std::uint8_t> interior;
+  Estimate yR_f_interior;
   std::array<ContinuumCurve, 2> continuum;  // [0]: case C_D, [1]: measured C_D
 };
 

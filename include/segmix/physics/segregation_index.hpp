@@ -27,4 +27,9 @@ struct RisingMoments {
 /// the index is undefined; a caller that wants another value says so).
 double segregation_index(const RisingMoments& m, double h);
 
+/// The same index over the slab y0 <= y <= y1 of the bed (moments of its samples only):
+/// yR = (m1/m0 - (y0 + y1)/2) / ((y1 - y0)/4). With y0 = 0, y1 = h it is the bed's. Used for
+/// the interior of a bed, away from the wall layers (compare/comparison.hpp).
+double segregation_index(const RisingMoments& m, double y0, double y1);
+
 }  // namespace segmix::physics
