@@ -2,7 +2,8 @@
 // squares (compare/calibration.hpp has the objective, the weights and the uncertainties).
 //
 //   segmix calibrate [CASE.toml] --dem RUN.h5 [RUN.h5 ...] [--fit S_prefactor,C_D,p_crit]
-//                    [--residuals yR_f,tau,D_z,D_y] [--diffusion-window T0:T1|plateau]
+//                    [--residuals yR_f,tau,D_z,D_y,yR_f_interior] [--diffusion-window
+//                    T0:T1|plateau]
 //                    [--holdout N | --holdout-runs NAME,...]
 //                    [--bootstrap B] [--seed S] [--json] [-o CALIBRATED.toml]
 //
@@ -220,22 +221,27 @@ nlohmann::json to_json(const config::Case& c, const compare::CalibrationProblem&
   for (std::size_t i = 0; i < pb.runs.size(); ++i) {
     const auto& run = pb.runs[i];
     const auto& p = r.predictions[i];
-    runs.push_back(
-        {{"source", run.source},
-         {"name", run.name},
-         {"in_fit", static_cast<bool>(r.in_fit[i])},
-         {"dem",
-          {{"yR_final", run.dem.yR_f.value},
-           {"yR_final_error", run.dem.yR_f.error},
-           {"tau", run.dem.relaxation.tau},
-           {"tau_error", number(run.dem.relaxation.tau_error)},
-           {"D_z", run.dem.D_z.value},
-           {"D_z_error", run.dem.D_z.error},
-           {"D_y", number(run.dem.has_D_y ? run.dem.D_y.value : std::nan(""))},
-           {"D_y_error", number(run.dem.has_D_y ? run.dem.D_y.error : std::nan(""))},
-           {"diffusion_window", {run.dem.diffusion_start, run.dem.diffusion_end}}}},
-         {"model",
-          {{"yR_final", number(p.yR_f)}, {"tau", number(p.tau)}, {"D_z", p.D}, {"D_y", p.D}}}});
+    runs.push_back({{"source", run.source},
+                    {"name", run.name},
+                    {"in_fit", static_cast<bool>(r.in_fit[i])},
+                    {"dem",
+                     {{"yR_final", run.dem.yR_f.value},
+                      {"yR_final_error", run.dem.yR_f.error},
+                      {"tau", run.dem.relaxation.tau},
+                      {"tau_error", number(run.dem.relaxation.tau_error)},
+                      {"D_z", run.dem.D_z.value},
+                      {"D_z_error", run.dem.D_z.error},
+                      {"D_y", number(run.dem.has_D_y ? run.dem.D_y.value : std::nan(""))},
+                      {"D_y_error", number(run.dem.has_D_y ? run.dem.D_y.error : std::nan(""))},
+                      {"yR_final_interior", number(run.dem.yR_f_interior.value)},
+                      {"yR_final_interior_error", number(run.dem.yR_f_interior.error)},
+                      {"diffusion_window", {run.dem.diffusion_start, run.dem.diffusion_end}}}},
+                    {"model",
+                     {{"yR_final", number(p.yR_f)},
+                      {"tau", number(p.tau)},
+                      {"D_z", p.D},
+                      {"D_y", p.D},
+                      {"yR_final_interior", number(p.yR_interior)}}}});
   }
   j["runs"] = runs;
   if (r.bootstrap) {
@@ -264,8 +270,10 @@ nlohmann::json to_json(const config::Case& c, const compare::CalibrationProblem&
                       {"relative_error_error", number(x.relative_error_error)},
                       {"constants", theta}});
     }
+    // (the yR_final_* keys of each held-out run hold the figure named here)
     j["holdout"] = {
         {"kind", r.holdout_kind},
+        {"figure", compare::name_of(h.figure)},
         {"runs", held},
         {"mean_relative_error", number(h.mean_relative_error.value)},
         {"mean_relative_error_error", number(h.mean_relative_error.error)},
@@ -325,11 +333,17 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
                fmt::format("{:.4g} +- {:.2g}", across ? run.dem.D_y.value : run.dem.D_z.value,
                            across ? run.dem.D_y.error : run.dem.D_z.error),
                shown(p.D));
+    if (std::find(r.figures.begin(), r.figures.end(), Figure::YRInterior) != r.figures.end())
+      fmt::print(
+          "  {:<28} {:>18} {:>9}   (interior index)\n", "",
+          fmt::format("{:.4f} +- {:.4f}", run.dem.yR_f_interior.value, run.dem.yR_f_interior.error),
+          shown(p.yR_interior, "{:.4f}"));
   }
   if (r.holdout) {
     const auto& h = *r.holdout;
-    fmt::print("  hold-out ({}): yR_f mean relative error {} +- {} %, mean |error| {} +- {} %\n",
-               r.holdout_kind, shown(100.0 * h.mean_relative_error.value, "{:+.2f}"),
+    fmt::print("  hold-out ({}): {} mean relative error {} +- {} %, mean |error| {} +- {} %\n",
+               r.holdout_kind, compare::name_of(h.figure),
+               shown(100.0 * h.mean_relative_error.value, "{:+.2f}"),
                shown(100.0 * h.mean_relative_error.error, "{:.2f}"),
                shown(100.0 * h.mean_absolute_relative_error.value, "{:.2f}"),
                shown(100.0 * h.mean_absolute_relative_error.error, "{:.2f}"));
@@ -581,7 +595,8 @@ void register_calibrate(CLI::App& app, int& exit_status) {
   sub->add_option("--residuals", opts->residuals,
                   "DEM figures in the objective, each weighted by its standard error: yR_f, "
                   "tau, D_z, D_y (the diffusivity across the flow; C_D gdot d_bar^2 is "
-                  "compared with D_z, D_y or both)")
+                  "compared with D_z, D_y or both), yR_f_interior (the index over the bins a "
+                  "largest diameter from the walls: the bulk without the wall layers)")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("NAME,...");
@@ -590,7 +605,8 @@ void register_calibrate(CLI::App& app, int& exit_status) {
                   "[dem.fit_start, dem.fit_end]), or \"plateau\": each run's plateau window")
       ->type_name("T0:T1|plateau");
   sub->add_option("--holdout", opts->holdout,
-                  "Hold out consecutive groups of N runs in turn and predict their yR_f from "
+                  "Hold out consecutive groups of N runs in turn and predict their yR_f (their "
+                  "yR_f_interior when the residuals hold it and not yR_f) from "
                   "the others (1: leave-one-out)")
       ->type_name("N");
   sub->add_option("--holdout-runs", opts->holdout_runs,

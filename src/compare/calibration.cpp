@@ -37,9 +37,11 @@ LeastSquaresOptions fit_options() {
 Estimate dem_figure(const CalibrationRun& r, Figure f) {
   if (f == Figure::YRFinal) return r.dem.yR_f;
   if (f == Figure::Tau) return {r.dem.relaxation.tau, r.dem.relaxation.tau_error};
+  if (f == Figure::YRInterior) return r.dem.yR_f_interior;
   return f == Figure::Dz ? r.dem.D_z : r.dem.D_y;
 }
 double model_value(const Prediction& p, Figure f) {
+  if (f == Figure::YRInterior) return p.yR_interior;
   return f == Figure::YRFinal ? p.yR_f : f == Figure::Tau ? p.tau : p.D;
 }
 
@@ -198,7 +200,7 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
 }
 
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model) {
-  Prediction p{kNaN, kNaN, model.C_D * run.D_scale};
+  Prediction p{kNaN, kNaN, model.C_D * run.D_scale, kNaN};
   // A step of the fit outside the closure's domain (the pressure exponent, fitted in log space,
   // has no upper bound there; docs/model.md section 7.2) is a failed trial, which the
   // Levenberg-Marquardt loop rejects by its non-finite chi^2, not an error of the run.
@@ -208,12 +210,16 @@ Prediction predict(const CalibrationRun& run, const config::ModelParams& model) 
   const auto transient = numerics::run_transient_case(c, run.bed.initial);
   const auto& t = run.dem.t;
   if (transient.failure || transient.yR.size() < t.size()) return p;
-  double sum = 0.0;
+  double sum = 0.0, sum_interior = 0.0;
   std::size_t n = 0;
+  const bool interior = std::isfinite(run.dem.yR_f_interior.value) && !transient.c.empty();
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] >= run.dem.window_start && t[i] <= run.dem.window_end) sum += transient.yR[i], ++n;
+    if (t[i] < run.dem.window_start || t[i] > run.dem.window_end) continue;
+    sum += transient.yR[i], ++n;
+    if (interior) sum_interior += continuum_interior_index(run.dem, transient.grid, transient.c[i]);
   }
   p.yR_f = n > 0 ? sum / static_cast<double>(n) : kNaN;
+  if (interior && n > 0) p.yR_interior = sum_interior / static_cast<double>(n);
   const std::vector<double> yR(transient.yR.begin(),
                                transient.yR.begin() + static_cast<std::ptrdiff_t>(t.size()));
   const Relaxation rel = fit_relaxation(t, yR);
@@ -301,6 +307,11 @@ HoldoutSummary summarise_holdout(std::vector<HeldOutRun> runs) {
 HoldoutSummary holdout(const CalibrationProblem& pb,
                        std::span<const std::vector<std::size_t>> folds,
                        const Eigen::VectorXd& theta0) {
+  const auto has = [&](Figure f) {
+    return std::find(pb.figures.begin(), pb.figures.end(), f) != pb.figures.end();
+  };
+  const Figure figure =
+      has(Figure::YRInterior) && !has(Figure::YRFinal) ? Figure::YRInterior : Figure::YRFinal;
   std::vector<HeldOutRun> held;
   for (const auto& fold : folds) {
     std::vector<std::size_t> train;
@@ -311,13 +322,13 @@ HoldoutSummary holdout(const CalibrationProblem& pb,
     for (const std::size_t k : fold) {
       const CalibrationRun& run = pb.runs[k];
       auto yR_at = [&](const Eigen::VectorXd& theta) {
-        return predict(run, with_constants(pb.model, pb.constants, theta)).yR_f;
+        return model_value(predict(run, with_constants(pb.model, pb.constants, theta)), figure);
       };
       HeldOutRun h;
       h.run = k;
       h.theta = f.theta;
-      h.yR_f_dem = run.dem.yR_f.value;
-      h.yR_f_dem_error = run.dem.yR_f.error;
+      h.yR_f_dem = dem_figure(run, figure).value;
+      h.yR_f_dem_error = dem_figure(run, figure).error;
       h.yR_f_model = yR_at(f.theta);
       // sigma_pred^2 = g^T C g, g by central differences of relative step 1e-4.
       double var = kNaN;
@@ -339,7 +350,9 @@ HoldoutSummary holdout(const CalibrationProblem& pb,
       held.push_back(std::move(h));
     }
   }
-  return summarise_holdout(std::move(held));
+  HoldoutSummary out = summarise_holdout(std::move(held));
+  out.figure = figure;
+  return out;
 }
 
 }  // namespace segmix::compare

@@ -110,8 +110,10 @@ namespace {
 // yR over the interior slab of `cmp` from the concentration of each of its bins.
 double interior_index(const Comparison& cmp, const std::function<double(std::size_t)>& c_of_bin) {
   physics::RisingMoments moments;
+  std::size_t bins = 0;
   for (std::size_t b = 0; b < cmp.interior.size(); ++b)
-    if (cmp.interior[b]) moments.add(cmp.profile_y[b], c_of_bin(b));
+    if (cmp.interior[b]) moments.add(cmp.profile_y[b], c_of_bin(b)), ++bins;
+  if (bins < 2) return kNaN;
   return physics::segregation_index(moments, cmp.interior_lo, cmp.interior_hi);
 }
 
@@ -275,6 +277,7 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   std::vector<Estimate> plateau;
   const std::size_t bins = first.bins();
   out.profile_y = first.profile_y;
+  out.bin_width = first.bin_width;
   out.inside.assign(bins, 0);
   for (std::size_t b = 0; b < bins; ++b)
     out.inside[b] = first.profile_y[b] + 0.5 * first.bin_width <= out.height + 1e-12;
@@ -411,6 +414,14 @@ BedSetup continuum_on_bed(const config::Case& c, const Comparison& out) {
   return {std::move(bed), std::move(initial)};
 }
 
+double continuum_interior_index(const Comparison& dem, const numerics::Grid1D& g,
+                                std::span<const double> c) {
+  return interior_index(dem, [&](std::size_t b) {
+    const double lo = dem.profile_y[b] - 0.5 * dem.bin_width;
+    return cell_average(g, c, lo, lo + dem.bin_width);
+  });
+}
+
 Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
                         const CompareOptions& options) {
   Comparison out = measure_runs(c, runs, options);
@@ -447,7 +458,7 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     curve.profile_max = worst;
     curve.yR_f_relative_error = (curve.yR_f - out.yR_f.value) / out.yR_f.value;
     curve.yR_f_significant = std::fabs(curve.yR_f - out.yR_f.value) > 2.0 * out.yR_f.error;
-    curve.yR_f_interior = interior_index(out, [&](std::size_t b) { return curve.c_steady[b]; });
+    curve.yR_f_interior = continuum_interior_index(out, steady.grid, steady.c);
     curve.yR_f_interior_relative_error =
         (curve.yR_f_interior - out.yR_f_interior.value) / out.yR_f_interior.value;
     curve.yR_f_interior_significant =

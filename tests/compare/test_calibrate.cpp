@@ -20,6 +20,8 @@
 //    twice their stated errors, and writes I_c into the calibrated case.
 // 3c. One run's three figures (yR_f, tau, D_z) fix S and C_D: recovered within twice their
 //    errors.
+// 3d. The interior index and tau as the objective recover them too, and the hold-out predicts
+//    in the interior index.
 // 4. Bad input: exit 2, one line, nothing written; an unconstrained constant: exit 3.
 // 5. The shipped 60 s standard-cell run: C_D fitted from it agrees with compare's measured
 //    0.0444 +- 0.0018 within the stated uncertainties.
@@ -285,6 +287,36 @@ TEST(CalibrateCli, RecoversTheConstantsOfSyntheticRunsAndWritesACaseSteadyAccept
   EXPECT_EQ(a["yR_final"], b["yR_final"]);
   const auto base = nlohmann::json::parse(run_segmix("steady case.toml --json", dir).out);
   EXPECT_NE(a["yR_final"], base["yR_final"]);  // the calibrated constants did change the model
+}
+
+// The interior index (the bins a largest diameter from the walls) and tau as the objective:
+// the synthetic truth is recovered within twice the stated errors, and the leave-one-out
+// predicts each run's interior index within 2 % (the runs are the model with noise; the
+// continuum dressed as a DEM has no wall layers, so interior and whole tell the same truth).
+TEST(CalibrateCli, InteriorIndexAndTauRecoverTheConstantsAndHoldOutInThatFigure) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  const auto r = run_segmix(
+      "calibrate case.toml --dem p1.h5 p3.h5 p8.h5 --residuals yR_f_interior,tau --holdout 1 "
+      "--json",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double truth[2] = {0.30, 0.050};
+  for (int k = 0; k < 2; ++k) {
+    const auto& c = j["constants"][k];
+    EXPECT_LT(std::fabs(number_of(c["value"]) - truth[k]), 2.0 * number_of(c["error_scaled"])) << c;
+  }
+  EXPECT_EQ(j["dof"], 4);  // 3 runs x 2 figures - 2 constants
+  EXPECT_EQ(j["holdout"]["figure"], "yR_f_interior");
+  for (const auto& run : j["runs"])
+    EXPECT_NEAR(number_of(run["model"]["yR_final_interior"]),
+                number_of(run["dem"]["yR_final_interior"]),
+                3.0 * number_of(run["dem"]["yR_final_interior_error"]) + 0.002)
+        << run;
+  for (const auto& held : j["holdout"]["runs"])
+    EXPECT_LT(std::fabs(number_of(held["relative_error"])), 0.02) << held;
 }
 
 // One run has three figures: its yR_f fixes S / C_D, its D_z fixes C_D, and its tau the two

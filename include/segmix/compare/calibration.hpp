@@ -23,6 +23,9 @@
 //   r_i,Dz  = (C_D gdot_i d_bar_i^2 - D_z,i^DEM) / sigma(D_z,i^DEM)
 //   r_i,Dy  = (C_D gdot_i d_bar_i^2 - D_y,i^DEM) / sigma(D_y,i^DEM)   (the model's one, isotropic
 //             diffusivity against the DEM's across the flow, where the model's diffusion acts)
+//   r_i,int = (yR_int,i(theta) - yR_int,i^DEM) / sigma(yR_int,i^DEM)  (the interior index,
+//             comparison.hpp: the bulk without the wall layers); yR_int,i(theta) from the
+//             transient's profiles at the DEM's sample times in the plateau window, averaged
 //   D_z and D_y over each run's [dem.fit_start, dem.fit_end], or over its plateau window
 //   (CompareOptions::diffusion_on_plateau: the segregation drift biases D_y before it)
 //   chi^2(q) = sum r^2, minimised by Levenberg-Marquardt (least_squares.hpp, known errors).
@@ -33,7 +36,8 @@
 //   bootstrap   B resamples of the runs with replacement (std::mt19937_64 from the seed), each
 //               refitted from the full fit: the standard deviation of the refitted theta;
 //               resamples with fewer distinct runs than constants are skipped (counted).
-// Hold-out: each held-out run k is predicted by the constants fitted without it:
+// Hold-out: each held-out run k is predicted by the constants fitted without it, in yR_f (or,
+// when the objective holds the interior index and not yR_f, in the interior index):
 //   e_k = yR_f,k(theta_-k) / yR_f,k^DEM - 1,
 //   sigma(e_k)^2 = (sigma_pred / yR_f^DEM)^2 + (yR_f,k(theta) sigma(yR_f^DEM) / (yR_f^DEM)^2)^2,
 //   sigma_pred^2 = g^T C_theta g,  g = d yR_f,k / d theta (central differences);
@@ -82,8 +86,8 @@ inline constexpr double kShearExponentStart = 0.25;
 /// of 20 rho_B g h, and I_c = 0.1, mid-way through the dense range 0.01 < I < 0.3.
 inline constexpr double kInertialCriticalStart = 0.1;
 
-enum class Figure { YRFinal, Tau, Dz, Dy };
-inline constexpr std::string_view kFigureNames[] = {"yR_f", "tau", "D_z", "D_y"};
+enum class Figure { YRFinal, Tau, Dz, Dy, YRInterior };
+inline constexpr std::string_view kFigureNames[] = {"yR_f", "tau", "D_z", "D_y", "yR_f_interior"};
 
 std::string_view name_of(Constant k);
 std::string_view key_of(Constant k);
@@ -109,9 +113,10 @@ struct CalibrationRun {
 
 /// Continuum figures of one run for the constants in `model`; NaN where the solve failed.
 struct Prediction {
-  double yR_f = 0.0;  // -, mean of yR(t) over the DEM's plateau window
-  double tau = 0.0;   // s, relaxation time of yR(t)
-  double D = 0.0;     // m^2/s, C_D gdot d_bar^2: the model's diffusivity, the same every way
+  double yR_f = 0.0;         // -, mean of yR(t) over the DEM's plateau window
+  double tau = 0.0;          // s, relaxation time of yR(t)
+  double D = 0.0;            // m^2/s, C_D gdot d_bar^2: the model's diffusivity, the same every way
+  double yR_interior = 0.0;  // -, mean interior index over the DEM's plateau window
 };
 
 struct CalibrationProblem {
@@ -164,6 +169,7 @@ BootstrapResult bootstrap_runs(const CalibrationProblem& problem, const Calibrat
 
 struct HeldOutRun {
   std::size_t run = 0;  // index into the problem's runs
+  // the held-out figure (HoldoutSummary::figure), of the DEM and of the model
   double yR_f_dem = 0.0, yR_f_dem_error = 0.0;
   double yR_f_model = 0.0, yR_f_model_error = 0.0;  // with the fold's constants
   double relative_error = 0.0, relative_error_error = 0.0;
@@ -171,6 +177,7 @@ struct HeldOutRun {
 };
 
 struct HoldoutSummary {
+  Figure figure = Figure::YRFinal;  // the figure predicted (yR_f or its interior index)
   std::vector<HeldOutRun> runs;
   Estimate mean_relative_error;           // mean of e_k
   Estimate mean_absolute_relative_error;  // mean of |e_k|

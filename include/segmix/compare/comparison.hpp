@@ -39,6 +39,7 @@
 #include "segmix/compare/dem_record.hpp"
 #include "segmix/compare/statistics.hpp"
 #include "segmix/config/case.hpp"
+#include "segmix/numerics/grid1d.hpp"
 
 namespace segmix::compare {
 
@@ -91,6 +92,7 @@ struct Comparison {
   double relaxation_times_run = 0.0;  // t_end / tau_DEM
   std::vector<double> t, yR;          // DEM series (mean over the runs)
   std::vector<double> profile_y;      // m, bin centres
+  double bin_width = 0.0;             // m
   std::vector<std::uint8_t> inside;   // bin entirely inside the bed (compared)
   std::vector<double> profile_c, profile_c_error, initial_c;  // DEM plateau and start
   // u_x(y) over the plateau's output windows (m/s), with its standard error; empty when a run
@@ -109,6 +111,11 @@ struct Comparison {
 /// exceeds their naive one, sqrt(n / n_eff): the fit's tau error assumes independent samples,
 /// a DEM's yR(t) is correlated; multiply tau_error by it for the correlated series' error.
 double relaxation_correlation_factor(const Comparison& dem);
+
+/// The interior index (see the top of this file) of a continuum profile c on grid g: its cells
+/// averaged over each of `dem`'s interior bins. NaN when `dem` has fewer than two.
+double continuum_interior_index(const Comparison& dem, const numerics::Grid1D& g,
+                                std::span<const double> c);
 
 /// The DEM side of compare_runs (every field but `continuum`), with the same checks.
 Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
