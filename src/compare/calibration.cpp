@@ -118,12 +118,15 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
       return m.S_pressure_exponent;
     case Constant::SShearExponent:
       return m.S_shear_exponent;
+    case Constant::DWallRatio:
+      return m.D_wall_ratio;
   }
   return std::nullopt;
 }
 
 double starting_value(const config::ModelParams& m, Constant k) {
   if (k == Constant::SShearExponent && !(m.S_shear_exponent > 0.0)) return kShearExponentStart;
+  if (k == Constant::DWallRatio && m.D_wall_ratio == 1.0) return kWallRatioStart;
   return value_of(m, k).value_or(k == Constant::InertialCritical
                                      ? kInertialCriticalStart
                                      : physics::kDefaultCriticalPressureLithostatic);
@@ -155,6 +158,9 @@ config::ModelParams with_constants(config::ModelParams m, std::span<const Consta
         break;
       case Constant::SShearExponent:
         m.S_shear_exponent = v;
+        break;
+      case Constant::DWallRatio:
+        m.D_wall_ratio = v;
         break;
     }
   }
@@ -205,6 +211,7 @@ Prediction predict(const CalibrationRun& run, const config::ModelParams& model) 
   // has no upper bound there; docs/model.md section 7.2) is a failed trial, which the
   // Levenberg-Marquardt loop rejects by its non-finite chi^2, not an error of the run.
   if (!(model.S_pressure_exponent >= 0.0 && model.S_pressure_exponent < 2.0)) return p;
+  if (!(model.D_wall_ratio > 0.0 && model.D_wall_ratio <= 10.0)) return p;
   config::Case c = run.bed.c;
   c.model = model;
   const auto transient = numerics::run_transient_case(c, run.bed.initial);

@@ -34,6 +34,11 @@ double Case::diffusivity() const {
   return physics::diffusion_coefficient(model.C_D, flow.shear_rate, mixture.d_bar());
 }
 
+physics::WallDamping Case::wall_damping() const {
+  return {model.D_wall_ratio, model.D_wall_length > 0.0 ? model.D_wall_length : mixture.d_bar(),
+          flow.height};
+}
+
 double Case::segregation_prefactor() const {
   const auto& m = mixture;
   return m.kind == MixtureKind::Size
@@ -224,6 +229,18 @@ const KeySpec kSharedKeys[] = {
      .real_default = kModel.S_shear_exponent,
      .bounds = interval(-2.0, true, 2.0, true),
      .help = "`alpha` of the same power law: `S` falls as `gdot^(-alpha)`; 0: the manuscript's"},
+    {.name = "model.D_wall_ratio",
+     .real_default = kModel.D_wall_ratio,
+     .bounds = interval(0.0, false, 10.0, true),
+     .rule = "other than 1: 1D only",
+     .help = "`r` of the walls' damping of the diffusivity, `D(y) = D [1 - (1 - r) (exp(-y/l) + "
+             "exp(-(h-y)/l))]` (docs/model.md section 7.3); 1: the manuscript's uniform `D`"},
+    {.name = "model.D_wall_length",
+     .unit = "m",
+     .real_default = kModel.D_wall_length,
+     .bounds = kNonNegative,
+     .bounds_note = "(0 = d_bar)",
+     .help = "`l`, the decay length of the same damping"},
     {.name = "numerics.cells",
      .type = Integer,
      .int_default = kNumerics.cells,
@@ -380,6 +397,8 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
   }
   m.S_pressure_exponent = read_real(r, t["model.S_pressure_exponent"]);
   m.S_shear_exponent = read_real(r, t["model.S_shear_exponent"]);
+  m.D_wall_ratio = read_real(r, t["model.D_wall_ratio"]);
+  m.D_wall_length = read_real(r, t["model.D_wall_length"]);
   if (m.S_pressure_exponent != 0.5 && (smooth || m.I_c))
     r.fail("model.S_pressure_exponent",
            std::string("= ") + format_value(m.S_pressure_exponent) + " cannot be combined with " +

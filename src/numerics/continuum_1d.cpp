@@ -82,7 +82,7 @@ void check_memory(const config::Case& c, double doubles_per_cell, std::string_vi
 SegregationDiffusion1D operator_of(const config::Case& c) {
   check_derived_scales(c);
   return SegregationDiffusion1D(grid_of(c), segregation_field_of(c), c.flow.shear_rate,
-                                c.diffusivity());
+                                c.diffusivity(), c.wall_damping());
 }
 
 std::vector<double> initial_profile(const config::Case& c, const Grid1D& grid) {

@@ -20,7 +20,8 @@ std::vector<double> Grid1D::centers() const {
 }
 
 SegregationDiffusion1D::SegregationDiffusion1D(Grid1D grid, const physics::SegregationField& field,
-                                               double shear_rate, double D)
+                                               double shear_rate, double D_bulk,
+                                               const physics::WallDamping& damping)
     : grid_(grid) {
   const std::size_t n = grid_.cells;
   faces_.resize(n - 1);
@@ -28,6 +29,9 @@ SegregationDiffusion1D::SegregationDiffusion1D(Grid1D grid, const physics::Segre
   for (std::size_t i = 0; i + 1 < n; ++i) {
     // Pe over the centre-to-centre interval: the exact integral of S, so a cutoff inside the
     // interval and the P^(-1/2) variation are both integrated exactly.
+    const double D = damping.damped()
+                         ? D_bulk * damping.harmonic_mean(grid_.center(i), grid_.center(i + 1))
+                         : D_bulk;
     peclet_[i] = shear_rate / D * field.integral(grid_.center(i), grid_.center(i + 1));
     faces_[i] = face_coefficients(D, grid_.dy(), peclet_[i]);
   }

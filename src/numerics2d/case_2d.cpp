@@ -212,6 +212,8 @@ Case2D read_case_2d(config::CaseReader& r, config::Case shared) {
            "\"profile\" (a y-profile) is 1D only; in 2D use mixed, rising_top, "
            "rising_bottom, patch or lateral_half");
   }
+  if (c.model.D_wall_ratio != 1.0)
+    r.fail("model.D_wall_ratio", "the walls' damping of D is 1D only (keep 1 in 2D)");
   read_numerics_2d(r, c);
   read_velocity(r, c);
   read_patch(r, c);

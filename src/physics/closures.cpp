@@ -1,5 +1,6 @@
 #include "segmix/physics/closures.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace segmix::physics {
@@ -35,6 +36,24 @@ double inertial_weakening_scale(double shear_rate, double d_bar, double rho_bar,
 
 double diffusion_coefficient(double C_D, double shear_rate, double d_bar) {
   return C_D * shear_rate * d_bar * d_bar;
+}
+
+double WallDamping::factor(double y) const {
+  if (!damped()) return 1.0;
+  const double f = 1.0 - (1.0 - ratio) * (std::exp(-y / length) + std::exp(-(height - y) / length));
+  return std::clamp(f, std::min(ratio, 1.0), std::max(ratio, 1.0));
+}
+
+double WallDamping::harmonic_mean(double a, double b) const {
+  if (!damped()) return 1.0;
+  // 4-point Gauss-Legendre on [a, b]
+  constexpr double x[2] = {0.3399810435848563, 0.8611363115940526};
+  constexpr double w[2] = {0.6521451548625461, 0.3478548451374538};
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+  double s = 0.0;
+  for (int k = 0; k < 2; ++k)
+    s += w[k] * (1.0 / factor(mid - half * x[k]) + 1.0 / factor(mid + half * x[k]));
+  return 2.0 / s;  // (b - a) / (half * s)
 }
 
 double bulk_density(double phi, double rho_bar) { return phi * rho_bar; }

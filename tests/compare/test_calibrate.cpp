@@ -432,7 +432,7 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
       {"calibrate case.toml --dem a.h5 --fit C_D,S_factor -o out.toml",
        "segmix: error: --fit: S_factor: unknown constant (accepted: S_prefactor, "
        "S_size_prefactor, S_density_prefactor, C_D, p_crit, I_c, S_pressure_exponent, "
-       "S_shear_exponent)\n"},
+       "S_shear_exponent, D_wall_ratio)\n"},
       {"calibrate case.toml --dem a.h5 --residuals yR_f -o out.toml",
        "segmix: error: --dem: 1 run: 1 residual (1 figure a run, --residuals), fewer than the 2 "
        "constants to fit: give more runs or figures\n"},

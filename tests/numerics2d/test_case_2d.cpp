@@ -57,3 +57,16 @@ TEST(Case2DKeys, EveryTwoDKeyIsAnErrorIn1D) {
     }
   }
 }
+
+// The walls' damping of D (docs/model.md section 7.3) is 1D only: a 2D case with it is refused
+// by name.
+TEST(Case2DKeys, WallDampedDiffusivityIsRefusedIn2D) {
+  try {
+    (void)test2d::make_case_2d({"model.D_wall_ratio=0.5"});
+    ADD_FAILURE() << "model.D_wall_ratio = 0.5 accepted in 2D";
+  } catch (const config::InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "<built-in default case>: model.D_wall_ratio (from --set): the walls' damping of D "
+              "is 1D only (keep 1 in 2D)");
+  }
+}

@@ -4,12 +4,19 @@
 //   E1 (mean mode, constant S):  c = 1 / (1 + A exp(-yt/lam))
 //   E2 (local mode, S = K P(y)^(-1/2), optionally S = 0 where P > P_crit):
 //       logit c(y) = Phi(y) - ln A,  Phi(y) = (1/(C_D d_bar^2)) int_0^y S dy'
+//   E3 (the walls' damping of D, D(y) = D f(y), docs/model.md section 7.3):
+//       zero flux gives D f(y) dc/dy = S(y) gdot c (1 - c), so
+//       logit c(y) = L0 + (gdot / D) F(y),  F(y) = int_0^y S(y') / f(y') dy'
+//       (F by composite Simpson on 20,000 intervals, L0 by bisection on the mean c0). In mean
+//       mode (S uniform) the exponentially fitted flux is exact at the centres up to the face's
+//       Gauss rule for int dy / f (errors ~1e-12); in local mode it is second order.
 // Error: max over cell centres of |c_i - c_exact(y_i)|, N = 25, 50, 100, 200, 400; the fitted
 // order must exceed 1.9 (the scheme is second order).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "segmix/numerics/continuum_1d.hpp"
 #include "segmix/physics/closures.hpp"
@@ -151,4 +158,86 @@ TEST(SteadyConvergence, SegregationIndexMatchesManuscriptScale) {
   EXPECT_NEAR(e10, 0.49, 0.01);
   EXPECT_NEAR(numerics::solve_steady_case(c1).yR, e1, 1e-4);
   EXPECT_NEAR(numerics::solve_steady_case(c10).yR, e10, 1e-4);
+}
+
+namespace {
+// E3: the steady profile with the walls' damping of D, by quadrature (see the top).
+struct SteadyDampedD {
+  std::vector<double> y, F;  // the quadrature nodes and F(y) at them
+  double K = 0.0, L0 = 0.0, h = 0.0;
+  explicit SteadyDampedD(const config::Case& c) : h(c.flow.height) {
+    const physics::WallDamping f = c.wall_damping();
+    const physics::SegregationField field = numerics::segregation_field_of(c);
+    K = c.flow.shear_rate / c.diffusivity();
+    const int n = 20000;  // even
+    const double dy = h / n;
+    y.resize(n + 1);
+    F.assign(n + 1, 0.0);
+    for (int i = 0; i <= n; ++i) y[i] = i * dy;
+    for (int i = 0; i + 2 <= n; i += 2) {  // Simpson over each pair of intervals
+      const double a = field.S(y[i]) / f.factor(y[i]);
+      const double m = field.S(y[i + 1]) / f.factor(y[i + 1]);
+      const double b = field.S(y[i + 2]) / f.factor(y[i + 2]);
+      F[i + 1] = F[i] + dy / 12.0 * (5.0 * a + 8.0 * m - b);  // the first half, exact to O(dy^4)
+      F[i + 2] = F[i] + dy / 3.0 * (a + 4.0 * m + b);
+    }
+    auto mean_c = [&](double l0) {
+      double s = 0.0;
+      for (int i = 0; i + 2 <= n; i += 2)
+        s += dy / 3.0 * (at(l0, i) + 4.0 * at(l0, i + 1) + at(l0, i + 2));
+      return s / h;
+    };
+    double lo = -K * F.back() - 50.0, hi = 50.0;
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (mean_c(mid) < c.initial.c0 ? lo : hi) = mid;
+    }
+    L0 = 0.5 * (lo + hi);
+  }
+  double at(double l0, int i) const { return 1.0 / (1.0 + std::exp(-(l0 + K * F[i]))); }
+  double c(double yy) const {  // F interpolated by a cubic through the four nearest nodes
+    const double dy = y[1] - y[0];
+    const int i = std::clamp(static_cast<int>(yy / dy) - 1, 0, static_cast<int>(y.size()) - 4);
+    double Fy = 0.0;
+    for (int a = 0; a < 4; ++a) {
+      double w = 1.0;
+      for (int b = 0; b < 4; ++b)
+        if (b != a) w *= (yy - y[i + b]) / (y[i + a] - y[i + b]);
+      Fy += w * F[i + a];
+    }
+    return 1.0 / (1.0 + std::exp(-(L0 + K * Fy)));
+  }
+};
+}  // namespace
+
+// D tenfold smaller at the walls, decaying over l = 2 mm (the DEM's measured D_y falls about
+// tenfold within three grain diameters of a flat wall): second order once the decay length is
+// resolved (N = 100 .. 800: l / dy = 8 .. 64; from N = 25, l = 2 dy, the local mode's errors
+// fall slower, pre-asymptotically); the order fitted over the four must exceed 1.8. Mean
+// mode: exact at the centres (see the top).
+TEST(SteadyConvergence, E3DampedDiffusivityAtTheWallsSecondOrder) {
+  for (const char* mode : {"model.pressure=mean", "model.pressure=local"}) {
+    for (const char* P : {"flow.overburden_lithostatic=1", "flow.overburden_lithostatic=10"}) {
+      Study s;
+      for (long cells : {100, 200, 400, 800}) {
+        const auto c =
+            test_support::make_case({P, mode, "model.D_wall_ratio=0.1", "model.D_wall_length=0.002",
+                                     "numerics.cells=" + std::to_string(cells)});
+        const auto num = numerics::solve_steady_case(c);
+        const SteadyDampedD ex(c);
+        s.n.push_back(static_cast<double>(cells));
+        s.err.push_back(
+            test_support::max_error(num.grid, num.c, [&](double y) { return ex.c(y); }));
+      }
+      std::printf("%s %s: order %.3f, max error %.3g at N = 800\n", mode, P, s.order(),
+                  s.err.back());
+      EXPECT_GT(s.order(), 1.8) << mode << " " << P << ::testing::PrintToString(s.err);
+      std::printf("  errors %s\n", ::testing::PrintToString(s.err).c_str());
+      EXPECT_LT(s.err.back(), 1e-4) << mode << " " << P;
+    }
+  }
+  // r = 1 is the manuscript's uniform D, bitwise
+  const auto a = numerics::solve_steady_case(test_support::make_case({"model.D_wall_ratio=1"}));
+  const auto b = numerics::solve_steady_case(test_support::make_case({}));
+  EXPECT_TRUE(a.c == b.c);
 }

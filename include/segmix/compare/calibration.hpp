@@ -5,7 +5,9 @@
 // Constants theta (any subset): A_s = model.S_size_prefactor, A_d = model.S_density_prefactor,
 // C_D = model.C_D, P_c = model.p_crit_lithostatic (the cutoff in multiples of each run's
 // rho_B g h; fittable with model.cutoff = "smooth", docs/model.md section 2), I_c = model.I_c
-// (the inertial weakening S = K P^(-1/2) / (1 + I/I_c), docs/model.md section 7). They are fitted
+// (the inertial weakening S = K P^(-1/2) / (1 + I/I_c), docs/model.md section 7), n and alpha of
+// the power law (section 7.2), r = model.D_wall_ratio (the walls' damping of D, section 7.3,
+// its length model.D_wall_length fixed at the case's). They are fitted
 // as q = ln theta: theta stays positive, and a difference step in q is relative in theta.
 //
 // Each run i is measured once, as `segmix compare` measures it (comparison.hpp), on its own
@@ -66,22 +68,26 @@ enum class Constant {
   PCrit,
   InertialCritical,
   SPressureExponent,
-  SShearExponent
+  SShearExponent,
+  DWallRatio
 };
 /// Names on the command line (--fit) and the case keys they set, in enum order.
 inline constexpr std::string_view kConstantNames[] = {
-    "S_size_prefactor",    "S_density_prefactor", "C_D", "p_crit", "I_c",
-    "S_pressure_exponent", "S_shear_exponent"};
+    "S_size_prefactor",    "S_density_prefactor", "C_D",         "p_crit", "I_c",
+    "S_pressure_exponent", "S_shear_exponent",    "D_wall_ratio"};
 inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
                                                      "model.S_density_prefactor",
                                                      "model.C_D",
                                                      "model.p_crit_lithostatic",
                                                      "model.I_c",
                                                      "model.S_pressure_exponent",
-                                                     "model.S_shear_exponent"};
+                                                     "model.S_shear_exponent",
+                                                     "model.D_wall_ratio"};
 /// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0: the
 /// constants are fitted in log space (positive), so a fitted alpha is > 0 (S falling with gdot).
 inline constexpr double kShearExponentStart = 0.25;
+/// Where a fit of the walls' damping of D starts when the case has none (r = 1): r = 0.5.
+inline constexpr double kWallRatioStart = 0.5;
 /// Where a fit of an optional constant the case leaves unset starts: the manuscript's cutoff
 /// of 20 rho_B g h, and I_c = 0.1, mid-way through the dense range 0.01 < I < 0.3.
 inline constexpr double kInertialCriticalStart = 0.1;

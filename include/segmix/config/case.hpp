@@ -97,6 +97,10 @@ struct ModelParams {
   // (docs/model.md section 7.2); the defaults are the manuscript's S(P)
   double S_pressure_exponent = 0.5;  // -, n, 0 <= n < 2; default 0.5
   double S_shear_exponent = 0.0;     // -, alpha; default 0
+  // the walls' damping of D (docs/model.md section 7.3): D(y) = D f(y), f = 1 - (1 - r)
+  // [exp(-y/l) + exp(-(h - y)/l)]; the defaults are the manuscript's uniform D
+  double D_wall_ratio = 1.0;   // -, r = D at a wall / D in the bulk, in (0, 10]; default 1
+  double D_wall_length = 0.0;  // m, l; 0 = d_bar; default 0
 };
 
 /// [numerics]: discretisation and tolerances.
@@ -134,11 +138,12 @@ struct Case {
   std::string resolved_json;  // included), stored with every output; set by finish_case()
 
   double rho_B() const { return mixture.rho_B(); }
-  double lithostatic() const;            // Pa, rho_B g h
-  double overburden() const;             // Pa, P at the top wall
-  std::optional<double> p_crit() const;  // Pa, or nullopt when no cutoff
-  double diffusivity() const;            // m^2/s, D = C_D gdot d_bar^2
-  double segregation_prefactor() const;  // m Pa^(1/2): K of S = K / sqrt(P), by mixture kind
+  double lithostatic() const;                 // Pa, rho_B g h
+  double overburden() const;                  // Pa, P at the top wall
+  std::optional<double> p_crit() const;       // Pa, or nullopt when no cutoff
+  double diffusivity() const;                 // m^2/s, D = C_D gdot d_bar^2 (the bulk's)
+  physics::WallDamping wall_damping() const;  // D(y) / D of the bed (model.D_wall_*)
+  double segregation_prefactor() const;       // m Pa^(1/2): K of S = K / sqrt(P), by mixture kind
   /// S(y) of this case (pressure mode and cutoff included).
   physics::SegregationFieldParams segregation_field_params() const;
 };

@@ -1,7 +1,12 @@
 #pragma once
 // Semi-discrete finite-volume operator of the 1D segregation-diffusion equation
 //
-//   dc/dt = -dF/dy,   F = S(y) gdot c (1 - c) - D dc/dy,   F = 0 at y = 0 and y = h,
+//   dc/dt = -dF/dy,   F = S(y) gdot c (1 - c) - D(y) dc/dy,   F = 0 at y = 0 and y = h,
+//
+// with D(y) = D f(y), f the walls' damping (physics::WallDamping; 1 by default). At face i+1/2
+// the diffusivity is D times the harmonic mean of f between the two centres and the Peclet
+// number gdot int S / D(y) dy, taken as gdot (int S dy) / (D f_harmonic): exact for S uniform
+// over the interval (mean-pressure mode), second order otherwise.
 //
 // on a uniform grid: dc_i/dt = -(F_{i+1/2} - F_{i-1/2}) / dy, with the exponentially fitted face
 // flux of face_flux.hpp at interior faces and F = 0 at both walls (so sum_i c_i dy is conserved
@@ -13,15 +18,16 @@
 #include "segmix/numerics/face_flux.hpp"
 #include "segmix/numerics/grid1d.hpp"
 #include "segmix/numerics/tridiagonal_operator.hpp"
+#include "segmix/physics/closures.hpp"
 #include "segmix/physics/segregation_field.hpp"
 
 namespace segmix::numerics {
 
 class SegregationDiffusion1D final : public TridiagonalOperator {
  public:
-  /// shear_rate: 1/s, > 0; D: m^2/s, > 0.
+  /// shear_rate: 1/s, > 0; D: m^2/s, > 0 (the bulk's, with `damping` at the walls).
   SegregationDiffusion1D(Grid1D grid, const physics::SegregationField& field, double shear_rate,
-                         double D);
+                         double D, const physics::WallDamping& damping = {});
 
   std::size_t size() const override { return grid_.cells; }
   void rhs(std::span<const double> c, std::span<double> dcdt) const override;

@@ -58,6 +58,21 @@ double inertial_weakening_scale(double shear_rate, double d_bar, double rho_bar,
 /// D = C_D gdot d_bar^2 in m^2/s.
 double diffusion_coefficient(double C_D, double shear_rate, double d_bar);
 
+/// The walls' damping of the diffusivity (docs/model.md section 7.3), D(y) = D f(y) in a bed
+/// 0 <= y <= h:
+///   f(y) = 1 - (1 - r) [exp(-y/l) + exp(-(h - y)/l)],  bounded by r and 1,
+/// r = D at a wall / D in the bulk, l the decay length. r = 1: no damping (the manuscript's).
+struct WallDamping {
+  double ratio = 1.0;   // -, r > 0
+  double length = 0.0;  // m, l > 0 (unused when r = 1)
+  double height = 0.0;  // m, h
+  bool damped() const noexcept { return ratio != 1.0; }
+  double factor(double y) const;
+  /// (b - a) / integral_a^b dy / f: the harmonic mean of f over [a, b], the conductance of a
+  /// finite-volume face between centres a and b (Gauss-Legendre, 4 points, on 1/f).
+  double harmonic_mean(double a, double b) const;
+};
+
 /// rho_B = phi rho_bar in kg/m^3.
 double bulk_density(double phi, double rho_bar);
 
