@@ -1,0 +1,98 @@
+"""The validation figures (docs/validation.md) come from one command on the shipped data:
+`scripts/validation_figures.sh OUTDIR BUILD` is run into a fresh folder, and
+
+  - every shipped comparison (the standard 60 s run, every campaign run with a recorded
+    comparison) has its compare_NAME.png, which matplotlib reads back as an image of at least
+    400 x 300 pixels, and its compare_NAME.json, whose DEM yR_f is the recorded one (1e-9);
+  - campaign_yR_f.png reads back likewise, and campaign_yR_f.json holds one point per campaign
+    run with a comparison, each with the recorded DEM yR_f, and every curve the figure draws;
+    the manuscript's size curve (mean pressure) equals `segmix steady` of the size case at three
+    of its overburdens (1e-9), and the power law's curve at gdot 25 equals `segmix steady` of
+    the calibrated case there.
+
+    check_figures.py SEGMIX_EXE SOURCE_DIR
+"""
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
+
+exe, source = Path(sys.argv[1]), Path(sys.argv[2])
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+
+
+def steady_yR(case, *sets):
+    args = [str(exe), "steady", str(source / case), "--json"]
+    for s in sets:
+        args += ["--set", s]
+    return json.loads(subprocess.run(args, capture_output=True, text=True, check=True).stdout)[
+        "yR_final"]
+
+
+def image_ok(path):
+    try:
+        img = mpimg.imread(path)
+    except Exception as e:  # noqa: BLE001 (any reader failure is the finding)
+        return f"{path.name}: unreadable ({e})"
+    return None if img.shape[0] >= 300 and img.shape[1] >= 400 else f"{path.name}: {img.shape}"
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    out = Path(tmp) / "figures"
+    proc = subprocess.run(["bash", str(source / "scripts/validation_figures.sh"), str(out),
+                           str(exe.parent.parent)], capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(proc.stdout, proc.stderr)
+        sys.exit(f"validation_figures.sh exit {proc.returncode}")
+    records = {}
+    for path in sorted((source / "dem_reference/campaign").glob("*.json")):
+        r = json.loads(path.read_text())
+        if "compare" in r:
+            records[r["name"]] = r
+    for name in ["standard_size_P1_60s", *records]:
+        err = image_ok(out / f"compare_{name}.png")
+        check(err is None, err)
+        j = json.loads((out / f"compare_{name}.json").read_text())
+        if name in records:
+            want = records[name]["compare"]["dem"]["yR_final"]
+            check(abs(j["dem"]["yR_final"] - want) <= 1e-9 * abs(want),
+                  f"{name}: yR_f {j['dem']['yR_final']} against recorded {want}")
+    err = image_ok(out / "campaign_yR_f.png")
+    check(err is None, err)
+    drawn = json.loads((out / "campaign_yR_f.json").read_text())
+    check(len(drawn["points"]) == len(records),
+          f"{len(drawn['points'])} points for {len(records)} campaign runs")
+    for p in drawn["points"]:
+        want = records[p["run"]]["compare"]["dem"]["yR_final"]
+        check(p["dem_yR_f"] == want, f"point {p['run']}: {p['dem_yR_f']} against {want}")
+    curves = drawn["curves"]
+    for key in ("size: manuscript, mean P", "size: manuscript, local P",
+                "size: manuscript, P_crit = 20", "density: manuscript, mean P",
+                "density: manuscript, local P", "density: manuscript, P_crit = 20",
+                "size: power law (6 runs), gdot 25", "size: power law (6 runs), gdot 10"):
+        check(key in curves and len(curves[key]["X"]) == 25, f"curve {key!r} missing or short")
+    for k in (0, 12, 24):
+        X = curves["size: manuscript, mean P"]["X"][k]
+        got = curves["size: manuscript, mean P"]["yR_f"][k]
+        want = steady_yR("cases/dem/standard_size_P1.toml", f"flow.overburden_lithostatic={X!r}")
+        check(abs(got - want) <= 1e-9, f"manuscript curve at X = {X}: {got} against {want}")
+        got = curves["size: power law (6 runs), gdot 25"]["yR_f"][k]
+        want = steady_yR("dem_reference/calibrated/size_power_law_6runs.toml",
+                         "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
+        check(abs(got - want) <= 1e-9, f"power-law curve at X = {X}: {got} against {want}")
+    print(f"{len(records) + 1} comparison figures and the campaign figure checked")
+
+for f in failures:
+    print("FAIL:", f)
+sys.exit(1 if failures else 0)
