@@ -330,8 +330,10 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   out.yR_f_interior = {kNaN, kNaN};
   if (interior_bins >= 2) {
     std::vector<Estimate> per_run;
+    per_run.reserve(runs.size());
     for (const auto& r : runs) {
       std::vector<double> values;
+      values.reserve(rows.size());
       for (const std::size_t k : rows)
         values.push_back(interior_index(out, [&](std::size_t b) { return r.c_at(k, b); }));
       per_run.push_back(plateau_estimate(values));
