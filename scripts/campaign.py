@@ -119,10 +119,16 @@ def add_comparison(name, spec, defaults, args, out_dir):
     _, set_args = overrides(spec, defaults)
     ccmd = [args.segmix_name, "compare", spec["case"], *set_args, "--dem",
             str((out_dir / f"{name}.h5").relative_to(ROOT)), "--json"]
+    t_end = record.get("t_end")  # (absent in records of drivers before the cap)
     if record.get("capped"):
-        t_end = record["t_end"]
         ccmd[-1:-1] = ["--window", f"{t_end / 2:g}:{t_end:g}"]
     proc = subprocess.run([str(args.segmix)] + ccmd[1:], capture_output=True, text=True)
+    if proc.returncode != 0 and "does not fit this run" in proc.stderr and t_end:
+        # the relaxation fit did not converge (density_X20_g25: a slow, near-linear start):
+        # the second half of the run is the window, as for a capped run
+        record["window_rule"] = "second half (the relaxation fit did not converge)"
+        ccmd[-1:-1] = ["--window", f"{t_end / 2:g}:{t_end:g}"]
+        proc = subprocess.run([str(args.segmix)] + ccmd[1:], capture_output=True, text=True)
     if proc.returncode != 0:
         print(f"{name}: segmix compare exit {proc.returncode}: {proc.stderr.strip()}", flush=True)
         return

@@ -198,7 +198,15 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
   } else {
     out.window_start = 4.0 * out.relaxation.tau;
     out.window_end = out.t.back();
-    if (!out.relaxation.converged || !(out.window_start < out.window_end)) {
+    if (!out.relaxation.converged) {
+      throw config::InputError(
+          first.source, "--dem",
+          fmt::format("the relaxation yR(t) = a + (b - a) exp(-t/tau) does not fit this run (the "
+                      "fit did not converge; last tau {:.3g} s), so no plateau is detected; give "
+                      "--window T0:T1",
+                      out.relaxation.tau));
+    }
+    if (!(out.window_start < out.window_end)) {
       throw config::InputError(
           first.source, "--dem",
           fmt::format("yR(t) does not reach a plateau: its fitted relaxation time is {:.3g} s, so "
