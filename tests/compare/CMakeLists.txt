@@ -17,10 +17,7 @@ if(SEGMIX_SYSTEM_PYTHON)
                    $<TARGET_FILE:segmix> ${PROJECT_SOURCE_DIR})
   set_tests_properties(campaign_comparisons_keep_their_recorded_figures PROPERTIES
                        LABELS "compare" TIMEOUT 600)
-endif()
-
-# The validation figures from one command on the shipped data, read back and checked.
-if(SEGMIX_SYSTEM_PYTHON)
+  # The validation figures from one command on the shipped data, read back and checked.
   add_test(NAME validation_figures_come_from_the_shipped_data
            COMMAND ${SEGMIX_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_figures.py
                    $<TARGET_FILE:segmix> ${PROJECT_SOURCE_DIR})

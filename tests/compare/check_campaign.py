@@ -32,18 +32,24 @@ def close(name, got, want, rel=0.0, abs_=0.0):
         failures.append(f"{name}: {got!r}, recorded {want!r}")
 
 
+def rerun(name, command):
+    """segmix compare's JSON for the recorded command, or None (the failure noted)."""
+    cmd = shlex.split(command)
+    proc = subprocess.run([exe, *cmd[1:]], cwd=source, capture_output=True, text=True)
+    if proc.returncode != 0:
+        failures.append(f"{name}: {command}: exit {proc.returncode}: {proc.stderr.strip()}")
+        return None
+    return json.loads(proc.stdout)
+
+
 for path in records:
     record = json.loads(path.read_text())
     if "compare" not in record:
         failures.append(f"{path.name}: no recorded comparison (scripts/campaign.py adds it)")
         continue
-    cmd = shlex.split(record["compare_command"])
-    proc = subprocess.run([exe, *cmd[1:]], cwd=source, capture_output=True, text=True)
-    if proc.returncode != 0:
-        failures.append(f"{path.name}: {record['compare_command']}: exit {proc.returncode}: "
-                        f"{proc.stderr.strip()}")
+    got, want = rerun(path.name, record["compare_command"]), record["compare"]
+    if got is None:
         continue
-    got, want = json.loads(proc.stdout), record["compare"]
     for key in ("yR_final", "yR_final_error", "tau", "C_D", "C_D_error", "phi", "height"):
         close(f"{path.name}: dem.{key}", got["dem"][key], want["dem"][key], rel=1e-9)
     for curve in ("continuum_case_C_D", "continuum_measured_C_D"):
@@ -67,13 +73,10 @@ for path in records:
 
 predictions_file = source / "dem_reference/calibrated/predictions.json"
 for pred in json.loads(predictions_file.read_text()) if predictions_file.exists() else []:
-    cmd = shlex.split(pred["command"])
-    proc = subprocess.run([exe, *cmd[1:]], cwd=source, capture_output=True, text=True)
-    if proc.returncode != 0:
-        failures.append(f"{pred['name']}: {pred['command']}: exit {proc.returncode}: "
-                        f"{proc.stderr.strip()}")
+    result = rerun(pred["name"], pred["command"])
+    if result is None:
         continue
-    got = json.loads(proc.stdout)["continuum_case_C_D"]
+    got = result["continuum_case_C_D"]
     close(f"{pred['name']}: yR_final", got["yR_final"], pred["yR_final"], rel=1e-5)
     close(f"{pred['name']}: tau", got["tau"], pred["tau"], rel=1e-5)
     close(f"{pred['name']}: yR_final_relative_error", got["yR_final_relative_error"],
