@@ -17,7 +17,7 @@ out="$here/docs/cli.md"
   echo "input, a device or in use by another run); 3 stopped early with a valid partial file (numerical"
   echo "failure, disk full midway); 4 an output that could not be written, or an internal error;"
   echo "130/143 stopped by SIGINT/SIGTERM after publishing what was computed ([output-safety.md](output-safety.md))."
-  for sub in "" steady run sweep dem "dem export" compare keys; do
+  for sub in "" steady run sweep dem "dem export" compare calibrate keys; do
     echo
     if [ -z "$sub" ]; then echo "## segmix"; else echo "## segmix $sub"; fi
     echo

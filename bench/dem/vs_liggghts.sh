@@ -48,7 +48,11 @@ for r in $(seq 1 "$rounds"); do
   "$segmix" dem --restart "$work/round.ckpt" --set run.t_end=0.031 --set run.output_interval=0.03 \
     --threads 2 --quiet --json > "$work/round2.json"
   s2=$(json_field "$work/round2.json" particle_steps_per_s)
-  p=$(taskset -c "$cpu" bash "$peer" 0.06 5000)
+  p=$(taskset -c "$cpu" bash "$peer" 0.06 5000) || true
+  if [[ ! "$p" =~ ^[0-9.eE+-]+$ ]]; then
+    echo "vs_liggghts.sh: the peer benchmark $peer printed no rate (\"$p\"): is LIGGGHTS installed (apt-get install liggghts)?" >&2
+    exit 1
+  fi
   seg+=("$s") seg2+=("$s2") peer_rates+=("$p")
   printf '{"round": %d, "utc": "%s", "load": "%s", "segmix": %.4g, "segmix_2_threads": %.4g, "liggghts": %.4g, "ratio": %.3f}\n' \
     "$r" "$(date -u +%T)" "$(cut -d' ' -f1-3 /proc/loadavg)" "$s" "$s2" "$p" \

@@ -3,7 +3,7 @@
 //
 //   segmix calibrate [CASE.toml] --dem RUN.h5 [RUN.h5 ...] [--fit S_prefactor,C_D,p_crit]
 //                    [--residuals yR_f,tau,D_z,D_y,yR_f_interior] [--diffusion-window
-//                    T0:T1|plateau]
+//                    T0:T1|plateau] [--window [NAME=]T0:T1 ...]
 //                    [--holdout N | --holdout-runs NAME,...]
 //                    [--bootstrap B] [--seed S] [--json] [-o CALIBRATED.toml]
 //
@@ -46,6 +46,7 @@ struct CalibrateCliOptions {
   std::vector<std::string> fit{"S_prefactor", "C_D"};
   std::vector<std::string> residuals{"yR_f", "tau", "D_z"};
   std::optional<std::string> diffusion_window;
+  std::vector<std::string> windows;  // [NAME=]T0:T1: plateau windows, all runs' or one run's
   std::optional<long> holdout;
   std::vector<std::string> holdout_runs;
   long bootstrap = 0;
@@ -163,6 +164,50 @@ std::vector<std::size_t> named_holdout(const CalibrateCliOptions& o,
   return fold;
 }
 
+// --window: T0:T1 sets the plateau window of every run, NAME=T0:T1 that of the run whose file
+// stem (or path) is NAME, which overrides the former; a run named by none keeps its detected
+// plateau. A run whose relaxation does not fit (no plateau is detected) needs one of them.
+std::vector<std::optional<std::pair<double, double>>> plateau_windows(
+    const CalibrateCliOptions& o, std::span<const compare::DemRecord> records) {
+  std::optional<std::pair<double, double>> every;
+  std::vector<std::optional<std::pair<double, double>>> out(records.size());
+  std::vector<bool> named(records.size(), false);
+  for (const auto& w : o.windows) {
+    const auto eq = w.find('=');
+    if (eq == std::string::npos) {
+      if (every) throw config::InputError("--window", w, "a window for every run is given twice");
+      every = parse_window(w, "--window");
+      continue;
+    }
+    const std::string name = w.substr(0, eq);
+    std::pair<double, double> window;
+    try {
+      window = parse_window(w.substr(eq + 1), "--window");
+    } catch (const config::InputError& e) {
+      throw config::InputError("--window", w, e.reason());  // the whole NAME=T0:T1 named
+    }
+    std::size_t found = records.size();
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (std::filesystem::path(records[i].source).stem().string() == name ||
+          records[i].source == name)
+        found = i;
+    }
+    if (found == records.size()) {
+      std::vector<std::string> names;
+      for (const auto& r : records)
+        names.push_back(std::filesystem::path(r.source).stem().string());
+      throw config::InputError("--window", w,
+                               "names none of the runs (" + joined(names, ", ") + ")");
+    }
+    if (named[found]) throw config::InputError("--window", w, "gives " + name + " a second window");
+    named[found] = true;
+    out[found] = window;
+  }
+  for (std::size_t i = 0; i < records.size(); ++i)
+    if (!named[i]) out[i] = every;
+  return out;
+}
+
 struct Outcome {
   std::vector<std::string> sources;
   std::vector<Constant> constants;
@@ -235,7 +280,9 @@ nlohmann::json to_json(const config::Case& c, const compare::CalibrationProblem&
                       {"D_y_error", number(run.dem.has_D_y ? run.dem.D_y.error : std::nan(""))},
                       {"yR_final_interior", number(run.dem.yR_f_interior.value)},
                       {"yR_final_interior_error", number(run.dem.yR_f_interior.error)},
-                      {"diffusion_window", {run.dem.diffusion_start, run.dem.diffusion_end}}}},
+                      {"diffusion_window", {run.dem.diffusion_start, run.dem.diffusion_end}},
+                      {"window", {run.dem.window_start, run.dem.window_end}},
+                      {"window_detected", run.dem.window_detected}}},
                     {"model",
                      {{"yR_final", number(p.yR_f)},
                       {"tau", number(p.tau)},
@@ -338,6 +385,9 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
           "  {:<28} {:>18} {:>9}   (interior index)\n", "",
           fmt::format("{:.4f} +- {:.4f}", run.dem.yR_f_interior.value, run.dem.yR_f_interior.error),
           shown(p.yR_interior, "{:.4f}"));
+    if (!run.dem.window_detected)
+      fmt::print("  {:<28} plateau window {:.4g}-{:.4g} s of sheared time (--window)\n", "",
+                 run.dem.window_start, run.dem.window_end);
   }
   if (r.holdout) {
     const auto& h = *r.holdout;
@@ -362,6 +412,8 @@ std::string command_line(const CalibrateCliOptions& o) {
   s += " --dem";
   for (const auto& d : o.dem) s += " " + d.string();
   s += " --fit " + joined(o.fit) + " --residuals " + joined(o.residuals);
+  if (o.diffusion_window) s += " --diffusion-window " + *o.diffusion_window;
+  for (const auto& w : o.windows) s += " --window " + w;
   if (o.holdout) s += fmt::format(" --holdout {}", *o.holdout);
   if (!o.holdout_runs.empty()) s += " --holdout-runs " + joined(o.holdout_runs);
   if (o.bootstrap > 0) s += fmt::format(" --bootstrap {} --seed {}", o.bootstrap, o.seed);
@@ -495,8 +547,11 @@ int run_calibrate(const CalibrateCliOptions& o) {
   pb.model = compare::with_constants(c.model, r.constants, r.start);
   compare::CompareOptions measure;
   if (o.diffusion_window) set_diffusion_window(measure, *o.diffusion_window);
-  for (const auto& rec : records)
-    pb.runs.push_back(compare::prepare_run(rec, pb.model, figures, 1e-8, measure));
+  const auto windows = plateau_windows(o, records);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    measure.window = windows[i];
+    pb.runs.push_back(compare::prepare_run(records[i], pb.model, figures, 1e-8, measure));
+  }
 
   const auto named = named_holdout(o, pb.runs);
   std::vector<std::size_t> train;
@@ -604,6 +659,11 @@ void register_calibrate(CLI::App& app, int& exit_status) {
                   "Sheared time over which each run's D_z and D_y are fitted (default: its "
                   "[dem.fit_start, dem.fit_end]), or \"plateau\": each run's plateau window")
       ->type_name("T0:T1|plateau");
+  sub->add_option("--window", opts->windows,
+                  "Plateau window in sheared time: T0:T1 for every run, NAME=T0:T1 for the run "
+                  "of that file stem (repeatable; default: each run's detected plateau, from 4 "
+                  "relaxation times to its end)")
+      ->type_name("[NAME=]T0:T1");
   sub->add_option("--holdout", opts->holdout,
                   "Hold out consecutive groups of N runs in turn and predict their yR_f (their "
                   "yR_f_interior when the residuals hold it and not yR_f) from "

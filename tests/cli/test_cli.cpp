@@ -264,8 +264,8 @@ TEST(CliOutputs, CvodeFailureKeepsValidPartialOutput) {
 TEST(CliDocs, CliReferenceMatchesHelp) {
   const auto dir = scratch_dir();
   const std::string doc = slurp(std::filesystem::path(SEGMIX_SOURCE_DIR) / "docs/cli.md");
-  for (const char* sub :
-       {"", "steady ", "run ", "sweep ", "dem ", "dem export ", "compare ", "keys "}) {
+  for (const char* sub : {"", "steady ", "run ", "sweep ", "dem ", "dem export ", "compare ",
+                          "calibrate ", "keys "}) {
     const auto r = run_segmix(std::string(sub) + "--help", dir);
     EXPECT_EQ(r.status, 0);
     EXPECT_NE(doc.find(r.out), std::string::npos)

@@ -22,6 +22,9 @@
 //    errors.
 // 3d. The interior index and tau as the objective recover them too, and the hold-out predicts
 //    in the interior index.
+// 3e. Plateau windows given with --window (every run's T0:T1, one run's NAME=T0:T1): each
+//    run's yR_f is the mean over its window, the same figure compare --window gives, and the
+//    fit over those windows still recovers A_s.
 // 4. Bad input: exit 2, one line, nothing written; an unconstrained constant: exit 3.
 // 5. The shipped 60 s standard-cell run: C_D fitted from it agrees with compare's measured
 //    0.0444 +- 0.0018 within the stated uncertainties.
@@ -419,6 +422,38 @@ TEST(CalibrateCli, HeldOutRunErrorIsTheContinuumsBetweenTheTwoPrefactors) {
               2.0 * number_of(x["relative_error_error"]) + 0.002);
 }
 
+TEST(CalibrateCli, PlateauWindowsGivenPerRunAreTheWindowsCompareUses) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  const auto r = run_segmix(
+      "calibrate case.toml --set model.C_D=0.05 --dem p1.h5 p3.h5 p8.h5 --fit S_prefactor "
+      "--residuals yR_f --window 10:25 --window p3=15:20 --json",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const std::pair<const char*, const char*> expected[] = {
+      {"p1", "10:25"}, {"p3", "15:20"}, {"p8", "10:25"}};
+  const double P[] = {1.0, 3.0, 8.0};
+  for (std::size_t i = 0; i < std::size(expected); ++i) {
+    write_file(dir / fmt::format("{}.toml", expected[i].first), size_case(P[i], 0.30, 0.050));
+    const auto& dem = j["runs"][i]["dem"];
+    const std::string window =
+        fmt::format("{:g}:{:g}", number_of(dem["window"][0]), number_of(dem["window"][1]));
+    EXPECT_EQ(window, expected[i].second) << expected[i].first;
+    EXPECT_FALSE(dem["window_detected"].get<bool>());
+    const auto c = run_segmix(fmt::format("compare {0}.toml --dem {0}.h5 --window {1} --json",
+                                          expected[i].first, expected[i].second),
+                              dir);
+    ASSERT_EQ(c.status, 0) << c.err;
+    EXPECT_NEAR(number_of(dem["yR_final"]),
+                number_of(nlohmann::json::parse(c.out)["dem"]["yR_final"]), 1e-14)
+        << expected[i].first;
+  }
+  const double truth[] = {0.30};
+  expect_recovered(j, truth, "error_scaled", 0.05);
+}
+
 TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kStartCase);
@@ -455,6 +490,14 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
        "given)\n"},
       {"calibrate case.toml --dem a.h5 --fit C_D --residuals yR_f,D_z,yR_f -o out.toml",
        "segmix: error: --residuals: yR_f: given twice\n"},
+      {"calibrate case.toml --dem a.h5 c.h5 --fit C_D --window b=1:2 -o out.toml",
+       "segmix: error: --window: b=1:2: names none of the runs (a, c)\n"},
+      {"calibrate case.toml --dem a.h5 c.h5 --fit C_D --window a=1:2 --window a=2:3 -o out.toml",
+       "segmix: error: --window: a=2:3: gives a a second window\n"},
+      {"calibrate case.toml --dem a.h5 c.h5 --fit C_D --window 1:2 --window 2:3 -o out.toml",
+       "segmix: error: --window: 2:3: a window for every run is given twice\n"},
+      {"calibrate case.toml --dem a.h5 c.h5 --fit C_D --window a=3:1 -o out.toml",
+       "segmix: error: --window: a=3:1: needs 0 <= T0 < T1\n"},
       // -o used to overwrite whatever it named, the DEM run it read included.
       {"calibrate case.toml --dem a.h5 c.h5 --fit C_D -o a.h5",
        "segmix: error: -o: a.h5: is a DEM run (--dem) (a.h5), an input of this command; give "

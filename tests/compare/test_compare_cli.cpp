@@ -10,6 +10,8 @@
 //    RMS (bin averaging), C_D = 0.042 to 1e-9 (measured: +0.20 %, 1.003, 0.0008).
 // 2. Bad input: a file that is not a DEM run, a case of another mixture, an empty window, a
 //    run too short to give D_z an uncertainty: exit 2, one line, nothing written.
+// 2a. A bed that segregates 10^4 times slower: no relaxation to fit, so compare asks for
+//    --window, and with one compares the DEM's yR_f over it with the continuum's steady one.
 // 2b. --versus (DEM against DEM): a run against itself agrees in every figure with z = 0; two
 //    seeds of the noise of one truth agree (every z <= 2, u_x(y) chi^2/n <= 2); a run of
 //    C_D = 0.063 against one of 0.042 differs in D_z and C_D by 50 % (z far above 2) and in tau.
@@ -162,6 +164,41 @@ TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
     EXPECT_EQ(r.err, b.message) << b.args;
     EXPECT_FALSE(std::filesystem::exists(dir / "out.h5")) << b.args;
   }
+}
+
+// A bed that segregates 10^4 times slower than the default (S and C_D / 10^4; noise-free):
+// over 25 s, yR(t) rises in a straight line to 1e-4, so the relaxation fit trades tau against
+// the rise and does not converge: no plateau is detected (the way the DEM's density_X20_g25
+// fails). compare says so and asks for a window (exit 2, nothing written); given one, it
+// compares over it: the DEM's yR_f there (below 1e-3) against the continuum's steady 0.84.
+TEST(CompareCli, RunWithoutARelaxationNeedsAWindow) {
+  const auto dir = scratch_dir();
+  std::string flat = kCase;
+  flat += "[model]\nS_size_prefactor = 0.000026\nC_D = 0.0000042\n";
+  write_file(dir / "case.toml", flat);
+  test_support::write_continuum_as_dem(dir / "flat.h5", DressedRun{flat, 0.0});
+  const auto r = run_segmix("compare case.toml --dem flat.h5 -o out.h5", dir);
+  EXPECT_EQ(r.status, 2);
+  const std::string start =
+      "segmix: error: flat.h5: --dem: the relaxation yR(t) = a + (b - a) exp(-t/tau) does not "
+      "fit this run (the fit did not converge; last tau ";
+  EXPECT_EQ(r.err.substr(0, start.size()), start) << r.err;
+  EXPECT_NE(r.err.find("), so no plateau is detected; give --window T0:T1\n"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.h5"));
+  const auto w = run_segmix("compare case.toml --dem flat.h5 --window 5:25 --json", dir);
+  ASSERT_EQ(w.status, 0) << w.err;
+  const auto j = nlohmann::json::parse(w.out);
+  const double dem = j["dem"]["yR_final"].get<double>();
+  EXPECT_GT(dem, 0.0);
+  EXPECT_LT(dem, 1e-3);
+  // the continuum's steady profile does not depend on the common factor (the Peclet number
+  // S gdot h / D is the default's): yR_f = 0.8408, and the DEM's window sits far below it
+  const auto& cont = j["continuum_case_C_D"];
+  EXPECT_NEAR(cont["yR_final"].get<double>(), 0.8408, 1e-3);
+  EXPECT_NEAR(cont["yR_final_relative_error"].get<double>(),
+              cont["yR_final"].get<double>() / dem - 1.0,
+              1e-9 * cont["yR_final"].get<double>() / dem);
 }
 
 // The shipped 60 s run of the standard cell (size 2/4 mm, h = 25 mm, P = rho_B g h,
