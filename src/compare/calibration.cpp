@@ -192,6 +192,16 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
                       "--residuals)",
                       run.dem.diffusion_start, run.dem.diffusion_end));
     }
+    // A relaxation fit that did not converge (a run given its plateau window by hand) leaves
+    // its last iterate as tau: not a measurement to weight.
+    if (f == Figure::Tau && !run.dem.relaxation.converged) {
+      throw config::InputError(
+          run.source, "--dem",
+          fmt::format("has no tau: its relaxation yR(t) = a + (b - a) exp(-t/tau) does not fit "
+                      "(the fit did not converge; last tau {:.3g} s): leave tau out with "
+                      "--residuals",
+                      run.dem.relaxation.tau));
+    }
     // An error below 1e-9 of the value is round-off of an exact series (a synthetic run).
     const double s = dem_figure(run, f).error, v = dem_figure(run, f).value;
     if (!(s > 1e-9 * std::fabs(v)) || !std::isfinite(s)) {

@@ -460,6 +460,10 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
   write_continuum_as_dem(dir / "a.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 2e-7, 1});
   write_continuum_as_dem(dir / "c.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 2e-7, 2});
   write_continuum_as_dem(dir / "exact.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 0.0, 1});
+  // segregating 10^4 times slower (S and C_D / 10^4), noise-free: yR(t) a straight line over
+  // 25 s, to which the relaxation fit does not converge
+  write_continuum_as_dem(dir / "slow.h5",
+                         DressedRun{size_case(1.0, 0.000026, 0.0000042), 0.0, 0.0, 1});
   struct Bad {
     std::string args, message;
   };
@@ -490,6 +494,11 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
        "given)\n"},
       {"calibrate case.toml --dem a.h5 --fit C_D --residuals yR_f,D_z,yR_f -o out.toml",
        "segmix: error: --residuals: yR_f: given twice\n"},
+      {"calibrate case.toml --dem a.h5 slow.h5 --fit C_D --residuals yR_f,tau --window "
+       "slow=5:25 -o out.toml",
+       "segmix: error: slow.h5: --dem: has no tau: its relaxation yR(t) = a + (b - a) "
+       "exp(-t/tau) does not fit (the fit did not converge; last tau 2.66e+03 s): leave tau out "
+       "with --residuals\n"},
       {"calibrate case.toml --dem a.h5 c.h5 --fit C_D --window b=1:2 -o out.toml",
        "segmix: error: --window: b=1:2: names none of the runs (a, c)\n"},
       {"calibrate case.toml --dem a.h5 c.h5 --fit C_D --window a=1:2 --window a=2:3 -o out.toml",
