@@ -3,7 +3,8 @@
 # run): for each run, `segmix compare` against its case, writing the comparison's HDF5, its
 # JSON summary and its plot (profiles and yR(t), DEM against continuum) into OUTDIR; every
 # finished run of the reference campaign likewise, with the command recorded in its NAME.json;
-# then yR_f against the overburden, DEM points and continuum curves (scripts/plot_campaign.py).
+# then yR_f against the overburden, DEM points and continuum curves (scripts/plot_campaign.py),
+# and D_z of the Table I conditions against gdot d_bar^2 (scripts/plot_diffusion.py).
 #   scripts/validation_figures.sh OUTDIR [build-dir]
 # Needs Debian's python3-matplotlib and python3-h5py (installed by scripts/bootstrap.sh).
 set -euo pipefail
@@ -34,3 +35,4 @@ for record in "$here"/dem_reference/campaign/*.json; do
   echo "wrote $out/compare_$name.{h5,json,png}"
 done
 /usr/bin/python3 "$here/scripts/plot_campaign.py" "$out" "$segmix"
+/usr/bin/python3 "$here/scripts/plot_diffusion.py" "$out" "$segmix"

@@ -8,7 +8,10 @@
     run with a comparison, each with the recorded DEM yR_f, and every curve the figure draws;
     the manuscript's size curve (mean pressure) equals `segmix steady` of the size case at three
     of its overburdens (1e-9), and the power law's curve at gdot 25 equals `segmix steady` of
-    the calibrated case there.
+    the calibrated case there;
+  - diffusion_tableI.png reads back likewise (when Table I runs are finished), and
+    diffusion_tableI.json holds one point per run, whose C_D is the run's own summary figure
+    (1e-9), and the fitted C_D is the weighted mean of the points (1e-7).
 
     check_figures.py SEGMIX_EXE SOURCE_DIR
 """
@@ -91,7 +94,27 @@ with tempfile.TemporaryDirectory() as tmp:
         want = steady_yR("dem_reference/calibrated/size_power_law_6runs.toml",
                          "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"power-law curve at X = {X}: {got} against {want}")
-    print(f"{len(records) + 1} comparison figures and the campaign figure checked")
+    # D_z of the Table I runs: one point per finished run, its C_D the DEM's own summary
+    # figure, and the fitted C_D the weighted mean of the points (weights 1 / sigma_i^2)
+    table = sorted((source / "dem_reference/campaign").glob("tableI_*.h5"))
+    if table:
+        err = image_ok(out / "diffusion_tableI.png")
+        check(err is None, err)
+        drawn = json.loads((out / "diffusion_tableI.json").read_text())
+        check(len(drawn["points"]) == len(table),
+              f"{len(drawn['points'])} D_z points for {len(table)} Table I runs")
+        sw = swc = 0.0
+        for p in drawn["points"]:
+            summary = json.loads((source / "dem_reference/campaign" / f"{p['run']}.json")
+                                 .read_text())["summary"]
+            check(abs(p["C_D"] - summary["C_D"]) <= 1e-9 * summary["C_D"],
+                  f"{p['run']}: C_D {p['C_D']} against the run's {summary['C_D']}")
+            w = p["C_D_error"] ** -2
+            sw, swc = sw + w, swc + w * p["C_D"]
+        fit = drawn["fit_all"]["C_D"]
+        check(abs(fit - swc / sw) <= 1e-7 * fit, f"fitted C_D {fit} against {swc / sw}")
+    print(f"{len(records) + 1} comparison figures, the campaign figure and {len(table)} D_z "
+          "points checked")
 
 for f in failures:
     print("FAIL:", f)
