@@ -6,9 +6,9 @@
   each run's bed (the comparison recorded with it), and continuum curves over the overburden
   range (`segmix sweep` of each mixture's case): the manuscript's closures with the mean
   pressure, with the local pressure, and with its cut-off P_crit = 20 rho_B g h (mean
-  pressure); and for the size mixture the calibrated power law
-  (dem_reference/calibrated/size_power_law_6runs.toml) at gdot = 25 and 10 1/s (the
-  manuscript's model does not depend on gdot; the power law does);
+  pressure); for the size mixture the calibrated power law (SIZE_CLOSURE below) at
+  gdot = 25 and 10 1/s (the manuscript's model does not depend on gdot; the power law does);
+  for the density mixture the calibrated smooth cut-off (DENSITY_CLOSURE) at gdot = 25;
   C_D against P / (rho_B g h): each run's C_D from D_z (spanwise, the manuscript's) and C_D_y
   from D_y (across the flow), with the manuscript's 0.042 and the power law's fitted C_D.
 
@@ -33,6 +33,9 @@ segmix = sys.argv[2] if len(sys.argv) > 2 else str(ROOT / "build/bin/segmix")
 out.mkdir(parents=True, exist_ok=True)
 
 MIXTURES = {"size": "cases/dem/standard_size_P1.toml", "density": "cases/dem/density_P1.toml"}
+# the calibrated closures drawn (dem_reference/calibrated/README.md)
+SIZE_CLOSURE = "dem_reference/calibrated/size_power_law_8runs.toml"
+DENSITY_CLOSURE = "dem_reference/calibrated/density_smooth_cutoff_4runs.toml"
 COLOURS = {"size": "tab:blue", "density": "tab:red"}
 
 
@@ -83,10 +86,10 @@ CURVES = [
     ("manuscript, local P", "density", MIXTURES["density"], ["model.pressure=local"], "--"),
     ("manuscript, P_crit = 20", "density", MIXTURES["density"],
      ["model.p_crit_lithostatic=20"], ":"),
-    ("power law (6 runs), gdot 25", "size", "dem_reference/calibrated/size_power_law_6runs.toml",
-     ["flow.shear_rate=25"], "-."),
-    ("power law (6 runs), gdot 10", "size", "dem_reference/calibrated/size_power_law_6runs.toml",
-     ["flow.shear_rate=10"], (0, (1, 3))),
+    ("power law (8 runs), gdot 25", "size", SIZE_CLOSURE, ["flow.shear_rate=25"], "-."),
+    ("power law (8 runs), gdot 10", "size", SIZE_CLOSURE, ["flow.shear_rate=10"], (0, (1, 3))),
+    ("smooth cut-off (4 runs), gdot 25", "density", DENSITY_CLOSURE, ["flow.shear_rate=25"],
+     "-."),
 ]
 curves = {}
 for label, mixture, case, sets, _ in CURVES:
@@ -120,8 +123,8 @@ for p in points:
         ax2.errorbar(p["X"], p["C_D_y"], yerr=2 * p["C_D_y_error"], fmt="^", color=colour,
                      capsize=3)
 ax2.axhline(0.042, color="k", linewidth=1, label="manuscript C_D = 0.042")
-fitted = [line for line in (ROOT / "dem_reference/calibrated/size_power_law_6runs.toml")
-          .read_text().splitlines() if line.startswith("C_D = ")]
+fitted = [line for line in (ROOT / SIZE_CLOSURE).read_text().splitlines()
+          if line.startswith("C_D = ")]
 if fitted:
     ax2.axhline(float(fitted[0].split("=")[1]), color=COLOURS["size"], linestyle="-.",
                 linewidth=1, label="power law's fitted C_D (size, yR_f and tau)")

@@ -7,8 +7,8 @@
   - campaign_yR_f.png reads back likewise, and campaign_yR_f.json holds one point per campaign
     run with a comparison, each with the recorded DEM yR_f, and every curve the figure draws;
     the manuscript's size curve (mean pressure) equals `segmix steady` of the size case at three
-    of its overburdens (1e-9), and the power law's curve at gdot 25 equals `segmix steady` of
-    the calibrated case there;
+    of its overburdens (1e-9), and the power law's curve (size) and the smooth cut-off's
+    (density) at gdot 25 equal `segmix steady` of the calibrated cases there;
   - diffusion_tableI.png reads back likewise (when Table I runs are finished), and
     diffusion_tableI.json holds one point per run, whose C_D is the run's own summary figure
     (1e-9), and the fitted C_D is the weighted mean of the points (1e-7).
@@ -83,17 +83,22 @@ with tempfile.TemporaryDirectory() as tmp:
     for key in ("size: manuscript, mean P", "size: manuscript, local P",
                 "size: manuscript, P_crit = 20", "density: manuscript, mean P",
                 "density: manuscript, local P", "density: manuscript, P_crit = 20",
-                "size: power law (6 runs), gdot 25", "size: power law (6 runs), gdot 10"):
+                "size: power law (8 runs), gdot 25", "size: power law (8 runs), gdot 10",
+                "density: smooth cut-off (4 runs), gdot 25"):
         check(key in curves and len(curves[key]["X"]) == 25, f"curve {key!r} missing or short")
     for k in (0, 12, 24):
         X = curves["size: manuscript, mean P"]["X"][k]
         got = curves["size: manuscript, mean P"]["yR_f"][k]
         want = steady_yR("cases/dem/standard_size_P1.toml", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"manuscript curve at X = {X}: {got} against {want}")
-        got = curves["size: power law (6 runs), gdot 25"]["yR_f"][k]
-        want = steady_yR("dem_reference/calibrated/size_power_law_6runs.toml",
+        got = curves["size: power law (8 runs), gdot 25"]["yR_f"][k]
+        want = steady_yR("dem_reference/calibrated/size_power_law_8runs.toml",
                          "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"power-law curve at X = {X}: {got} against {want}")
+        got = curves["density: smooth cut-off (4 runs), gdot 25"]["yR_f"][k]
+        want = steady_yR("dem_reference/calibrated/density_smooth_cutoff_4runs.toml",
+                         "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
+        check(abs(got - want) <= 1e-9, f"smooth cut-off curve at X = {X}: {got} against {want}")
     # D_z of the Table I runs: one point per finished run, its C_D the DEM's own summary
     # figure, and the fitted C_D the weighted mean of the points (weights 1 / sigma_i^2)
     table = sorted((source / "dem_reference/campaign").glob("tableI_*.h5"))
