@@ -41,6 +41,10 @@ io::Numbers summary_numbers(const Summary& s, const RunInfo& info) {
                       {"wall_s", info.wall_s},
                       {"particle_steps_per_s", info.particle_steps_per_s},
                       {"threads", static_cast<double>(info.threads)}};
+  if (s.wall_grains.any()) {  // rough walls only: a flat-walled run's output is unchanged
+    numbers.emplace_back("wall_grains_bottom", static_cast<double>(s.wall_grains.bottom));
+    numbers.emplace_back("wall_grains_top", static_cast<double>(s.wall_grains.top));
+  }
   // A number the run does not define (D_z from fewer than 3 samples in the fit window, the
   // means of a run stopped before shear, the profile deviation without an interior bin) is
   // left out, as t_steady is: no NaN leaves segmix (docs/output.md).

@@ -473,6 +473,7 @@ void ShearCell::flush_window() {
 Summary ShearCell::summary() const {
   Summary s;
   s.particles = free_rows().end - free_rows().begin;
+  s.wall_grains = engine_.wall_grains();
   s.steps = engine_.steps();
   s.shear_steps = shear_start_step_ >= 0 ? engine_.steps() - shear_start_step_ : 0;
   s.settle_time = meas_.settle_time;

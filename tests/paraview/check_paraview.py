@@ -11,7 +11,9 @@ VTK XML readers for .vtp/.pvd). Asserted, per file:
   * the time values equal /profiles/t (XDMF) or the snapshot schedule (.pvd and the bare
     .vtp series, through the FieldData array TimeValue);
   * the DEM particles (binary appended data) have the particle count, radius within the
-    mixture's radii, species in {0, 1}; the walls are two quads at y = 0 and y = /series/wall_y.
+    mixture's radii, species in {0, 1}; the walls are two quads at y = 0 and y = /series/wall_y;
+  * with rough walls the glued grains are points of species -1 (bottom) and -2 (top), as many
+    as the run's wall_grains_bottom and wall_grains_top, the bottom ones below the top ones.
 
 usage: pvpython --force-offscreen-rendering check_paraview.py SEGMIX_EXE SOURCE_DIR WORK_DIR
 """
@@ -157,5 +159,30 @@ b = w.GetBounds()
 top = dem["/series/wall_y"][-1]
 check(abs(b[1] - 0.013) < 1e-12 and abs(b[5] - 0.013) < 1e-12, f"walls: extent {b}")
 check(abs(b[2]) < 1e-15 and abs(b[3] - top) < 1e-12, f"walls: y {b[2:4]} != [0, {top}]")
+
+# Rough walls: the glued grains are points too, species -1 (bottom) and -2 (top), as many as
+# the run's summary counts, and a threshold on species >= 0 leaves the bed's particles.
+segmix("dem", os.path.join(source, "tests", "paraview", "tiny_dem.toml"), "--quiet",
+       "--set", "dem.wall_roughness=grains", "--set", "dem.fit_end=0.02",
+       "--set", "dem.snapshot_interval=0.02", "--set", "dem.snapshot_prefix=rough_snap",
+       "-o", "rough.h5")
+with h5py.File("rough.h5", "r") as f:
+    free = int(f.attrs["particles"])
+    bottom, top = int(f.attrs["wall_grains_bottom"]), int(f.attrs["wall_grains_top"])
+check(bottom > 0 and top > 0, f"rough walls: {bottom} bottom and {top} top grains")
+rough = XMLPolyDataReader(FileName=[os.path.abspath("rough_snap_000001.vtp")])
+rough.UpdatePipeline()
+p = sm.Fetch(rough)
+species = p.GetPointData().GetArray("species")
+values = [int(species.GetValue(i)) for i in range(species.GetNumberOfTuples())]
+check(p.GetNumberOfPoints() == free + bottom + top,
+      f"rough snapshot: {p.GetNumberOfPoints()} points for {free} + {bottom} + {top}")
+check(values.count(-1) == bottom and values.count(-2) == top,
+      f"rough snapshot: {values.count(-1)} species -1, {values.count(-2)} species -2")
+check(sum(1 for v in values if v >= 0) == free, "rough snapshot: the bed's particles")
+ys = [p.GetPoint(i)[1] for i in range(p.GetNumberOfPoints())]
+top_y = [y for y, v in zip(ys, values) if v == -2]
+bottom_y = [y for y, v in zip(ys, values) if v == -1]
+check(max(bottom_y) < min(top_y), "rough snapshot: the bottom grains lie below the top ones")
 
 finish("ParaView")

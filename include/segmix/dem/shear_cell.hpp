@@ -99,7 +99,8 @@ struct Measurements {
 
 /// Summary numbers of a run (the --json object).
 struct Summary {
-  std::size_t particles = 0;
+  std::size_t particles = 0;     // the free particles (the bed, without wall grains)
+  WallGrains wall_grains;        // the glued grains of rough walls (dem.wall_roughness)
   std::int64_t steps = 0;        // all steps (settling + shear)
   std::int64_t shear_steps = 0;  // steps of the sheared phase
   double D_z = 0.0, C_D = 0.0;   // m^2/s, -
