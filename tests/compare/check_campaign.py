@@ -9,6 +9,10 @@ recorded, which are the figures docs/validation.md quotes:
   recorded) the interior index of each curve to 1e-5 relative, the relative yR_f error to 1e-5 absolute (the report quotes it to
   0.1 %), and whether it is larger than 2 sigma of the DEM unchanged.
 
+A fixed-length D_z run (the Table I conditions) has no comparison: its D_z and C_D as
+`segmix calibrate --fit C_D --residuals D_z` reads them from the stored MSD_z series must be
+those of its recorded summary, to 1e-9 relative.
+
 The calibrated closures' predictions the report quotes (dem_reference/calibrated/
 predictions.json: each a `segmix compare` of a calibrated case against a campaign run) are
 run again too: their continuum yR_f and tau to 1e-5 relative, the relative yR_f error to 1e-5
@@ -42,8 +46,27 @@ def rerun(name, command):
     return json.loads(proc.stdout)
 
 
+def fixed_length_D_z(path, record):
+    """A fixed-length D_z run (the Table I conditions: no plateau, no comparison): the D_z and
+    C_D that segmix calibrate reads from its stored MSD_z series are its summary's (1e-9)."""
+    proc = subprocess.run([exe, "calibrate", "--fit", "C_D", "--residuals", "D_z", "--window",
+                           "1.5:3", "--json", "--dem", str(path.with_suffix(".h5"))],
+                          cwd=source, capture_output=True, text=True)
+    if proc.returncode != 0:
+        failures.append(f"{path.name}: calibrate exit {proc.returncode}: {proc.stderr.strip()}")
+        return
+    run = json.loads(proc.stdout)["runs"][0]
+    close(f"{path.name}: D_z", run["dem"]["D_z"], record["summary"]["D_z"], rel=1e-9)
+    close(f"{path.name}: C_D", json.loads(proc.stdout)["constants"][0]["value"],
+          record["summary"]["C_D"], rel=1e-9)
+
+
 for path in records:
     record = json.loads(path.read_text())
+    if record.get("fixed"):
+        fixed_length_D_z(path, record)
+        checked += 1
+        continue
     if "compare" not in record:
         failures.append(f"{path.name}: no recorded comparison (scripts/campaign.py adds it)")
         continue
