@@ -51,8 +51,12 @@ Eigen::VectorXd q_of(const Eigen::VectorXd& theta) { return theta.array().log();
 // The residuals of `runs` at q, and the predictions behind them.
 Eigen::VectorXd residuals(const CalibrationProblem& pb, std::span<const std::size_t> runs,
                           const Eigen::VectorXd& q, std::vector<Prediction>* predictions) {
-  const config::ModelParams model = with_constants(pb.model, pb.constants, theta_of(q));
   Eigen::VectorXd r(static_cast<Eigen::Index>(runs.size() * pb.figures.size()));
+  if (!q.allFinite()) {  // a failed trial (no finite step), not a model to build
+    r.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return r;
+  }
+  const config::ModelParams model = with_constants(pb.model, pb.constants, theta_of(q));
   Eigen::Index k = 0;
   if (predictions) predictions->clear();
   for (const std::size_t i : runs) {

@@ -12,9 +12,12 @@ double LeastSquaresFit::error(Eigen::Index j) const {
 
 namespace {
 
-Eigen::MatrixXd jacobian(const Residuals& r, const Eigen::VectorXd& p, Eigen::Index m,
+// r0: the residuals at p. A residual that is not finite on one side of p (a trial outside a
+// model's domain, a solver that fails there) takes the one-sided difference of the other side;
+// on neither side, its entry stays non-finite and the caller stops.
+Eigen::MatrixXd jacobian(const Residuals& r, const Eigen::VectorXd& p, const Eigen::VectorXd& r0,
                          const LeastSquaresOptions& o) {
-  Eigen::MatrixXd J(m, p.size());
+  Eigen::MatrixXd J(r0.size(), p.size());
   for (Eigen::Index j = 0; j < p.size(); ++j) {
     // Central differences with a step scaled to the parameter (cbrt(eps), the default, balances
     // truncation against round-off for a second-order difference).
@@ -22,7 +25,15 @@ Eigen::MatrixXd jacobian(const Residuals& r, const Eigen::VectorXd& p, Eigen::In
     Eigen::VectorXd up = p, down = p;
     up[j] += h;
     down[j] -= h;
-    J.col(j) = (r(up) - r(down)) / (up[j] - down[j]);
+    const Eigen::VectorXd r_up = r(up), r_down = r(down);
+    for (Eigen::Index k = 0; k < r0.size(); ++k) {
+      if (std::isfinite(r_up[k]) && std::isfinite(r_down[k]))
+        J(k, j) = (r_up[k] - r_down[k]) / (up[j] - down[j]);
+      else if (std::isfinite(r_up[k]))
+        J(k, j) = (r_up[k] - r0[k]) / (up[j] - p[j]);
+      else
+        J(k, j) = (r_down[k] - r0[k]) / (down[j] - p[j]);
+    }
   }
   return J;
 }
@@ -39,7 +50,8 @@ LeastSquaresFit levenberg_marquardt(const Residuals& r, Eigen::VectorXd p0,
   double mu = 1e-3;
   for (int it = 1; it <= options.max_iterations && std::isfinite(fit.rss); ++it) {
     fit.iterations = it;
-    const Eigen::MatrixXd J = jacobian(r, fit.p, m, options);
+    const Eigen::MatrixXd J = jacobian(r, fit.p, res, options);
+    if (!J.allFinite()) break;  // no direction to step in: not converged
     const Eigen::MatrixXd JtJ = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * res;
     bool accepted = false;
@@ -72,10 +84,10 @@ LeastSquaresFit levenberg_marquardt(const Residuals& r, Eigen::VectorXd p0,
     if (fit.converged) break;
   }
   if ((m > n || options.known_errors) && std::isfinite(fit.rss)) {
-    fit.jacobian = jacobian(r, fit.p, m, options);
+    fit.jacobian = jacobian(r, fit.p, res, options);
     const Eigen::MatrixXd JtJ = fit.jacobian.transpose() * fit.jacobian;
     Eigen::FullPivLU<Eigen::MatrixXd> lu(JtJ);
-    if (lu.isInvertible()) {
+    if (fit.jacobian.allFinite() && lu.isInvertible()) {
       const double s2 = options.known_errors ? 1.0 : fit.rss / static_cast<double>(m - n);
       fit.covariance = s2 * lu.inverse();
     }

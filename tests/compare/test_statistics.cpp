@@ -4,10 +4,13 @@
 //    its covariance matches the scatter of the estimates over 200 noise realisations;
 //  - block averaging of an AR(1) series x_k = rho x_{k-1} + e_k (rho = 0.9) gives the standard
 //    error sigma_x sqrt((1 + rho) / ((1 - rho) N)), 4.4 times the naive one, within 15 %;
+//  - a residual undefined on one side of the point gets a one-sided derivative; undefined on
+//    both, the fit stops and reports that it did not converge;
 //  - the relaxation fit recovers a, b, tau of yR = a + (b - a) exp(-t/tau) exactly.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -58,6 +61,36 @@ TEST(CompareLeastSquares, RecoversNoiseFreeParametersAndNoisyCovariance) {
   // The scatter of a standard deviation from 200 samples is 1/sqrt(400) = 5 %: allow 20 %.
   EXPECT_NEAR(reported / scatter, 1.0, 0.2) << "reported " << reported << " scatter " << scatter;
   EXPECT_NEAR(mean, truth[1], 3.0 * scatter / std::sqrt(realisations));
+}
+
+// A residual defined on one side of the point only: its derivative is the one-sided difference,
+// and the fit stops at the domain's edge. Defined on neither side: no direction to step in, so
+// the fit stops there and says it did not converge (it used to reject every step of NaN and
+// report convergence).
+TEST(CompareLeastSquares, ResidualsUndefinedBesideThePointStopTheFitHonestly) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd p0(1);
+  p0 << 1.0;
+  auto one_sided = [&](const Eigen::VectorXd& p) {
+    Eigen::VectorXd r(2);
+    r << p[0] - 3.0, p[0] <= 1.0 ? 0.5 * (p[0] - 1.0) : nan;
+    return r;
+  };
+  const auto edge = levenberg_marquardt(one_sided, p0);
+  EXPECT_TRUE(edge.converged);
+  EXPECT_EQ(edge.p[0], 1.0);
+  ASSERT_EQ(edge.jacobian.rows(), 2);
+  EXPECT_NEAR(edge.jacobian(0, 0), 1.0, 1e-8);
+  EXPECT_NEAR(edge.jacobian(1, 0), 0.5, 1e-8);
+  auto isolated = [&](const Eigen::VectorXd& p) {
+    Eigen::VectorXd r(2);
+    r << p[0] - 3.0, p[0] == 1.0 ? 0.0 : nan;
+    return r;
+  };
+  const auto stuck = levenberg_marquardt(isolated, p0);
+  EXPECT_FALSE(stuck.converged);
+  EXPECT_EQ(stuck.p[0], 1.0);
+  EXPECT_EQ(stuck.covariance.size(), 0);
 }
 
 TEST(CompareBlockAverage, Ar1SeriesGivesTheCorrelatedStandardError) {

@@ -4,7 +4,9 @@
 //
 //   step:  (J^T J + mu diag(J^T J)) dp = -J^T r,   J_kj = d r_k / d p_j (central differences,
 //          step eta (|p_j| + floor): eta = cbrt(eps) for residuals exact to round-off, larger for
-//          residuals that carry a solver's tolerance)
+//          residuals that carry a solver's tolerance; one-sided where a residual is not finite
+//          on one side, and the fit stops, not converged, where it is on neither)
+//   A trial whose residuals are not all finite is rejected like one that does not decrease R.
 //   mu is divided by 3 after an accepted step and multiplied by 4 after a rejected one.
 //   converged when |dp_j| <= tol (|p_j| + tol) for every j, or the relative decrease of R is
 //   below tol^2.
