@@ -4,7 +4,9 @@
 # JSON summary and its plot (profiles and yR(t), DEM against continuum) into OUTDIR; every
 # finished run of the reference campaign likewise, with the command recorded in its NAME.json;
 # then yR_f against the overburden, DEM points and continuum curves (scripts/plot_campaign.py),
-# and D_z of the Table I conditions against gdot d_bar^2 (scripts/plot_diffusion.py).
+# D_z of the Table I conditions against gdot d_bar^2 (scripts/plot_diffusion.py), and the DEM's
+# plateau profiles and segregated starts against the manuscript's and the calibrated closures
+# (scripts/plot_closures.py).
 #   scripts/validation_figures.sh OUTDIR [build-dir]
 # Needs Debian's python3-matplotlib and python3-h5py (installed by scripts/bootstrap.sh).
 set -euo pipefail
@@ -36,3 +38,4 @@ for record in "$here"/dem_reference/campaign/*.json; do
 done
 /usr/bin/python3 "$here/scripts/plot_campaign.py" "$out" "$segmix"
 /usr/bin/python3 "$here/scripts/plot_diffusion.py" "$out" "$segmix"
+/usr/bin/python3 "$here/scripts/plot_closures.py" "$out" "$segmix"

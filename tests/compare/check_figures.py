@@ -11,7 +11,9 @@
     (density) at gdot 25 equal `segmix steady` of the calibrated cases there;
   - diffusion_tableI.png reads back likewise (when Table I runs are finished), and
     diffusion_tableI.json holds one point per run, whose C_D is the run's own summary figure
-    (1e-9), and the fitted C_D is the weighted mean of the points (1e-7).
+    (1e-9), and the fitted C_D is the weighted mean of the points (1e-7);
+  - closures_profiles.png and segregated_dem.png (when their runs are finished) read back, and
+    the RMS difference each draws for the manuscript's closures is the run's recorded one.
 
     check_figures.py SEGMIX_EXE SOURCE_DIR
 """
@@ -118,8 +120,21 @@ with tempfile.TemporaryDirectory() as tmp:
             sw, swc = sw + w, swc + w * p["C_D"]
         fit = drawn["fit_all"]["C_D"]
         check(abs(fit - swc / sw) <= 1e-7 * fit, f"fitted C_D {fit} against {swc / sw}")
-    print(f"{len(records) + 1} comparison figures, the campaign figure and {len(table)} D_z "
-          "points checked")
+    # The closures' figures: each RMS difference from the DEM of the manuscript's closures is
+    # the one the run's recorded comparison gives (profile_rms, yR_t_rms)
+    for figure, rms_key, record_key in (("closures_profiles", "manuscript_rms", "profile_rms"),
+                                        ("segregated_dem", "manuscript_rms", "yR_t_rms")):
+        path = out / f"{figure}.json"
+        if not path.exists():
+            continue
+        err = image_ok(out / f"{figure}.png")
+        check(err is None, err)
+        for name, d in json.loads(path.read_text()).items():
+            want = records[name]["compare"]["continuum_case_C_D"][record_key]
+            check(abs(d[rms_key] - want) <= 1e-9 * abs(want),
+                  f"{figure} {name}: RMS {d[rms_key]} against the recorded {want}")
+    print(f"{len(records) + 1} comparison figures, the campaign figure, {len(table)} D_z "
+          "points and the closures' figures checked")
 
 for f in failures:
     print("FAIL:", f)
