@@ -72,7 +72,8 @@ void Engine::run(std::int64_t n) {
     if (need_rebuild_) rebuild();
     const NeighbourList& nl = neighbours_.list();
     if (nl.rev_offset.size() != p_.size() + 1 || nl.rev_entry.size() != nl.neighbour.size() ||
-        nl.owner.size() != nl.neighbour.size() || wall_springs_.size() != p_.size())
+        nl.owner.size() != nl.neighbour.size() || wall_springs_.size() != p_.size() ||
+        step_constants_.size() != p_.size())
       rebuild_reverse_index();
     scheduler_.team(static_cast<std::int64_t>(p_.size()));
     std::int64_t len = n;
@@ -217,13 +218,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   double* __restrict WX = p_.wx.data();
   double* __restrict WY = p_.wy.data();
   double* __restrict WZ = p_.wz.data();
-  const double* __restrict R = p_.radius.data();
-  const double* __restrict M = p_.mass.data();
-  const double* __restrict IM = p_.inv_mass.data();
-  const double* __restrict II = p_.inv_inertia.data();
-  const double* __restrict XR = p_.x_ref.data();
-  const double* __restrict YR = p_.y_ref.data();
-  const double* __restrict ZR = p_.z_ref.data();
+  const StepConstants* __restrict SC = step_constants_.data();
   std::int32_t* __restrict IX = p_.image_x.data();
   std::int32_t* __restrict IZ = p_.image_z.data();
   double* __restrict TOPF = p_.top_force.data();
@@ -250,7 +245,8 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
     if (forced != 0) evaluate_forcing(block, block_end, lin);
     for (std::int64_t i = block; i < block_end; ++i) {
       const std::int64_t slot = i - block;
-      const double ri = R[i], mi = M[i];
+      const StepConstants& ci = SC[i];
+      const double ri = ci.radius, mi = ci.mass;
       const double yi = Y[i];
       V4 fa4{0.0, 0.0, 0.0, 0.0};
       V2 fa2{0.0, 0.0};
@@ -299,7 +295,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
       // A forced component takes its F = b - A v implicitly (v at n+1), stable for any A: the
       // stabilising drag's A dt / m reaches 3 k_A at the manuscript's highest overburden and
       // lowest shear rate, where the explicit update would diverge for k_A > 2/3.
-      const double a = IM[i] * dt;
+      const double a = ci.inv_mass * dt;
       // (each slot of the block's rows is used once and handed back zeroed: the terms add to
       // zeroed rows, and zeroing here costs two stores to lines in cache, not another loop)
       auto forced_velocity = [&](int comp, double v, double f_other)
@@ -315,7 +311,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
       VX[i] = vx;
       VY[i] = vy;
       VZ[i] = vz;
-      const double b = II[i] * dt;
+      const double b = ci.inv_inertia * dt;
       WX[i] = wi.x + t.x * b;
       WY[i] = wi.y + t.y * b;
       WZ[i] = wi.z + t.z * b;
@@ -339,9 +335,9 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
       X[i] = x;
       Y[i] = y;
       Z[i] = z;
-      const double ddx = wrap_dx(x - XR[i]);
-      const double ddy = y - YR[i];
-      const double ddz = wrap_dz(z - ZR[i]);
+      const double ddx = wrap_dx(x - ci.x_ref);
+      const double ddy = y - ci.y_ref;
+      const double ddz = wrap_dz(z - ci.z_ref);
       max_disp2 = std::max(max_disp2, ddx * ddx + ddy * ddy + ddz * ddz);
     }
   }
@@ -413,6 +409,11 @@ void Engine::rebuild_reverse_index() {
   const NeighbourList& nl = neighbours_.list();
   scheduler_.set_dependencies(nl.offset, nl.neighbour);
   wall_springs_.resize(n);
+  step_constants_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    step_constants_[i] = {p_.radius[i], p_.mass[i], p_.inv_mass[i], p_.inv_inertia[i],
+                          p_.x_ref[i],  p_.y_ref[i], p_.z_ref[i],  0.0};
+  }
   for (std::size_t i = 0; i < n; ++i) {
     const bool bottom = p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0;
     const bool top = p_.stx[i] != 0.0 || p_.sty[i] != 0.0 || p_.stz[i] != 0.0;
@@ -561,7 +562,8 @@ std::size_t Engine::memory_bytes() const {
   p_.for_each_array(
       [&](const std::vector<double>& a) { b += a.capacity() * sizeof(double); },
       [&](const std::vector<std::int32_t>& a) { b += a.capacity() * sizeof(std::int32_t); });
-  b += neighbours_.memory_bytes() + wall_springs_.capacity() + scheduler_.memory_bytes();
+  b += neighbours_.memory_bytes() + wall_springs_.capacity() + scheduler_.memory_bytes() +
+       step_constants_.capacity() * sizeof(StepConstants);
   return b;
 }
 

@@ -159,8 +159,9 @@ class Engine : private StepPasses {
   void move_wall_grains(std::int64_t begin, std::int64_t end, const TopWall& wall, PassReport& out);
   void advance_top_wall(TopWall& wall, FixedForce top_force) const;
   /// Recompute the state derived from the list and the particles (after a rebuild or a
-  /// restore): the reverse index from offset/neighbour, and the wall-spring flags from the
-  /// stored wall springs.
+  /// restore): the reverse index from offset/neighbour, the wall-spring flags from the
+  /// stored wall springs, and the step constants. So radius, mass and their inverses change
+  /// only with a rebuild (the fill's, or need_rebuild_ set).
   void rebuild_reverse_index();
 
   EngineParams params_;
@@ -176,6 +177,18 @@ class Engine : private StepPasses {
   // last step), bit 1 the same for the top wall. Derived from the springs after a rebuild or
   // restore; spares the gather reading six spring arrays for the particles away from walls.
   std::vector<std::uint8_t> wall_springs_;
+  // Per particle, the values pass B reads and no step writes (radius, mass, their inverses,
+  // and the position at the last build), one record each, copied from the particle arrays
+  // with the reverse index after a rebuild or a restore. One stream instead of seven: past
+  // about ten arrays the memory system delivers a third of the bandwidth (docs/dem.md
+  // section 8, bench/dem/streams.c), which is what bounds cells far beyond the cache. The
+  // particle arrays stay the state; the copy is never written back.
+  struct alignas(64) StepConstants {
+    double radius, mass, inv_mass, inv_inertia;  // m, kg, 1/kg, 1/(kg m^2)
+    double x_ref, y_ref, z_ref;                  // m
+    double unused;                               // (a record is one cache line)
+  };
+  std::vector<StepConstants> step_constants_;
   double time_ = 0.0;
   std::int64_t steps_ = 0;
   std::int64_t rebuilds_ = 0;
