@@ -279,18 +279,22 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
         return false;
       };
       Vec3 fw;
+      const std::uint8_t flagged = WALL[i];  // the walls it touched at the last step
       double fb = 0.0;  // load carried by the bottom wall (upward on the particle)
       if (bottom && touch_wall(wall_overlap(ri, yi), Vec3{0.0, 1.0, 0.0}, Vec3{}, SBX, SBY, SBZ,
                                kBottomSpring, fw))
         fb = fw.y;
-      BOTF[i] = fb;
       double ft = 0.0;  // push of the particle on the top wall (upward)
       if (top && touch_wall(wall_overlap(ri, y_top - yi), Vec3{0.0, -1.0, 0.0}, v_top, STX, STY,
                             STZ, kTopSpring, fw)) {
         ft = -fw.y;
         top_force += to_fixed(ft);
       }
-      TOPF[i] = ft;
+      // A wall-load entry is non-zero only where the particle is flagged (it touched that wall
+      // at the last step) or touches it now; elsewhere it is already 0 and is not written, so
+      // that the particles away from the walls cost two streams fewer.
+      if (fb != 0.0 || (flagged & kBottomSpring)) BOTF[i] = fb;
+      if (ft != 0.0 || (flagged & kTopSpring)) TOPF[i] = ft;
       // Symplectic Euler: v(n+1) = v(n) + F(x(n), v(n)) dt / m, x(n+1) = x(n) + v(n+1) dt.
       // A forced component takes its F = b - A v implicitly (v at n+1), stable for any A: the
       // stabilising drag's A dt / m reaches 3 k_A at the manuscript's highest overburden and
@@ -411,12 +415,22 @@ void Engine::rebuild_reverse_index() {
   wall_springs_.resize(n);
   step_constants_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    step_constants_[i] = {p_.radius[i], p_.mass[i], p_.inv_mass[i], p_.inv_inertia[i],
-                          p_.x_ref[i],  p_.y_ref[i], p_.z_ref[i],  0.0};
+    step_constants_[i] = {p_.radius[i],
+                          p_.mass[i],
+                          inverse_mass(p_.mass[i]),
+                          inverse_inertia(p_.mass[i], p_.radius[i]),
+                          p_.x_ref[i],
+                          p_.y_ref[i],
+                          p_.z_ref[i],
+                          0.0};
   }
   for (std::size_t i = 0; i < n; ++i) {
-    const bool bottom = p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0;
-    const bool top = p_.stx[i] != 0.0 || p_.sty[i] != 0.0 || p_.stz[i] != 0.0;
+    // flagged where the spring or the wall-load entry may be non-zero (pass B writes neither
+    // for a particle that is not flagged and does not touch the wall)
+    const bool bottom =
+        p_.sbx[i] != 0.0 || p_.sby[i] != 0.0 || p_.sbz[i] != 0.0 || p_.bottom_force[i] != 0.0;
+    const bool top =
+        p_.stx[i] != 0.0 || p_.sty[i] != 0.0 || p_.stz[i] != 0.0 || p_.top_force[i] != 0.0;
     wall_springs_[i] =
         static_cast<std::uint8_t>((bottom ? kBottomSpring : 0) | (top ? kTopSpring : 0));
   }

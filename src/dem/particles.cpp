@@ -1,6 +1,6 @@
 // Particles (include/segmix/dem/particles.hpp): insertion, the permutation of every array, and
 // the particles' group of a checkpoint (docs/dem.md section 5). Mass m = rho (4/3) pi r^3,
-// inertia I = (2/5) m r^2 (solid sphere); their inverses are what the integrator uses.
+// inertia I = (2/5) m r^2 (solid sphere), whose inverses the engine derives (particles.hpp).
 #include "segmix/dem/particles.hpp"
 
 #include <numbers>
@@ -8,11 +8,6 @@
 #include "segmix/io/hdf5_group.hpp"
 
 namespace segmix::dem {
-
-void Particles::derive_inverses(std::size_t k) {
-  inv_mass[k] = 1.0 / mass[k];
-  inv_inertia[k] = 1.0 / (0.4 * mass[k] * radius[k] * radius[k]);
-}
 
 void Particles::add(double px, double py, double pz, double r, double rho, std::int32_t spec,
                     std::int32_t ident) {
@@ -30,7 +25,6 @@ void Particles::add(double px, double py, double pz, double r, double rho, std::
   y_origin[k] = py;
   radius[k] = r;
   mass[k] = m;
-  derive_inverses(k);
   species[k] = spec;
   id[k] = ident;
 }
@@ -133,9 +127,6 @@ Particles Particles::read_checkpoint(const io::H5Group& g) {
       g.fail("species", "particle " + std::to_string(k) + " has species " +
                             std::to_string(p.species[k]) + ", expected 0 or 1");
   }
-  p.inv_mass.resize(n);
-  p.inv_inertia.resize(n);
-  for (std::size_t k = 0; k < n; ++k) p.derive_inverses(k);
   p.top_force.assign(n, 0.0);
   p.bottom_force.assign(n, 0.0);
   return p;

@@ -155,7 +155,7 @@ TEST(DemForcing, EveryParticleOfEveryBlockIsForcedWhateverTheThreads) {
     // one step from rest, A = 0: u_x = (0 + (0 + b) a) / 1, b at the particle's y at step 0
     // (v_y = 0, so y is still the y of step 0)
     const double b = 0.0 + (0.0 + f.slope[0] * q.y[i]);
-    const double expected = (0.0 + (0.0 + b) * (q.inv_mass[i] * prm.dt)) / 1.0;
+    const double expected = (0.0 + (0.0 + b) * (dem::inverse_mass(q.mass[i]) * prm.dt)) / 1.0;
     EXPECT_EQ(q.vx[i], expected) << "particle " << q.id[i];
     EXPECT_EQ(q.vx[i], e2.particles().vx[i]) << "particle " << q.id[i];
   }

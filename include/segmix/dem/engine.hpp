@@ -173,9 +173,10 @@ class Engine : private StepPasses {
   PeriodicBox box_;
   Neighbours neighbours_;
   WallGrains grains_;
-  // Per particle: bit 0 if its bottom-wall spring may be non-zero (it touched the wall at the
-  // last step), bit 1 the same for the top wall. Derived from the springs after a rebuild or
-  // restore; spares the gather reading six spring arrays for the particles away from walls.
+  // Per particle: bit 0 if its bottom-wall spring or bottom_force entry may be non-zero (it
+  // touched the wall at the last step), bit 1 the same for the top wall. Derived from those
+  // arrays after a rebuild or restore; spares the gather reading six spring arrays and writing
+  // the two wall-load arrays for the particles away from the walls.
   std::vector<std::uint8_t> wall_springs_;
   // Per particle, the values pass B reads and no step writes (radius, mass, their inverses,
   // and the position at the last build), one record each, copied from the particle arrays

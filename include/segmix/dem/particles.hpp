@@ -38,6 +38,13 @@ struct WallGrains {
   Rows free_rows(std::size_t n) const noexcept { return {bottom, n - top}; }
 };
 
+/// The integrator's inverses of a solid sphere's mass and moment of inertia I = (2/5) m r^2
+/// (the engine's step constants hold them; one formula for both).
+inline double inverse_mass(double mass) { return 1.0 / mass; }
+inline double inverse_inertia(double mass, double radius) {
+  return 1.0 / (0.4 * mass * radius * radius);
+}
+
 struct Particles {
   // kinematics
   std::vector<double> x, y, z;     // m, position (x in [0, l), z in [0, w) after each step)
@@ -47,8 +54,6 @@ struct Particles {
   // properties
   std::vector<double> radius;         // m
   std::vector<double> mass;           // kg
-  std::vector<double> inv_mass;       // 1/kg
-  std::vector<double> inv_inertia;    // 1/(kg m^2), I = (2/5) m r^2
   std::vector<std::int32_t> species;  // 0 = sinking species, 1 = rising species
   std::vector<std::int32_t> id;       // stable identity (insertion order)
   // periodic images crossed (unwrapped x = x + image_x l)
@@ -93,24 +98,20 @@ struct Particles {
   }
 
   /// Write the state to the checkpoint group `g`, one dataset per array in the present order
-  /// (the neighbour list refers to it). Not written: inv_mass and inv_inertia (derived from
-  /// mass and radius), and top_force, bottom_force (outputs of the last force evaluation,
-  /// which the first step after a restart recomputes before anything reads them).
+  /// (the neighbour list refers to it). Not written: top_force, bottom_force (outputs of the last
+  /// force evaluation, which the first step after a restart recomputes before anything reads them).
   void write_checkpoint(const io::H5Group& g) const;
   /// The particles of a group written by write_checkpoint. Throws config::InputError (naming
   /// the file and the dataset) if an array is missing, of other units or of another length.
   static Particles read_checkpoint(const io::H5Group& g);
 
  private:
-  /// inv_mass and inv_inertia of particle k from its mass and radius.
-  void derive_inverses(std::size_t k);
   template <class Self, class FD, class FI>
   static void visit_arrays(Self& p, FD& fd, FI& fi) {
-    for (auto* a : {&p.x,           &p.y,       &p.z,     &p.vx,     &p.vy,        &p.vz,
-                    &p.wx,          &p.wy,      &p.wz,    &p.radius, &p.mass,      &p.inv_mass,
-                    &p.inv_inertia, &p.sbx,     &p.sby,   &p.sbz,    &p.stx,       &p.sty,
-                    &p.stz,         &p.x_ref,   &p.y_ref, &p.z_ref,  &p.top_force, &p.bottom_force,
-                    &p.z_origin,    &p.y_origin})
+    for (auto* a : {&p.x,     &p.y,     &p.z,         &p.vx,           &p.vy,       &p.vz,
+                    &p.wx,    &p.wy,    &p.wz,        &p.radius,       &p.mass,     &p.sbx,
+                    &p.sby,   &p.sbz,   &p.stx,       &p.sty,          &p.stz,      &p.x_ref,
+                    &p.y_ref, &p.z_ref, &p.top_force, &p.bottom_force, &p.z_origin, &p.y_origin})
       fd(*a);
     for (auto* a : {&p.species, &p.id, &p.image_x, &p.image_z}) fi(*a);
   }
