@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PROFILE_RUNS = ["size_X1_g25", "density_X1_g25", "size_X4_g25", "density_X4_g25"]
 SEGREGATED_RUNS = ["size_X20_g25_rising_top", "size_X20_g25_rising_bottom",
                    "density_X20_g25_rising_top", "density_X20_g25_rising_bottom"]
-CALIBRATED = {"size": "dem_reference/calibrated/size_power_law_8runs.toml",
+CALIBRATED = {"size": "dem_reference/calibrated/size_power_law_9runs.toml",
               "density": "dem_reference/calibrated/density_smooth_cutoff_5runs.toml"}
 out = Path(sys.argv[1])
 segmix = sys.argv[2] if len(sys.argv) > 2 else str(ROOT / "build/bin/segmix")
