@@ -125,7 +125,10 @@ if runs:
         ax.axhline(0.0, color="k", linewidth=0.5)
         ax.set_xlabel("sheared time (s)")
         ax.set_title(f"{mixture}: segregated starts, P = 20 rho_B g h, gdot = 25 1/s", fontsize=9)
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "not run yet", transform=ax.transAxes, ha="center")
     axes[0].set_ylabel("yR")
     fig.tight_layout()
     fig.savefig(out / "segregated_dem.png", dpi=130)
