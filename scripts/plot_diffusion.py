@@ -68,15 +68,15 @@ pressures = sorted({p["P"] for p in points})
 by_pressure = {}
 for P in pressures:
     files = [f for f in runs if NAME.fullmatch(f.stem)["P"] == f"{P:g}"]
-    by_pressure[f"{P:g}"] = calibrate(files)[1] if len(files) >= 1 else None
+    by_pressure[f"{P:g}"] = calibrate(files)[1]
 
 COLOURS = {100.0: "tab:green", 1000.0: "tab:blue", 10000.0: "tab:red"}
 fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.6))
-for p in points:
+for k, p in enumerate(points):
     colour = COLOURS.get(p["P"], "k")
     ax.errorbar(p["gdot_d_bar2"], p["D_z"], yerr=2 * p["D_z_error"], fmt="o", color=colour,
                 capsize=3, mfc="none" if p["g"] != 9.8 else None)
-    ax2.errorbar(p["P"] * (1.0 + 0.04 * (points.index(p) % 8 - 3.5)), p["C_D"],
+    ax2.errorbar(p["P"] * (1.0 + 0.04 * (k % 8 - 3.5)), p["C_D"],
                  yerr=2 * p["C_D_error"], fmt="o", color=colour, capsize=2)
 xs = sorted(p["gdot_d_bar2"] for p in points)
 span = [0.8 * xs[0], 1.25 * xs[-1]]

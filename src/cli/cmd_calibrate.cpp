@@ -146,21 +146,24 @@ std::vector<std::vector<std::size_t>> folds_of(const CalibrateCliOptions& o,
   return folds;
 }
 
+// The run whose file stem (or path) is `name`, among the runs read from `sources`; none is
+// config::InputError(option, value, "<miss> (the stems)").
+std::size_t run_named(const std::string& name, std::span<const std::string> sources,
+                      const std::string& option, const std::string& value, const char* miss) {
+  std::vector<std::string> stems;
+  for (const auto& src : sources) stems.push_back(std::filesystem::path(src).stem().string());
+  for (std::size_t i = sources.size(); i-- > 0;)  // the last match, as the options always took
+    if (stems[i] == name || sources[i] == name) return i;
+  throw config::InputError(option, value, std::string(miss) + " (" + joined(stems, ", ") + ")");
+}
+
 std::vector<std::size_t> named_holdout(const CalibrateCliOptions& o,
                                        std::span<const compare::CalibrationRun> runs) {
+  std::vector<std::string> sources;
+  for (const auto& r : runs) sources.push_back(r.source);
   std::vector<std::size_t> fold;
-  for (const auto& name : o.holdout_runs) {
-    std::size_t found = runs.size();
-    for (std::size_t i = 0; i < runs.size(); ++i)
-      if (runs[i].name == name || runs[i].source == name) found = i;
-    if (found == runs.size()) {
-      std::vector<std::string> names;
-      for (const auto& r : runs) names.push_back(r.name);
-      throw config::InputError("--holdout-runs", name,
-                               "is none of the runs (" + joined(names, ", ") + ")");
-    }
-    fold.push_back(found);
-  }
+  for (const auto& name : o.holdout_runs)
+    fold.push_back(run_named(name, sources, "--holdout-runs", name, "is none of the runs"));
   return fold;
 }
 
@@ -172,6 +175,8 @@ std::vector<std::optional<std::pair<double, double>>> plateau_windows(
   std::optional<std::pair<double, double>> every;
   std::vector<std::optional<std::pair<double, double>>> out(records.size());
   std::vector<bool> named(records.size(), false);
+  std::vector<std::string> sources;
+  for (const auto& r : records) sources.push_back(r.source);
   for (const auto& w : o.windows) {
     const auto eq = w.find('=');
     if (eq == std::string::npos) {
@@ -186,19 +191,7 @@ std::vector<std::optional<std::pair<double, double>>> plateau_windows(
     } catch (const config::InputError& e) {
       throw config::InputError("--window", w, e.reason());  // the whole NAME=T0:T1 named
     }
-    std::size_t found = records.size();
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      if (std::filesystem::path(records[i].source).stem().string() == name ||
-          records[i].source == name)
-        found = i;
-    }
-    if (found == records.size()) {
-      std::vector<std::string> names;
-      for (const auto& r : records)
-        names.push_back(std::filesystem::path(r.source).stem().string());
-      throw config::InputError("--window", w,
-                               "names none of the runs (" + joined(names, ", ") + ")");
-    }
+    const std::size_t found = run_named(name, sources, "--window", w, "names none of the runs");
     if (named[found]) throw config::InputError("--window", w, "gives " + name + " a second window");
     named[found] = true;
     out[found] = window;

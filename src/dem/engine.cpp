@@ -423,8 +423,6 @@ void Engine::rebuild_reverse_index() {
                           p_.y_ref[i],
                           p_.z_ref[i],
                           0.0};
-  }
-  for (std::size_t i = 0; i < n; ++i) {
     // flagged where the spring or the wall-load entry may be non-zero (pass B writes neither
     // for a particle that is not flagged and does not touch the wall)
     const bool bottom =
