@@ -457,6 +457,13 @@ void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
     os << "S_pressure_exponent = " << config::format_value(m.S_pressure_exponent) << "\n";
   if (m.S_shear_exponent != 0.0)
     os << "S_shear_exponent = " << config::format_value(m.S_shear_exponent) << "\n";
+  if (m.S_pressure_exponent_slope != 0.0)
+    os << "S_pressure_exponent_slope = " << config::format_value(m.S_pressure_exponent_slope)
+       << "\n";
+  if (m.D_wall_ratio != 1.0)
+    os << "D_wall_ratio = " << config::format_value(m.D_wall_ratio) << "\n";
+  if (m.D_wall_length != 0.0)
+    os << "D_wall_length = " << config::format_value(m.D_wall_length) << "\n";
   toml::table rest = toml::parse(base.resolved_toml);
   rest.erase("model");
   os << "\n" << rest << "\n";
@@ -529,11 +536,13 @@ int run_calibrate(const CalibrateCliOptions& o) {
     }
     const bool fits_I_c = std::find(r.constants.begin(), r.constants.end(),
                                     Constant::InertialCritical) != r.constants.end();
-    if (r.constants[k] == Constant::SPressureExponent &&
+    if ((r.constants[k] == Constant::SPressureExponent ||
+         r.constants[k] == Constant::SPressureExponentSlope) &&
         (smooth_cutoff || fits_I_c || c.model.I_c)) {
       throw config::InputError(c.source, smooth_cutoff ? "model.cutoff" : "model.I_c",
-                               "--fit S_pressure_exponent needs the step cutoff or none and no "
-                               "inertial weakening (no closed-form integral otherwise)");
+                               fmt::format("--fit {} needs the step cutoff or none and no "
+                                           "inertial weakening (no closed-form integral otherwise)",
+                                           compare::name_of(r.constants[k])));
     }
     r.start[static_cast<Eigen::Index>(k)] = compare::starting_value(c.model, r.constants[k]);
   }
@@ -636,7 +645,7 @@ void register_calibrate(CLI::App& app, int& exit_status) {
          "--fit", opts->fit,
          "Constants to fit: S_prefactor (of the runs' mixture kind), S_size_prefactor, "
          "S_density_prefactor, C_D, p_crit (model.p_crit_lithostatic), I_c, S_pressure_exponent, "
-         "S_shear_exponent")
+         "S_shear_exponent, S_pressure_exponent_slope, D_wall_ratio")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("NAME,...");

@@ -124,6 +124,8 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
       return m.S_shear_exponent;
     case Constant::DWallRatio:
       return m.D_wall_ratio;
+    case Constant::SPressureExponentSlope:
+      return m.S_pressure_exponent_slope;
   }
   return std::nullopt;
 }
@@ -131,6 +133,8 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
 double starting_value(const config::ModelParams& m, Constant k) {
   if (k == Constant::SShearExponent && !(m.S_shear_exponent > 0.0)) return kShearExponentStart;
   if (k == Constant::DWallRatio && m.D_wall_ratio == 1.0) return kWallRatioStart;
+  if (k == Constant::SPressureExponentSlope && !(m.S_pressure_exponent_slope > 0.0))
+    return kExponentSlopeStart;
   return value_of(m, k).value_or(k == Constant::InertialCritical
                                      ? kInertialCriticalStart
                                      : physics::kDefaultCriticalPressureLithostatic);
@@ -165,6 +169,9 @@ config::ModelParams with_constants(config::ModelParams m, std::span<const Consta
         break;
       case Constant::DWallRatio:
         m.D_wall_ratio = v;
+        break;
+      case Constant::SPressureExponentSlope:
+        m.S_pressure_exponent_slope = v;
         break;
     }
   }
@@ -224,10 +231,11 @@ Prediction predict(const CalibrationRun& run, const config::ModelParams& model) 
   // A step of the fit outside the closure's domain (the pressure exponent, fitted in log space,
   // has no upper bound there; docs/model.md section 7.2) is a failed trial, which the
   // Levenberg-Marquardt loop rejects by its non-finite chi^2, not an error of the run.
-  if (!(model.S_pressure_exponent >= 0.0 && model.S_pressure_exponent < 2.0)) return p;
   if (!(model.D_wall_ratio > 0.0 && model.D_wall_ratio <= 10.0)) return p;
   config::Case c = run.bed.c;
   c.model = model;
+  const double exponent = c.pressure_exponent();  // at this run's shear rate
+  if (!(exponent >= 0.0 && exponent < 2.0)) return p;
   const auto transient = numerics::run_transient_case(c, run.bed.initial);
   const auto& t = run.dem.t;
   if (transient.failure || transient.yR.size() < t.size()) return p;

@@ -60,12 +60,20 @@ physics::SegregationFieldParams Case::segregation_field_params() const {
   if (model.S_shear_exponent != 0.0)
     p.K *= std::pow(flow.shear_rate * std::sqrt(mixture.d_bar() / flow.gravity),
                     -model.S_shear_exponent);
-  if (model.S_pressure_exponent != 0.5) {
-    p.K *= std::pow(mixture.rho_bar() * flow.gravity * mixture.d_bar(),
-                    model.S_pressure_exponent - 0.5);
-    p.pressure_exponent = model.S_pressure_exponent;
+  const double n = pressure_exponent();
+  if (n != 0.5) {
+    p.K *= std::pow(mixture.rho_bar() * flow.gravity * mixture.d_bar(), n - 0.5);
+    p.pressure_exponent = n;
   }
   return p;
+}
+
+double Case::pressure_exponent() const {
+  // (the defaults give n exactly: no logarithm is added)
+  if (model.S_pressure_exponent_slope == 0.0) return model.S_pressure_exponent;
+  return model.S_pressure_exponent +
+         model.S_pressure_exponent_slope *
+             std::log(flow.shear_rate * std::sqrt(mixture.d_bar() / flow.gravity));
 }
 
 namespace {
@@ -229,6 +237,13 @@ const KeySpec kSharedKeys[] = {
      .real_default = kModel.S_shear_exponent,
      .bounds = interval(-2.0, true, 2.0, true),
      .help = "`alpha` of the same power law: `S` falls as `gdot^(-alpha)`; 0: the manuscript's"},
+    {.name = "model.S_pressure_exponent_slope",
+     .real_default = kModel.S_pressure_exponent_slope,
+     .bounds = interval(-2.0, true, 2.0, true),
+     .rule = "other than 0: not with `model.cutoff = \"smooth\"` or `model.I_c`; the exponent it "
+             "gives must lie in [0, 2)",
+     .help = "`c`: the power law's pressure exponent at the case's shear rate is `n + c ln(gdot "
+             "sqrt(d_bar/g))` (docs/model.md section 7.2); 0: one `n` for every shear rate"},
     {.name = "model.D_wall_ratio",
      .real_default = kModel.D_wall_ratio,
      .bounds = interval(0.0, false, 10.0, true),
@@ -397,6 +412,7 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
   }
   m.S_pressure_exponent = read_real(r, t["model.S_pressure_exponent"]);
   m.S_shear_exponent = read_real(r, t["model.S_shear_exponent"]);
+  m.S_pressure_exponent_slope = read_real(r, t["model.S_pressure_exponent_slope"]);
   m.D_wall_ratio = read_real(r, t["model.D_wall_ratio"]);
   m.D_wall_length = read_real(r, t["model.D_wall_length"]);
   if (m.S_pressure_exponent != 0.5 && (smooth || m.I_c))
@@ -404,6 +420,11 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
            std::string("= ") + format_value(m.S_pressure_exponent) + " cannot be combined with " +
                (smooth ? "model.cutoff = \"smooth\"" : "model.I_c") +
                " (no closed-form integral over a cell); keep 0.5 or leave the other out");
+  if (m.S_pressure_exponent_slope != 0.0 && (smooth || m.I_c))
+    r.fail("model.S_pressure_exponent_slope",
+           std::string("= ") + format_value(m.S_pressure_exponent_slope) +
+               " cannot be combined with " + (smooth ? "model.cutoff = \"smooth\"" : "model.I_c") +
+               " (no closed-form integral over a cell); keep 0 or leave the other out");
   return m;
 }
 
@@ -457,12 +478,22 @@ Case read_case(CaseReader& reader) {
   c.mixture = parse_mixture(reader);
   c.flow = parse_flow(reader);
   c.model = parse_model(reader, c.mixture.kind);
-  if (c.model.S_pressure_exponent >= 1.0 && c.model.pressure == PressureMode::Local &&
-      !(c.overburden() > 0.0))
-    reader.fail("model.S_pressure_exponent",
-                fmt::format("= {} makes S = K P^(-n) unintegrable at the top wall, where P = 0 "
-                            "without overburden in local mode; use n < 1 or an overburden",
-                            format_value(c.model.S_pressure_exponent)));
+  // With a slope the exponent depends on the shear rate: the checks are on the case's own.
+  const bool sloped = c.model.S_pressure_exponent_slope != 0.0;
+  const char* exponent_key =
+      sloped ? "model.S_pressure_exponent_slope" : "model.S_pressure_exponent";
+  const double n = c.pressure_exponent();
+  if (sloped && !(n >= 0.0 && n < 2.0))
+    reader.fail(exponent_key,
+                fmt::format("gives the pressure exponent n + c ln(gdot sqrt(d_bar/g)) = {} at "
+                            "flow.shear_rate = {}, outside [0, 2)",
+                            format_value(n), format_value(c.flow.shear_rate)));
+  if (n >= 1.0 && c.model.pressure == PressureMode::Local && !(c.overburden() > 0.0))
+    reader.fail(
+        exponent_key,
+        fmt::format("{}= {} makes S = K P^(-n) unintegrable at the top wall, where P = 0 "
+                    "without overburden in local mode; use n < 1 or an overburden",
+                    sloped ? "(the pressure exponent at this shear rate) " : "", format_value(n)));
   c.numerics = parse_numerics(reader);
   c.initial = parse_initial(reader);
   // A species whose mean concentration is below the absolute tolerance on c is not resolved:

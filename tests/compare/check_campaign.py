@@ -16,7 +16,9 @@ those of its recorded summary, to 1e-9 relative.
 The calibrated closures' predictions the report quotes (dem_reference/calibrated/
 predictions.json: each a `segmix compare` of a calibrated case against a campaign run) are
 run again too: their continuum yR_f and tau to 1e-5 relative, the relative yR_f error to 1e-5
-absolute.
+absolute. And the table of the prefactor each size run asks for
+(dem_reference/calibrated/size_effective_prefactors.json, scripts/effective_prefactor.py) is
+recomputed from the stored runs: each A_eff to 1e-6 relative.
 
     check_campaign.py SEGMIX_EXE SOURCE_DIR
 """
@@ -24,6 +26,7 @@ import json
 import shlex
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 exe, source = sys.argv[1], Path(sys.argv[2])
@@ -110,6 +113,27 @@ for pred in json.loads(predictions_file.read_text()) if predictions_file.exists(
     checked += 1
     print(f"{pred['name']}: predicted yR_f {got['yR_final']:.4f} "
           f"({100 * got['yR_final_relative_error']:+.1f} % of the DEM's)")
+
+# The prefactor each size run asks for (scripts/effective_prefactor.py), as the report's table
+# quotes it: recomputed from the stored runs, each A_eff to 1e-6 relative.
+recorded_aeff = source / "dem_reference/calibrated/size_effective_prefactors.json"
+if recorded_aeff.exists():
+    want = json.loads(recorded_aeff.read_text())
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "aeff.json"
+        proc = subprocess.run([sys.executable, str(source / "scripts/effective_prefactor.py"),
+                               "--segmix", exe, "--C_D", str(want["C_D"]), "--json", str(out),
+                               want["case"], *[r["source"] for r in want["runs"]]],
+                              cwd=source, capture_output=True, text=True)
+        fresh = json.loads(out.read_text()) if proc.returncode == 0 else None
+    if fresh is None:
+        failures.append(f"effective_prefactor.py: exit {proc.returncode}: {proc.stderr.strip()}")
+    else:
+        got = {r["run"]: r for r in fresh["runs"]}
+        for r in want["runs"]:
+            close(f"{r['run']}: A_eff", got[r["run"]]["A_eff"], r["A_eff"], rel=1e-6)
+        checked += 1
+        print(f"effective prefactors: {len(want['runs'])} runs as recorded")
 
 for f in failures:
     print("FAIL:", f)

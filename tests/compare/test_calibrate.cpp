@@ -337,41 +337,44 @@ TEST(CalibrateCli, OneRunsThreeFiguresFixBothConstants) {
   EXPECT_TRUE(j["converged"].get<bool>());
 }
 
-TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
-  const auto dir = scratch_dir();
+// Fits S_prefactor, C_D and the closure's constants `extra` to the four synthetic runs of the
+// truth case_at (write_runs_across_conditions, in dir), and checks them: each within twice its
+// scaled error of `truth` (S_prefactor, C_D, then extra's) with that error under max_relative of
+// it, named in that order in the JSON, and written to the case file. Returns the runs' names.
+std::string expect_closure_recovered(const std::filesystem::path& dir, const char* prefix,
+                                     std::string (*case_at)(double, double), unsigned long seed,
+                                     const std::vector<std::string>& extra,
+                                     std::span<const double> truth, double max_relative) {
   write_file(dir / "case.toml", kStartCase);
-  const std::string files = write_runs_across_conditions(dir, "i", inertial_case, 21);
-  const auto r = run_segmix("calibrate case.toml --dem" + files +
-                                " --fit S_prefactor,C_D,I_c --json -o "
-                                "cal.toml",
-                            dir);
-  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string files = write_runs_across_conditions(dir, prefix, case_at, seed);
+  std::string fit = "S_prefactor,C_D";
+  for (const auto& name : extra) fit += "," + name;
+  const auto r = run_segmix(
+      "calibrate case.toml --dem" + files + " --fit " + fit + " --json -o cal.toml", dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  if (r.status != 0) return files;
   const auto j = nlohmann::json::parse(r.out);
+  expect_recovered(j, truth, "error_scaled", max_relative);
+  const std::string cal = slurp(dir / "cal.toml");
+  for (std::size_t k = 0; k < extra.size(); ++k) {
+    EXPECT_EQ(j["constants"][k + 2]["name"], extra[k]);
+    EXPECT_NE(cal.find("\n" + extra[k] + " = "), std::string::npos) << cal;
+  }
+  return files;
+}
+
+TEST(CalibrateCli, RecoversTheInertialWeakeningFromRunsAtSeveralShearRates) {
   const double truth[3] = {0.30, 0.050, 0.15};
-  expect_recovered(j, truth, "error_scaled", 0.2);
-  EXPECT_EQ(j["constants"][2]["name"], "I_c");
-  EXPECT_NE(slurp(dir / "cal.toml").find("\nI_c = "), std::string::npos);
+  expect_closure_recovered(scratch_dir(), "i", inertial_case, 21, {"I_c"}, truth, 0.2);
 }
 
 TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
   // four synthetic runs (the continuum dressed as DEM, noise 0.003 on yR) at two pressures and
   // three shear rates: A_s, C_D, n and alpha recovered within twice their scaled errors
   const auto dir = scratch_dir();
-  write_file(dir / "case.toml", kStartCase);
-  const std::string files = write_runs_across_conditions(dir, "w", power_law_case, 31);
-  const auto r = run_segmix("calibrate case.toml --dem" + files +
-                                " --fit S_prefactor,C_D,S_pressure_exponent,S_shear_exponent "
-                                "--json -o cal.toml",
-                            dir);
-  ASSERT_EQ(r.status, 0) << r.err;
-  const auto j = nlohmann::json::parse(r.out);
   const double truth[4] = {0.30, 0.050, 0.8, 0.4};
-  expect_recovered(j, truth, "error_scaled", 0.2);
-  EXPECT_EQ(j["constants"][2]["name"], "S_pressure_exponent");
-  EXPECT_EQ(j["constants"][3]["name"], "S_shear_exponent");
-  const std::string cal = slurp(dir / "cal.toml");
-  EXPECT_NE(cal.find("\nS_pressure_exponent = "), std::string::npos);
-  EXPECT_NE(cal.find("\nS_shear_exponent = "), std::string::npos);
+  const std::string files = expect_closure_recovered(
+      dir, "w", power_law_case, 31, {"S_pressure_exponent", "S_shear_exponent"}, truth, 0.2);
   // refused, exit 2: four runs for four constants leave the bootstrap nothing to resample;
   // the exponent has no closed-form integral with the inertial weakening
   const std::pair<std::string, std::string> refused[] = {
@@ -384,6 +387,53 @@ TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
     EXPECT_EQ(bad.status, 2) << args;
     EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
   }
+}
+
+// The power law with its pressure exponent growing with the shear rate (docs/model.md section
+// 7.2): n(gdot) = n + c ln(gdot sqrt(d_bar/g)), n = 0.95, c = 0.2, alpha = 0.4, so n(gdot) is
+// 0.79 at 25 1/s and 0.63 at 5 1/s.
+std::string sloped_power_law_case(double P_lithostatic, double gdot) {
+  const std::string c = inertial_case(P_lithostatic, gdot);
+  return std::regex_replace(
+      c, std::regex("I_c = 0.15"),
+      "S_pressure_exponent = 0.95\nS_shear_exponent = 0.4\nS_pressure_exponent_slope = 0.2");
+}
+
+TEST(CalibrateCli, RecoversThePressureExponentsSlopeWithTheShearRate) {
+  // the four synthetic runs of the test above (two pressures, three shear rates), now of the
+  // sloped power law: A_s, C_D, n, alpha and c recovered within twice their scaled errors, and
+  // the case written carries c
+  const auto dir = scratch_dir();
+  const double truth[5] = {0.30, 0.050, 0.95, 0.4, 0.2};
+  const std::string files = expect_closure_recovered(
+      dir, "c", sloped_power_law_case, 41,
+      {"S_pressure_exponent", "S_shear_exponent", "S_pressure_exponent_slope"}, truth, 0.3);
+  const auto bad = run_segmix("calibrate case.toml --dem" + files +
+                                  " --fit S_prefactor,S_pressure_exponent_slope "
+                                  "--set model.I_c=0.1",
+                              dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--fit S_pressure_exponent_slope needs the step cutoff or none and no "
+                         "inertial weakening"),
+            std::string::npos)
+      << bad.err;
+  // A constant of the case that is not fitted (the walls' damping here) is written too: the
+  // file is the calibrated model, with the steady state of the case given the merge line.
+  const auto damped = run_segmix("calibrate case.toml --set model.D_wall_ratio=0.5 --dem" + files +
+                                     " --fit S_prefactor,C_D -o damped.toml",
+                                 dir);
+  ASSERT_EQ(damped.status, 0) << damped.err;
+  const std::string text = slurp(dir / "damped.toml");
+  EXPECT_NE(text.find("\nD_wall_ratio = 0.5\n"), std::string::npos) << text;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex("# merge into another case with:(.*)\n")));
+  const auto as_file = run_segmix("steady damped.toml --json", dir);
+  const auto merged =
+      run_segmix("steady case.toml --set model.D_wall_ratio=0.5" + m[1].str() + " --json", dir);
+  ASSERT_EQ(as_file.status, 0) << as_file.err;
+  ASSERT_EQ(merged.status, 0) << merged.err;
+  EXPECT_EQ(nlohmann::json::parse(as_file.out)["yR_final"],
+            nlohmann::json::parse(merged.out)["yR_final"]);
 }
 
 TEST(CalibrateCli, HeldOutRunErrorIsTheContinuumsBetweenTheTwoPrefactors) {
@@ -471,7 +521,7 @@ TEST(CalibrateCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
       {"calibrate case.toml --dem a.h5 --fit C_D,S_factor -o out.toml",
        "segmix: error: --fit: S_factor: unknown constant (accepted: S_prefactor, "
        "S_size_prefactor, S_density_prefactor, C_D, p_crit, I_c, S_pressure_exponent, "
-       "S_shear_exponent, D_wall_ratio)\n"},
+       "S_shear_exponent, D_wall_ratio, S_pressure_exponent_slope)\n"},
       {"calibrate case.toml --dem a.h5 --residuals yR_f -o out.toml",
        "segmix: error: --dem: 1 run: 1 residual (1 figure a run, --residuals), fewer than the 2 "
        "constants to fit: give more runs or figures\n"},

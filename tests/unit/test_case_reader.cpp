@@ -144,4 +144,36 @@ TEST(CaseReader, SegregationPrefactorsAndCutoffShape) {
             "<built-in default case>: model.S_pressure_exponent (from --set): = 0.8 cannot be "
             "combined with model.I_c (no closed-form integral over a cell); keep 0.5 or leave the "
             "other out");
+  // the exponent's slope with the shear rate, n(gdot) = n + c ln(gdot sqrt(d_bar/g)): at this
+  // case's gdot (5 1/s, d_bar 3 mm: ln 0.0875 = -2.44) n = 0.9 and c = 0.2 give 0.413, and the
+  // field is the power law's at that exponent
+  const auto sl = test_support::make_case(
+      {"model.S_pressure_exponent=0.9", "model.S_pressure_exponent_slope=0.2"});
+  const double n_here = 0.9 + 0.2 * std::log(rate);
+  EXPECT_NEAR(n_here, 0.41273504488776, 1e-13);
+  EXPECT_EQ(sl.pressure_exponent(), n_here);
+  EXPECT_EQ(sl.segregation_field_params().pressure_exponent, n_here);
+  EXPECT_NEAR(sl.segregation_field_params().K,
+              sl.segregation_prefactor() * std::pow(P_ref, n_here - 0.5),
+              1e-12 * sl.segregation_field_params().K);
+  EXPECT_NE(sl.resolved_toml.find("S_pressure_exponent_slope = 0.2"), std::string::npos);
+  EXPECT_EQ(base.pressure_exponent(), 0.5);
+  EXPECT_EQ(q.pressure_exponent(), 0.75);
+  EXPECT_EQ(
+      message_of({"model.S_pressure_exponent_slope=0.3"}),
+      "<built-in default case>: model.S_pressure_exponent_slope (from --set): gives the "
+      "pressure exponent n + c ln(gdot sqrt(d_bar/g)) = -0.23089743266835294 at flow.shear_rate "
+      "= 5, "
+      "outside [0, 2)");
+  EXPECT_EQ(
+      message_of({"model.S_pressure_exponent=1.8", "model.S_pressure_exponent_slope=0.2",
+                  "model.pressure=local", "flow.overburden_lithostatic=0"}),
+      "<built-in default case>: model.S_pressure_exponent_slope (from --set): (the pressure "
+      "exponent at this shear rate) = 1.3127350448877646 makes S = K P^(-n) unintegrable at the "
+      "top wall, where P = 0 without overburden in local mode; use n < 1 or an overburden");
+  EXPECT_EQ(message_of({"model.S_pressure_exponent_slope=0.1", "model.p_crit_lithostatic=2",
+                        "model.cutoff=smooth"}),
+            "<built-in default case>: model.S_pressure_exponent_slope (from --set): = 0.1 cannot "
+            "be combined with model.cutoff = \"smooth\" (no closed-form integral over a cell); "
+            "keep 0 or leave the other out");
 }

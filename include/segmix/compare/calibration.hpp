@@ -69,12 +69,19 @@ enum class Constant {
   InertialCritical,
   SPressureExponent,
   SShearExponent,
-  DWallRatio
+  DWallRatio,
+  SPressureExponentSlope
 };
 /// Names on the command line (--fit) and the case keys they set, in enum order.
-inline constexpr std::string_view kConstantNames[] = {
-    "S_size_prefactor",    "S_density_prefactor", "C_D",         "p_crit", "I_c",
-    "S_pressure_exponent", "S_shear_exponent",    "D_wall_ratio"};
+inline constexpr std::string_view kConstantNames[] = {"S_size_prefactor",
+                                                      "S_density_prefactor",
+                                                      "C_D",
+                                                      "p_crit",
+                                                      "I_c",
+                                                      "S_pressure_exponent",
+                                                      "S_shear_exponent",
+                                                      "D_wall_ratio",
+                                                      "S_pressure_exponent_slope"};
 inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
                                                      "model.S_density_prefactor",
                                                      "model.C_D",
@@ -82,10 +89,14 @@ inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
                                                      "model.I_c",
                                                      "model.S_pressure_exponent",
                                                      "model.S_shear_exponent",
-                                                     "model.D_wall_ratio"};
+                                                     "model.D_wall_ratio",
+                                                     "model.S_pressure_exponent_slope"};
 /// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0: the
 /// constants are fitted in log space (positive), so a fitted alpha is > 0 (S falling with gdot).
 inline constexpr double kShearExponentStart = 0.25;
+/// Where a fit of the pressure exponent's slope with ln(gdot) starts when the case has none: 0.1
+/// (log space: a fitted slope is > 0, the exponent growing with the shear rate).
+inline constexpr double kExponentSlopeStart = 0.1;
 /// Where a fit of the walls' damping of D starts when the case has none (r = 1): r = 0.5.
 inline constexpr double kWallRatioStart = 0.5;
 /// Where a fit of an optional constant the case leaves unset starts: the manuscript's cutoff

@@ -97,6 +97,9 @@ struct ModelParams {
   // (docs/model.md section 7.2); the defaults are the manuscript's S(P)
   double S_pressure_exponent = 0.5;  // -, n, 0 <= n < 2; default 0.5
   double S_shear_exponent = 0.0;     // -, alpha; default 0
+  // the pressure exponent growing with the shear rate (docs/model.md section 7.2):
+  // n(gdot) = n + c ln(gdot sqrt(d_bar / g)); 0 = one n for every shear rate
+  double S_pressure_exponent_slope = 0.0;  // -, c; default 0
   // the walls' damping of D (docs/model.md section 7.3): D(y) = D f(y), f = 1 - (1 - r)
   // [exp(-y/l) + exp(-(h - y)/l)]; the defaults are the manuscript's uniform D
   double D_wall_ratio = 1.0;   // -, r = D at a wall / D in the bulk, in (0, 10]; default 1
@@ -146,6 +149,9 @@ struct Case {
   double segregation_prefactor() const;       // m Pa^(1/2): K of S = K / sqrt(P), by mixture kind
   /// S(y) of this case (pressure mode and cutoff included).
   physics::SegregationFieldParams segregation_field_params() const;
+  /// -, the power law's pressure exponent at this case's shear rate: n + c ln(gdot sqrt(d_bar/g))
+  /// (docs/model.md section 7.2); the manuscript's 1/2 at the defaults.
+  double pressure_exponent() const;
 };
 
 /// The table of the shared keys (docs/cases.md lists it first).
