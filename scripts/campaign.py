@@ -6,7 +6,8 @@ checkpoints, resumable after any interruption.
     scripts/campaign.py [--manifest dem_reference/campaign/runs.toml] [--segmix build/bin/segmix]
                         [--only NAME,...] [--threads 1] [--dry-run]
 
-For each run not yet complete:
+`--only` runs the named runs, in the order given (a name the manifest lacks: exit 2); without
+it, every run in the manifest's order. For each run not yet complete:
   1. `segmix dem CASE --set ... --set run.t_end=T -o WIP/NAME.h5 --checkpoint WIP/NAME.ckpt`
      (with `--restart WIP/NAME.ckpt` when a checkpoint exists); the first T is the manifest's
      `t_first`;
@@ -144,7 +145,8 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
     sets, set_args = overrides(spec, defaults)
     interval = float(spec.get("output_interval", defaults.get("output_interval", 0.5)))
     wip = wip_root / name
-    wip.mkdir(parents=True, exist_ok=True)
+    if not args.dry_run:  # (a dry run leaves no folder behind)
+        wip.mkdir(parents=True, exist_ok=True)
     h5, ckpt, log, state_file = wip / f"{name}.h5", wip / f"{name}.ckpt", wip / "log.txt", wip / "state.json"
     state = json.loads(state_file.read_text()) if state_file.exists() else {
         "t_end": float(spec.get("t_first", defaults.get("t_first", 10.0))), "segments": []}
@@ -255,12 +257,17 @@ def main():
     defaults = manifest.get("defaults", {})
     out_dir = args.manifest.parent
     wip_root = ROOT / "dem_reference/wip"
-    only = set(filter(None, args.only.split(",")))
-    for name, spec in manifest["run"].items():
+    # --only runs the named runs in the order given (the manifest's order otherwise)
+    only = list(filter(None, args.only.split(",")))
+    unknown = [n for n in only if n not in manifest["run"]]
+    if unknown:
+        print(f"campaign.py: {args.manifest}: --only: no run named {', '.join(unknown)}",
+              file=sys.stderr)
+        return 2
+    for name in only or list(manifest["run"]):
+        spec = manifest["run"][name]
         if stop_requested:
             break
-        if only and name not in only:
-            continue
         if (out_dir / f"{name}.json").exists():
             done = json.loads((out_dir / f"{name}.json").read_text())
             if not args.dry_run and "compare" not in done and not done.get("fixed"):
