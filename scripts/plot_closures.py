@@ -9,6 +9,8 @@ DEM's bed:
       PROFILE_RUNS (both mixtures at P = rho_B g h and 4 rho_B g h, gdot = 25 1/s) against the
       steady profiles of the manuscript's closures (the case's C_D) and of the calibrated ones,
       over the bins entirely inside the bed;
+  fig4_profiles.png  the same for FIG4_RUNS, the manuscript's Fig. 4 condition (P = rho_B g h,
+      gdot = 5 1/s): the 60 s standard size run and density_X1_g5;
   segregated_dem.png  mixing from segregated starts (SEGREGATED_RUNS: P = 20 rho_B g h,
       gdot = 25 1/s, the rising species on top or at the bottom): the DEM's yR(t) against the
       two continuum transients.
@@ -35,6 +37,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PROFILE_RUNS = ["size_X1_g25", "density_X1_g25", "size_X4_g25", "density_X4_g25"]
+FIG4_RUNS = ["standard_size_P1_60s", "density_X1_g5"]
+# The runs outside the campaign (no NAME.json): their comparison command, as
+# scripts/validation_figures.sh runs it.
+COMMANDS = {"standard_size_P1_60s": "segmix compare cases/dem/standard_size_P1.toml --dem "
+                                    "dem_reference/standard_size_P1_60s_2691dd9.h5"}
 SEGREGATED_RUNS = ["size_X20_g25_rising_top", "size_X20_g25_rising_bottom",
                    "density_X20_g25_rising_top", "density_X20_g25_rising_bottom"]
 CALIBRATED = {"size": "dem_reference/calibrated/size_power_law_9runs.toml",
@@ -44,14 +51,19 @@ segmix = sys.argv[2] if len(sys.argv) > 2 else str(ROOT / "build/bin/segmix")
 
 
 def finished(names):
-    return [n for n in names if (ROOT / f"dem_reference/campaign/{n}.json").exists()]
+    return [n for n in names
+            if n in COMMANDS or (ROOT / f"dem_reference/campaign/{n}.json").exists()]
 
 
 def compared(name):
     """(mixture, manuscript's comparison, calibrated comparison), each the HDF5 datasets read."""
-    record = json.loads((ROOT / f"dem_reference/campaign/{name}.json").read_text())
-    mixture = "size" if name.startswith("size") else "density"
-    words = shlex.split(record["compare_command"])[1:]
+    command = COMMANDS.get(name) or json.loads(
+        (ROOT / f"dem_reference/campaign/{name}.json").read_text())["compare_command"]
+    words = shlex.split(command)[1:]
+    with h5py.File(ROOT / words[words.index("--dem") + 1], "r") as f:
+        kind = f.attrs["case"]
+    mixture = "size" if "kind = 'size'" in (kind.decode() if isinstance(kind, bytes) else kind) \
+        else "density"
     result = []
     for label, case in (("manuscript", words[1]), ("calibrated", CALIBRATED[mixture])):
         h5 = out / f"closures_{name}_{label}.h5"
@@ -72,8 +84,14 @@ def rms(a, b, where=None):
 
 
 out.mkdir(parents=True, exist_ok=True)
-runs = finished(PROFILE_RUNS)
-if runs:
+
+
+def profile_figure(names, stem, note):
+    """The DEM's plateau profiles of the finished runs among names against both closures'
+    steady profiles: OUTDIR/stem.png and stem.json."""
+    runs = finished(names)
+    if not runs:
+        return
     fig, axes = plt.subplots(1, len(runs), figsize=(3.2 * len(runs), 4.4), sharey=True)
     axes = np.atleast_1d(axes)
     drawn = {}
@@ -92,15 +110,20 @@ if runs:
                        **{f"{k}_c": v.tolist() for k, v in curves.items()},
                        **{f"{k}_rms": rms(v, dem, inside) for k, v in curves.items()},
                        "calibrated_case": CALIBRATED[mixture]}
-        ax.set_title(name, fontsize=9)
+        ax.set_title(f"{name}{note}", fontsize=9)
         ax.set_xlabel("c (rising species)")
         ax.set_xlim(0, 1)
         ax.legend(fontsize=6.5, loc="lower right")
     axes[0].set_ylabel("y (mm)")
     fig.tight_layout()
-    fig.savefig(out / "closures_profiles.png", dpi=130)
-    (out / "closures_profiles.json").write_text(json.dumps(drawn, indent=1) + "\n")
-    print(f"wrote {out / 'closures_profiles.png'} ({len(runs)} runs)")
+    fig.savefig(out / f"{stem}.png", dpi=130)
+    (out / f"{stem}.json").write_text(json.dumps(drawn, indent=1) + "\n")
+    print(f"wrote {out / f'{stem}.png'} ({len(runs)} runs)")
+    plt.close(fig)
+
+
+profile_figure(PROFILE_RUNS, "closures_profiles", "")
+profile_figure(FIG4_RUNS, "fig4_profiles", " (Fig. 4: gdot 5)")
 
 runs = finished(SEGREGATED_RUNS)
 if runs:

@@ -12,7 +12,8 @@
   - diffusion_tableI.png reads back likewise (when Table I runs are finished), and
     diffusion_tableI.json holds one point per run, whose C_D is the run's own summary figure
     (1e-9), and the fitted C_D is the weighted mean of the points (1e-7);
-  - closures_profiles.png and segregated_dem.png (when their runs are finished) read back, and
+  - closures_profiles.png, fig4_profiles.png and segregated_dem.png (when their runs are
+    finished) read back, and
     the RMS difference each draws for the manuscript's closures is the run's recorded one.
 
     check_figures.py SEGMIX_EXE SOURCE_DIR
@@ -122,7 +123,9 @@ with tempfile.TemporaryDirectory() as tmp:
         check(abs(fit - swc / sw) <= 1e-7 * fit, f"fitted C_D {fit} against {swc / sw}")
     # The closures' figures: each RMS difference from the DEM of the manuscript's closures is
     # the one the run's recorded comparison gives (profile_rms, yR_t_rms)
+    # (the standard run is no campaign run: its comparison is the one this script just wrote)
     for figure, rms_key, record_key in (("closures_profiles", "manuscript_rms", "profile_rms"),
+                                        ("fig4_profiles", "manuscript_rms", "profile_rms"),
                                         ("segregated_dem", "manuscript_rms", "yR_t_rms")):
         path = out / f"{figure}.json"
         if not path.exists():
@@ -130,7 +133,9 @@ with tempfile.TemporaryDirectory() as tmp:
         err = image_ok(out / f"{figure}.png")
         check(err is None, err)
         for name, d in json.loads(path.read_text()).items():
-            want = records[name]["compare"]["continuum_case_C_D"][record_key]
+            compared = records[name]["compare"] if name in records else json.loads(
+                (out / f"compare_{name}.json").read_text())
+            want = compared["continuum_case_C_D"][record_key]
             check(abs(d[rms_key] - want) <= 1e-9 * abs(want),
                   f"{figure} {name}: RMS {d[rms_key]} against the recorded {want}")
     print(f"{len(records) + 1} comparison figures, the campaign figure, {len(table)} D_z "
