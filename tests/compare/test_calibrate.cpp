@@ -346,7 +346,7 @@ std::string expect_closure_recovered(const std::filesystem::path& dir, const cha
                                      const std::vector<std::string>& extra,
                                      std::span<const double> truth, double max_relative) {
   write_file(dir / "case.toml", kStartCase);
-  const std::string files = write_runs_across_conditions(dir, prefix, case_at, seed);
+  std::string files = write_runs_across_conditions(dir, prefix, case_at, seed);
   std::string fit = "S_prefactor,C_D";
   for (const auto& name : extra) fit += "," + name;
   const auto r = run_segmix(
@@ -383,7 +383,10 @@ TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
       {" --fit S_prefactor,S_pressure_exponent --set model.I_c=0.1",
        "--fit S_pressure_exponent needs the step cutoff or none and no inertial weakening"}};
   for (const auto& [args, message] : refused) {
-    const auto bad = run_segmix("calibrate case.toml --dem" + files + args, dir);
+    std::string command = "calibrate case.toml --dem";
+    command += files;
+    command += args;
+    const auto bad = run_segmix(command, dir);
     EXPECT_EQ(bad.status, 2) << args;
     EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
   }
