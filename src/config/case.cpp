@@ -57,9 +57,7 @@ physics::SegregationFieldParams Case::segregation_field_params() const {
                                                          mixture.rho_bar(), *model.I_c);
   // The power law (docs/model.md section 7.2): S = K' P^(-n) with
   // K' = K (rho_bar g d_bar)^(n - 1/2) (gdot sqrt(d_bar/g))^(-alpha); at the defaults K' = K.
-  if (model.S_shear_exponent != 0.0)
-    p.K *= std::pow(flow.shear_rate * std::sqrt(mixture.d_bar() / flow.gravity),
-                    -model.S_shear_exponent);
+  if (model.S_shear_exponent != 0.0) p.K *= std::pow(reduced_shear_rate(), -model.S_shear_exponent);
   const double n = pressure_exponent();
   if (n != 0.5) {
     p.K *= std::pow(mixture.rho_bar() * flow.gravity * mixture.d_bar(), n - 0.5);
@@ -72,8 +70,11 @@ double Case::pressure_exponent() const {
   // (the defaults give n exactly: no logarithm is added)
   if (model.S_pressure_exponent_slope == 0.0) return model.S_pressure_exponent;
   return model.S_pressure_exponent +
-         model.S_pressure_exponent_slope *
-             std::log(flow.shear_rate * std::sqrt(mixture.d_bar() / flow.gravity));
+         model.S_pressure_exponent_slope * std::log(reduced_shear_rate());
+}
+
+double Case::reduced_shear_rate() const {
+  return flow.shear_rate * std::sqrt(mixture.d_bar() / flow.gravity);
 }
 
 namespace {
@@ -415,16 +416,19 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
   m.S_pressure_exponent_slope = read_real(r, t["model.S_pressure_exponent_slope"]);
   m.D_wall_ratio = read_real(r, t["model.D_wall_ratio"]);
   m.D_wall_length = read_real(r, t["model.D_wall_length"]);
-  if (m.S_pressure_exponent != 0.5 && (smooth || m.I_c))
-    r.fail("model.S_pressure_exponent",
-           std::string("= ") + format_value(m.S_pressure_exponent) + " cannot be combined with " +
-               (smooth ? "model.cutoff = \"smooth\"" : "model.I_c") +
-               " (no closed-form integral over a cell); keep 0.5 or leave the other out");
-  if (m.S_pressure_exponent_slope != 0.0 && (smooth || m.I_c))
-    r.fail("model.S_pressure_exponent_slope",
-           std::string("= ") + format_value(m.S_pressure_exponent_slope) +
-               " cannot be combined with " + (smooth ? "model.cutoff = \"smooth\"" : "model.I_c") +
-               " (no closed-form integral over a cell); keep 0 or leave the other out");
+  // A power-law key off its default has no closed-form cell integral with either of these.
+  auto refuse_beside_smooth_or_I_c = [&](const char* key, double value, const char* keep) {
+    if (smooth || m.I_c)
+      r.fail(key, std::string("= ") + format_value(value) + " cannot be combined with " +
+                      (smooth ? "model.cutoff = \"smooth\"" : "model.I_c") +
+                      " (no closed-form integral over a cell); keep " + keep +
+                      " or leave the other out");
+  };
+  if (m.S_pressure_exponent != 0.5)
+    refuse_beside_smooth_or_I_c("model.S_pressure_exponent", m.S_pressure_exponent, "0.5");
+  if (m.S_pressure_exponent_slope != 0.0)
+    refuse_beside_smooth_or_I_c("model.S_pressure_exponent_slope", m.S_pressure_exponent_slope,
+                                "0");
   return m;
 }
 

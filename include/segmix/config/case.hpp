@@ -152,6 +152,9 @@ struct Case {
   /// -, the power law's pressure exponent at this case's shear rate: n + c ln(gdot sqrt(d_bar/g))
   /// (docs/model.md section 7.2); the manuscript's 1/2 at the defaults.
   double pressure_exponent() const;
+  /// -, gdot sqrt(d_bar / g): the shear rate in units of a grain falling its own diameter, as
+  /// the power law's shear terms take it.
+  double reduced_shear_rate() const;
 };
 
 /// The table of the shared keys (docs/cases.md lists it first).
