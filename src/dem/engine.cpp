@@ -71,9 +71,8 @@ void Engine::run(std::int64_t n) {
   while (n > 0) {
     if (need_rebuild_) rebuild();
     const NeighbourList& nl = neighbours_.list();
-    if (nl.rev_offset.size() != p_.size() + 1 || nl.rev_entry.size() != nl.neighbour.size() ||
-        nl.owner.size() != nl.neighbour.size() || wall_springs_.size() != p_.size() ||
-        step_constants_.size() != p_.size())
+    if (nl.sums.size() != 6 * p_.size() || nl.owner.size() != nl.neighbour.size() ||
+        wall_springs_.size() != p_.size() || step_constants_.size() != p_.size())
       rebuild_reverse_index();
     scheduler_.team(static_cast<std::int64_t>(p_.size()));
     std::int64_t len = n;
@@ -81,13 +80,21 @@ void Engine::run(std::int64_t n) {
       len = std::min(len, params_.check_interval - steps_ % params_.check_interval);
     len = scheduler_.region_limit(len);
     if (rebuild_after_step_) len = 1;
+    // The last step of the call runs alone and stores the pair forces (what the measurements
+    // read between calls); the others only sum them.
+    if (n > 1) len = std::min(len, n - 1);
+    store_pairs_ = n == 1;
     n -= run_region(std::max<std::int64_t>(1, len));
     if (params_.check_interval > 0 && steps_ % params_.check_interval == 0) check_stability();
   }
 }
 
-void Engine::pass_a(int, std::int64_t begin, std::int64_t end) {
-  pair_forces(pair_kernel_, coef_, params_.dt, box_, p_, neighbours_.list(), begin, end);
+void Engine::pass_a(int t, std::int64_t begin, std::int64_t end) {
+  // the rows from the next block's first on are another thread's: their sums are cross sums
+  // (with two threads only block 0 adds to block 1's cross sums: plain adds)
+  const PairPassTarget target{scheduler_.split()[static_cast<std::size_t>(t) + 1], store_pairs_,
+                              scheduler_.threads() > 2};
+  pair_forces(pair_kernel_, coef_, params_.dt, box_, p_, neighbours_.list(), begin, end, target);
 }
 
 void Engine::before_pass_b(int t, ExactSum previous_total) {
@@ -135,36 +142,30 @@ std::int64_t Engine::run_region(std::int64_t max_steps) {
 // ---- forces and integration ----------------------------------------------------------------
 
 namespace {
-// Short vectors (GCC vector extensions) for the per-particle sums of pass B: plain SSE2 code in
-// the default build, one instruction each where the AVX-512 clone runs (SEGMIX_CLONES).
-typedef double V4 __attribute__((vector_size(32)));
-typedef double V2 __attribute__((vector_size(16)));
-static_assert(sizeof(PairForce) == 6 * sizeof(double), "PairForce is force.xyz, arm.xyz");
-// acc4 += s * (e[0..3]), acc2 += e[4..5]: one PairForce (memcpy: unaligned, no aliasing
-// questions); by reference, so that no vector crosses a function boundary.
-inline void add_pair(V4& acc4, V2& acc2, const double* e, const V4& s) {
-  V4 v4;
-  V2 v2;
-  std::memcpy(&v4, e, sizeof v4);
-  std::memcpy(&v2, e + 4, sizeof v2);
-  acc4 += s * v4;
-  acc2 += v2;
-}
-// The sums of particle i's pair forces F and of n x F_t (arm; torque = -r_i arm) over its
-// entries, then over the reverse entries that name it (force -F: x - y is x + (-y) exactly;
-// n x F_t is unchanged under n -> -n, F_t -> -F_t), the six components side by side in two
-// short vectors (F, arm_x | arm_y, arm_z): the same additions in the same order as one
-// component at a time, so bitwise the same sums in fewer instructions.
-__attribute__((always_inline)) inline void gather_pairs(std::int64_t i, const std::int64_t* OFF,
-                                                        const std::int32_t* ROFF,
-                                                        const std::int32_t* RENT,
-                                                        const PairForce* PF, V4& fa4, V2& fa2) {
-  const V4 keep{1.0, 1.0, 1.0, 1.0};
-  for (std::int64_t k = OFF[i]; k < OFF[i + 1]; ++k)
-    add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[k]), keep);
-  const V4 flip{-1.0, -1.0, -1.0, 1.0};
-  for (std::int64_t q = ROFF[i]; q < ROFF[i + 1]; ++q)
-    add_pair(fa4, fa2, reinterpret_cast<const double*>(&PF[RENT[q]]), flip);
+// Particle i's contact sums (forces.hpp): the force F and n x F_t (arm; torque = -r_i arm) of
+// its contacts of this step, from its own block's rows and, where flagged, its cross sums from
+// lower blocks; exact integers, converted once (to the nearest double), then zeroed for the
+// next step.
+__attribute__((always_inline)) inline void take_sums(std::int64_t i, std::int64_t* __restrict own,
+                                                     std::int64_t* __restrict cross,
+                                                     std::uint8_t* __restrict crossed, Vec3& f,
+                                                     Vec3& arm) {
+  std::int64_t* s = own + 6 * i;
+  std::int64_t q[6] = {s[0], s[1], s[2], s[3], s[4], s[5]};
+  s[0] = s[1] = s[2] = s[3] = s[4] = s[5] = 0;
+  if (crossed[i]) {
+    std::int64_t* c = cross + 6 * i;
+    for (int k = 0; k < 6; ++k)  // (modulo 2^64, as ContactSums::add)
+      q[k] = static_cast<std::int64_t>(static_cast<std::uint64_t>(q[k]) +
+                                       static_cast<std::uint64_t>(c[k])),
+      c[k] = 0;
+    crossed[i] = 0;
+  }
+  constexpr double unit = 1.0 / kForceUnits;
+  f = {static_cast<double>(q[0]) * unit, static_cast<double>(q[1]) * unit,
+       static_cast<double>(q[2]) * unit};
+  arm = {static_cast<double>(q[3]) * unit, static_cast<double>(q[4]) * unit,
+         static_cast<double>(q[5]) * unit};
 }
 }  // namespace
 
@@ -223,11 +224,10 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   std::int32_t* __restrict IZ = p_.image_z.data();
   double* __restrict TOPF = p_.top_force.data();
   double* __restrict BOTF = p_.bottom_force.data();
-  const NeighbourList& nl = neighbours_.list();
-  const std::int64_t* __restrict OFF = nl.offset.data();
-  const std::int32_t* __restrict ROFF = nl.rev_offset.data();
-  const std::int32_t* __restrict RENT = nl.rev_entry.data();
-  const PairForce* __restrict PF = nl.pair.data();
+  NeighbourList& nl = neighbours_.list();
+  std::int64_t* __restrict SUMS = nl.sums.data();
+  std::int64_t* __restrict CROSS = nl.cross.data();
+  std::uint8_t* __restrict CROSSED = nl.crossed.data();
   std::uint8_t* __restrict WALL = wall_springs_.data();
   // wall springs (bottom, top)
   double* __restrict SBX = p_.sbx.data();
@@ -248,11 +248,8 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
       const StepConstants& ci = SC[i];
       const double ri = ci.radius, mi = ci.mass;
       const double yi = Y[i];
-      V4 fa4{0.0, 0.0, 0.0, 0.0};
-      V2 fa2{0.0, 0.0};
-      gather_pairs(i, OFF, ROFF, RENT, PF, fa4, fa2);
-      Vec3 f{fa4[0], fa4[1], fa4[2]};
-      const Vec3 arm{fa4[3], fa2[0], fa2[1]};
+      Vec3 f, arm;
+      take_sums(i, SUMS, CROSS, CROSSED, f, arm);
       Vec3 t = (-ri) * arm;
       f.y -= mi * g;
       const Vec3 vi{VX[i], VY[i], VZ[i]};
@@ -356,15 +353,13 @@ void Engine::move_wall_grains(std::int64_t begin, std::int64_t end, const TopWal
   const double dt = params_.dt, l = params_.length;
   const double trigger2 = (kRebuildTrigger * params_.skin) * (kRebuildTrigger * params_.skin);
   const double limit2 = (kSkinLimit * params_.skin) * (kSkinLimit * params_.skin);
-  const NeighbourList& nl = neighbours_.list();
+  NeighbourList& nl = neighbours_.list();
   const auto top_begin = static_cast<std::int64_t>(p_.size() - grains_.top);
   double max_disp2 = 0.0;
   for (std::int64_t i = begin; i < end; ++i) {
-    V4 fa4{0.0, 0.0, 0.0, 0.0};
-    V2 fa2{0.0, 0.0};
-    gather_pairs(i, nl.offset.data(), nl.rev_offset.data(), nl.rev_entry.data(), nl.pair.data(),
-                 fa4, fa2);
-    const double fy = fa4[1];  // the particles' force on the grain, y component
+    Vec3 f, arm;
+    take_sums(i, nl.sums.data(), nl.cross.data(), nl.crossed.data(), f, arm);
+    const double fy = f.y;  // the particles' force on the grain, y component
     if (i < top_begin) {
       // a bottom grain: the load it passes to the bottom wall (upward on the bed)
       p_.bottom_force[i] = -fy;

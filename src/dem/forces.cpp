@@ -4,10 +4,11 @@
 //
 //   d = wrap(x_i - x_j),  delta = r_i + r_j - |d|,  n = d/|d|,
 //   v_ij = (v_i - v_j) - (r_i w_i + r_j w_j) x n,  m_eff = m_i m_j/(m_i + m_j),
-//   F = contact_force(delta, n, v_ij, m_eff),  stored with n x F_t in the pair's list entry.
+//   F = contact_force(delta, n, v_ij, m_eff),  added with n x F_t to the sums of i (+) and j
+//   (-F, +arm) in fixed point (add_contact), and stored in the pair's entry on a measured step.
 //
-// Each entry is written by the thread that owns its row and by no one else, so the pass has
-// no write conflicts; the sums per particle are pass B's (engine.cpp).
+// Each entry and its spring are written by the thread that owns its row and by no one else;
+// the sums of a particle in a higher thread's block are its cross sums, added atomically.
 #include "segmix/dem/forces.hpp"
 
 #include "detail/pair_force_passes.hpp"
@@ -27,18 +28,18 @@ PairKernel resolve(PairKernel k) {
 
 void pair_forces(PairKernel kernel, const ContactCoefficients& c, double dt,
                  const PeriodicBox& periodic_box, const Particles& p, NeighbourList& list,
-                 std::int64_t begin, std::int64_t end) {
+                 std::int64_t begin, std::int64_t end, PairPassTarget target) {
   if (kernel == PairKernel::avx512)
-    detail::avx512_pair_forces(c, dt, periodic_box, p, list, begin, end);
+    detail::avx512_pair_forces(c, dt, periodic_box, p, list, begin, end, target);
   else
-    detail::scalar_pair_forces(c, dt, periodic_box, p, list, begin, end);
+    detail::scalar_pair_forces(c, dt, periodic_box, p, list, begin, end, target);
 }
 
 namespace detail {
 
 void scalar_pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& periodic_box,
                         const Particles& p, NeighbourList& list, std::int64_t begin,
-                        std::int64_t end) {
+                        std::int64_t end, PairPassTarget target) {
   const PeriodicBox box = periodic_box;  // a local copy stays in registers through the loop
   const double* __restrict X = p.x.data();
   const double* __restrict Y = p.y.data();
@@ -55,6 +56,7 @@ void scalar_pair_forces(const ContactCoefficients& c, double dt, const PeriodicB
   const std::int32_t* __restrict NB = list.neighbour.data();
   Vec3* __restrict SP = list.spring.data();
   PairForce* __restrict PF = list.pair.data();
+  const ContactSums sums(list, target.cross_from, target.shared_cross);
 
   for (std::int64_t i = begin; i < end; ++i) {
     const double xi = X[i], yi = Y[i], zi = Z[i];
@@ -63,7 +65,7 @@ void scalar_pair_forces(const ContactCoefficients& c, double dt, const PeriodicB
       const std::int32_t j = NB[k];
       ContactGeometry g;
       if (!sphere_contact(box.branch(xi, yi, zi, X[j], Y[j], Z[j]), ri + R[j], g)) {
-        PF[k] = PairForce{};
+        if (target.store_pairs) PF[k] = PairForce{};
         if (SP[k].x != 0.0 || SP[k].y != 0.0 || SP[k].z != 0.0) SP[k] = Vec3{};
         continue;
       }
@@ -72,7 +74,12 @@ void scalar_pair_forces(const ContactCoefficients& c, double dt, const PeriodicB
                            {WX[j], WY[j], WZ[j]}, R[j], g.normal);
       const double meff = effective_mass(mi, M[j]);
       const ContactForce cf = contact_force(c, g.overlap, g.normal, vrel, meff, dt, SP[k]);
-      PF[k] = PairForce{cf.force, cross(g.normal, cf.tangential)};
+      const PairForce pf{cf.force, cross(g.normal, cf.tangential)};
+      if (target.store_pairs) PF[k] = pf;
+      const std::int64_t q[6] = {to_force_units(pf.force.x), to_force_units(pf.force.y),
+                                 to_force_units(pf.force.z), to_force_units(pf.arm.x),
+                                 to_force_units(pf.arm.y),   to_force_units(pf.arm.z)};
+      sums.add(static_cast<std::int32_t>(i), j, q);
     }
   }
 }

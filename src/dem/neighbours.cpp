@@ -35,20 +35,14 @@ CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side
 
 void Neighbours::index_reverse(std::size_t n) {
   const std::size_t m = list_.neighbour.size();
-  // 32-bit entry indices: half the bytes pass B reads per reverse entry
+  // 32-bit entry indices (owner, the AVX-512 kernel's lanes)
   if (m > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     throw std::length_error(fmt::format(
         "dem: the neighbour list has {} entries, more than the 2^31 - 1 it can index", m));
-  list_.rev_offset.assign(n + 1, 0);
-  for (std::size_t k = 0; k < m; ++k)
-    ++list_.rev_offset[static_cast<std::size_t>(list_.neighbour[k]) + 1];
-  for (std::size_t j = 0; j < n; ++j) list_.rev_offset[j + 1] += list_.rev_offset[j];
-  list_.rev_entry.resize(m);
-  std::vector<std::int32_t> cursor(list_.rev_offset.begin(), list_.rev_offset.end() - 1);
-  for (std::size_t k = 0; k < m; ++k)
-    list_.rev_entry[static_cast<std::size_t>(cursor[list_.neighbour[k]]++)] =
-        static_cast<std::int32_t>(k);
   list_.pair.resize(m);
+  list_.sums.assign(6 * n, 0);
+  list_.cross.assign(6 * n, 0);
+  list_.crossed.assign(n, 0);
   list_.owner.resize(m);
   for (std::size_t i = 0; i < n; ++i)
     std::fill(list_.owner.begin() + list_.offset[i], list_.owner.begin() + list_.offset[i + 1],
@@ -281,9 +275,10 @@ std::size_t Neighbours::memory_bytes() const {
   const auto& l = list_;
   std::size_t bytes =
       (l.offset.capacity() + old_list_.offset.capacity()) * sizeof(std::int64_t) +
-      (l.rev_offset.capacity() + l.rev_entry.capacity() + l.neighbour.capacity() +
-       l.owner.capacity() + old_list_.neighbour.capacity() + tmp_count_.capacity() +
-       cell_of_.capacity() + cell_start_.capacity() + order_.capacity() + scratch_i_.capacity()) *
+      (l.sums.capacity() + l.cross.capacity()) * sizeof(std::int64_t) + l.crossed.capacity() +
+      (l.neighbour.capacity() + l.owner.capacity() + old_list_.neighbour.capacity() +
+       tmp_count_.capacity() + cell_of_.capacity() + cell_start_.capacity() + order_.capacity() +
+       scratch_i_.capacity()) *
           sizeof(std::int32_t) +
       (l.spring.capacity() + old_list_.spring.capacity()) * sizeof(Vec3) +
       l.pair.capacity() * sizeof(PairForce) + scratch_d_.capacity() * sizeof(double);

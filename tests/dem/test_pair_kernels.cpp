@@ -4,15 +4,20 @@
 //   F_ij = contact_force(delta, n, v_ij, m_eff) with its tangential spring beta_ij advanced by dt,
 //   and the stored n x F_t (docs/dem.md section 1),
 //
+// and each contact's force and arm added to the two particles' fixed-point sums
+// (q = round(2^40 x); i: +F, +arm; j: -F, +arm; j's to its cross sums from `cross_from` on).
+//
 // Checked: (1) every entry's force, arm and spring agree with the scalar kernel's to within a
 // few roundings, relative to the largest force of the bed (the two evaluate the same formulas
 // in another order and with fused multiply-adds, so not bitwise); the same set of entries is in
 // contact; (2) the AVX-512 result does not depend on how the rows are split into ranges (what a
-// thread team does), bitwise.
+// thread team does), bitwise; (3) in both kernels, each particle's sums (own plus cross) are
+// exactly the sums of its entries' stored forces in force units, wherever the cross rows begin.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "detail/pair_force_passes.hpp"
 #include "segmix/dem/neighbours.hpp"
@@ -37,11 +42,15 @@ struct PassA {
   std::int64_t n = static_cast<std::int64_t>(e.particles().size());
   ContactCoefficients c = make_coefficients(e.params().law);
   PeriodicBox box{e.params().length, e.params().width};
-  void scalar(NeighbourList& l, std::int64_t begin, std::int64_t end) const {
-    detail::scalar_pair_forces(c, e.params().dt, box, e.particles(), l, begin, end);
+  void scalar(NeighbourList& l, std::int64_t begin, std::int64_t end,
+              std::int64_t cross_from = -1) const {
+    detail::scalar_pair_forces(c, e.params().dt, box, e.particles(), l, begin, end,
+                               {cross_from < 0 ? n : cross_from, true});
   }
-  void avx512(NeighbourList& l, std::int64_t begin, std::int64_t end) const {
-    detail::avx512_pair_forces(c, e.params().dt, box, e.particles(), l, begin, end);
+  void avx512(NeighbourList& l, std::int64_t begin, std::int64_t end,
+              std::int64_t cross_from = -1) const {
+    detail::avx512_pair_forces(c, e.params().dt, box, e.particles(), l, begin, end,
+                               {cross_from < 0 ? n : cross_from, true});
   }
 };
 
@@ -104,6 +113,51 @@ TEST(DemPairKernels, Avx512IsBitwiseIndependentOfTheRowRanges) {
       ASSERT_EQ(whole.pair[k].force.y, split.pair[k].force.y) << cut << " " << k;
       ASSERT_EQ(whole.pair[k].arm.z, split.pair[k].arm.z) << cut << " " << k;
       ASSERT_EQ(whole.spring[k].x, split.spring[k].x) << cut << " " << k;
+    }
+  }
+}
+
+// Each particle's fixed-point sums, own and cross together, against the sums of the stored
+// pair forces of the entries that name it (its own: +F, +arm; those naming it: -F, +arm),
+// each in force units: equal, exactly. Returns the number of particles with cross sums.
+int expect_sums_are_the_stored_forces(const NeighbourList& l, std::int64_t n) {
+  std::vector<std::int64_t> want(6 * static_cast<std::size_t>(n), 0);
+  for (std::int64_t i = 0; i < n; ++i)
+    for (std::int64_t k = l.offset[i]; k < l.offset[i + 1]; ++k) {
+      const PairForce& f = l.pair[static_cast<std::size_t>(k)];
+      const double v[6] = {f.force.x, f.force.y, f.force.z, f.arm.x, f.arm.y, f.arm.z};
+      const auto j = static_cast<std::size_t>(l.neighbour[static_cast<std::size_t>(k)]);
+      for (int c = 0; c < 6; ++c) {
+        const std::int64_t q = to_force_units(v[c]);
+        want[6 * static_cast<std::size_t>(i) + c] += q;
+        want[6 * j + c] += c < 3 ? -q : q;
+      }
+    }
+  int crossed = 0;
+  for (std::size_t r = 0; r < static_cast<std::size_t>(n); ++r) {
+    crossed += l.crossed[r];
+    for (std::size_t c = 0; c < 6; ++c)
+      EXPECT_EQ(l.sums[6 * r + c] + l.cross[6 * r + c], want[6 * r + c]) << r << " " << c;
+  }
+  return crossed;
+}
+
+TEST(DemPairKernels, SumsAreTheStoredForcesWhereverTheCrossRowsBegin) {
+  const PassA pass;
+  const std::int64_t n = pass.n;
+  for (std::int64_t cut : {n, n / 2, std::int64_t{0}}) {
+    NeighbourList l = pass.e.neighbours();
+    pass.scalar(l, 0, n, cut);
+    const int crossed = expect_sums_are_the_stored_forces(l, n);
+    if (cut == n) {
+      EXPECT_EQ(crossed, 0);
+    } else {
+      EXPECT_GT(crossed, 0) << cut;
+    }
+    if (detail::avx512_pair_forces_available()) {
+      NeighbourList v = pass.e.neighbours();
+      pass.avx512(v, 0, n, cut);
+      EXPECT_EQ(expect_sums_are_the_stored_forces(v, n), crossed) << cut;
     }
   }
 }

@@ -7,9 +7,10 @@
 //                   step after a particle has moved more than 0.4 skin; a particle already
 //                   beyond 0.5 skin by then stops the run with an InstabilityError)
 //   forces.hpp      pass A: each pair once, through the one contact geometry and the kernels
-//                   of contact_kernels.hpp; its force is stored in the list entry
-//   this file       pass B: each particle sums its entries and the reverse entries that name
-//                   it (a fixed order, set by the list alone), adds the walls (forces.hpp) and
+//                   of contact_kernels.hpp; its force and n x F_t are added to both particles'
+//                   sums in fixed point (exact, so in any order), and stored in the list entry
+//                   on the last step of a run() call (what the measurements read)
+//   this file       pass B: each particle takes its sums, adds the walls (forces.hpp) and
 //                   gravity, and is integrated by symplectic Euler:
 //                     v(n+1) = v(n) + F(x(n), v(n)) dt/m,   x(n+1) = x(n) + v(n+1) dt
 //   forcing.hpp     what the cell adds: body-forcing terms F = b - A v, taken implicitly in v
@@ -26,8 +27,8 @@
 //                   (y one step behind the wall: the wall's next height needs this step's sum;
 //                   the lag is v_wall dt, nanometres, against micrometre overlaps)
 //
-// The summation order depends only on the list, never on the thread count or the partition:
-// results are bitwise identical for any number of threads. Spring history is carried across
+// The contact sums are exact integers and every other sum is a particle's own: results are
+// bitwise identical for any number of threads and any partition. Spring history is carried across
 // rebuilds, reorderings and periodic wraps (it is keyed by the pair, not by the image).
 //
 // Checkpoints (docs/dem.md section 5): the engine writes its counters to the group /engine
@@ -195,6 +196,8 @@ class Engine : private StepPasses {
   std::int64_t rebuilds_ = 0;
   bool need_rebuild_ = true;
   bool rebuild_after_step_ = false;
+  // Pass A stores the pair forces in the list this region (the last step of a run() call)
+  bool store_pairs_ = true;
 
   Scheduler scheduler_;
   // Each thread's copy of the top wall during a region (advanced bitwise-equally by all), one

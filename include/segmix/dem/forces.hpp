@@ -11,10 +11,20 @@
 //            overlap delta = r_i - s, normal n_w, m_eff = m_i, the wall's velocity in v_ij
 //   force    F = F_n + F_t (contact_force), torque on i (-r_i n) x F_t (contact_torque)
 //
-// Pass A of a step (pair_forces) evaluates every pair of the half neighbour list once and
-// stores, per list entry, the force on i and n x F_t (PairForce); pass B sums them per particle.
-// The stored forces are the ones the step applied: the measurements read them (the plane-crossing
-// stress) instead of evaluating the contacts again.
+// Pass A of a step (pair_forces) evaluates every pair of the half neighbour list once and adds
+// its force on i and n x F_t to both particles' sums (i: +F, +arm; j: -F, +arm), in fixed point:
+//
+//   q = round(2^40 x) (int64; x clamped to +-2^22 N, far beyond any contact of a stable run),
+//
+// so that every sum is exact, whatever the order of its terms and however the rows are split
+// among threads (the run stays bitwise independent of the thread count; the price is a
+// resolution of 2^-40 N = 9e-13 N per contact, 3e-9 of the weight of a 3 mm grain). A pair
+// whose j lies in a higher thread's block adds into that particle's `cross` sums instead, with
+// atomic adds (the block's own sums have one writer, its thread). Pass B takes each particle's
+// sums (and its cross sums where flagged) and zeroes them. On the steps a measurement reads
+// (the last step of Engine::run) pass A also stores, per list entry, the force on i and n x F_t
+// (PairForce): the plane-crossing stress reads the forces the step applied instead of
+// evaluating the contacts again.
 
 #include <cmath>
 #include <cstdint>
@@ -97,12 +107,35 @@ bool avx512_available();
 /// The kernel `k` resolves to on this CPU (automatic -> avx512 or scalar).
 PairKernel resolve(PairKernel k);
 
+/// Units of the fixed-point contact sums: 2^-40 N (and N for n x F_t).
+inline constexpr double kForceUnits = 0x1p40;
+/// A force component in those units, rounded to nearest; clamped to +-2^62 units, and a NaN to
+/// +2^62 (as the AVX-512 kernel's min/max does): a blow-up stays one, which the next step's
+/// skin test or the stability check reports.
+inline std::int64_t to_force_units(double f) {
+  double s = f * kForceUnits;
+  if (!(s < 0x1p62)) s = 0x1p62;  // (NaN too)
+  if (s < -0x1p62) s = -0x1p62;
+  return std::llrint(s);
+}
+
+/// Where pass A of one thread puts what it computes: the rows from `cross_from` on belong to
+/// higher blocks (their sums go to the cross sums, atomically if `shared_cross`);
+/// `store_pairs` also stores every entry's PairForce in list.pair (the step a measurement
+/// reads).
+struct PairPassTarget {
+  std::int64_t cross_from = 0;
+  bool store_pairs = false;
+  bool shared_cross = false;  // several lower blocks may add to one cross sum (ContactSums)
+};
+
 /// Pass A over the rows [begin, end) of the half list: each entry's contact force at the current
-/// positions and velocities, stored in list.pair, with its tangential spring advanced by dt
-/// (zeroed once the pair has separated).
-/// `kernel` is scalar or avx512 (resolved), the latter only where avx512_available().
+/// positions and velocities, added to both particles' sums (and stored in list.pair if
+/// target.store_pairs), with its tangential spring advanced by dt (zeroed once the pair has
+/// separated). `kernel` is scalar or avx512 (resolved), the latter only where avx512_available().
 void pair_forces(PairKernel kernel, const ContactCoefficients& c, double dt, const PeriodicBox& box,
-                 const Particles& p, NeighbourList& list, std::int64_t begin, std::int64_t end);
+                 const Particles& p, NeighbourList& list, std::int64_t begin, std::int64_t end,
+                 PairPassTarget target);
 
 /// The contact of particle i (radius ri, mass mi, velocity vi, spin wi) with a flat wall of
 /// inward normal n moving at v_wall, of overlap delta > 0. Advances the wall spring (s) and

@@ -82,17 +82,71 @@ struct CellGrid {
 };
 
 /// Half neighbour list (CSR): particle i lists the j > i within r_i + r_j + skin, each entry
-/// with its tangential spring (oriented with n from j to i). The reverse index lists, for
-/// each j, the entries that name it, in entry order.
+/// with its tangential spring (oriented with n from j to i); and the per-particle contact sums
+/// of the step in progress (forces.hpp).
 struct NeighbourList {
   std::vector<std::int64_t> offset;     // size N+1
   std::vector<std::int32_t> neighbour;  // j of each entry
   std::vector<Vec3> spring;             // m, tangential spring beta of entry (i, j)
-  // derived from the above (rebuilt by Neighbours::index_reverse), not state:
-  std::vector<std::int32_t> rev_offset;  // size N+1
-  std::vector<std::int32_t> rev_entry;   // entries k with neighbour[k] == j, by j
-  std::vector<PairForce> pair;           // per entry, the pair force of the current step
-  std::vector<std::int32_t> owner;       // per entry, its row i (for passes over flat entries)
+  // derived from the above (sized by Neighbours::index_reverse), not state:
+  std::vector<PairForce> pair;      // per entry, the pair force of the last step that stored them
+  std::vector<std::int32_t> owner;  // per entry, its row i (for passes over flat entries)
+  // per particle, the fixed-point sums of the current step's contacts (forces.hpp): 6 each
+  // (force, n x F_t), from the rows of its own thread's block and, atomically, from lower
+  // blocks (cross, flagged in crossed); zero between steps
+  std::vector<std::int64_t> sums, cross;
+  std::vector<std::uint8_t> crossed;
+};
+
+/// Where one thread's pass A adds its contacts (forces.hpp): the list's own sums, and from row
+/// `cross_from` on (a higher thread's block) the cross sums, flagged per particle; atomically
+/// when several lower blocks may add to one particle's (`shared`: more than two threads; with
+/// two, only the lower block writes the upper one's cross sums, and the scheduler's waits order
+/// its pass A against the owner's pass B). Plain pointers, taken once per pass: the
+/// accumulation is the pass's innermost loop.
+struct ContactSums {
+  std::int64_t* own;
+  std::int64_t* cross;
+  std::uint8_t* crossed;
+  std::int64_t cross_from;
+  bool shared;
+  ContactSums(NeighbourList& l, std::int64_t from, bool shared_cross)
+      : own(l.sums.data()),
+        cross(l.cross.data()),
+        crossed(l.crossed.data()),
+        cross_from(from),
+        shared(shared_cross) {}
+  /// Add one contact's six components in force units (force on i, n x F_t) to the sums of i
+  /// (+F, +arm) and j (-F, +arm): the one implementation of the accumulation, for both kernels.
+  /// (Added modulo 2^64, as unsigned integers: a sum that a blow-up's -2^63 overflows stays
+  /// defined, and wrong, which the stability checks then report.)
+  void add(std::int32_t i, std::int32_t j, const std::int64_t (&q)[6]) const {
+    auto plus = [](std::int64_t& s, std::int64_t v) {
+      s = static_cast<std::int64_t>(static_cast<std::uint64_t>(s) + static_cast<std::uint64_t>(v));
+    };
+    auto minus = [](std::int64_t& s, std::int64_t v) {
+      s = static_cast<std::int64_t>(static_cast<std::uint64_t>(s) - static_cast<std::uint64_t>(v));
+    };
+    std::int64_t* si = own + 6 * static_cast<std::size_t>(i);
+    for (int c = 0; c < 6; ++c) plus(si[c], q[c]);
+    if (j < cross_from) {
+      std::int64_t* sj = own + 6 * static_cast<std::size_t>(j);
+      minus(sj[0], q[0]), minus(sj[1], q[1]), minus(sj[2], q[2]);
+      plus(sj[3], q[3]), plus(sj[4], q[4]), plus(sj[5], q[5]);
+      return;
+    }
+    std::int64_t* sj = cross + 6 * static_cast<std::size_t>(j);
+    if (!shared) {
+      minus(sj[0], q[0]), minus(sj[1], q[1]), minus(sj[2], q[2]);
+      plus(sj[3], q[3]), plus(sj[4], q[4]), plus(sj[5], q[5]);
+      crossed[j] = 1;
+      return;
+    }
+    // (the atomic builtins wrap like unsigned arithmetic: no overflow question)
+    for (int c = 0; c < 3; ++c) __atomic_fetch_sub(sj + c, q[c], __ATOMIC_RELAXED);
+    for (int c = 3; c < 6; ++c) __atomic_fetch_add(sj + c, q[c], __ATOMIC_RELAXED);
+    __atomic_store_n(crossed + j, std::uint8_t{1}, __ATOMIC_RELAXED);
+  }
 };
 
 /// The Verlet list of a particle set and its rebuild (re-sort by cell, candidate search,
@@ -113,8 +167,8 @@ class Neighbours {
   /// sorted by cell among itself.
   void rebuild(Particles& p, const PeriodicBox& box, detail::Team& team,
                std::span<const std::int64_t> split, WallGrains grains = {});
-  /// Recompute the reverse index and size the pair-force buffer from offset/neighbour (after
-  /// a rebuild or a restore).
+  /// Size the derived arrays (the pair forces, the entries' rows, the zeroed contact sums) from
+  /// offset/neighbour (after a rebuild or a restore).
   void index_reverse(std::size_t particles);
 
   std::size_t memory_bytes() const;

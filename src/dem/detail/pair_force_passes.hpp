@@ -13,7 +13,7 @@ namespace segmix::dem::detail {
 /// pair_forces in plain scalar code, one entry at a time (any CPU).
 void scalar_pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& box,
                         const Particles& p, NeighbourList& list, std::int64_t begin,
-                        std::int64_t end);
+                        std::int64_t end, PairPassTarget target);
 
 /// True when this CPU runs the AVX-512 kernel (AVX-512 F, DQ, VL and FMA).
 bool avx512_pair_forces_available();
@@ -21,6 +21,6 @@ bool avx512_pair_forces_available();
 /// pair_forces in AVX-512; call only where avx512_pair_forces_available().
 void avx512_pair_forces(const ContactCoefficients& c, double dt, const PeriodicBox& box,
                         const Particles& p, NeighbourList& list, std::int64_t begin,
-                        std::int64_t end);
+                        std::int64_t end, PairPassTarget target);
 
 }  // namespace segmix::dem::detail

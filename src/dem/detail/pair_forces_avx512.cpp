@@ -133,7 +133,8 @@ SEGMIX_AVX512 inline __m512d dot3(__m512d ax, __m512d ay, __m512d az, __m512d bx
 
 SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
                                       const PeriodicBox& box, const Particles& p,
-                                      NeighbourList& list, std::int64_t begin, std::int64_t end) {
+                                      NeighbourList& list, std::int64_t begin, std::int64_t end,
+                                      PairPassTarget target) {
   const double* X = p.x.data();
   const double* Y = p.y.data();
   const double* Z = p.z.data();
@@ -161,8 +162,10 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
   const __m512d kt_m = _mm512_set1_pd(c.kt_per_mass), gt2 = _mm512_set1_pd(c.two_gamma_t);
   const __m512d mu = _mm512_set1_pd(c.mu), vdt = _mm512_set1_pd(dt);
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d units_per_newton = _mm512_set1_pd(kForceUnits), units_cap = _mm512_set1_pd(0x1p62);
 
   const std::int32_t* OWN = list.owner.data();
+  const ContactSums sums(list, target.cross_from, target.shared_cross);
   for (std::int64_t k = k_begin; k < k_end; k += 8) {
     const int n = static_cast<int>(std::min<std::int64_t>(8, k_end - k));
     const __mmask8 live = static_cast<__mmask8>((1u << n) - 1u);
@@ -203,8 +206,9 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
                                _mm512_cmp_pd_mask(sy, zero, _CMP_NEQ_UQ) |
                                _mm512_cmp_pd_mask(sz, zero, _CMP_NEQ_UQ);
       if (nonzero) store_vec3x8(SP + 3 * k, n, zero, zero, zero);
-      for (int q = 0; q < 6; ++q)
-        _mm512_mask_storeu_pd(PF + 6 * k + 8 * q, part_mask(6 * n, q), zero);
+      if (target.store_pairs)
+        for (int q = 0; q < 6; ++q)
+          _mm512_mask_storeu_pd(PF + 6 * k + 8 * q, part_mask(6 * n, q), zero);
       continue;
     }
 
@@ -288,7 +292,22 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
                              _mm512_maskz_fmsub_pd(touch, ny, ftz, _mm512_mul_pd(nz, fty)),
                              _mm512_maskz_fmsub_pd(touch, nz, ftx, _mm512_mul_pd(nx, ftz)),
                              _mm512_maskz_fmsub_pd(touch, nx, fty, _mm512_mul_pd(ny, ftx))};
-    store_pairs6x8(PF + 6 * k, n, pair);
+    if (target.store_pairs) store_pairs6x8(PF + 6 * k, n, pair);
+    // the six components in force units, added to both particles' sums for the lanes in
+    // contact: clamped to +-2^62 units keeping the sign (vrangepd, imm 2: the smaller magnitude,
+    // the sign of the first operand), rounded to nearest; a NaN converts to -2^63 (the
+    // conversion's "indefinite"), so that a blow-up stays one, as in to_force_units
+    alignas(64) std::int64_t units[6][8];
+    for (int q = 0; q < 6; ++q) {
+      const __m512d s = _mm512_range_pd(_mm512_mul_pd(pair[q], units_per_newton), units_cap, 0x02);
+      _mm512_store_si512(reinterpret_cast<__m512i*>(units[q]), _mm512_cvtpd_epi64(s));
+    }
+    for (unsigned m = touch; m != 0; m &= m - 1) {
+      const int l = __builtin_ctz(m);
+      const std::int64_t q[6] = {units[0][l], units[1][l], units[2][l],
+                                 units[3][l], units[4][l], units[5][l]};
+      sums.add(OWN[k + l], NB[k + l], q);
+    }
   }
 }
 
