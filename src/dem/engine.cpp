@@ -148,12 +148,12 @@ namespace {
 // next step.
 __attribute__((always_inline)) inline void take_sums(std::int64_t i, std::int64_t* __restrict own,
                                                      std::int64_t* __restrict cross,
-                                                     std::uint8_t* __restrict crossed, Vec3& f,
-                                                     Vec3& arm) {
+                                                     std::uint8_t* __restrict crossed,
+                                                     bool any_cross, Vec3& f, Vec3& arm) {
   std::int64_t* s = own + 6 * i;
   std::int64_t q[6] = {s[0], s[1], s[2], s[3], s[4], s[5]};
   s[0] = s[1] = s[2] = s[3] = s[4] = s[5] = 0;
-  if (crossed[i]) {
+  if (any_cross && crossed[i]) {
     std::int64_t* c = cross + 6 * i;
     for (int k = 0; k < 6; ++k)  // (modulo 2^64, as ContactSums::add)
       q[k] = static_cast<std::int64_t>(static_cast<std::uint64_t>(q[k]) +
@@ -228,6 +228,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   std::int64_t* __restrict SUMS = nl.sums.data();
   std::int64_t* __restrict CROSS = nl.cross.data();
   std::uint8_t* __restrict CROSSED = nl.crossed.data();
+  const bool any_cross = scheduler_.threads() > 1;  // (one thread writes no cross sums)
   std::uint8_t* __restrict WALL = wall_springs_.data();
   // wall springs (bottom, top)
   double* __restrict SBX = p_.sbx.data();
@@ -249,7 +250,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
       const double ri = ci.radius, mi = ci.mass;
       const double yi = Y[i];
       Vec3 f, arm;
-      take_sums(i, SUMS, CROSS, CROSSED, f, arm);
+      take_sums(i, SUMS, CROSS, CROSSED, any_cross, f, arm);
       Vec3 t = (-ri) * arm;
       f.y -= mi * g;
       const Vec3 vi{VX[i], VY[i], VZ[i]};
@@ -358,7 +359,7 @@ void Engine::move_wall_grains(std::int64_t begin, std::int64_t end, const TopWal
   double max_disp2 = 0.0;
   for (std::int64_t i = begin; i < end; ++i) {
     Vec3 f, arm;
-    take_sums(i, nl.sums.data(), nl.cross.data(), nl.crossed.data(), f, arm);
+    take_sums(i, nl.sums.data(), nl.cross.data(), nl.crossed.data(), true, f, arm);
     const double fy = f.y;  // the particles' force on the grain, y component
     if (i < top_begin) {
       // a bottom grain: the load it passes to the bottom wall (upward on the bed)

@@ -28,6 +28,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string_view>
 #include <vector>
 
@@ -109,13 +110,12 @@ PairKernel resolve(PairKernel k);
 
 /// Units of the fixed-point contact sums: 2^-40 N (and N for n x F_t).
 inline constexpr double kForceUnits = 0x1p40;
-/// A force component in those units, rounded to nearest; clamped to +-2^62 units, and a NaN to
-/// +2^62 (as the AVX-512 kernel's min/max does): a blow-up stays one, which the next step's
-/// skin test or the stability check reports.
+/// A force component in those units, rounded to nearest; a NaN or a component beyond +-2^63
+/// units (8.4e6 N) gives -2^63, as the AVX-512 conversion does: a blow-up stays one, which the
+/// next step's skin test or the stability check reports (the sums add modulo 2^64).
 inline std::int64_t to_force_units(double f) {
-  double s = f * kForceUnits;
-  if (!(s < 0x1p62)) s = 0x1p62;  // (NaN too)
-  if (s < -0x1p62) s = -0x1p62;
+  const double s = f * kForceUnits;
+  if (!(std::fabs(s) < 0x1p63)) return std::numeric_limits<std::int64_t>::min();
   return std::llrint(s);
 }
 

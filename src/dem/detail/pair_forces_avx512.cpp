@@ -162,7 +162,7 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
   const __m512d kt_m = _mm512_set1_pd(c.kt_per_mass), gt2 = _mm512_set1_pd(c.two_gamma_t);
   const __m512d mu = _mm512_set1_pd(c.mu), vdt = _mm512_set1_pd(dt);
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
-  const __m512d units_per_newton = _mm512_set1_pd(kForceUnits), units_cap = _mm512_set1_pd(0x1p62);
+  const __m512d units_per_newton = _mm512_set1_pd(kForceUnits);
 
   const std::int32_t* OWN = list.owner.data();
   const ContactSums sums(list, target.cross_from, target.shared_cross);
@@ -293,15 +293,13 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
                              _mm512_maskz_fmsub_pd(touch, nz, ftx, _mm512_mul_pd(nx, ftz)),
                              _mm512_maskz_fmsub_pd(touch, nx, fty, _mm512_mul_pd(ny, ftx))};
     if (target.store_pairs) store_pairs6x8(PF + 6 * k, n, pair);
-    // the six components in force units, added to both particles' sums for the lanes in
-    // contact: clamped to +-2^62 units keeping the sign (vrangepd, imm 2: the smaller magnitude,
-    // the sign of the first operand), rounded to nearest; a NaN converts to -2^63 (the
-    // conversion's "indefinite"), so that a blow-up stays one, as in to_force_units
+    // the six components in force units, rounded to nearest, added to both particles' sums for
+    // the lanes in contact; a NaN or a component beyond 2^63 units (8.4e6 N) converts to -2^63
+    // (the conversion's "indefinite"), as in to_force_units: a blow-up stays one
     alignas(64) std::int64_t units[6][8];
-    for (int q = 0; q < 6; ++q) {
-      const __m512d s = _mm512_range_pd(_mm512_mul_pd(pair[q], units_per_newton), units_cap, 0x02);
-      _mm512_store_si512(reinterpret_cast<__m512i*>(units[q]), _mm512_cvtpd_epi64(s));
-    }
+    for (int q = 0; q < 6; ++q)
+      _mm512_store_si512(reinterpret_cast<__m512i*>(units[q]),
+                         _mm512_cvtpd_epi64(_mm512_mul_pd(pair[q], units_per_newton)));
     for (unsigned m = touch; m != 0; m &= m - 1) {
       const int l = __builtin_ctz(m);
       const std::int64_t q[6] = {units[0][l], units[1][l], units[2][l],
