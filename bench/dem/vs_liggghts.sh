@@ -74,6 +74,23 @@ if [ "${SCALE:-1}" != 0 ]; then
   bench="$(dirname "$segmix")/segmix-dem-bench"
   state="$work/bench_state.ckpt"
   echo "# manuscript cell (1 and 2 threads, 1-thread runs pinned to each CPU) and 100k cell (2 threads)"
-  "$bench" --state "$state" --cells small,large --threads 1,2 --repetitions "${SCALE_REPS:-3}" --per-cpu
-  "$bench" --state "$state" --cells huge --threads 2 --repetitions "${SCALE_REPS:-3}"
+  "$bench" --state "$state" --cells small,large --threads 1,2 --repetitions "${SCALE_REPS:-3}" \
+    --per-cpu | tee "$work/cells.json"
+  # the 100k cell once per process: a process's peak resident set also holds what the heap
+  # kept of an earlier repetition's engine (20-30 B per particle more per repetition)
+  for r in $(seq "${SCALE_REPS:-3}"); do
+    "$bench" --state "$state" --cells huge --threads 2 | grep '^{"cell"' | tee -a "$work/huge.json"
+  done
+  python3 - "$work/cells.json" "$work/huge.json" <<'PY'
+import json, statistics, sys
+small = [json.loads(l) for l in open(sys.argv[1]) if l.startswith('{"summary"')]
+small_1 = next(d["median_particle_steps_per_s"] for d in small
+               if d["cell"] == "small" and d["threads"] == 1)
+huge = [json.loads(l) for l in open(sys.argv[2])]
+rate = statistics.median(d["particle_steps_per_s"] for d in huge)
+print(f'{{"summary": true, "cell": "huge", "processes": {len(huge)}, '
+      f'"median_particle_steps_per_s": {rate:.4g}, "per_thread": {rate / 2:.4g}, '
+      f'"per_thread_over_small_1_thread": {rate / 2 / small_1:.3f}, '
+      f'"peak_rss_bytes_per_particle_max": {max(d["peak_rss_bytes_per_particle"] for d in huge):.0f}}}')
+PY
 fi

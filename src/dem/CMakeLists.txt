@@ -7,6 +7,7 @@ add_library(segmix_dem
   particles.cpp
   forces.cpp
   forcing.cpp
+  lazy_zero_array.cpp
   neighbours.cpp
   scheduler.cpp
   engine.cpp

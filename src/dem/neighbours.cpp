@@ -41,7 +41,7 @@ void Neighbours::index_reverse(std::size_t n) {
         "dem: the neighbour list has {} entries, more than the 2^31 - 1 it can index", m));
   list_.pair.resize(m);
   list_.sums.assign(6 * n, 0);
-  list_.cross.assign(6 * n, 0);
+  list_.cross.assign_zeros(6 * n);
   list_.crossed.assign(n, 0);
   list_.owner.resize(m);
   for (std::size_t i = 0; i < n; ++i)
@@ -275,7 +275,7 @@ std::size_t Neighbours::memory_bytes() const {
   const auto& l = list_;
   std::size_t bytes =
       (l.offset.capacity() + old_list_.offset.capacity()) * sizeof(std::int64_t) +
-      (l.sums.capacity() + l.cross.capacity()) * sizeof(std::int64_t) + l.crossed.capacity() +
+      l.sums.capacity() * sizeof(std::int64_t) + l.cross.mapped_bytes() + l.crossed.capacity() +
       (l.neighbour.capacity() + l.owner.capacity() + old_list_.neighbour.capacity() +
        tmp_count_.capacity() + cell_of_.capacity() + cell_start_.capacity() + order_.capacity() +
        scratch_i_.capacity()) *

@@ -12,14 +12,19 @@
 // in another order and with fused multiply-adds, so not bitwise); the same set of entries is in
 // contact; (2) the AVX-512 result does not depend on how the rows are split into ranges (what a
 // thread team does), bitwise; (3) in both kernels, each particle's sums (own plus cross) are
-// exactly the sums of its entries' stored forces in force units, wherever the cross rows begin.
+// exactly the sums of its entries' stored forces in force units, wherever the cross rows begin;
+// (4) the cross sums' storage (LazyZeroArray) reads zero until written, and its copies and
+// moves keep exactly what was written.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <utility>
 #include <vector>
 
 #include "detail/pair_force_passes.hpp"
+#include "segmix/dem/lazy_zero_array.hpp"
 #include "segmix/dem/neighbours.hpp"
 #include "segmix/dem/shear_cell.hpp"
 #include "tiny_cell.hpp"
@@ -160,6 +165,30 @@ TEST(DemPairKernels, SumsAreTheStoredForcesWhereverTheCrossRowsBegin) {
       EXPECT_EQ(expect_sums_are_the_stored_forces(v, n), crossed) << cut;
     }
   }
+}
+
+TEST(DemLazyZeroArray, ReadsZeroUntilWrittenAndCopiesKeepTheWrites) {
+  constexpr std::size_t n = 6 * 100000;  // the cross sums of a 100k cell
+  LazyZeroArray a;
+  a.assign_zeros(n);
+  ASSERT_EQ(a.size(), n);
+  EXPECT_EQ(std::accumulate(a.data(), a.data() + n, std::int64_t{0}), 0);
+  // writes in three pages, one of them the last element
+  const std::size_t at[3] = {7, n / 2, n - 1};
+  const std::int64_t value[3] = {-(std::int64_t{1} << 62), 12345, 1};
+  for (int k = 0; k < 3; ++k) a.data()[at[k]] = value[k];
+  const LazyZeroArray copy = a;
+  ASSERT_EQ(copy.size(), n);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(copy[at[k]], value[k]);
+  std::int64_t written = 0;
+  for (const std::int64_t v : value) written += v;
+  EXPECT_EQ(std::accumulate(copy.data(), copy.data() + n, std::int64_t{0}), written);
+  LazyZeroArray moved = std::move(a);
+  EXPECT_EQ(a.size(), 0u);  // NOLINT(bugprone-use-after-move): the moved-from state is defined
+  EXPECT_EQ(moved[n / 2], 12345);
+  moved.assign_zeros(n);
+  EXPECT_EQ(std::accumulate(moved.data(), moved.data() + n, std::int64_t{0}), 0);
+  EXPECT_EQ(copy[n - 1], 1);  // the copy owns its own pages
 }
 
 }  // namespace

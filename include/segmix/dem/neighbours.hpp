@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "segmix/dem/forces.hpp"
+#include "segmix/dem/lazy_zero_array.hpp"
 #include "segmix/dem/particles.hpp"
 #include "segmix/dem/vec3.hpp"
 
@@ -92,9 +93,11 @@ struct NeighbourList {
   std::vector<PairForce> pair;      // per entry, the pair force of the last step that stored them
   std::vector<std::int32_t> owner;  // per entry, its row i (for passes over flat entries)
   // per particle, the fixed-point sums of the current step's contacts (forces.hpp): 6 each
-  // (force, n x F_t), from the rows of its own thread's block and, atomically, from lower
-  // blocks (cross, flagged in crossed); zero between steps
-  std::vector<std::int64_t> sums, cross;
+  // (force, n x F_t), from the rows of its own thread's block and from lower blocks (cross,
+  // flagged in crossed; only the particles above a block boundary are ever written, so its
+  // pages are mapped on first write); zero between steps
+  std::vector<std::int64_t> sums;
+  LazyZeroArray cross;
   std::vector<std::uint8_t> crossed;
 };
 
