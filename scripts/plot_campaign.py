@@ -35,7 +35,7 @@ out.mkdir(parents=True, exist_ok=True)
 MIXTURES = {"size": "cases/dem/standard_size_P1.toml", "density": "cases/dem/density_P1.toml"}
 # the calibrated closures drawn (dem_reference/calibrated/README.md)
 SIZE_CLOSURE = "dem_reference/calibrated/size_power_law_9runs.toml"
-DENSITY_CLOSURE = "dem_reference/calibrated/density_smooth_cutoff_5runs.toml"
+DENSITY_CLOSURE = "dem_reference/calibrated/density_smooth_cutoff_8runs.toml"
 COLOURS = {"size": "tab:blue", "density": "tab:red"}
 
 
@@ -88,7 +88,7 @@ CURVES = [
      ["model.p_crit_lithostatic=20"], ":"),
     ("power law (9 runs), gdot 25", "size", SIZE_CLOSURE, ["flow.shear_rate=25"], "-."),
     ("power law (9 runs), gdot 10", "size", SIZE_CLOSURE, ["flow.shear_rate=10"], (0, (1, 3))),
-    ("smooth cut-off (5 runs), gdot 25", "density", DENSITY_CLOSURE, ["flow.shear_rate=25"],
+    ("smooth cut-off (8 runs), gdot 25", "density", DENSITY_CLOSURE, ["flow.shear_rate=25"],
      "-."),
 ]
 curves = {}

@@ -87,7 +87,7 @@ with tempfile.TemporaryDirectory() as tmp:
                 "size: manuscript, P_crit = 20", "density: manuscript, mean P",
                 "density: manuscript, local P", "density: manuscript, P_crit = 20",
                 "size: power law (9 runs), gdot 25", "size: power law (9 runs), gdot 10",
-                "density: smooth cut-off (5 runs), gdot 25"):
+                "density: smooth cut-off (8 runs), gdot 25"):
         check(key in curves and len(curves[key]["X"]) == 25, f"curve {key!r} missing or short")
     for k in (0, 12, 24):
         X = curves["size: manuscript, mean P"]["X"][k]
@@ -98,8 +98,8 @@ with tempfile.TemporaryDirectory() as tmp:
         want = steady_yR("dem_reference/calibrated/size_power_law_9runs.toml",
                          "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"power-law curve at X = {X}: {got} against {want}")
-        got = curves["density: smooth cut-off (5 runs), gdot 25"]["yR_f"][k]
-        want = steady_yR("dem_reference/calibrated/density_smooth_cutoff_5runs.toml",
+        got = curves["density: smooth cut-off (8 runs), gdot 25"]["yR_f"][k]
+        want = steady_yR("dem_reference/calibrated/density_smooth_cutoff_8runs.toml",
                          "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"smooth cut-off curve at X = {X}: {got} against {want}")
     # D_z of the Table I runs: one point per finished run, its C_D the DEM's own summary
