@@ -34,7 +34,7 @@ out.mkdir(parents=True, exist_ok=True)
 
 MIXTURES = {"size": "cases/dem/standard_size_P1.toml", "density": "cases/dem/density_P1.toml"}
 # the calibrated closures drawn (dem_reference/calibrated/README.md)
-SIZE_CLOSURE = "dem_reference/calibrated/size_power_law_9runs.toml"
+SIZE_CLOSURE = "dem_reference/calibrated/size_power_law_10runs.toml"
 DENSITY_CLOSURE = "dem_reference/calibrated/density_smooth_cutoff_8runs.toml"
 COLOURS = {"size": "tab:blue", "density": "tab:red"}
 
@@ -86,8 +86,8 @@ CURVES = [
     ("manuscript, local P", "density", MIXTURES["density"], ["model.pressure=local"], "--"),
     ("manuscript, P_crit = 20", "density", MIXTURES["density"],
      ["model.p_crit_lithostatic=20"], ":"),
-    ("power law (9 runs), gdot 25", "size", SIZE_CLOSURE, ["flow.shear_rate=25"], "-."),
-    ("power law (9 runs), gdot 10", "size", SIZE_CLOSURE, ["flow.shear_rate=10"], (0, (1, 3))),
+    ("power law (10 runs), gdot 25", "size", SIZE_CLOSURE, ["flow.shear_rate=25"], "-."),
+    ("power law (10 runs), gdot 10", "size", SIZE_CLOSURE, ["flow.shear_rate=10"], (0, (1, 3))),
     ("smooth cut-off (8 runs), gdot 25", "density", DENSITY_CLOSURE, ["flow.shear_rate=25"],
      "-."),
 ]

@@ -44,7 +44,7 @@ COMMANDS = {"standard_size_P1_60s": "segmix compare cases/dem/standard_size_P1.t
                                     "dem_reference/standard_size_P1_60s_2691dd9.h5"}
 SEGREGATED_RUNS = ["size_X20_g25_rising_top", "size_X20_g25_rising_bottom",
                    "density_X20_g25_rising_top", "density_X20_g25_rising_bottom"]
-CALIBRATED = {"size": "dem_reference/calibrated/size_power_law_9runs.toml",
+CALIBRATED = {"size": "dem_reference/calibrated/size_power_law_10runs.toml",
               "density": "dem_reference/calibrated/density_smooth_cutoff_8runs.toml"}
 out = Path(sys.argv[1])
 segmix = sys.argv[2] if len(sys.argv) > 2 else str(ROOT / "build/bin/segmix")

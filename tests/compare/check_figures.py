@@ -86,7 +86,7 @@ with tempfile.TemporaryDirectory() as tmp:
     for key in ("size: manuscript, mean P", "size: manuscript, local P",
                 "size: manuscript, P_crit = 20", "density: manuscript, mean P",
                 "density: manuscript, local P", "density: manuscript, P_crit = 20",
-                "size: power law (9 runs), gdot 25", "size: power law (9 runs), gdot 10",
+                "size: power law (10 runs), gdot 25", "size: power law (10 runs), gdot 10",
                 "density: smooth cut-off (8 runs), gdot 25"):
         check(key in curves and len(curves[key]["X"]) == 25, f"curve {key!r} missing or short")
     for k in (0, 12, 24):
@@ -94,8 +94,8 @@ with tempfile.TemporaryDirectory() as tmp:
         got = curves["size: manuscript, mean P"]["yR_f"][k]
         want = steady_yR("cases/dem/standard_size_P1.toml", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"manuscript curve at X = {X}: {got} against {want}")
-        got = curves["size: power law (9 runs), gdot 25"]["yR_f"][k]
-        want = steady_yR("dem_reference/calibrated/size_power_law_9runs.toml",
+        got = curves["size: power law (10 runs), gdot 25"]["yR_f"][k]
+        want = steady_yR("dem_reference/calibrated/size_power_law_10runs.toml",
                          "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"power-law curve at X = {X}: {got} against {want}")
         got = curves["density: smooth cut-off (8 runs), gdot 25"]["yR_f"][k]
