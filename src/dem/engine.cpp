@@ -73,7 +73,7 @@ void Engine::run(std::int64_t n) {
     const NeighbourList& nl = neighbours_.list();
     if (nl.sums.size() != 6 * p_.size() || nl.owner.size() != nl.neighbour.size() ||
         wall_springs_.size() != p_.size() || step_constants_.size() != p_.size())
-      rebuild_reverse_index();
+      rebuild_derived_arrays();
     scheduler_.team(static_cast<std::int64_t>(p_.size()));
     std::int64_t len = n;
     if (params_.check_interval > 0)
@@ -155,10 +155,7 @@ __attribute__((always_inline)) inline void take_sums(std::int64_t i, std::int64_
   s[0] = s[1] = s[2] = s[3] = s[4] = s[5] = 0;
   if (any_cross && crossed[i]) {
     std::int64_t* c = cross + 6 * i;
-    for (int k = 0; k < 6; ++k)  // (modulo 2^64, as ContactSums::add)
-      q[k] = static_cast<std::int64_t>(static_cast<std::uint64_t>(q[k]) +
-                                       static_cast<std::uint64_t>(c[k])),
-      c[k] = 0;
+    for (int k = 0; k < 6; ++k) q[k] = wrapping_add(q[k], c[k]), c[k] = 0;
     crossed[i] = 0;
   }
   constexpr double unit = 1.0 / kForceUnits;
@@ -403,9 +400,9 @@ void Engine::advance_top_wall(TopWall& wall, FixedForce top_force) const {
   wall.advance(static_cast<double>(top_force) / kTopForceScale, params_.gravity, params_.dt);
 }
 
-void Engine::rebuild_reverse_index() {
+void Engine::rebuild_derived_arrays() {
   const std::size_t n = p_.size();
-  neighbours_.index_reverse(n);
+  neighbours_.size_derived_arrays(n);
   const NeighbourList& nl = neighbours_.list();
   scheduler_.set_dependencies(nl.offset, nl.neighbour);
   wall_springs_.resize(n);
@@ -457,7 +454,7 @@ void Engine::rebuild() {
   }
   detail::Team& tm = scheduler_.team(static_cast<std::int64_t>(p_.size()));
   neighbours_.rebuild(p_, box_, tm, scheduler_.split(), grains_);
-  rebuild_reverse_index();
+  rebuild_derived_arrays();
 }
 
 // ---- checkpoint -----------------------------------------------------------------------------
@@ -514,7 +511,7 @@ void Engine::read_checkpoint(const io::H5Group& root) {
   rebuilds_ = rebuilds;
   need_rebuild_ = before;
   rebuild_after_step_ = after;
-  if (!neighbours_.list().offset.empty()) rebuild_reverse_index();
+  if (!neighbours_.list().offset.empty()) rebuild_derived_arrays();
 }
 
 // ---- diagnostics -----------------------------------------------------------------------------

@@ -33,7 +33,7 @@ CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side
       csz(w / nz),
       y0(y_lo) {}
 
-void Neighbours::index_reverse(std::size_t n) {
+void Neighbours::size_derived_arrays(std::size_t n) {
   const std::size_t m = list_.neighbour.size();
   // 32-bit entry indices (owner, the AVX-512 kernel's lanes)
   if (m > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
@@ -222,7 +222,7 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
     p.y_ref[i] = p.y[i];
     p.z_ref[i] = p.z[i];
   }
-  index_reverse(n);
+  size_derived_arrays(n);
 }
 
 void Neighbours::write_checkpoint(const io::H5Group& g) const {
@@ -268,7 +268,7 @@ void Neighbours::read_checkpoint(const io::H5Group& g, std::size_t n, bool may_b
   for (std::size_t k = 0; k < m; ++k)
     l.spring[k] = Vec3{spring[3 * k], spring[3 * k + 1], spring[3 * k + 2]};
   list_ = std::move(l);
-  if (!list_.offset.empty()) index_reverse(n);
+  if (!list_.offset.empty()) size_derived_arrays(n);
 }
 
 std::size_t Neighbours::memory_bytes() const {

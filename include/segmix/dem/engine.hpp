@@ -163,7 +163,7 @@ class Engine : private StepPasses {
   /// restore): the reverse index from offset/neighbour, the wall-spring flags from the
   /// stored wall springs, and the step constants. So radius, mass and their inverses change
   /// only with a rebuild (the fill's, or need_rebuild_ set).
-  void rebuild_reverse_index();
+  void rebuild_derived_arrays();
 
   EngineParams params_;
   ContactCoefficients coef_;

@@ -89,7 +89,7 @@ struct NeighbourList {
   std::vector<std::int64_t> offset;     // size N+1
   std::vector<std::int32_t> neighbour;  // j of each entry
   std::vector<Vec3> spring;             // m, tangential spring beta of entry (i, j)
-  // derived from the above (sized by Neighbours::index_reverse), not state:
+  // derived from the above (sized by Neighbours::size_derived_arrays), not state:
   std::vector<PairForce> pair;      // per entry, the pair force of the last step that stored them
   std::vector<std::int32_t> owner;  // per entry, its row i (for passes over flat entries)
   // per particle, the fixed-point sums of the current step's contacts (forces.hpp): 6 each
@@ -100,6 +100,12 @@ struct NeighbourList {
   LazyZeroArray cross;
   std::vector<std::uint8_t> crossed;
 };
+
+/// a + b modulo 2^64 (as unsigned integers): the one addition of the fixed-point contact sums,
+/// defined even when a blow-up's -2^63 overflows a sum (the stability checks then report it).
+inline std::int64_t wrapping_add(std::int64_t a, std::int64_t b) {
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
+}
 
 /// Where one thread's pass A adds its contacts (forces.hpp): the list's own sums, and from row
 /// `cross_from` on (a higher thread's block) the cross sums, flagged per particle; atomically
@@ -124,11 +130,9 @@ struct ContactSums {
   /// (Added modulo 2^64, as unsigned integers: a sum that a blow-up's -2^63 overflows stays
   /// defined, and wrong, which the stability checks then report.)
   void add(std::int32_t i, std::int32_t j, const std::int64_t (&q)[6]) const {
-    auto plus = [](std::int64_t& s, std::int64_t v) {
-      s = static_cast<std::int64_t>(static_cast<std::uint64_t>(s) + static_cast<std::uint64_t>(v));
-    };
+    auto plus = [](std::int64_t& s, std::int64_t v) { s = wrapping_add(s, v); };
     auto minus = [](std::int64_t& s, std::int64_t v) {
-      s = static_cast<std::int64_t>(static_cast<std::uint64_t>(s) - static_cast<std::uint64_t>(v));
+      s = wrapping_add(s, static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(v)));
     };
     std::int64_t* si = own + 6 * static_cast<std::size_t>(i);
     for (int c = 0; c < 6; ++c) plus(si[c], q[c]);
@@ -172,7 +176,7 @@ class Neighbours {
                std::span<const std::int64_t> split, WallGrains grains = {});
   /// Size the derived arrays (the pair forces, the entries' rows, the zeroed contact sums) from
   /// offset/neighbour (after a rebuild or a restore).
-  void index_reverse(std::size_t particles);
+  void size_derived_arrays(std::size_t particles);
 
   std::size_t memory_bytes() const;
 
