@@ -37,6 +37,10 @@ Engine::Engine(EngineParams params, Particles particles, TopWall wall)
 void Engine::set_threads(int threads) {
   params_.threads = std::max(1, threads);
   scheduler_.set_threads(params_.threads);
+  // With more than two threads the cross sums are added to, not first stored (ContactSums):
+  // they must start from zero, which two threads' unflagged leftovers are not.
+  LazyZeroArray& cross = neighbours_.list().cross;
+  if (params_.threads > 2 && cross.size() > 0) cross.assign_zeros(cross.size());
 }
 
 // ---- time loop ------------------------------------------------------------------------------
@@ -144,18 +148,22 @@ std::int64_t Engine::run_region(std::int64_t max_steps) {
 namespace {
 // Particle i's contact sums (forces.hpp): the force F and n x F_t (arm; torque = -r_i arm) of
 // its contacts of this step, from its own block's rows and, where flagged, its cross sums from
-// lower blocks; exact integers, converted once (to the nearest double), then zeroed for the
-// next step.
+// lower blocks; exact integers, converted once (to the nearest double). The own sums are then
+// zeroed for the next step, the cross sums' flag cleared, and the cross sums themselves zeroed
+// only where several blocks add to them (`zero_cross`, more than two threads: ContactSums).
 __attribute__((always_inline)) inline void take_sums(std::int64_t i, std::int64_t* __restrict own,
                                                      std::int64_t* __restrict cross,
                                                      std::uint8_t* __restrict crossed,
-                                                     bool any_cross, Vec3& f, Vec3& arm) {
+                                                     bool any_cross, bool zero_cross, Vec3& f,
+                                                     Vec3& arm) {
   std::int64_t* s = own + 6 * i;
   std::int64_t q[6] = {s[0], s[1], s[2], s[3], s[4], s[5]};
   s[0] = s[1] = s[2] = s[3] = s[4] = s[5] = 0;
   if (any_cross && crossed[i]) {
     std::int64_t* c = cross + 6 * i;
-    for (int k = 0; k < 6; ++k) q[k] = wrapping_add(q[k], c[k]), c[k] = 0;
+    for (int k = 0; k < 6; ++k) q[k] = wrapping_add(q[k], c[k]);
+    if (zero_cross)
+      for (int k = 0; k < 6; ++k) c[k] = 0;
     crossed[i] = 0;
   }
   constexpr double unit = 1.0 / kForceUnits;
@@ -226,6 +234,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   std::int64_t* __restrict CROSS = nl.cross.data();
   std::uint8_t* __restrict CROSSED = nl.crossed.data();
   const bool any_cross = scheduler_.threads() > 1;  // (one thread writes no cross sums)
+  const bool zero_cross = scheduler_.threads() > 2;
   std::uint8_t* __restrict WALL = wall_springs_.data();
   // wall springs (bottom, top)
   double* __restrict SBX = p_.sbx.data();
@@ -247,7 +256,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
       const double ri = ci.radius, mi = ci.mass;
       const double yi = Y[i];
       Vec3 f, arm;
-      take_sums(i, SUMS, CROSS, CROSSED, any_cross, f, arm);
+      take_sums(i, SUMS, CROSS, CROSSED, any_cross, zero_cross, f, arm);
       Vec3 t = (-ri) * arm;
       f.y -= mi * g;
       const Vec3 vi{VX[i], VY[i], VZ[i]};
@@ -356,7 +365,8 @@ void Engine::move_wall_grains(std::int64_t begin, std::int64_t end, const TopWal
   double max_disp2 = 0.0;
   for (std::int64_t i = begin; i < end; ++i) {
     Vec3 f, arm;
-    take_sums(i, nl.sums.data(), nl.cross.data(), nl.crossed.data(), true, f, arm);
+    take_sums(i, nl.sums.data(), nl.cross.data(), nl.crossed.data(), true, scheduler_.threads() > 2,
+              f, arm);
     const double fy = f.y;  // the particles' force on the grain, y component
     if (i < top_begin) {
       // a bottom grain: the load it passes to the bottom wall (upward on the bed)

@@ -6,9 +6,9 @@
 //   springs:         beta_new(i, j) = beta_old(o_i, o_j) if the old list stored the pair under
 //                    o_i, -beta_old(o_j, o_i) if under o_j, 0 otherwise (o = old index)
 //
-// The order of the entries (cells visited y, z, x; particles in cell order) fixes the order of
-// every force sum of the step, so it must not depend on the threads: each member fills the
-// rows of its own block, and the result is the same list whatever the partition.
+// The order of the entries (cells visited in the grid's order, particles in cell order) fixes
+// which particle of each pair owns it, so it must not depend on the threads: each member fills
+// the rows of its own block, and the result is the same list whatever the partition.
 #include "segmix/dem/neighbours.hpp"
 
 #include <fmt/format.h>
@@ -24,14 +24,25 @@
 
 namespace segmix::dem {
 
-CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side)
-    : nx(std::max(1, static_cast<int>(std::floor(l / min_side)))),
-      ny(std::max(1, static_cast<int>(std::floor((y_hi - y_lo) / min_side)) + 1)),
-      nz(std::max(1, static_cast<int>(std::floor(w / min_side)))),
-      csx(l / nx),
-      csy(min_side),
-      csz(w / nz),
-      y0(y_lo) {}
+namespace {
+// The neighbour list's cells along the slowest axis are this many times thinner than 2 r_max +
+// skin (CellGrid::reach).
+constexpr int kSlowAxisReach = 2;
+}  // namespace
+
+CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side,
+                   CellOrder cell_order, int slow_reach)
+    : order(cell_order), reach(std::max(1, slow_reach)) {
+  const double y_side = order == CellOrder::y_slowest ? min_side / reach : min_side;
+  const double x_side = order == CellOrder::x_slowest ? min_side / reach : min_side;
+  nx = std::max(1, static_cast<int>(std::floor(l / x_side)));
+  ny = std::max(1, static_cast<int>(std::floor((y_hi - y_lo) / y_side)) + 1);
+  nz = std::max(1, static_cast<int>(std::floor(w / min_side)));
+  csx = l / nx;
+  csy = y_side;
+  csz = w / nz;
+  y0 = y_lo;
+}
 
 void Neighbours::size_derived_arrays(std::size_t n) {
   const std::size_t m = list_.neighbour.size();
@@ -88,10 +99,17 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
     throw std::invalid_argument(m.str());
   }
   const auto [ymin_it, ymax_it] = std::minmax_element(p.y.begin(), p.y.end());
-  // (Measured: ordering the long axis slowest, which shortens the index distance to the
-  // neighbours on the manuscript's long cell, ran 25 % slower there, although callgrind's cache
-  // model counted fewer misses: y stays the slowest axis.)
-  const CellGrid grid(box.length, box.width, *ymin_it, *ymax_it, cs);
+  // The order of the particles decides where the threads' blocks meet (CellOrder), so it
+  // is chosen from the geometry alone, never from the thread count: x slowest where the bed
+  // is longer than three times its depth (the manuscript's 280 mm cell, the 100k cell), y
+  // slowest otherwise; the slowest axis in half-cells (kSlowAxisReach), so that a block
+  // boundary follows a plane to within half a cell. Measured side by side (docs/dem.md
+  // section 8, "Where the threads' blocks meet"): on 2 threads the manuscript cell +19 % and
+  // the 100k cell +11 % with x slowest, the standard cell +5 % with the half-cells; 1 thread
+  // unchanged. On the peer cell (60 x 25 mm) y slowest is the faster of the two.
+  const double depth = *ymax_it - *ymin_it + 2.0 * rmax;
+  cell_order_ = box.length > 3.0 * depth ? CellOrder::x_slowest : CellOrder::y_slowest;
+  const CellGrid grid(box.length, box.width, *ymin_it, *ymax_it, cs, cell_order_, kSlowAxisReach);
   const int ncell = grid.cells();
   auto cell_index = [&](std::size_t i) { return grid.index(p.x[i], p.y[i], p.z[i]); };
 

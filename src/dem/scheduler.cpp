@@ -6,16 +6,18 @@
 //   pass B of t reads its rows and the lower blocks' rows that name its items, and writes
 //     its items.
 // So a thread waits only for:
-//   (1) before the part of pass A(s) whose rows reach past e (rows >= outer_begin): the
-//       higher blocks' pass B(s-1) (their items are current, and they have read the rows
-//       about to be overwritten);
+//   (1) before the rows of pass A(s) that reach past e (its dependent rows): the higher
+//       blocks' pass B(s-1) (their items are current, and they have read what the rows are
+//       about to overwrite);
 //   (2) before pass B(s): every block's pass B(s-1), for the exact total of step s-1 and for
 //       the flags;
-//   (3) before the part of pass B(s) whose items are named by lower rows (indices below
-//       boundary_end): the lower blocks' pass A(s).
-// Cell-sorted with y slowest, the "outer" rows of a block are its top cell layer and its
-// boundary items its bottom one; the rest of each pass overlaps the other threads' progress,
-// so a thread waits only when the blocks drift out of balance within a step.
+//   (3) before the items of pass B(s) that lower rows name (its dependent items): the lower
+//       blocks' pass A(s).
+// Each pass runs a block's free runs first and its dependent runs after the wait. Cell-sorted
+// with y slowest, the dependent rows of a block are its top cell layer and its dependent items
+// its bottom one; with x slowest (periodic), a layer at each end, the wrap's included. The
+// rest of each pass overlaps the other threads' progress, so a thread waits only when the
+// blocks drift out of balance within a step.
 //
 // A flag raised in pass B(s) ends the region after step s+1: by then another thread may
 // already be in pass A(s+1), whose effects cannot be undone, so every thread finishes it.
@@ -33,6 +35,9 @@ namespace {
 // jitter and a stray interrupt average out (a few ms of work on the standard cell), short
 // enough to follow the bed's slow changes.
 constexpr int kRebalanceInterval = 32;
+// Dependent runs closer than this many items are merged (detail::split_dependency_runs): a
+// pass call costs little, but a block's dependent rows should stay a few runs, not hundreds.
+constexpr std::int64_t kMinFreeRun = 64;
 }  // namespace
 
 Scheduler::Scheduler(int threads) : threads_(std::max(1, threads)) {}
@@ -43,8 +48,8 @@ Scheduler::Scheduler(const Scheduler& o)
       steps_since_rebalance_(o.steps_since_rebalance_),
       row_max_neighbour_(o.row_max_neighbour_),
       min_reverse_owner_(o.min_reverse_owner_),
-      outer_begin_(o.outer_begin_),
-      boundary_end_(o.boundary_end_),
+      pass_a_runs_(o.pass_a_runs_),
+      pass_b_runs_(o.pass_b_runs_),
       region_bounds_dirty_(o.region_bounds_dirty_) {}
 Scheduler& Scheduler::operator=(const Scheduler& o) {
   if (this != &o) *this = Scheduler(o);
@@ -109,17 +114,17 @@ void Scheduler::set_dependencies(std::span<const std::int64_t> offset,
 
 void Scheduler::prepare_region_bounds() {
   const int T = static_cast<int>(split_.size()) - 1;
-  outer_begin_.assign(static_cast<std::size_t>(T), 0);
-  boundary_end_.assign(static_cast<std::size_t>(T), 0);
+  pass_a_runs_.resize(static_cast<std::size_t>(T));
+  pass_b_runs_.resize(static_cast<std::size_t>(T));
   for (int t = 0; t < T; ++t) {
     const std::int64_t b = split_[t], e = split_[t + 1];
-    std::int64_t outer = e, boundary = b;
-    for (std::int64_t i = b; i < e; ++i) {
-      if (outer == e && row_max_neighbour_[i] >= e) outer = i;
-      if (min_reverse_owner_[i] < b) boundary = i + 1;
-    }
-    outer_begin_[t] = outer;
-    boundary_end_[t] = boundary;
+    const auto ts = static_cast<std::size_t>(t);
+    detail::split_dependency_runs(
+        b, e, [&](std::int64_t i) { return row_max_neighbour_[i] >= e; }, kMinFreeRun,
+        pass_a_runs_[ts]);
+    detail::split_dependency_runs(
+        b, e, [&](std::int64_t i) { return min_reverse_owner_[i] < b; }, kMinFreeRun,
+        pass_b_runs_[ts]);
   }
   region_bounds_dirty_ = false;
 }
@@ -151,15 +156,15 @@ RegionResult Scheduler::run_region(std::uint32_t K, bool single_step, StepPasses
     const auto t_begin = clock::now();
     double waited = 0.0;
     detail::Lane& me = lanes[t];
-    const std::int64_t b = split_[t], e = split_[t + 1];
-    const std::int64_t outer = outer_begin_[t], boundary = boundary_end_[t];
+    const detail::DependencyRuns& runs_a = pass_a_runs_[static_cast<std::size_t>(t)];
+    const detail::DependencyRuns& runs_b = pass_b_runs_[static_cast<std::size_t>(t)];
     std::uint32_t s = 1;
     for (;; ++s) {
       // pass A(s)
-      passes.pass_a(t, b, outer);
-      if (outer < e) {
+      for (const auto& [lo, hi] : runs_a.free) passes.pass_a(t, lo, hi);
+      if (!runs_a.dependent.empty()) {
         for (int u = t + 1; u < T; ++u) waited += tm.wait_at_least(lanes[u].b_done, s - 1);
-        passes.pass_a(t, outer, e);
+        for (const auto& [lo, hi] : runs_a.dependent) passes.pass_a(t, lo, hi);
       }
       detail::Team::publish(me.a_done, s);
       // pass B(s)
@@ -169,10 +174,10 @@ RegionResult Scheduler::run_region(std::uint32_t K, bool single_step, StepPasses
         passes.before_pass_b(t, total(s - 1));
       }
       PassReport r;
-      passes.pass_b(t, boundary, e, r);
-      if (boundary > b) {
+      for (const auto& [lo, hi] : runs_b.free) passes.pass_b(t, lo, hi, r);
+      if (!runs_b.dependent.empty()) {
         for (int u = 0; u < t; ++u) waited += tm.wait_at_least(lanes[u].a_done, s);
-        passes.pass_b(t, b, boundary, r);
+        for (const auto& [lo, hi] : runs_b.dependent) passes.pass_b(t, lo, hi, r);
       }
       me.sum[s & 1u] = r.sum;
       if (r.flag && me.flag_first.load(std::memory_order_relaxed) == 0)

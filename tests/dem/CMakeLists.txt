@@ -6,6 +6,7 @@ add_executable(segmix_dem_tests
   test_shear_cell.cpp
   test_restart.cpp
   test_team.cpp
+  test_neighbours.cpp
   test_progress.cpp
   test_dem_params.cpp
   test_pair_kernels.cpp

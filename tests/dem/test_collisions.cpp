@@ -180,18 +180,20 @@ TEST(DemCollision, ContactAcrossPeriodicBoundaryEqualsContactInside) {
 }
 
 namespace {
-Particles random_gas(int n, double box, unsigned seed) {
+Particles random_gas(int n, double box, unsigned seed, double length = 0.0) {
+  // (a box of box x box in x and z, or length x box)
+  if (length <= 0.0) length = box;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Particles p;
   int placed = 0;
   while (placed < n) {
     const double r = 0.8e-3 + 0.4e-3 * u(rng);
-    const double x = box * u(rng), y = 0.002 + 0.016 * u(rng), z = box * u(rng);
+    const double x = length * u(rng), y = 0.002 + 0.016 * u(rng), z = box * u(rng);
     bool ok = true;
     for (std::size_t k = 0; k < p.size() && ok; ++k) {
       double dx = std::fabs(x - p.x[k]), dz = std::fabs(z - p.z[k]);
-      dx = std::min(dx, box - dx);
+      dx = std::min(dx, length - dx);
       dz = std::min(dz, box - dz);
       const double dy = y - p.y[k];
       ok = dx * dx + dy * dy + dz * dz > std::pow(r + p.radius[k], 2);
@@ -237,24 +239,36 @@ TEST(DemCollision, MomentumIsConservedInAClosedPeriodicBox) {
 TEST(DemCollision, TrajectoryIsBitwiseIndependentOfThreadCount) {
   // Also with 3 threads on the 2-core machine: the blocks are rebalanced from measured busy
   // times (every 32 steps), so the partition differs from run to run; the results must not.
-  EngineParams prm = free_space(0.015);
-  prm.gravity = 9.8;
-  prm.bottom_wall = true;
-  Engine one(prm, random_gas(300, 0.015, 11));
-  one.run(3000);
-  const Particles& a = one.particles();
-  for (int threads : {2, 3}) {
-    prm.threads = threads;
-    Engine many(prm, random_gas(300, 0.015, 11));
-    many.run(3000);
-    const Particles& b = many.particles();
-    ASSERT_EQ(a.size(), b.size());
-    for (std::size_t k = 0; k < a.size(); ++k) {
-      EXPECT_EQ(a.id[k], b.id[k]) << threads << " threads";
-      EXPECT_EQ(a.x[k], b.x[k]) << threads << " threads";
-      EXPECT_EQ(a.y[k], b.y[k]) << threads << " threads";
-      EXPECT_EQ(a.vz[k], b.vz[k]) << threads << " threads";
-      EXPECT_EQ(a.wx[k], b.wx[k]) << threads << " threads";
+  // Two boxes: a square one, sorted with y slowest (the blocks meet at a horizontal plane),
+  // and one four times longer than the gas is deep, sorted with x slowest (the blocks meet at
+  // two vertical planes, one of them across the periodic wrap).
+  struct Box {
+    double length, width;
+    CellOrder order;
+  };
+  for (const Box box :
+       {Box{0.015, 0.015, CellOrder::y_slowest}, Box{0.075, 0.010, CellOrder::x_slowest}}) {
+    EngineParams prm = free_space(box.width);
+    prm.length = box.length;
+    prm.gravity = 9.8;
+    prm.bottom_wall = true;
+    Engine one(prm, random_gas(300, box.width, 11, box.length));
+    one.run(3000);
+    ASSERT_EQ(one.cell_order(), box.order) << box.length;
+    const Particles& a = one.particles();
+    for (int threads : {2, 3}) {
+      prm.threads = threads;
+      Engine many(prm, random_gas(300, box.width, 11, box.length));
+      many.run(3000);
+      const Particles& b = many.particles();
+      ASSERT_EQ(a.size(), b.size());
+      for (std::size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a.id[k], b.id[k]) << threads << " threads, l = " << box.length;
+        EXPECT_EQ(a.x[k], b.x[k]) << threads << " threads, l = " << box.length;
+        EXPECT_EQ(a.y[k], b.y[k]) << threads << " threads, l = " << box.length;
+        EXPECT_EQ(a.vz[k], b.vz[k]) << threads << " threads, l = " << box.length;
+        EXPECT_EQ(a.wx[k], b.wx[k]) << threads << " threads, l = " << box.length;
+      }
     }
   }
 }

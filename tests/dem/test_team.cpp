@@ -15,7 +15,9 @@
 
 #include "detail/team.hpp"
 
+using segmix::dem::detail::DependencyRuns;
 using segmix::dem::detail::rebalance_blocks;
+using segmix::dem::detail::split_dependency_runs;
 using segmix::dem::detail::Team;
 
 TEST(DemTeam, BoundaryMovesHalfWayToEqualCost) {
@@ -92,4 +94,30 @@ TEST(DemTeam, PublishedProgressOrdersTheMembersWithoutABarrier) {
   EXPECT_EQ(mismatches, (std::array<int, 3>{0, 0, 0}));
   for (const auto& p : progress) EXPECT_EQ(p.load(), 200u);
   EXPECT_EQ(team.wait_at_least(progress[0], 200), 0.0);  // already there: no wait, no clock
+}
+
+// split_dependency_runs: the dependent items of [b, e) as runs, runs closer than min_gap
+// merged, the free runs their complement; both in increasing order, together covering [b, e).
+TEST(DemTeam, DependencyRunsCoverTheBlockAndMergeCloseRuns) {
+  using Runs = std::vector<std::pair<std::int64_t, std::int64_t>>;
+  DependencyRuns r;
+  // a block [100, 200) whose first 10 and last 20 items depend (x slowest: both ends)
+  split_dependency_runs(
+      100, 200, [](std::int64_t i) { return i < 110 || i >= 180; }, 8, r);
+  EXPECT_EQ(r.dependent, (Runs{{100, 110}, {180, 200}}));
+  EXPECT_EQ(r.free, (Runs{{110, 180}}));
+  // two dependent items 5 apart (gap 4 < 8) merge into one run, 20 apart do not
+  split_dependency_runs(
+      0, 100, [](std::int64_t i) { return i == 30 || i == 35 || i == 55; }, 8, r);
+  EXPECT_EQ(r.dependent, (Runs{{30, 36}, {55, 56}}));
+  EXPECT_EQ(r.free, (Runs{{0, 30}, {36, 55}, {56, 100}}));
+  // none, and all
+  split_dependency_runs(
+      0, 50, [](std::int64_t) { return false; }, 8, r);
+  EXPECT_TRUE(r.dependent.empty());
+  EXPECT_EQ(r.free, (Runs{{0, 50}}));
+  split_dependency_runs(
+      0, 50, [](std::int64_t) { return true; }, 8, r);
+  EXPECT_EQ(r.dependent, (Runs{{0, 50}}));
+  EXPECT_TRUE(r.free.empty());
 }

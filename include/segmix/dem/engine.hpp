@@ -95,6 +95,8 @@ class Engine : private StepPasses {
   ForcingTerms& forcing() noexcept { return forcing_; }
   const ForcingTerms& forcing() const noexcept { return forcing_; }
   const NeighbourList& neighbours() const noexcept { return neighbours_.list(); }
+  /// The particles' order since the last rebuild (where the threads' blocks meet).
+  CellOrder cell_order() const noexcept { return neighbours_.order(); }
   /// The rows glued to the walls (none by default). Set before the first step, or with a
   /// rebuild pending: the first and last rows must be the grains.
   void set_wall_grains(WallGrains grains);

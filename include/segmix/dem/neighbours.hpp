@@ -3,9 +3,11 @@
 // and by the Verlet list, and the half Verlet list with its tangential-spring history.
 //
 //   cell grid  periodic in x (l) and z (w), bounded in y: n_x = floor(l / a) cells of side
-//              l / n_x >= a (likewise z), and cells of side a in y from y_0; index
-//              (i_y n_z + i_z) n_x + i_x, y slowest. Two spheres closer than a are in the same
-//              or adjacent cells (the 27 around one, fewer in y at the ends).
+//              l / n_x >= a (likewise z), and cells of side a in y from y_0; along the slowest
+//              axis (y, or x for a bed longer than three times its depth) cells of a / k and
+//              k neighbours each way (k = 2 for the list, 1 for the fill). Two spheres closer
+//              than a are in the same or adjacent cells (9 (2k + 1) around one, fewer in y at
+//              the ends).
 //   Verlet     with a = 2 r_max + skin, particle i lists every j > i with
 //              |x_i - x_j| < r_i + r_j + skin (minimum image). No contact is missed while every
 //              particle is within skin/2 of where it was at the build.
@@ -19,6 +21,7 @@
 //              every force sum, so a restart must not rebuild it), indices into the
 //              particles' arrays in the order the checkpoint stores them (docs/dem.md section 5)
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -39,42 +42,61 @@ namespace detail {
 class Team;
 }
 
-/// The cell grid of the box (periodic in x and z, bounded in y), cells of side >= min_side.
+/// The order of the cells, and so of the particles sorted by cell: which axis is slowest. The
+/// threads' blocks are contiguous runs of particles, so their boundaries are planes normal to
+/// the slowest axis: one plane l x w with y slowest (y is bounded), two planes h x w with x
+/// slowest (x is periodic: the first and the last layers are neighbours).
+enum class CellOrder {
+  y_slowest,  // index (i_y n_z + i_z) n_x + i_x
+  x_slowest,  // index (i_x n_y + i_y) n_z + i_z
+};
+
+/// The cell grid of the box (periodic in x and z, bounded in y), cells of side >= min_side,
+/// except along the slowest axis, where they are `reach` times thinner (side >= min_side /
+/// reach) and a cell's neighbours extend `reach` cells each way: two spheres closer than
+/// min_side are still in adjacent cells, and a block boundary between the threads follows a
+/// plane more closely.
 struct CellGrid {
   int nx = 1, ny = 1, nz = 1;              // -, cells per direction (each >= 1)
   double csx = 0.0, csy = 0.0, csz = 0.0;  // m, cell sides
   double y0 = 0.0;                         // m, bottom of the first cell layer
+  CellOrder order = CellOrder::y_slowest;
+  int reach = 1;  // -, neighbour cells each way along the slowest axis
 
   CellGrid() = default;
-  /// Cells of side >= min_side over [0, l) x [y0, y1] x [0, w).
-  CellGrid(double l, double w, double y_lo, double y_hi, double min_side);
+  /// Cells over [0, l) x [y0, y1] x [0, w).
+  CellGrid(double l, double w, double y_lo, double y_hi, double min_side,
+           CellOrder order = CellOrder::y_slowest, int slow_reach = 1);
 
   int cells() const noexcept { return nx * ny * nz; }
+  /// The index of cell (ix, iy, iz) in the grid's order.
+  int compose(int ix, int iy, int iz) const noexcept {
+    return order == CellOrder::y_slowest ? (iy * nz + iz) * nx + ix : (ix * ny + iy) * nz + iz;
+  }
   /// Cell of a point (coordinates outside the grid are clamped to its edge cells).
   int index(double x, double y, double z) const noexcept {
     const int ix = clamp_index(static_cast<int>(x / csx), nx);
     const int iz = clamp_index(static_cast<int>(z / csz), nz);
     const int iy = clamp_index(static_cast<int>((y - y0) / csy), ny);
-    return ix + iy * nx * nz + iz * nx;
+    return compose(ix, iy, iz);
   }
-  /// Visit the cells adjacent to `cell` (itself included): y outermost, then z, x innermost;
-  /// periodic in x and z, clipped in y. With fewer than 3 cells in x or z a cell is visited
-  /// more than once.
+  /// Visit the cells adjacent to `cell` (itself included), in the grid's order (slowest axis
+  /// outermost); periodic in x and z, clipped in y. With fewer than 2 reach + 1 cells along a
+  /// periodic axis a cell is visited more than once.
   template <class F>
   void for_each_adjacent(int cell, F&& visit) const {
-    const int ix = cell % nx;
-    const int iy = (cell / (nx * nz)) % ny;
-    const int iz = (cell / nx) % nz;
-    for (int oy = -1; oy <= 1; ++oy) {
-      const int jy = iy + oy;
-      if (jy < 0 || jy >= ny) continue;
-      for (int oz = -1; oz <= 1; ++oz) {
-        const int jz = (iz + oz + nz) % nz;
-        for (int ox = -1; ox <= 1; ++ox) {
-          const int jx = (ix + ox + nx) % nx;
-          visit(jx + jy * nx * nz + jz * nx);
-        }
-      }
+    if (order == CellOrder::y_slowest) {
+      const int ix = cell % nx, iz = (cell / nx) % nz, iy = cell / (nx * nz);
+      for (int jy = std::max(0, iy - reach); jy <= std::min(ny - 1, iy + reach); ++jy)
+        for (int oz = -1; oz <= 1; ++oz)
+          for (int ox = -1; ox <= 1; ++ox)
+            visit(compose((ix + ox + nx) % nx, jy, (iz + oz + nz) % nz));
+    } else {
+      const int iz = cell % nz, iy = (cell / nz) % ny, ix = cell / (nz * ny);
+      for (int ox = -reach; ox <= reach; ++ox)
+        for (int jy = std::max(0, iy - 1); jy <= std::min(ny - 1, iy + 1); ++jy)
+          for (int oz = -1; oz <= 1; ++oz)
+            visit(compose((ix + ox + nx) % nx, jy, (iz + oz + nz) % nz));
     }
   }
 
@@ -93,9 +115,9 @@ struct NeighbourList {
   std::vector<PairForce> pair;      // per entry, the pair force of the last step that stored them
   std::vector<std::int32_t> owner;  // per entry, its row i (for passes over flat entries)
   // per particle, the fixed-point sums of the current step's contacts (forces.hpp): 6 each
-  // (force, n x F_t), from the rows of its own thread's block and from lower blocks (cross,
-  // flagged in crossed; only the particles above a block boundary are ever written, so its
-  // pages are mapped on first write); zero between steps
+  // (force, n x F_t), from the rows of its own thread's block (zero between steps) and from
+  // lower blocks (cross, valid where flagged in crossed, which is zero between steps; only the
+  // particles above a block boundary are ever written, so its pages are mapped on first write)
   std::vector<std::int64_t> sums;
   LazyZeroArray cross;
   std::vector<std::uint8_t> crossed;
@@ -109,10 +131,11 @@ inline std::int64_t wrapping_add(std::int64_t a, std::int64_t b) {
 
 /// Where one thread's pass A adds its contacts (forces.hpp): the list's own sums, and from row
 /// `cross_from` on (a higher thread's block) the cross sums, flagged per particle; atomically
-/// when several lower blocks may add to one particle's (`shared`: more than two threads; with
-/// two, only the lower block writes the upper one's cross sums, and the scheduler's waits order
-/// its pass A against the owner's pass B). Plain pointers, taken once per pass: the
-/// accumulation is the pass's innermost loop.
+/// when several lower blocks may add to one particle's (`shared`: more than two threads, and
+/// the owner zeroes them as it takes them; with two, only the lower block writes the upper
+/// one's cross sums, its first contact of the step storing where the flag is clear, and the
+/// scheduler's waits order its pass A against the owner's pass B). Plain pointers, taken once per
+/// pass: the accumulation is the pass's innermost loop.
 struct ContactSums {
   std::int64_t* own;
   std::int64_t* cross;
@@ -144,8 +167,17 @@ struct ContactSums {
     }
     std::int64_t* sj = cross + 6 * static_cast<std::size_t>(j);
     if (!shared) {
-      minus(sj[0], q[0]), minus(sj[1], q[1]), minus(sj[2], q[2]);
-      plus(sj[3], q[3]), plus(sj[4], q[4]), plus(sj[5], q[5]);
+      // the first contact of the step stores, the others add: the owner only clears the flag,
+      // so that these lines, which the owner reads, are not also written back by it (one
+      // transfer between the cores per line and step, not two; docs/dem.md section 8)
+      if (crossed[j]) {
+        minus(sj[0], q[0]), minus(sj[1], q[1]), minus(sj[2], q[2]);
+        plus(sj[3], q[3]), plus(sj[4], q[4]), plus(sj[5], q[5]);
+        return;
+      }
+      for (int c = 0; c < 3; ++c)
+        sj[c] = static_cast<std::int64_t>(0 - static_cast<std::uint64_t>(q[c]));
+      for (int c = 3; c < 6; ++c) sj[c] = q[c];
       crossed[j] = 1;
       return;
     }
@@ -164,6 +196,8 @@ class Neighbours {
   explicit Neighbours(double skin) : skin_(skin) {}
 
   double skin() const noexcept { return skin_; }
+  /// The cell order of the last rebuild (y_slowest before the first).
+  CellOrder order() const noexcept { return cell_order_; }
   const NeighbourList& list() const noexcept { return list_; }
   NeighbourList& list() noexcept { return list_; }
 
@@ -191,6 +225,7 @@ class Neighbours {
 
  private:
   double skin_;
+  CellOrder cell_order_ = CellOrder::y_slowest;
   NeighbourList list_;
   /// Copy the entries of list_ with a nonzero spring to old_list_ (before a rebuild).
   void keep_touching_entries();

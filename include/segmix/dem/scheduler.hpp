@@ -7,10 +7,11 @@
 //   blocks   thread t owns the items [split[t], split[t+1]) for both passes of every step
 //   pass A   (rows) of item i reads items up to reach_a[i] (>= i) and writes only i's row
 //   pass B   (gather) of item j reads the rows of items down to reach_b[j] (<= j) and writes j
-//   waits    before the part of its pass A(s) whose rows reach past its block, thread t waits
-//            for the higher blocks' pass B(s-1); before its pass B(s), for every block's
-//            pass B(s-1) (the step's exact sum, below); before the part of its pass B(s) that
-//            lower rows name, for the lower blocks' pass A(s). Everything else overlaps.
+//   waits    before the rows of its pass A(s) that reach past its block, thread t waits for
+//            the higher blocks' pass B(s-1); before its pass B(s), for every block's pass
+//            B(s-1) (the step's exact sum, below); before the items of its pass B(s) that
+//            lower rows name, for the lower blocks' pass A(s). Everything else overlaps: each
+//            pass does its free runs first, then waits, then its dependent runs.
 //   sum      each pass B returns an exact (integer) sum; before pass B(s) every thread is handed
 //            the total of step s-1, the same bits on every thread whatever the partition
 //   flag     a pass B may raise a flag: the region then ends after the NEXT step (a thread may
@@ -43,6 +44,7 @@ __extension__ typedef __int128 ExactSum;
 namespace detail {
 class Team;
 struct Lane;
+struct DependencyRuns;
 }  // namespace detail
 
 /// What one pass B of one block reports.
@@ -111,10 +113,12 @@ class Scheduler {
   std::vector<double> scratch_busy_;
   int steps_since_rebalance_ = 0;
   // Per item, the largest item of its row and the smallest item whose row names it; per
-  // thread, where its pass A starts needing the next blocks' items and where its pass B stops
-  // needing the previous blocks' rows (derived from the above and split_).
+  // thread, the runs of its rows that name a higher block's items (pass A waits before them)
+  // and of its items that lower blocks' rows name (pass B waits before them), derived from
+  // the above and split_. With the cells sorted along an open axis (y) these are one run at
+  // the block's top and one at its bottom; along a periodic one (x), a run at each end.
   std::vector<std::int32_t> row_max_neighbour_, min_reverse_owner_;
-  std::vector<std::int64_t> outer_begin_, boundary_end_;
+  std::vector<detail::DependencyRuns> pass_a_runs_, pass_b_runs_;
   bool region_bounds_dirty_ = true;
 };
 

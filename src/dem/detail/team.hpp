@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <span>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "segmix/dem/scheduler.hpp"  // ExactSum
@@ -95,5 +96,40 @@ struct alignas(64) Lane {
 /// one item. Nothing moves while the busiest block is within 2 % of the mean, or for more than
 /// 64 blocks.
 void rebalance_blocks(std::span<std::int64_t> bounds, std::span<const double> busy);
+
+/// A block's items split by whether a pass on them must wait for another block: `free` and
+/// `dependent` are disjoint runs [begin, end) covering [b, e), each in increasing order.
+struct DependencyRuns {
+  std::vector<std::pair<std::int64_t, std::int64_t>> free, dependent;
+};
+/// The runs of [b, e) for which dependent(i) holds, and the rest. Two dependent runs closer
+/// than `min_gap` items are merged (the items between then only wait earlier than they must),
+/// so that a block whose dependencies are scattered still makes a few calls, not many.
+template <class Dependent>
+void split_dependency_runs(std::int64_t b, std::int64_t e, Dependent dependent,
+                           std::int64_t min_gap, DependencyRuns& out) {
+  out.free.clear();
+  out.dependent.clear();
+  for (std::int64_t i = b; i < e;) {
+    if (!dependent(i)) {
+      ++i;
+      continue;
+    }
+    std::int64_t end = i + 1;
+    for (std::int64_t k = end; k < e && k < end + min_gap; ++k)
+      if (dependent(k)) end = k + 1;
+    if (!out.dependent.empty() && i - out.dependent.back().second < min_gap)
+      out.dependent.back().second = end;
+    else
+      out.dependent.emplace_back(i, end);
+    i = end;
+  }
+  std::int64_t next = b;
+  for (const auto& [lo, hi] : out.dependent) {
+    if (lo > next) out.free.emplace_back(next, lo);
+    next = hi;
+  }
+  if (next < e) out.free.emplace_back(next, e);
+}
 
 }  // namespace segmix::dem::detail
