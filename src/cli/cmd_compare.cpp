@@ -9,7 +9,8 @@
 //                  compare/dem_versus.hpp: each figure of the --versus runs beside the --dem
 //                  runs', over the --dem runs' plateau and diffusion windows)
 //
-// Several runs are seeds of one case: their scatter is the DEM's uncertainty. Each --dem
+// Several runs are seeds of one case: their scatter is the DEM's uncertainty; runs of different
+// lengths are pooled over the sheared time all of them hold. Each --dem
 // names segmix DEM HDF5 files (each a run) or the dump files of one LAMMPS/LIGGGHTS run (files
 // or quoted glob patterns, frames measured by compare/source_record.hpp); the reader is chosen
 // by the file's content.
@@ -172,6 +173,7 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
   j["command"] = "compare";
   j["case"] = c.source;
   j["dem_runs"] = r.sources;
+  if (r.pooled_until > 0.0) j["pooled_until"] = r.pooled_until;
   j["dem"] = {{"height", r.height},
               {"phi", r.phi},
               {"rho_B", r.rho_B},
@@ -233,6 +235,11 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
 void print_summary(const config::Case& c, const compare::Comparison& r) {
   fmt::print("segmix compare: {} against {} DEM run{}\n", c.source, r.sources.size(),
              r.sources.size() > 1 ? "s" : "");
+  if (r.pooled_until > 0.0)
+    fmt::print(
+        "  pooled over        0 to {:.4g} s of shear, the time every run holds (the longer "
+        "runs' later samples unused)\n",
+        r.pooled_until);
   fmt::print(
       "  DEM bed            h = {:.5g} m, phi = {:.4f}, rho_B = {:.5g} kg/m^3, P = {:.5g} Pa\n",
       r.height, r.phi, r.rho_B, r.overburden);
@@ -383,11 +390,13 @@ void register_compare(CLI::App& app, int& exit_status) {
       "Continuum model against DEM runs of the same case: yR_f, profiles, yR(t), D_z, each "
       "DEM figure with its uncertainty");
   add_common_options(*sub, opts->common);
-  sub->add_option("--dem", opts->dem,
-                  "DEM run(s) of the case, told apart by content: segmix dem -o files (each a "
-                  "run), or the dump files of one LAMMPS/LIGGGHTS run (files or quoted glob "
-                  "patterns; repeat --dem for another run; type map from dem.type_map; "
-                  "docs/scale.md). Several runs = seeds, their scatter is the uncertainty")
+  sub->add_option(
+         "--dem", opts->dem,
+         "DEM run(s) of the case, told apart by content: segmix dem -o files (each a "
+         "run), or the dump files of one LAMMPS/LIGGGHTS run (files or quoted glob "
+         "patterns; repeat --dem for another run; type map from dem.type_map; "
+         "docs/scale.md). Several runs = seeds, their scatter is the uncertainty (pooled over "
+         "the sheared time all of them hold)")
       ->required()
       ->type_name("RUN.h5|DUMP");
   sub->add_option("--versus", opts->versus,

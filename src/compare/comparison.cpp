@@ -156,24 +156,56 @@ void check_mixture_matches(const config::Case& c, const config::Case& run,
 
 config::Case stored_case(const DemRecord& r) { return run_case(r).c; }
 
-Comparison measure_runs(const config::Case& c, std::span<const DemRecord> runs,
+namespace {
+
+std::vector<DemRecord> common_part(std::span<const DemRecord> runs, double& pooled_until) {
+  // Seeds of one case sample at the same times; the campaign extends each run until its own
+  // yR(t) has relaxed, so they may end at different times. Pooled, each is cut to the samples
+  // and profile windows all of them hold.
+  std::size_t samples = runs[0].t.size(), rows = runs[0].rows();
+  for (const auto& r : runs)
+    samples = std::min(samples, r.t.size()), rows = std::min(rows, r.rows());
+  const DemRecord& first = runs[0];
+  for (const auto& r : runs) {
+    bool same_times = r.bins() == first.bins() && same(r.bin_width, first.bin_width);
+    for (std::size_t i = 0; same_times && i < samples; ++i) same_times = same(r.t[i], first.t[i]);
+    for (std::size_t k = 0; same_times && k < rows; ++k)
+      same_times = same(r.profile_t[k], first.profile_t[k]);
+    if (!same_times || samples < 2 || rows < 1)
+      throw config::InputError(
+          r.source, "--dem",
+          fmt::format("has {} samples, {} profile rows of {} bins; {} has {}, {} and {}, and the "
+                      "two do not sample at the same times: several runs must be seeds of one "
+                      "case, with the same output interval",
+                      r.t.size(), r.rows(), r.bins(), first.source, first.t.size(), first.rows(),
+                      first.bins()));
+  }
+  pooled_until = 0.0;
+  for (const auto& r : runs)
+    if (r.t.size() != samples || r.rows() != rows) pooled_until = first.t[samples - 1];
+  std::vector<DemRecord> out(runs.begin(), runs.end());
+  for (auto& r : out) {
+    for (auto* v : {&r.t, &r.yR, &r.wall_y, &r.msd_z}) v->resize(std::min(v->size(), samples));
+    r.profile_t.resize(rows);
+    for (auto* v : {&r.c, &r.ux, &r.phi_y})
+      if (!v->empty()) v->resize(rows * r.bins());
+  }
+  return out;
+}
+
+}  // namespace
+
+Comparison measure_runs(const config::Case& c, std::span<const DemRecord> whole_runs,
                         const CompareOptions& options) {
-  if (runs.empty()) throw std::invalid_argument("compare_runs needs at least one DEM run");
+  if (whole_runs.empty()) throw std::invalid_argument("compare_runs needs at least one DEM run");
   Comparison out;
+  const std::vector<DemRecord> common = common_part(whole_runs, out.pooled_until);
+  const std::span<const DemRecord> runs(common);
   std::vector<RunCase> cases;
   for (const auto& r : runs) {
     cases.push_back(run_case(r));
     check_matches(c, cases.back().c, r.source);
     out.sources.push_back(r.source);
-    if (r.t.size() != runs[0].t.size() || r.bins() != runs[0].bins() ||
-        r.rows() != runs[0].rows() || !same(r.bin_width, runs[0].bin_width)) {
-      throw config::InputError(
-          r.source, "--dem",
-          fmt::format("has {} samples, {} profile rows of {} bins; {} has {}, {} "
-                      "and {}: several runs must be seeds of one case",
-                      r.t.size(), r.rows(), r.bins(), runs[0].source, runs[0].t.size(),
-                      runs[0].rows(), runs[0].bins()));
-    }
   }
   const double n_runs = static_cast<double>(runs.size());
   const DemRecord& first = runs[0];

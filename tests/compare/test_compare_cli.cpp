@@ -12,6 +12,8 @@
 //    run too short to give D_z an uncertainty: exit 2, one line, nothing written.
 // 2a. A bed that segregates 10^4 times slower: no relaxation to fit, so compare asks for
 //    --window, and with one compares the DEM's yR_f over it with the continuum's steady one.
+// 2c. Seeds of different lengths are pooled over the time all of them hold; runs sampled at
+//    other times are refused.
 // 2b. --versus (DEM against DEM): a run against itself agrees in every figure with z = 0; two
 //    seeds of the noise of one truth agree (every z <= 2, u_x(y) chi^2/n <= 2); a run of
 //    C_D = 0.063 against one of 0.042 differs in D_z and C_D by 50 % (z far above 2) and in tau.
@@ -90,6 +92,48 @@ TEST(CompareCli, VersusHoldsTwoDemSidesFigureByFigure) {
   EXPECT_NEAR(other["figures"]["C_D"]["relative"].get<double>(), 0.042 / 0.063 - 1.0, 0.01);
   EXPECT_GT(other["figures"]["D_z"]["z"].get<double>(), 10.0);
   EXPECT_FALSE(other["figures"]["tau"]["agree"].get<bool>());
+}
+
+// Seeds extended to different lengths (the campaign's rule stops each when its own yR(t) has
+// relaxed) are pooled over the sheared time all of them hold: a 25 s and a 30 s run of one
+// case give the figures of the 25 s run with the 30 s one cut at 25 s (its first samples and
+// their noise are the same as those of a 25 s run of its seed), and the summary says so.
+// Runs sampled at other times are refused.
+TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kCase);
+  std::string longer = kCase;
+  longer.replace(longer.find("t_end = 25.0"), 12, "t_end = 30.0");
+  std::string coarser = kCase;
+  coarser.replace(coarser.find("output_interval = 0.05"), 22, "output_interval = 0.1");
+  write_continuum_as_dem(dir / "a.h5", DressedRun{kCase, 0.003, 0.0, 3});
+  write_continuum_as_dem(dir / "b25.h5", DressedRun{kCase, 0.003, 0.0, 4});
+  write_continuum_as_dem(dir / "b30.h5", DressedRun{longer, 0.003, 0.0, 4});
+  write_continuum_as_dem(dir / "coarse.h5", DressedRun{coarser, 0.003, 0.0, 4});
+  const auto equal = run_segmix("compare case.toml --json --dem a.h5 b25.h5", dir);
+  const auto mixed = run_segmix("compare case.toml --json --dem a.h5 b30.h5", dir);
+  ASSERT_EQ(equal.status, 0) << equal.err;
+  ASSERT_EQ(mixed.status, 0) << mixed.err;
+  const auto je = nlohmann::json::parse(equal.out), jm = nlohmann::json::parse(mixed.out);
+  EXPECT_FALSE(je.contains("pooled_until"));
+  EXPECT_EQ(jm["pooled_until"].get<double>(), 25.0);
+  for (const char* f : {"yR_final", "yR_final_error", "tau"})
+    EXPECT_NEAR(jm["dem"][f].get<double>(), je["dem"][f].get<double>(),
+                1e-6 * std::fabs(je["dem"][f].get<double>()))
+        << f;
+  EXPECT_EQ(jm["dem"]["window"], je["dem"]["window"]);
+  const auto text = run_segmix("compare case.toml --dem a.h5 b30.h5", dir);
+  EXPECT_NE(text.out.find("  pooled over        0 to 25 s of shear, the time every run holds (the "
+                          "longer runs' later samples unused)\n"),
+            std::string::npos)
+      << text.out;
+  const auto bad = run_segmix("compare case.toml --dem a.h5 coarse.h5 -o out.h5", dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err,
+            "segmix: error: coarse.h5: --dem: has 251 samples, 125 profile rows of 18 bins; a.h5 "
+            "has 501, 250 and 18, and the two do not sample at the same times: several runs must "
+            "be seeds of one case, with the same output interval\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.h5"));
 }
 
 TEST(CompareCli, ContinuumDressedAsDemIsFoundEqualToTheContinuum) {

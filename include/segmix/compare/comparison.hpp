@@ -91,9 +91,12 @@ struct Comparison {
   Relaxation relaxation;              // DEM
   double relaxation_times_run = 0.0;  // t_end / tau_DEM
   std::vector<double> t, yR;          // DEM series (mean over the runs)
-  std::vector<double> profile_y;      // m, bin centres
-  double bin_width = 0.0;             // m
-  std::vector<std::uint8_t> inside;   // bin entirely inside the bed (compared)
+  // s, with runs of different lengths: the end of the sheared time they all hold, over which
+  // they are pooled (the longer runs' later samples unused); 0 when every run is whole
+  double pooled_until = 0.0;
+  std::vector<double> profile_y;     // m, bin centres
+  double bin_width = 0.0;            // m
+  std::vector<std::uint8_t> inside;  // bin entirely inside the bed (compared)
   std::vector<double> profile_c, profile_c_error, initial_c;  // DEM plateau and start
   // u_x(y) over the plateau's output windows (m/s), with its standard error; empty when a run
   // holds no u_x profiles (files of the first DEM output)
