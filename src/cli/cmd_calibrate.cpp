@@ -51,6 +51,7 @@ struct CalibrateCliOptions {
   std::vector<std::string> holdout_runs;
   long bootstrap = 0;
   std::uint64_t seed = 1;
+  double fill_spread = 0.0;  // -, relative sd between fills, added to yR_f's errors
   bool json = false;
   std::optional<std::filesystem::path> output;
 };
@@ -212,6 +213,7 @@ struct Outcome {
   std::optional<compare::BootstrapResult> bootstrap;
   std::optional<compare::HoldoutSummary> holdout;
   std::string holdout_kind;
+  double fill_spread = 0.0;
 };
 
 nlohmann::json number(double v) {
@@ -227,6 +229,7 @@ nlohmann::json to_json(const config::Case& c, const compare::CalibrationProblem&
   std::vector<std::string> figures;
   for (const Figure f : r.figures) figures.emplace_back(compare::name_of(f));
   j["residuals"] = figures;
+  j["fill_spread"] = r.fill_spread;
   const auto& f = r.fit;
   nlohmann::json constants = nlohmann::json::array();
   for (std::size_t k = 0; k < r.constants.size(); ++k) {
@@ -336,6 +339,9 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
   for (const Figure g : r.figures) figures.emplace_back(compare::name_of(g));
   fmt::print("segmix calibrate: {} fitted to {} of {} DEM run{} ({})\n", joined(names, ", "),
              f.runs.size(), pb.runs.size(), pb.runs.size() > 1 ? "s" : "", joined(figures, ", "));
+  if (r.fill_spread > 0.0)
+    fmt::print("  yR_f errors include a spread between fills of {:.3g} % (--fill-spread)\n",
+               100.0 * r.fill_spread);
   fmt::print("  {:<20} {:>10} {:>10} {:>12} {:>12} {:>12}\n", "constant", "start", "fitted",
              "+- cov", "+- scaled", "+- bootstrap");
   for (std::size_t k = 0; k < r.constants.size(); ++k) {
@@ -410,6 +416,7 @@ std::string command_line(const CalibrateCliOptions& o) {
   if (o.holdout) s += fmt::format(" --holdout {}", *o.holdout);
   if (!o.holdout_runs.empty()) s += " --holdout-runs " + joined(o.holdout_runs);
   if (o.bootstrap > 0) s += fmt::format(" --bootstrap {} --seed {}", o.bootstrap, o.seed);
+  if (o.fill_spread > 0.0) s += fmt::format(" --fill-spread {}", o.fill_spread);
   if (o.output) s += " -o " + o.output->string();
   return s;
 }
@@ -499,6 +506,7 @@ int run_calibrate(const CalibrateCliOptions& o) {
   }
   Outcome r;
   r.figures = figures;
+  r.fill_spread = o.fill_spread;
   r.constants = parse_constants(o, stored);
   for (const auto& rec : records) r.sources.push_back(rec.source);
   const std::size_t n = r.constants.size();
@@ -550,9 +558,13 @@ int run_calibrate(const CalibrateCliOptions& o) {
   compare::CompareOptions measure;
   if (o.diffusion_window) set_diffusion_window(measure, *o.diffusion_window);
   const auto windows = plateau_windows(o, records);
+  if (!(o.fill_spread >= 0.0 && o.fill_spread < 1.0))
+    throw config::InputError("--fill-spread", fmt::format("{}", o.fill_spread),
+                             "must be a relative standard deviation, 0 <= S < 1");
   for (std::size_t i = 0; i < records.size(); ++i) {
     measure.window = windows[i];
     pb.runs.push_back(compare::prepare_run(records[i], pb.model, figures, 1e-8, measure));
+    compare::add_fill_spread(pb.runs.back(), o.fill_spread);
   }
 
   const auto named = named_holdout(o, pb.runs);
@@ -680,6 +692,12 @@ void register_calibrate(CLI::App& app, int& exit_status) {
       ->type_name("B");
   sub->add_option("--seed", opts->seed, "Seed of the bootstrap's resampling")
       ->capture_default_str();
+  sub->add_option("--fill-spread", opts->fill_spread,
+                  "Relative standard deviation of yR_f between fills (seeds) of one condition, "
+                  "added in quadrature to each run's yR_f and yR_f_interior errors, in the "
+                  "weights and in the held-out errors (docs/validation.md)")
+      ->capture_default_str()
+      ->type_name("S");
   sub->add_flag("--json", opts->json, "Print one JSON object with the results on stdout");
   sub->add_option("-o,--output", opts->output,
                   "Write the calibrated case ([model] fitted, the rest of CASE) to this TOML "

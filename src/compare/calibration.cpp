@@ -226,6 +226,11 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
   return run;
 }
 
+void add_fill_spread(CalibrationRun& run, double relative_sd) {
+  for (Estimate* e : {&run.dem.yR_f, &run.dem.yR_f_interior})
+    if (std::isfinite(e->value)) e->error = std::hypot(e->error, relative_sd * e->value);
+}
+
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model) {
   Prediction p{kNaN, kNaN, model.C_D * run.D_scale, kNaN};
   // A step of the fit outside the closure's domain (the pressure exponent, fitted in log space,

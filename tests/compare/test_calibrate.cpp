@@ -20,6 +20,8 @@
 //    twice their stated errors, and writes I_c into the calibrated case.
 // 3c. One run's three figures (yR_f, tau, D_z) fix S and C_D: recovered within twice their
 //    errors.
+// 3c'. --fill-spread S adds (S yR_f)^2 to each run's sigma(yR_f)^2 (and the interior index's),
+//    exactly, and lowers chi^2; S outside [0, 1) is exit 2.
 // 3d. The interior index and tau as the objective recover them too, and the hold-out predicts
 //    in the interior index.
 // 3e. Plateau windows given with --window (every run's T0:T1, one run's NAME=T0:T1): each
@@ -320,6 +322,49 @@ TEST(CalibrateCli, InteriorIndexAndTauRecoverTheConstantsAndHoldOutInThatFigure)
         << run;
   for (const auto& held : j["holdout"]["runs"])
     EXPECT_LT(std::fabs(number_of(held["relative_error"])), 0.02) << held;
+}
+
+// --fill-spread S: the spread between fills of one condition (relative sd) is added in
+// quadrature to each run's yR_f and yR_f_interior errors, sigma^2 + (S yR_f)^2, so the
+// weights (and chi^2) fall and nothing else of the DEM side changes; a value outside
+// [0, 1) is bad input.
+TEST(CalibrateCli, FillSpreadIsAddedInQuadratureToThePlateauErrors) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  const std::string args = "calibrate case.toml --dem p1.h5 p3.h5 p8.h5 --json";
+  const auto plain = run_segmix(args, dir);
+  const auto spread = run_segmix(args + " --fill-spread 0.03", dir);
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  ASSERT_EQ(spread.status, 0) << spread.err;
+  const auto a = nlohmann::json::parse(plain.out), b = nlohmann::json::parse(spread.out);
+  EXPECT_EQ(a["fill_spread"].get<double>(), 0.0);
+  EXPECT_EQ(b["fill_spread"].get<double>(), 0.03);
+  ASSERT_EQ(a["runs"].size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto &da = a["runs"][i]["dem"], &db = b["runs"][i]["dem"];
+    EXPECT_EQ(da["yR_final"], db["yR_final"]);
+    for (const char* f : {"yR_final", "yR_final_interior"}) {
+      const std::string e = std::string(f) + "_error";
+      const double expected = std::hypot(number_of(da[e]), 0.03 * number_of(da[f]));
+      EXPECT_NEAR(number_of(db[e]), expected, 1e-12 * expected) << f;
+    }
+    EXPECT_EQ(da["tau_error"], db["tau_error"]);
+    EXPECT_EQ(da["D_z_error"], db["D_z_error"]);
+  }
+  EXPECT_LT(b["chi2"].get<double>(), a["chi2"].get<double>());
+  for (const char* bad : {"1.5", "-0.1"}) {
+    const auto r = run_segmix(std::string("calibrate case.toml --dem p1.h5 p3.h5 p8.h5 "
+                                          "--fill-spread ") +
+                                  bad + " -o out.toml",
+                              dir);
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_EQ(r.err, fmt::format("segmix: error: --fill-spread: {}: must be a relative standard "
+                                 "deviation, 0 <= S < 1\n",
+                                 bad))
+        << bad;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out.toml"));
+  }
 }
 
 // One run has three figures: its yR_f fixes S / C_D, its D_z fixes C_D, and its tau the two

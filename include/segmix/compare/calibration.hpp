@@ -152,6 +152,14 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
                            std::span<const Figure> figures, double rtol_cap = 1e-8,
                            const CompareOptions& options = {});
 
+/// The spread between fills of one condition, added to a run's plateau figures: two seeds of
+/// one case differ by more than either run's own (time-series) error states (docs/validation.md,
+/// "a second seed"), so a fit weighted by those errors alone treats the fill's luck as signal.
+///   sigma(yR_f)^2     <- sigma(yR_f)^2     + (s yR_f)^2
+///   sigma(yR_int)^2   <- sigma(yR_int)^2   + (s yR_int)^2
+/// with s the relative standard deviation between fills (measured from seed runs; 0: none).
+void add_fill_spread(CalibrationRun& run, double relative_sd);
+
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model);
 
 struct CalibrationFit {
