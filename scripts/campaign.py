@@ -19,6 +19,9 @@ it, every run in the manifest's order. For each run not yet complete:
      T = min(max(1.25 T, 6 tau), 2 T, t_max) rounded up to the output interval, and the run
      continues from its checkpoint; at most doubled per segment, since a yR(t) that rises
      almost linearly fits a tau far beyond the run (density_X20_g25: tau = 2.9e4 s at 21 s);
+  3a. a finished run shorter than its manifest's `t_min` (raised after the run, when the
+     evidence showed it stopped early) is moved back to WIP from its kept NAME.ckpt and
+     extended to t_min and on by the rule (its record keeps "extended_from");
   3b. a run that reaches t_max (manifest, default 150 s of shear) without meeting the rule
      stops there, recorded with "capped": true, and its comparison takes the second half of
      the run as the window (`--window T/2:T`): yR_f is then the level reached, not a plateau;
@@ -230,6 +233,8 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
               "drift_second_half": state.get("drift_second_half"),
               "t_end": state["t_end"], "capped": capped,
               "summary": state["summary"]}
+    if "extended_from" in state:
+        record["extended_from"] = state["extended_from"]
     if spec.get("fixed", False):
         record["fixed"] = True
     (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1) + "\n")
@@ -238,6 +243,36 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
     subprocess.run([sys.executable, str(ROOT / "scripts/campaign_table.py"), "--write"])
     shutil.rmtree(wip)
     print(f"{name}: complete ({record['wall_s']:.0f} s wall)", flush=True)
+
+
+def too_short(done, spec):
+    """A finished run shorter than its manifest's t_min (raised after it finished: the older
+    rule of five relaxation times stopped some density runs in their slow second stage)."""
+    t_end = done.get("t_end") or done.get("summary", {}).get("t_end", 0.0)
+    return float(t_end or 0.0) < float(spec.get("t_min", 0.0))
+
+
+def reopen(name, spec, done, out_dir, wip_root):
+    """Move a finished run that is too short back to WIP, from its kept checkpoint, so that
+    campaign_run extends it to t_min (and on by the rule); its earlier segments stay in the
+    record, with the length it had as "extended_from"."""
+    ckpt = out_dir / f"{name}.ckpt"
+    if not ckpt.exists():
+        print(f"{name}: shorter than t_min = {spec['t_min']} s, but no checkpoint "
+              f"({ckpt.relative_to(ROOT)}) to extend it from: run it again under another name",
+              flush=True)
+        return False
+    wip = wip_root / name
+    wip.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(out_dir / f"{name}.h5", wip / f"{name}.h5")
+    shutil.copy2(ckpt, wip / f"{name}.ckpt")
+    t_end = done.get("t_end") or done["summary"]["t_end"]
+    state = {"t_end": float(spec["t_min"]), "segments": done["segments"],
+             "summary": done["summary"], "extended_from": t_end}
+    (wip / "state.json").write_text(json.dumps(state, indent=1))
+    print(f"{name}: {t_end:g} s is shorter than t_min = {spec['t_min']} s: extended from its "
+          f"checkpoint", flush=True)
+    return True
 
 
 def main():
@@ -270,9 +305,13 @@ def main():
             break
         if (out_dir / f"{name}.json").exists():
             done = json.loads((out_dir / f"{name}.json").read_text())
-            if not args.dry_run and "compare" not in done and not done.get("fixed"):
-                add_comparison(name, spec, defaults, args, out_dir)
-            continue
+            if not done.get("fixed") and too_short(done, spec) and not args.dry_run:
+                if not reopen(name, spec, done, out_dir, wip_root):
+                    continue
+            else:
+                if not args.dry_run and "compare" not in done and not done.get("fixed"):
+                    add_comparison(name, spec, defaults, args, out_dir)
+                continue
         campaign_run(name, spec, defaults, args, out_dir, wip_root)
     return 143 if stop_requested else 0
 
