@@ -149,13 +149,30 @@ std::vector<std::vector<std::size_t>> folds_of(const CalibrateCliOptions& o,
 
 // The run whose file stem (or path) is `name`, among the runs read from `sources`; none is
 // config::InputError(option, value, "<miss> (the stems)").
+// (Seeds pooled as one run, A.h5+B.h5, are named by the first's stem, or by the whole source.)
 std::size_t run_named(const std::string& name, std::span<const std::string> sources,
                       const std::string& option, const std::string& value, const char* miss) {
   std::vector<std::string> stems;
-  for (const auto& src : sources) stems.push_back(std::filesystem::path(src).stem().string());
+  for (const auto& src : sources)
+    stems.push_back(std::filesystem::path(src.substr(0, src.find('+'))).stem().string());
   for (std::size_t i = sources.size(); i-- > 0;)  // the last match, as the options always took
     if (stems[i] == name || sources[i] == name) return i;
   throw config::InputError(option, value, std::string(miss) + " (" + joined(stems, ", ") + ")");
+}
+
+// One --dem argument: a run, or seeds of one condition joined by '+' (pooled).
+std::vector<std::filesystem::path> fills_of(const std::filesystem::path& arg) {
+  std::vector<std::filesystem::path> out;
+  const std::string s = arg.string();
+  for (std::size_t b = 0;;) {
+    const std::size_t e = s.find('+', b);
+    const std::string part = s.substr(b, e == std::string::npos ? std::string::npos : e - b);
+    if (part.empty())
+      throw config::InputError("--dem", s, "an empty name between '+' (seeds are A.h5+B.h5)");
+    out.emplace_back(part);
+    if (e == std::string::npos) return out;
+    b = e + 1;
+  }
 }
 
 std::vector<std::size_t> named_holdout(const CalibrateCliOptions& o,
@@ -172,12 +189,10 @@ std::vector<std::size_t> named_holdout(const CalibrateCliOptions& o,
 // stem (or path) is NAME, which overrides the former; a run named by none keeps its detected
 // plateau. A run whose relaxation does not fit (no plateau is detected) needs one of them.
 std::vector<std::optional<std::pair<double, double>>> plateau_windows(
-    const CalibrateCliOptions& o, std::span<const compare::DemRecord> records) {
+    const CalibrateCliOptions& o, std::span<const std::string> sources) {
   std::optional<std::pair<double, double>> every;
-  std::vector<std::optional<std::pair<double, double>>> out(records.size());
-  std::vector<bool> named(records.size(), false);
-  std::vector<std::string> sources;
-  for (const auto& r : records) sources.push_back(r.source);
+  std::vector<std::optional<std::pair<double, double>>> out(sources.size());
+  std::vector<bool> named(sources.size(), false);
   for (const auto& w : o.windows) {
     const auto eq = w.find('=');
     if (eq == std::string::npos) {
@@ -197,7 +212,7 @@ std::vector<std::optional<std::pair<double, double>>> plateau_windows(
     named[found] = true;
     out[found] = window;
   }
-  for (std::size_t i = 0; i < records.size(); ++i)
+  for (std::size_t i = 0; i < sources.size(); ++i)
     if (!named[i]) out[i] = every;
   return out;
 }
@@ -490,25 +505,33 @@ int run_calibrate(const CalibrateCliOptions& o) {
   // a device, not in use by another run.
   io::OutputGuard guard;
   if (o.case_path) guard.input(*o.case_path, "the case file");
-  for (const auto& p : o.dem) guard.input(p, "a DEM run (--dem)");
+  for (const auto& arg : o.dem)
+    for (const auto& p : fills_of(arg)) guard.input(p, "a DEM run (--dem)");
   if (o.output) guard.output(*o.output, "-o");
   guard.check_and_lock();
   const auto figures = parse_names<Figure>(o.residuals, compare::kFigureNames, "--residuals");
   if (o.holdout && !o.holdout_runs.empty())
     throw config::InputError("--holdout", std::to_string(*o.holdout),
                              "give --holdout or --holdout-runs, not both");
-  std::vector<compare::DemRecord> records;
+  // each --dem: one run, or the seeds of one condition (A.h5+B.h5), pooled
+  std::vector<std::vector<compare::DemRecord>> records;
   std::vector<config::Case> stored;
-  for (const auto& p : o.dem) {
-    records.push_back(compare::read_dem_record(p));
-    stored.push_back(compare::stored_case(records.back()));
-    if (o.case_path) compare::check_mixture_matches(c, stored.back(), records.back().source);
-  }
   Outcome r;
+  for (const auto& arg : o.dem) {
+    records.emplace_back();
+    std::string source;
+    for (const auto& p : fills_of(arg)) {
+      records.back().push_back(compare::read_dem_record(p));
+      stored.push_back(compare::stored_case(records.back().back()));
+      if (o.case_path)
+        compare::check_mixture_matches(c, stored.back(), records.back().back().source);
+      source += (source.empty() ? "" : "+") + records.back().back().source;
+    }
+    r.sources.push_back(source);
+  }
   r.figures = figures;
   r.fill_spread = o.fill_spread;
   r.constants = parse_constants(o, stored);
-  for (const auto& rec : records) r.sources.push_back(rec.source);
   const std::size_t n = r.constants.size();
   // Each run gives one residual per figure: one run's yR_f and tau can fix S and C_D (whether
   // they do, the normal matrix says: "the runs do not constrain" below).
@@ -557,7 +580,7 @@ int run_calibrate(const CalibrateCliOptions& o) {
   pb.model = compare::with_constants(c.model, r.constants, r.start);
   compare::CompareOptions measure;
   if (o.diffusion_window) set_diffusion_window(measure, *o.diffusion_window);
-  const auto windows = plateau_windows(o, records);
+  const auto windows = plateau_windows(o, r.sources);
   if (!(o.fill_spread >= 0.0 && o.fill_spread < 1.0))
     throw config::InputError("--fill-spread", fmt::format("{}", o.fill_spread),
                              "must be a relative standard deviation, 0 <= S < 1");
@@ -650,7 +673,9 @@ void register_calibrate(CLI::App& app, int& exit_status) {
       ->type_name("SECTION.KEY=VALUE")
       ->allow_extra_args(false);
   sub->add_option("--dem", opts->dem,
-                  "DEM runs (segmix dem -o output), each measured on its own stored case")
+                  "DEM runs (segmix dem -o output), each measured on its own stored case; seeds "
+                  "of one condition joined by '+' (A.h5+B.h5) are one run, pooled over the "
+                  "time all of them hold, their scatter in its errors")
       ->required()
       ->type_name("RUN.h5 ...");
   sub->add_option(

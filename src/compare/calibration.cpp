@@ -178,16 +178,17 @@ config::ModelParams with_constants(config::ModelParams m, std::span<const Consta
   return m;
 }
 
-CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& model,
+CalibrationRun prepare_run(std::span<const DemRecord> fills, const config::ModelParams& model,
                            std::span<const Figure> figures, double rtol_cap,
                            const CompareOptions& options) {
+  if (fills.empty()) throw std::invalid_argument("prepare_run needs at least one DEM run");
   CalibrationRun run;
-  run.source = record.source;
-  run.name = std::filesystem::path(record.source).stem().string();
-  run.stored = stored_case(record);
+  for (const auto& f : fills) run.source += (run.source.empty() ? "" : "+") + f.source;
+  run.name = std::filesystem::path(fills.front().source).stem().string();
+  run.fills = fills.size();
+  run.stored = stored_case(fills.front());
   run.stored.model = model;
-  const DemRecord one[1] = {record};
-  run.dem = measure_runs(run.stored, one, options);
+  run.dem = measure_runs(run.stored, fills, options);
   run.dem.relaxation.tau_error *= relaxation_correlation_factor(run.dem);
   run.bed = continuum_on_bed(run.stored, run.dem);
   run.bed.c.numerics.rtol = std::min(run.bed.c.numerics.rtol, rtol_cap);
@@ -227,6 +228,7 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
 }
 
 void add_fill_spread(CalibrationRun& run, double relative_sd) {
+  if (run.fills > 1) return;
   for (Estimate* e : {&run.dem.yR_f, &run.dem.yR_f_interior})
     if (std::isfinite(e->value)) e->error = std::hypot(e->error, relative_sd * e->value);
 }

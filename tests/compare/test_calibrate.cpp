@@ -20,6 +20,7 @@
 //    twice their stated errors, and writes I_c into the calibrated case.
 // 3c. One run's three figures (yR_f, tau, D_z) fix S and C_D: recovered within twice their
 //    errors.
+// 3c''. Seeds joined by '+' are one run, pooled as compare pools them.
 // 3c'. --fill-spread S adds (S yR_f)^2 to each run's sigma(yR_f)^2 (and the interior index's),
 //    exactly, and lowers chi^2; S outside [0, 1) is exit 2.
 // 3d. The interior index and tau as the objective recover them too, and the hold-out predicts
@@ -172,7 +173,7 @@ TEST(Calibration, AStepOutsideThePowerLawsDomainIsAFailedTrialNotAnError) {
   auto reader = config::CaseReader::from_string(power_law_case(1.0, 25.0), "w");
   config::ModelParams model = config::parse_case(reader).model;
   const compare::Figure figures[] = {compare::Figure::YRFinal};
-  const auto run = compare::prepare_run(record, model, figures, 1e-8, {});
+  const auto run = compare::prepare_run(std::span(&record, 1), model, figures, 1e-8, {});
   model.S_pressure_exponent = 0.8;
   EXPECT_TRUE(std::isfinite(compare::predict(run, model).yR_f));
   model.S_pressure_exponent = 2.5;
@@ -365,6 +366,48 @@ TEST(CalibrateCli, FillSpreadIsAddedInQuadratureToThePlateauErrors) {
         << bad;
     EXPECT_FALSE(std::filesystem::exists(dir / "out.toml"));
   }
+}
+
+// Seeds of one condition joined by '+' are one run of the fit, pooled as `segmix compare
+// --dem A B` pools them: its yR_f is the mean of the two fills' plateaus with the larger of
+// their scatter and their own errors, it is named by the first seed's stem (--holdout-runs),
+// --fill-spread leaves it alone (its errors hold the measured scatter) and an empty name
+// between '+' is bad input.
+TEST(CalibrateCli, SeedsJoinedByPlusArePooledAsOneRun) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir);
+  write_continuum_as_dem(dir / "p1b.h5", DressedRun{size_case(1.0, 0.30, 0.050), 0.003, 2e-7, 21});
+  const auto pooled = run_segmix("compare case.toml --json --dem p1.h5 p1b.h5", dir);
+  ASSERT_EQ(pooled.status, 0) << pooled.err;
+  const auto pc = nlohmann::json::parse(pooled.out)["dem"];
+  const std::string args =
+      "calibrate case.toml --dem p1.h5+p1b.h5 p3.h5 p8.h5 --json "
+      "--holdout-runs p1";
+  const auto r = run_segmix(args + " --fill-spread 0.03", dir);
+  const auto plain = run_segmix(args, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const auto j = nlohmann::json::parse(r.out), jp = nlohmann::json::parse(plain.out);
+  const auto& run = j["runs"][0];
+  EXPECT_EQ(run["source"], "p1.h5+p1b.h5");
+  EXPECT_EQ(run["name"], "p1");
+  EXPECT_FALSE(run["in_fit"].get<bool>());
+  // the case's [model] differs from the stored one only in constants compare does not use
+  // for the DEM side: the pooled figures are compare's
+  EXPECT_NEAR(number_of(run["dem"]["yR_final"]), number_of(pc["yR_final"]), 1e-12);
+  EXPECT_NEAR(number_of(run["dem"]["yR_final_error"]), number_of(pc["yR_final_error"]), 1e-12);
+  EXPECT_EQ(j["holdout"]["runs"].size(), 1u);
+  EXPECT_EQ(jp["runs"][0]["dem"]["yR_final_error"], run["dem"]["yR_final_error"]);
+  const double own = number_of(jp["runs"][1]["dem"]["yR_final_error"]);
+  const double yR = number_of(j["runs"][1]["dem"]["yR_final"]);
+  EXPECT_NEAR(number_of(j["runs"][1]["dem"]["yR_final_error"]), std::hypot(own, 0.03 * yR), 1e-12);
+  const auto bad = run_segmix("calibrate case.toml --dem p1.h5++p3.h5 p8.h5 -o out.toml", dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err,
+            "segmix: error: --dem: p1.h5++p3.h5: an empty name between '+' (seeds are "
+            "A.h5+B.h5)\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.toml"));
 }
 
 // One run has three figures: its yR_f fixes S / C_D, its D_z fixes C_D, and its tau the two

@@ -118,14 +118,15 @@ double starting_value(const config::ModelParams& model, Constant k);
 config::ModelParams with_constants(config::ModelParams model, std::span<const Constant> constants,
                                    const Eigen::VectorXd& theta);
 
-/// One DEM run, measured once.
+/// One DEM run (or the pooled seeds of one condition), measured once.
 struct CalibrationRun {
-  std::string source;    // the file, as given
-  std::string name;      // its stem (for --holdout-runs)
-  config::Case stored;   // the run's own case, with the calibration's [model]
-  Comparison dem;        // the DEM side (measure_runs)
-  BedSetup bed;          // the continuum on the DEM's bed
-  double D_scale = 0.0;  // m^2/s per unit C_D: gdot d_bar^2
+  std::string source;     // the file, as given (seeds joined by '+')
+  std::string name;       // its stem, the first seed's (for --holdout-runs)
+  std::size_t fills = 1;  // the seeds pooled
+  config::Case stored;    // the run's own case, with the calibration's [model]
+  Comparison dem;         // the DEM side (measure_runs)
+  BedSetup bed;           // the continuum on the DEM's bed
+  double D_scale = 0.0;   // m^2/s per unit C_D: gdot d_bar^2
 };
 
 /// Continuum figures of one run for the constants in `model`; NaN where the solve failed.
@@ -143,12 +144,14 @@ struct CalibrationProblem {
   config::ModelParams model;        // starting values and the settings that are not fitted
 };
 
-/// Measure `record` on its stored case with `model`. `rtol_cap`: the continuum's relative
-/// tolerance is at most this (the differences of the Jacobian need residuals smooth to well
-/// below their step). InputError for a run the comparison refuses, or a figure in `figures`
-/// whose uncertainty is zero or not finite (its residual cannot be weighted), or D_y of a run
-/// without MSD_y windows. `options`: the diffusion window (the plateau window is detected).
-CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& model,
+/// Measure `fills` (one DEM run, or several seeds of one condition, pooled as measure_runs
+/// pools them: each figure's error the larger of their scatter and their own) on the first's
+/// stored case with `model`. `rtol_cap`: the continuum's relative tolerance is at most this
+/// (the differences of the Jacobian need residuals smooth to well below their step).
+/// InputError for a run the comparison refuses, or a figure in `figures` whose uncertainty is
+/// zero or not finite (its residual cannot be weighted), or D_y of a run without MSD_y
+/// windows. `options`: the diffusion window (the plateau window is detected).
+CalibrationRun prepare_run(std::span<const DemRecord> fills, const config::ModelParams& model,
                            std::span<const Figure> figures, double rtol_cap = 1e-8,
                            const CompareOptions& options = {});
 
@@ -158,6 +161,7 @@ CalibrationRun prepare_run(const DemRecord& record, const config::ModelParams& m
 ///   sigma(yR_f)^2     <- sigma(yR_f)^2     + (s yR_f)^2
 ///   sigma(yR_int)^2   <- sigma(yR_int)^2   + (s yR_int)^2
 /// with s the relative standard deviation between fills (measured from seed runs; 0: none).
+/// A run of pooled seeds (fills > 1) is left as it is: its errors hold the measured scatter.
 void add_fill_spread(CalibrationRun& run, double relative_sd);
 
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model);
