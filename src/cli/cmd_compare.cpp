@@ -10,7 +10,8 @@
 //                  runs', over the --dem runs' plateau and diffusion windows)
 //
 // Several runs are seeds of one case: their scatter is the DEM's uncertainty; runs of different
-// lengths are pooled over the sheared time all of them hold. Each --dem
+// lengths are pooled: the mean series over the time all of them hold, each run's plateau to
+// its own end. Each --dem
 // names segmix DEM HDF5 files (each a run) or the dump files of one LAMMPS/LIGGGHTS run (files
 // or quoted glob patterns, frames measured by compare/source_record.hpp); the reader is chosen
 // by the file's content.
@@ -173,7 +174,10 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
   j["command"] = "compare";
   j["case"] = c.source;
   j["dem_runs"] = r.sources;
-  if (r.pooled_until > 0.0) j["pooled_until"] = r.pooled_until;
+  if (r.pooled_until > 0.0) {
+    j["pooled_until"] = r.pooled_until;
+    j["window_ends"] = r.window_ends;
+  }
   j["dem"] = {{"height", r.height},
               {"phi", r.phi},
               {"rho_B", r.rho_B},
@@ -235,11 +239,13 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
 void print_summary(const config::Case& c, const compare::Comparison& r) {
   fmt::print("segmix compare: {} against {} DEM run{}\n", c.source, r.sources.size(),
              r.sources.size() > 1 ? "s" : "");
-  if (r.pooled_until > 0.0)
+  if (r.pooled_until > 0.0) {
+    const auto [lo, hi] = std::minmax_element(r.window_ends.begin(), r.window_ends.end());
     fmt::print(
-        "  pooled over        0 to {:.4g} s of shear, the time every run holds (the longer "
-        "runs' later samples unused)\n",
-        r.pooled_until);
+        "  runs of different lengths: yR(t), the relaxation and D_z over 0 to {:.4g} s, "
+        "the time every run holds; each run's plateau to {} ({:.4g} to {:.4g} s)\n",
+        r.pooled_until, r.window_detected ? "its own end" : "the window's end", *lo, *hi);
+  }
   fmt::print(
       "  DEM bed            h = {:.5g} m, phi = {:.4f}, rho_B = {:.5g} kg/m^3, P = {:.5g} Pa\n",
       r.height, r.phi, r.rho_B, r.overburden);
@@ -268,8 +274,11 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
   }
   fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
              r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
-  fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,
-             r.window_detected ? "from 4 tau" : "given");
+  if (r.pooled_until > 0.0 && r.window_detected)
+    fmt::print("  plateau window     {:.4g} s to each run's end (from 4 tau)\n", r.window_start);
+  else
+    fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,
+               r.window_detected ? "from 4 tau" : "given");
   fmt::print("  yR_f DEM           {:.4f} +- {:.4f}\n", r.yR_f.value, r.yR_f.error);
   if (std::isfinite(r.yR_f_interior.value))
     fmt::print(

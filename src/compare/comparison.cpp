@@ -326,26 +326,36 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> whole_
     return values.size() >= 2 ? block_average(values) : Estimate{values[0], kNaN};
   };
   std::vector<std::vector<Estimate>> bin_estimates(bins), ux_estimates(bins);
-  const bool ux =
-      std::all_of(runs.begin(), runs.end(), [](const DemRecord& r) { return !r.ux.empty(); });
+  const bool ux = std::all_of(whole_runs.begin(), whole_runs.end(),
+                              [](const DemRecord& r) { return !r.ux.empty(); });
+  // Each run's plateau: from the window's start to its end, or, for a detected window of runs
+  // of different lengths, to the run's own end (the plateau goes on where the common part
+  // stops; the mean series above only fixed where it starts).
+  const bool own_ends = out.pooled_until > 0.0 && out.window_detected;
+  std::vector<std::vector<std::size_t>> run_rows;  // per run, its output windows in its plateau
   std::vector<Estimate> heights;
-  for (const auto& r : runs) {
-    std::vector<double> h;
+  for (const auto& r : whole_runs) {
+    const double end = own_ends ? r.t.back() : out.window_end;
+    out.window_ends.push_back(end);
+    auto in_plateau = [&](double t) { return t >= out.window_start && t <= end; };
+    std::vector<double> h, window;
     for (std::size_t i = 0; i < r.t.size(); ++i)
-      if (r.t[i] >= out.window_start && r.t[i] <= out.window_end) h.push_back(r.wall_y[i]);
+      if (in_plateau(r.t[i])) h.push_back(r.wall_y[i]), window.push_back(r.yR[i]);
     heights.push_back(block_average(h));
-    std::vector<double> window;
-    for (std::size_t i = 0; i < r.t.size(); ++i)
-      if (r.t[i] >= out.window_start && r.t[i] <= out.window_end) window.push_back(r.yR[i]);
     plateau.push_back(block_average(window));
+    run_rows.emplace_back();
+    for (std::size_t k = 0; k < r.rows(); ++k)
+      if (r.profile_t[k] - profile_interval >= out.window_start - 1e-9 &&
+          r.profile_t[k] <= end + 1e-9)
+        run_rows.back().push_back(k);
     for (std::size_t b = 0; b < bins; ++b) {
       std::vector<double> values;
-      values.reserve(rows.size());
-      for (const std::size_t k : rows) values.push_back(r.c_at(k, b));
+      values.reserve(run_rows.back().size());
+      for (const std::size_t k : run_rows.back()) values.push_back(r.c_at(k, b));
       bin_estimates[b].push_back(plateau_estimate(values));
       if (!ux) continue;
       values.clear();
-      for (const std::size_t k : rows) values.push_back(r.ux[k * bins + b]);
+      for (const std::size_t k : run_rows.back()) values.push_back(r.ux[k * bins + b]);
       ux_estimates[b].push_back(plateau_estimate(values));
     }
   }
@@ -370,11 +380,12 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> whole_
   out.yR_f_interior = {kNaN, kNaN};
   if (interior_bins >= 2) {
     std::vector<Estimate> per_run;
-    per_run.reserve(runs.size());
-    for (const auto& r : runs) {
+    per_run.reserve(whole_runs.size());
+    for (std::size_t q = 0; q < whole_runs.size(); ++q) {
+      const DemRecord& r = whole_runs[q];
       std::vector<double> values;
-      values.reserve(rows.size());
-      for (const std::size_t k : rows)
+      values.reserve(run_rows[q].size());
+      for (const std::size_t k : run_rows[q])
         values.push_back(interior_index(out, [&](std::size_t b) { return r.c_at(k, b); }));
       per_run.push_back(plateau_estimate(values));
     }

@@ -95,10 +95,12 @@ TEST(CompareCli, VersusHoldsTwoDemSidesFigureByFigure) {
 }
 
 // Seeds extended to different lengths (the campaign's rule stops each when its own yR(t) has
-// relaxed) are pooled over the sheared time all of them hold: a 25 s and a 30 s run of one
-// case give the figures of the 25 s run with the 30 s one cut at 25 s (its first samples and
-// their noise are the same as those of a 25 s run of its seed), and the summary says so.
-// Runs sampled at other times are refused.
+// relaxed) are pooled: their mean yR(t), relaxation, detected window start and D_z over the
+// sheared time all of them hold, and each run's plateau from that start to its own end. A 25 s
+// and a 30 s run of one case (the 30 s run's first samples and their noise are those of a 25 s
+// run of its seed) give the window start of the two 25 s runs, and a yR_f that is the mean of
+// each run's own plateau (compare of each alone over [start, its end]). Runs sampled at other
+// times are refused.
 TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kCase);
@@ -117,14 +119,23 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
   const auto je = nlohmann::json::parse(equal.out), jm = nlohmann::json::parse(mixed.out);
   EXPECT_FALSE(je.contains("pooled_until"));
   EXPECT_EQ(jm["pooled_until"].get<double>(), 25.0);
-  for (const char* f : {"yR_final", "yR_final_error", "tau"})
-    EXPECT_NEAR(jm["dem"][f].get<double>(), je["dem"][f].get<double>(),
-                1e-6 * std::fabs(je["dem"][f].get<double>()))
-        << f;
-  EXPECT_EQ(jm["dem"]["window"], je["dem"]["window"]);
+  EXPECT_EQ(jm["window_ends"], nlohmann::json::parse("[25.0, 30.0]"));
+  EXPECT_NEAR(jm["dem"]["tau"].get<double>(), je["dem"]["tau"].get<double>(),
+              1e-9 * je["dem"]["tau"].get<double>());
+  const double start = jm["dem"]["window"][0].get<double>();
+  EXPECT_NEAR(start, je["dem"]["window"][0].get<double>(), 1e-9 * start);
+  auto alone = [&](const char* run, double end) {
+    const auto r = run_segmix(
+        fmt::format("compare case.toml --json --dem {} --window {:.17g}:{}", run, start, end), dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out)["dem"]["yR_final"].get<double>();
+  };
+  const double mean = 0.5 * (alone("a.h5", 25.0) + alone("b30.h5", 30.0));
+  EXPECT_NEAR(jm["dem"]["yR_final"].get<double>(), mean, 1e-12);
   const auto text = run_segmix("compare case.toml --dem a.h5 b30.h5", dir);
-  EXPECT_NE(text.out.find("  pooled over        0 to 25 s of shear, the time every run holds (the "
-                          "longer runs' later samples unused)\n"),
+  EXPECT_NE(text.out.find("  runs of different lengths: yR(t), the relaxation and D_z over 0 to "
+                          "25 s, the time every run holds; each run's plateau to its own end (25 "
+                          "to 30 s)\n"),
             std::string::npos)
       << text.out;
   const auto bad = run_segmix("compare case.toml --dem a.h5 coarse.h5 -o out.h5", dir);

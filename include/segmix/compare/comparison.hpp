@@ -92,8 +92,11 @@ struct Comparison {
   double relaxation_times_run = 0.0;  // t_end / tau_DEM
   std::vector<double> t, yR;          // DEM series (mean over the runs)
   // s, with runs of different lengths: the end of the sheared time they all hold, over which
-  // they are pooled (the longer runs' later samples unused); 0 when every run is whole
+  // their mean series (yR(t), the relaxation, the detected window's start, D_z) is taken; 0
+  // when every run is whole. Each run's plateau figures then run from the window's start to
+  // its own end (window_ends, per run), unless the window was given.
   double pooled_until = 0.0;
+  std::vector<double> window_ends;   // s, per run
   std::vector<double> profile_y;     // m, bin centres
   double bin_width = 0.0;            // m
   std::vector<std::uint8_t> inside;  // bin entirely inside the bed (compared)
