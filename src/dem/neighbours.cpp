@@ -24,25 +24,16 @@
 
 namespace segmix::dem {
 
-namespace {
-// The neighbour list's cells along the slowest axis are this many times thinner than 2 r_max +
-// skin (CellGrid::reach).
-constexpr int kSlowAxisReach = 2;
-}  // namespace
-
 CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side,
-                   CellOrder cell_order, int slow_reach)
-    : order(cell_order), reach(std::max(1, slow_reach)) {
-  const double y_side = order == CellOrder::y_slowest ? min_side / reach : min_side;
-  const double x_side = order == CellOrder::x_slowest ? min_side / reach : min_side;
-  nx = std::max(1, static_cast<int>(std::floor(l / x_side)));
-  ny = std::max(1, static_cast<int>(std::floor((y_hi - y_lo) / y_side)) + 1);
-  nz = std::max(1, static_cast<int>(std::floor(w / min_side)));
-  csx = l / nx;
-  csy = y_side;
-  csz = w / nz;
-  y0 = y_lo;
-}
+                   CellOrder cell_order)
+    : nx(std::max(1, static_cast<int>(std::floor(l / min_side)))),
+      ny(std::max(1, static_cast<int>(std::floor((y_hi - y_lo) / min_side)) + 1)),
+      nz(std::max(1, static_cast<int>(std::floor(w / min_side)))),
+      csx(l / nx),
+      csy(min_side),
+      csz(w / nz),
+      y0(y_lo),
+      order(cell_order) {}
 
 void Neighbours::size_derived_arrays(std::size_t n) {
   const std::size_t m = list_.neighbour.size();
@@ -102,14 +93,12 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   // The order of the particles decides where the threads' blocks meet (CellOrder), so it
   // is chosen from the geometry alone, never from the thread count: x slowest where the bed
   // is longer than three times its depth (the manuscript's 280 mm cell, the 100k cell), y
-  // slowest otherwise; the slowest axis in half-cells (kSlowAxisReach), so that a block
-  // boundary follows a plane to within half a cell. Measured side by side (docs/dem.md
-  // section 8, "Where the threads' blocks meet"): on 2 threads the manuscript cell +19 % and
-  // the 100k cell +11 % with x slowest, the standard cell +5 % with the half-cells; 1 thread
-  // unchanged. On the peer cell (60 x 25 mm) y slowest is the faster of the two.
+  // slowest otherwise. Measured side by side (docs/dem.md section 8, "Where the threads'
+  // blocks meet"): on 2 threads the manuscript cell +19 % and the 100k cell +11 % with x
+  // slowest, 1 thread unchanged; on the peer cell (60 x 25 mm) y slowest is the faster.
   const double depth = *ymax_it - *ymin_it + 2.0 * rmax;
   cell_order_ = box.length > 3.0 * depth ? CellOrder::x_slowest : CellOrder::y_slowest;
-  const CellGrid grid(box.length, box.width, *ymin_it, *ymax_it, cs, cell_order_, kSlowAxisReach);
+  const CellGrid grid(box.length, box.width, *ymin_it, *ymax_it, cs, cell_order_);
   const int ncell = grid.cells();
   auto cell_index = [&](std::size_t i) { return grid.index(p.x[i], p.y[i], p.z[i]); };
 

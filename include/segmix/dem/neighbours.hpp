@@ -3,11 +3,10 @@
 // and by the Verlet list, and the half Verlet list with its tangential-spring history.
 //
 //   cell grid  periodic in x (l) and z (w), bounded in y: n_x = floor(l / a) cells of side
-//              l / n_x >= a (likewise z), and cells of side a in y from y_0; along the slowest
-//              axis (y, or x for a bed longer than three times its depth) cells of a / k and
-//              k neighbours each way (k = 2 for the list, 1 for the fill). Two spheres closer
-//              than a are in the same or adjacent cells (9 (2k + 1) around one, fewer in y at
-//              the ends).
+//              l / n_x >= a (likewise z), and cells of side a in y from y_0; the slowest axis
+//              of the index y, or x for a bed longer than three times its depth (CellOrder).
+//              Two spheres closer than a are in the same or adjacent cells (the 27 around
+//              one, fewer in y at the ends).
 //   Verlet     with a = 2 r_max + skin, particle i lists every j > i with
 //              |x_i - x_j| < r_i + r_j + skin (minimum image). No contact is missed while every
 //              particle is within skin/2 of where it was at the build.
@@ -51,22 +50,17 @@ enum class CellOrder {
   x_slowest,  // index (i_x n_y + i_y) n_z + i_z
 };
 
-/// The cell grid of the box (periodic in x and z, bounded in y), cells of side >= min_side,
-/// except along the slowest axis, where they are `reach` times thinner (side >= min_side /
-/// reach) and a cell's neighbours extend `reach` cells each way: two spheres closer than
-/// min_side are still in adjacent cells, and a block boundary between the threads follows a
-/// plane more closely.
+/// The cell grid of the box (periodic in x and z, bounded in y), cells of side >= min_side.
 struct CellGrid {
   int nx = 1, ny = 1, nz = 1;              // -, cells per direction (each >= 1)
   double csx = 0.0, csy = 0.0, csz = 0.0;  // m, cell sides
   double y0 = 0.0;                         // m, bottom of the first cell layer
   CellOrder order = CellOrder::y_slowest;
-  int reach = 1;  // -, neighbour cells each way along the slowest axis
 
   CellGrid() = default;
   /// Cells over [0, l) x [y0, y1] x [0, w).
   CellGrid(double l, double w, double y_lo, double y_hi, double min_side,
-           CellOrder order = CellOrder::y_slowest, int slow_reach = 1);
+           CellOrder order = CellOrder::y_slowest);
 
   int cells() const noexcept { return nx * ny * nz; }
   /// The index of cell (ix, iy, iz) in the grid's order.
@@ -81,19 +75,19 @@ struct CellGrid {
     return compose(ix, iy, iz);
   }
   /// Visit the cells adjacent to `cell` (itself included), in the grid's order (slowest axis
-  /// outermost); periodic in x and z, clipped in y. With fewer than 2 reach + 1 cells along a
-  /// periodic axis a cell is visited more than once.
+  /// outermost); periodic in x and z, clipped in y. With fewer than 3 cells in x or z a cell is
+  /// visited more than once.
   template <class F>
   void for_each_adjacent(int cell, F&& visit) const {
     if (order == CellOrder::y_slowest) {
       const int ix = cell % nx, iz = (cell / nx) % nz, iy = cell / (nx * nz);
-      for (int jy = std::max(0, iy - reach); jy <= std::min(ny - 1, iy + reach); ++jy)
+      for (int jy = std::max(0, iy - 1); jy <= std::min(ny - 1, iy + 1); ++jy)
         for (int oz = -1; oz <= 1; ++oz)
           for (int ox = -1; ox <= 1; ++ox)
             visit(compose((ix + ox + nx) % nx, jy, (iz + oz + nz) % nz));
     } else {
       const int iz = cell % nz, iy = (cell / nz) % ny, ix = cell / (nz * ny);
-      for (int ox = -reach; ox <= reach; ++ox)
+      for (int ox = -1; ox <= 1; ++ox)
         for (int jy = std::max(0, iy - 1); jy <= std::min(ny - 1, iy + 1); ++jy)
           for (int oz = -1; oz <= 1; ++oz)
             visit(compose((ix + ox + nx) % nx, jy, (iz + oz + nz) % nz));

@@ -39,6 +39,13 @@ bool avx512_pair_forces_available() {
 
 namespace {
 
+// How far ahead (in list entries, about 70 rows) the pass prefetches what it will read in
+// sequence. Measured on the 100k cell, one thread: 128 entries +7 %, 256 +11 %, 512 the same.
+constexpr std::int64_t kPrefetchEntries = 256;
+
+// A prefetch into all cache levels of the line holding *p (a hint: never faults).
+inline void prefetch(const void* p) { _mm_prefetch(static_cast<const char*>(p), _MM_HINT_T0); }
+
 // Mask of the doubles [8 v, 8 v + 8) that belong to the first `count` doubles.
 SEGMIX_AVX512 inline __mmask8 part_mask(int count, int v) {
   const int c = std::clamp(count - 8 * v, 0, 8);
@@ -167,6 +174,17 @@ SEGMIX_AVX512 void avx512_pair_forces(const ContactCoefficients& c, double dt,
   const std::int32_t* OWN = list.owner.data();
   const ContactSums sums(list, target.cross_from, target.shared_cross);
   for (std::int64_t k = k_begin; k < k_end; k += 8) {
+    // Software prefetch of what a batch kPrefetchEntries ahead reads in sequence: its row's
+    // particle data, its springs and its row's sums. Past the caches (the 100k cell) the
+    // hardware prefetchers do not keep up with the sixteen streams of this pass: +6-11 % there
+    // on one thread, +6 % on two, the cells in cache unchanged (docs/dem.md section 8).
+    if (k + kPrefetchEntries + 8 < k_end) {  // (+8: the springs' three lines stay inside)
+      const std::int64_t ahead = k + kPrefetchEntries;
+      const std::int32_t row = OWN[ahead];
+      for (const double* a : {X, Y, Z, VX, VY, VZ, WX, WY, WZ, R, M}) prefetch(a + row);
+      for (int line = 0; line < 3; ++line) prefetch(SP + 3 * ahead + 8 * line);
+      prefetch(sums.own + 6 * static_cast<std::int64_t>(row));
+    }
     const int n = static_cast<int>(std::min<std::int64_t>(8, k_end - k));
     const __mmask8 live = static_cast<__mmask8>((1u << n) - 1u);
     // the rows of the eight entries (the last live one repeated in the empty lanes)
