@@ -719,8 +719,9 @@ void register_calibrate(CLI::App& app, int& exit_status) {
       ->capture_default_str();
   sub->add_option("--fill-spread", opts->fill_spread,
                   "Relative standard deviation of yR_f between fills (seeds) of one condition, "
-                  "added in quadrature to each run's yR_f and yR_f_interior errors, in the "
-                  "weights and in the held-out errors (docs/validation.md)")
+                  "added in quadrature to each run's yR_f and yR_f_interior errors (over sqrt(n) "
+                  "for n pooled seeds), in the weights and in the held-out errors "
+                  "(docs/validation.md)")
       ->capture_default_str()
       ->type_name("S");
   sub->add_flag("--json", opts->json, "Print one JSON object with the results on stdout");

@@ -228,9 +228,9 @@ CalibrationRun prepare_run(std::span<const DemRecord> fills, const config::Model
 }
 
 void add_fill_spread(CalibrationRun& run, double relative_sd) {
-  if (run.fills > 1) return;
+  const double per_fill = relative_sd / std::sqrt(static_cast<double>(run.fills));
   for (Estimate* e : {&run.dem.yR_f, &run.dem.yR_f_interior})
-    if (std::isfinite(e->value)) e->error = std::hypot(e->error, relative_sd * e->value);
+    if (std::isfinite(e->value)) e->error = std::hypot(e->error, per_fill * e->value);
 }
 
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model) {

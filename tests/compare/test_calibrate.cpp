@@ -20,7 +20,8 @@
 //    twice their stated errors, and writes I_c into the calibrated case.
 // 3c. One run's three figures (yR_f, tau, D_z) fix S and C_D: recovered within twice their
 //    errors.
-// 3c''. Seeds joined by '+' are one run, pooled as compare pools them.
+// 3c''. Seeds joined by '+' are one run, pooled as compare pools them; --fill-spread S adds
+//    (S yR_f)^2 / fills.
 // 3c'. --fill-spread S adds (S yR_f)^2 to each run's sigma(yR_f)^2 (and the interior index's),
 //    exactly, and lowers chi^2; S outside [0, 1) is exit 2.
 // 3d. The interior index and tau as the objective recover them too, and the hold-out predicts
@@ -371,8 +372,8 @@ TEST(CalibrateCli, FillSpreadIsAddedInQuadratureToThePlateauErrors) {
 // Seeds of one condition joined by '+' are one run of the fit, pooled as `segmix compare
 // --dem A B` pools them: its yR_f is the mean of the two fills' plateaus with the larger of
 // their scatter and their own errors, it is named by the first seed's stem (--holdout-runs),
-// --fill-spread leaves it alone (its errors hold the measured scatter) and an empty name
-// between '+' is bad input.
+// --fill-spread adds to it the spread's floor over sqrt(fills) and an empty name between '+'
+// is bad input.
 TEST(CalibrateCli, SeedsJoinedByPlusArePooledAsOneRun) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kStartCase);
@@ -396,9 +397,14 @@ TEST(CalibrateCli, SeedsJoinedByPlusArePooledAsOneRun) {
   // the case's [model] differs from the stored one only in constants compare does not use
   // for the DEM side: the pooled figures are compare's
   EXPECT_NEAR(number_of(run["dem"]["yR_final"]), number_of(pc["yR_final"]), 1e-12);
-  EXPECT_NEAR(number_of(run["dem"]["yR_final_error"]), number_of(pc["yR_final_error"]), 1e-12);
+  EXPECT_NEAR(number_of(jp["runs"][0]["dem"]["yR_final_error"]), number_of(pc["yR_final_error"]),
+              1e-12);
   EXPECT_EQ(j["holdout"]["runs"].size(), 1u);
-  EXPECT_EQ(jp["runs"][0]["dem"]["yR_final_error"], run["dem"]["yR_final_error"]);
+  // the pooled run (two fills) gets the spread's floor over sqrt(2)
+  EXPECT_NEAR(number_of(run["dem"]["yR_final_error"]),
+              std::hypot(number_of(jp["runs"][0]["dem"]["yR_final_error"]),
+                         0.03 / std::sqrt(2.0) * number_of(run["dem"]["yR_final"])),
+              1e-12);
   const double own = number_of(jp["runs"][1]["dem"]["yR_final_error"]);
   const double yR = number_of(j["runs"][1]["dem"]["yR_final"]);
   EXPECT_NEAR(number_of(j["runs"][1]["dem"]["yR_final_error"]), std::hypot(own, 0.03 * yR), 1e-12);

@@ -158,10 +158,13 @@ CalibrationRun prepare_run(std::span<const DemRecord> fills, const config::Model
 /// The spread between fills of one condition, added to a run's plateau figures: two seeds of
 /// one case differ by more than either run's own (time-series) error states (docs/validation.md,
 /// "a second seed"), so a fit weighted by those errors alone treats the fill's luck as signal.
-///   sigma(yR_f)^2     <- sigma(yR_f)^2     + (s yR_f)^2
-///   sigma(yR_int)^2   <- sigma(yR_int)^2   + (s yR_int)^2
-/// with s the relative standard deviation between fills (measured from seed runs; 0: none).
-/// A run of pooled seeds (fills > 1) is left as it is: its errors hold the measured scatter.
+///   sigma(yR_f)^2     <- sigma(yR_f)^2     + (s yR_f)^2 / n
+///   sigma(yR_int)^2   <- sigma(yR_int)^2   + (s yR_int)^2 / n
+/// with s the relative standard deviation between fills (measured from seed runs; 0: none) and
+/// n the fills pooled in the run: the scatter two or three seeds show is too uncertain to
+/// stand for it alone (two seeds of size_X4_g25 agree to 0.9 %, three of size_X1_g25 spread
+/// by 2.3 %), so a pooled run gets the floor s / sqrt(n) as well (counting part of its
+/// scatter twice: conservative).
 void add_fill_spread(CalibrationRun& run, double relative_sd);
 
 Prediction predict(const CalibrationRun& run, const config::ModelParams& model);
