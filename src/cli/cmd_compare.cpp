@@ -1,7 +1,7 @@
 // segmix compare: the continuum model held against DEM runs of the same case
 // (compare/comparison.hpp has the equations and the statistics).
 //
-//   segmix compare CASE.toml --dem RUN.h5 [RUN2.h5 ...] [--window T0:T1]
+//   segmix compare CASE.toml --dem RUN.h5 [RUN2.h5 ...] [--window T0:T1|settled]
 //                  [--diffusion-window T0:T1|plateau] [--json] [-o OUT.h5]
 //                  [--plot FILE.png]
 //   segmix compare CASE.toml --dem DUMP... [--dem DUMP...] ...
@@ -193,6 +193,8 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"relaxation_times_run", r.relaxation_times_run},
               {"window", {r.window_start, r.window_end}},
               {"window_detected", r.window_detected},
+              {"window_moves", r.window_moves},
+              {"window_settled", r.window_settled},
               {"diffusion_window", {r.diffusion_start, r.diffusion_end}}};
   if (std::isfinite(r.yR_f_interior.value)) {
     j["dem"]["yR_final_interior"] = r.yR_f_interior.value;
@@ -274,11 +276,19 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
   }
   fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
              r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
+  std::string how = !r.window_detected ? "given" : "from 4 tau";
+  if (r.window_moves > 0)
+    how = fmt::format("settled: from 4 tau, moved on {} time{} while yR drifted", r.window_moves,
+                      r.window_moves > 1 ? "s" : "");
+  if (!r.window_settled)
+    how += fmt::format(
+        "; NOT settled: yR drifts by {:+.4f} over it, more than twice its error, "
+        "and a later start would leave less than 4 tau",
+        r.window_drift);
   if (r.pooled_until > 0.0 && r.window_detected)
-    fmt::print("  plateau window     {:.4g} s to each run's end (from 4 tau)\n", r.window_start);
+    fmt::print("  plateau window     {:.4g} s to each run's end ({})\n", r.window_start, how);
   else
-    fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end,
-               r.window_detected ? "from 4 tau" : "given");
+    fmt::print("  plateau window     {:.4g} to {:.4g} s ({})\n", r.window_start, r.window_end, how);
   fmt::print("  yR_f DEM           {:.4f} +- {:.4f}\n", r.yR_f.value, r.yR_f.error);
   if (std::isfinite(r.yR_f_interior.value))
     fmt::print(
@@ -339,7 +349,10 @@ int run_compare(const CompareCliOptions& o) {
   // written, and the exit status says the run was asked to stop (docs/output-safety.md).
   const io::StopSignals stop;
   compare::CompareOptions options;
-  if (o.window) options.window = parse_window(*o.window, "--window");
+  if (o.window && *o.window == "settled")
+    options.settled_window = true;
+  else if (o.window)
+    options.window = parse_window(*o.window, "--window");
   if (o.diffusion_window) set_diffusion_window(options, *o.diffusion_window);
   std::vector<compare::DemRecord> runs;
   for (const auto& group : o.dem)
@@ -414,8 +427,10 @@ void register_compare(CLI::App& app, int& exit_status) {
                   "exported deck, or other seeds; read as --dem reads; repeat for another run)")
       ->type_name("RUN.h5|DUMP");
   sub->add_option("--window", opts->window,
-                  "Plateau window in sheared time (default: from 4 relaxation times to the end)")
-      ->type_name("T0:T1");
+                  "Plateau window in sheared time (default: from 4 relaxation times to the end), "
+                  "or \"settled\": from 4 relaxation times, its start moved on half-way to the "
+                  "end while yR drifts over it by more than twice its error")
+      ->type_name("T0:T1|settled");
   sub->add_option("--diffusion-window", opts->diffusion_window,
                   "Sheared time over which D_z and D_y are fitted (default: each run's "
                   "[dem.fit_start, dem.fit_end]), or \"plateau\": the plateau window, where "

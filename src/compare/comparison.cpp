@@ -158,6 +158,39 @@ config::Case stored_case(const DemRecord& r) { return run_case(r).c; }
 
 namespace {
 
+// The settled plateau window: while yR(t) over [start, end] drifts (its least-squares slope
+// times the window's length) by more than twice the window's blocked standard error of yR,
+// the start moves half-way to the end, as long as the window stays at least four relaxation
+// times long (and 16 samples); a window that still drifts then is reported as not settled. A
+// one-stage relaxation fit takes the fast first stage of a bed whose yR then creeps on for
+// tens of seconds (the density beds at X <= 1, docs/validation.md); its 4 tau start averages
+// over the creep.
+void settle_window(Comparison& out) {
+  constexpr std::size_t kMinSamples = 16;
+  const double min_length = 4.0 * out.relaxation.tau;
+  for (;;) {
+    std::vector<double> t, y;
+    for (std::size_t i = 0; i < out.t.size(); ++i)
+      if (out.t[i] >= out.window_start && out.t[i] <= out.window_end)
+        t.push_back(out.t[i]), y.push_back(out.yR[i]);
+    out.window_settled = false;
+    if (t.size() < kMinSamples) return;
+    const double n = static_cast<double>(t.size());
+    double st = 0, sy = 0, stt = 0, sty = 0;
+    for (std::size_t i = 0; i < t.size(); ++i)
+      st += t[i], sy += y[i], stt += t[i] * t[i], sty += t[i] * y[i];
+    const double slope = (n * sty - st * sy) / (n * stt - st * st);
+    out.window_drift = slope * (t.back() - t.front());
+    out.window_settled = std::fabs(out.window_drift) <= 2.0 * block_average(y).error;
+    const double moved = 0.5 * (out.window_start + out.window_end);
+    if (out.window_settled || out.window_end - moved < min_length ||
+        static_cast<double>(t.size()) / 2.0 < kMinSamples)
+      return;
+    out.window_start = moved;
+    ++out.window_moves;
+  }
+}
+
 std::vector<DemRecord> common_part(std::span<const DemRecord> runs, double& pooled_until) {
   // Seeds of one case sample at the same times; the campaign extends each run until its own
   // yR(t) has relaxed, so they may end at different times. Pooled, each is cut to the samples
@@ -246,6 +279,7 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> whole_
                       "run it longer or give --window T0:T1",
                       out.relaxation.tau, out.window_start, out.t.back()));
     }
+    if (options.settled_window) settle_window(out);
   }
   const double profile_interval =
       first.rows() >= 2 ? first.profile_t[1] - first.profile_t[0] : first.profile_t.front();

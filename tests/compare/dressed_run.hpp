@@ -3,7 +3,8 @@
 // compare::read_dem_record reads) whose yR(t) and profiles come from the 1D transient of a case,
 // so that compare and calibrate can be checked against a known truth.
 //
-//   yR(t)     the transient's, plus seeded Gaussian noise of sd `yR_noise`
+//   yR(t)     the transient's, plus seeded Gaussian noise of sd `yR_noise`, plus (when
+//             slow_amplitude > 0) a slow second stage A (1 - exp(-t / T))
 //   profiles  1.5 mm bins, windows of 0.1 s (two output intervals), the first ending at 0.1 s
 //   MSD_z     2 D t, plus seeded Gaussian noise of sd `msd_noise` (m^2) when it is not 0; the
 //             stored D_z is then the least-squares slope / 2 over the case's dem.fit window
@@ -38,6 +39,8 @@ struct DressedRun {
   double D_y_factor = 0.0;  // -, D_y / D; 0: no MSD_y windows (a run of a segmix before them)
   double D_y_noise = 0.05;  // -, relative sd of each MSD_y value
   double ux_noise = 0.0;    // m/s, sd; 0: no u_x profiles (a file of the first DEM output)
+  // a slow second stage added to yR(t): slow_amplitude (1 - exp(-t / slow_time)); 0: none
+  double slow_amplitude = 0.0, slow_time = 1.0;  // -, s
 };
 
 inline void write_continuum_as_dem(const std::filesystem::path& path, const DressedRun& run) {
@@ -50,6 +53,8 @@ inline void write_continuum_as_dem(const std::filesystem::path& path, const Dres
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<double> yR = transient.yR, msd;
   for (double& v : yR) v += run.yR_noise * noise(rng);
+  for (std::size_t k = 0; k < yR.size(); ++k)
+    yR[k] += run.slow_amplitude * (1.0 - std::exp(-transient.times[k] / run.slow_time));
   const double D = c.diffusivity();
   for (const double t : transient.times) msd.push_back(2.0 * D * t + run.msd_noise * noise(rng));
   double D_z = D;

@@ -12,6 +12,7 @@
 //    run too short to give D_z an uncertainty: exit 2, one line, nothing written.
 // 2a. A bed that segregates 10^4 times slower: no relaxation to fit, so compare asks for
 //    --window, and with one compares the DEM's yR_f over it with the continuum's steady one.
+// 2d. --window settled moves the plateau's start on while yR drifts (a slow second stage).
 // 2c. Seeds of different lengths are pooled over the time all of them hold; runs sampled at
 //    other times are refused.
 // 2b. --versus (DEM against DEM): a run against itself agrees in every figure with z = 0; two
@@ -145,6 +146,55 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
             "has 501, 250 and 18, and the two do not sample at the same times: several runs must "
             "be seeds of one case, with the same output interval\n");
   EXPECT_FALSE(std::filesystem::exists(dir / "out.h5"));
+}
+
+// --window settled, on a bed that relaxes in two stages: the continuum's yR(t) (tau about
+// 2.6 s) plus a slow stage 0.05 (1 - exp(-t / 30 s)), 120 s, noise of sd 0.02. From 4 tau the window averages
+// over the slow stage and drifts; the settled window starts late (past 40 s), and its yR_f
+// exceeds that of the same noise without the slow stage over the same window by the slow
+// stage's mean there (analytic), within three errors. The detected window's yR_f sits lower.
+// A 30 s run of the same bed cannot settle: window_settled is false, and the summary says so.
+TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
+  const auto dir = scratch_dir();
+  std::string long_case = kCase;
+  long_case.replace(long_case.find("t_end = 25.0"), 12, "t_end = 120.0");
+  long_case.replace(long_case.find("output_interval = 0.05"), 22, "output_interval = 0.1");
+  std::string short_case = long_case;
+  short_case.replace(short_case.find("t_end = 120.0"), 13, "t_end = 30.0");
+  write_file(dir / "case.toml", long_case);
+  // (noise of sd 0.02: the blocked error of a late window is then ~0.001, the size of a DEM
+  // plateau's; with less noise no exponential stage ever passes the drift rule)
+  DressedRun two_stage{long_case, 0.02, 0.0, 3};
+  two_stage.slow_amplitude = 0.05;
+  two_stage.slow_time = 30.0;
+  write_continuum_as_dem(dir / "two.h5", two_stage);
+  write_continuum_as_dem(dir / "one.h5", DressedRun{long_case, 0.02, 0.0, 3});
+  DressedRun short_run = two_stage;
+  short_run.case_toml = short_case;
+  write_continuum_as_dem(dir / "short.h5", short_run);
+  auto dem_of = [&](const std::string& args) {
+    const auto r = run_segmix("compare case.toml --json " + args, dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out)["dem"];
+  };
+  const auto settled = dem_of("--dem two.h5 --window settled");
+  const auto detected = dem_of("--dem two.h5");
+  EXPECT_TRUE(settled["window_settled"].get<bool>());
+  EXPECT_GT(settled["window_moves"].get<int>(), 0);
+  const double t0 = settled["window"][0].get<double>(), t1 = settled["window"][1].get<double>();
+  EXPECT_GT(t0, 40.0);
+  EXPECT_EQ(t1, 120.0);
+  const auto base = dem_of(fmt::format("--dem one.h5 --window {:.17g}:{:.17g}", t0, t1));
+  // mean of 0.05 (1 - exp(-t/30)) over [t0, t1]
+  const double slow =
+      0.05 * (1.0 - 30.0 * (std::exp(-t0 / 30.0) - std::exp(-t1 / 30.0)) / (t1 - t0));
+  const double gap = settled["yR_final"].get<double>() - base["yR_final"].get<double>();
+  EXPECT_NEAR(gap, slow, 3.0 * settled["yR_final_error"].get<double>()) << gap << " vs " << slow;
+  EXPECT_LT(detected["yR_final"].get<double>(), settled["yR_final"].get<double>() - 0.004);
+  const auto cut = dem_of("--dem short.h5 --window settled");
+  EXPECT_FALSE(cut["window_settled"].get<bool>());
+  const auto text = run_segmix("compare case.toml --dem short.h5 --window settled", dir);
+  EXPECT_NE(text.out.find("NOT settled: yR drifts by +"), std::string::npos) << text.out;
 }
 
 TEST(CompareCli, ContinuumDressedAsDemIsFoundEqualToTheContinuum) {
