@@ -149,11 +149,12 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
 }
 
 // --window settled, on a bed that relaxes in two stages: the continuum's yR(t) (tau about
-// 2.6 s) plus a slow stage 0.05 (1 - exp(-t / 30 s)), 120 s, noise of sd 0.02. From 4 tau the window averages
-// over the slow stage and drifts; the settled window starts late (past 40 s), and its yR_f
-// exceeds that of the same noise without the slow stage over the same window by the slow
-// stage's mean there (analytic), within three errors. The detected window's yR_f sits lower.
-// A 30 s run of the same bed cannot settle: window_settled is false, and the summary says so.
+// 2.6 s) plus a slow stage 0.05 (1 - exp(-t / 30 s)), 120 s, noise of sd 0.02. From 4 tau the
+// window averages over the slow stage and drifts; the settled window starts late (past 40 s),
+// and its yR_f exceeds that of the same noise without the slow stage over the same window by
+// the slow stage's mean there (analytic), within three errors. The detected window's yR_f sits
+// lower. A 30 s run of the same bed cannot settle: window_settled is false, and the summary
+// says so.
 TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   const auto dir = scratch_dir();
   std::string long_case = kCase;
