@@ -149,17 +149,6 @@ std::vector<std::vector<std::size_t>> folds_of(const CalibrateCliOptions& o,
 
 // The run whose file stem (or path) is `name`, among the runs read from `sources`; none is
 // config::InputError(option, value, "<miss> (the stems)").
-// (Seeds pooled as one run, A.h5+B.h5, are named by the first's stem, or by the whole source.)
-std::size_t run_named(const std::string& name, std::span<const std::string> sources,
-                      const std::string& option, const std::string& value, const char* miss) {
-  std::vector<std::string> stems;
-  for (const auto& src : sources)
-    stems.push_back(std::filesystem::path(src.substr(0, src.find('+'))).stem().string());
-  for (std::size_t i = sources.size(); i-- > 0;)  // the last match, as the options always took
-    if (stems[i] == name || sources[i] == name) return i;
-  throw config::InputError(option, value, std::string(miss) + " (" + joined(stems, ", ") + ")");
-}
-
 // One --dem argument: a run, or seeds of one condition joined by '+' (pooled).
 std::vector<std::filesystem::path> fills_of(const std::filesystem::path& arg) {
   std::vector<std::filesystem::path> out;
@@ -173,6 +162,16 @@ std::vector<std::filesystem::path> fills_of(const std::filesystem::path& arg) {
     if (e == std::string::npos) return out;
     b = e + 1;
   }
+}
+
+// (Seeds pooled as one run, A.h5+B.h5, are named by the first's stem, or by the whole source.)
+std::size_t run_named(const std::string& name, std::span<const std::string> sources,
+                      const std::string& option, const std::string& value, const char* miss) {
+  std::vector<std::string> stems;
+  for (const auto& src : sources) stems.push_back(fills_of(src).front().stem().string());
+  for (std::size_t i = sources.size(); i-- > 0;)  // the last match, as the options always took
+    if (stems[i] == name || sources[i] == name) return i;
+  throw config::InputError(option, value, std::string(miss) + " (" + joined(stems, ", ") + ")");
 }
 
 std::vector<std::size_t> named_holdout(const CalibrateCliOptions& o,

@@ -50,6 +50,16 @@ void check_matches(const config::Case& c, const config::Case& run, const std::st
   mismatch("flow.overburden", c.overburden(), run.overburden());
 }
 
+// Least-squares slope of y(t) over the samples with a <= t <= b.
+double windowed_slope(std::span<const double> t, std::span<const double> y, double a, double b) {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] < a || t[k] > b) continue;
+    n += 1, sx += t[k], sy += y[k], sxx += t[k] * t[k], sxy += t[k] * y[k];
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
 // D_z of one run over its fit window [t0, t1] (dem::fit_diffusivity, as the run computed it
 // over [dem.fit_start, dem.fit_end]), with its error from the scatter of the slopes of the
 // window's three thirds (MSD_z is cumulative, so its samples are not independent). A third
@@ -61,14 +71,7 @@ Estimate diffusion_of(const DemRecord& r, double t0, double t1_fit, bool window)
   auto samples = [&](double a, double b) {
     return std::count_if(r.t.begin(), r.t.end(), [&](double t) { return t >= a && t <= b; });
   };
-  auto slope = [&](double a, double b) {
-    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
-    for (std::size_t k = 0; k < r.t.size(); ++k) {
-      if (r.t[k] < a || r.t[k] > b) continue;
-      n += 1, sx += r.t[k], sy += r.msd_z[k], sxx += r.t[k] * r.t[k], sxy += r.t[k] * r.msd_z[k];
-    }
-    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-  };
+  auto slope = [&](double a, double b) { return windowed_slope(r.t, r.msd_z, a, b); };
   double parts[3];
   for (int k = 0; k < 3; ++k) {
     const double a = t0 + k * (t1 - t0) / 3, b = t0 + (k + 1) * (t1 - t0) / 3;
@@ -175,12 +178,7 @@ void settle_window(Comparison& out) {
         t.push_back(out.t[i]), y.push_back(out.yR[i]);
     out.window_settled = false;
     if (t.size() < kMinSamples) return;
-    const double n = static_cast<double>(t.size());
-    double st = 0, sy = 0, stt = 0, sty = 0;
-    for (std::size_t i = 0; i < t.size(); ++i)
-      st += t[i], sy += y[i], stt += t[i] * t[i], sty += t[i] * y[i];
-    const double slope = (n * sty - st * sy) / (n * stt - st * st);
-    out.window_drift = slope * (t.back() - t.front());
+    out.window_drift = windowed_slope(t, y, t.front(), t.back()) * (t.back() - t.front());
     out.window_settled = std::fabs(out.window_drift) <= 2.0 * block_average(y).error;
     const double moved = 0.5 * (out.window_start + out.window_end);
     if (out.window_settled || out.window_end - moved < min_length ||
