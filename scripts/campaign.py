@@ -4,7 +4,7 @@ with segmix's DEM until its own yR(t) has relaxed for at least five relaxation t
 checkpoints, resumable after any interruption.
 
     scripts/campaign.py [--manifest dem_reference/campaign/runs.toml] [--segmix build/bin/segmix]
-                        [--only NAME,...] [--threads 1] [--dry-run]
+                        [--only NAME,...] [--threads 1] [--dry-run] [--recompare]
 
 `--only` runs the named runs, in the order given (a name the manifest lacks: exit 2); without
 it, every run in the manifest's order. For each run not yet complete:
@@ -30,9 +30,13 @@ it, every run in the manifest's order. For each run not yet complete:
      case, the overrides, every command run, the commit, the seed, the wall time, the
      particle-steps per second, tau and the relaxation times covered;
   5. `segmix compare CASE --set ... --dem dem_reference/campaign/NAME.h5 --json` (the plateau
-     detected) goes into NAME.json as "compare", with its command as "compare_command": the
-     figures docs/validation.md quotes, which tests/compare/check_campaign.py recomputes.
-     A finished run without them (an older driver's) gets them at the driver's next start.
+     detected and settled) goes into NAME.json as "compare", with its command as
+     "compare_command": the figures docs/validation.md quotes, which
+     tests/compare/check_campaign.py recomputes. A finished run without them (an older
+     driver's) gets them at the driver's next start.
+`--recompare` runs no DEM: it records step 5 again, with the given segmix, for every finished
+run (or those of --only), when compare's rules have changed (the settled plateau window became
+the default after the first runs were recorded with the window as detected).
 A run with `fixed = true` (the short D_z runs of the Table I conditions) shears for its t_first
 only: no relaxation rule, no comparison (its figures are the summary's D_z and C_D, measured
 over dem.fit_start .. dem.fit_end).
@@ -282,6 +286,8 @@ def main():
     p.add_argument("--only", default="")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--dry-run", action="store_true")
+    p.add_argument("--recompare", action="store_true",
+                   help="record the comparisons of finished runs again; run no DEM")
     args = p.parse_args()
     args.segmix = args.segmix.resolve()
     args.segmix_name = "segmix"  # as the commands are recorded
@@ -299,6 +305,13 @@ def main():
         print(f"campaign.py: {args.manifest}: --only: no run named {', '.join(unknown)}",
               file=sys.stderr)
         return 2
+    if args.recompare:
+        for name in only or list(manifest["run"]):
+            record = out_dir / f"{name}.json"
+            if record.exists() and not json.loads(record.read_text()).get("fixed"):
+                add_comparison(name, manifest["run"][name], defaults, args, out_dir)
+        subprocess.run([sys.executable, str(ROOT / "scripts/campaign_table.py"), "--write"])
+        return 0
     for name in only or list(manifest["run"]):
         spec = manifest["run"][name]
         if stop_requested:

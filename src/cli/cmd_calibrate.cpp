@@ -3,7 +3,7 @@
 //
 //   segmix calibrate [CASE.toml] --dem RUN.h5 [RUN.h5 ...] [--fit S_prefactor,C_D,p_crit]
 //                    [--residuals yR_f,tau,D_z,D_y,yR_f_interior] [--diffusion-window
-//                    T0:T1|plateau] [--window [NAME=]T0:T1 ...]
+//                    T0:T1|plateau] [--window [NAME=]T0:T1|settled|detected ...]
 //                    [--holdout N | --holdout-runs NAME,...]
 //                    [--bootstrap B] [--seed S] [--json] [-o CALIBRATED.toml]
 //
@@ -186,13 +186,28 @@ std::vector<std::size_t> named_holdout(const CalibrateCliOptions& o,
 
 // --window: T0:T1 sets the plateau window of every run, NAME=T0:T1 that of the run whose file
 // stem (or path) is NAME, which overrides the former; a run named by none keeps its detected
-// plateau. A run whose relaxation does not fit (no plateau is detected) needs one of them.
+// plateau, settled (the default) or as detected (--window detected; the rule of the fits
+// recorded before settled was the default). A run whose relaxation does not fit (no plateau
+// is detected) needs a window.
+bool is_window_rule(const std::string& w) { return w == "settled" || w == "detected"; }
+
+bool settled_rule(const CalibrateCliOptions& o) {
+  std::optional<std::string> rule;
+  for (const auto& w : o.windows) {
+    if (!is_window_rule(w)) continue;
+    if (rule) throw config::InputError("--window", w, "the plateau rule is given twice");
+    rule = w;
+  }
+  return rule.value_or("settled") == "settled";
+}
+
 std::vector<std::optional<std::pair<double, double>>> plateau_windows(
     const CalibrateCliOptions& o, std::span<const std::string> sources) {
   std::optional<std::pair<double, double>> every;
   std::vector<std::optional<std::pair<double, double>>> out(sources.size());
   std::vector<bool> named(sources.size(), false);
   for (const auto& w : o.windows) {
+    if (is_window_rule(w)) continue;
     const auto eq = w.find('=');
     if (eq == std::string::npos) {
       if (every) throw config::InputError("--window", w, "a window for every run is given twice");
@@ -292,7 +307,9 @@ nlohmann::json to_json(const config::Case& c, const compare::CalibrationProblem&
                       {"yR_final_interior_error", number(run.dem.yR_f_interior.error)},
                       {"diffusion_window", {run.dem.diffusion_start, run.dem.diffusion_end}},
                       {"window", {run.dem.window_start, run.dem.window_end}},
-                      {"window_detected", run.dem.window_detected}}},
+                      {"window_detected", run.dem.window_detected},
+                      {"window_moves", run.dem.window_moves},
+                      {"window_settled", run.dem.window_settled}}},
                     {"model",
                      {{"yR_final", number(p.yR_f)},
                       {"tau", number(p.tau)},
@@ -401,6 +418,12 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
     if (!run.dem.window_detected)
       fmt::print("  {:<28} plateau window {:.4g}-{:.4g} s of sheared time (--window)\n", "",
                  run.dem.window_start, run.dem.window_end);
+    else if (run.dem.window_moves > 0 || !run.dem.window_settled)
+      fmt::print(
+          "  {:<28} plateau window {:.4g}-{:.4g} s of sheared time (settled: moved on {} "
+          "time{} while yR drifted{})\n",
+          "", run.dem.window_start, run.dem.window_end, run.dem.window_moves,
+          run.dem.window_moves == 1 ? "" : "s", run.dem.window_settled ? "" : "; NOT settled");
   }
   if (r.holdout) {
     const auto& h = *r.holdout;
@@ -578,6 +601,7 @@ int run_calibrate(const CalibrateCliOptions& o) {
   }
   pb.model = compare::with_constants(c.model, r.constants, r.start);
   compare::CompareOptions measure;
+  measure.settled_window = settled_rule(o);
   if (o.diffusion_window) set_diffusion_window(measure, *o.diffusion_window);
   const auto windows = plateau_windows(o, r.sources);
   if (!(o.fill_spread >= 0.0 && o.fill_spread < 1.0))
@@ -699,9 +723,10 @@ void register_calibrate(CLI::App& app, int& exit_status) {
       ->type_name("T0:T1|plateau");
   sub->add_option("--window", opts->windows,
                   "Plateau window in sheared time: T0:T1 for every run, NAME=T0:T1 for the run "
-                  "of that file stem (repeatable; default: each run's detected plateau, from 4 "
-                  "relaxation times to its end)")
-      ->type_name("[NAME=]T0:T1");
+                  "of that file stem (repeatable; default: each run's settled plateau, as "
+                  "compare finds it), or the rule for the runs without one: \"settled\" or "
+                  "\"detected\" (from 4 relaxation times to the end, never moved)")
+      ->type_name("[NAME=]T0:T1|settled|detected");
   sub->add_option("--holdout", opts->holdout,
                   "Hold out consecutive groups of N runs in turn and predict their yR_f (their "
                   "yR_f_interior when the residuals hold it and not yR_f) from "

@@ -195,6 +195,8 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"window_detected", r.window_detected},
               {"window_moves", r.window_moves},
               {"window_settled", r.window_settled},
+              {"window_drift", r.window_drift},
+              {"window_drift_error", r.window_drift_error},
               {"diffusion_window", {r.diffusion_start, r.diffusion_end}}};
   if (std::isfinite(r.yR_f_interior.value)) {
     j["dem"]["yR_final_interior"] = r.yR_f_interior.value;
@@ -282,9 +284,9 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
                       r.window_moves > 1 ? "s" : "");
   if (!r.window_settled)
     how += fmt::format(
-        "; NOT settled: yR drifts by {:+.4f} over it, more than twice its error, "
+        "; NOT settled: yR drifts by {:+.4f} +- {:.4f} over it, more than twice its error, "
         "and a later start would leave less than 4 tau",
-        r.window_drift);
+        r.window_drift, r.window_drift_error);
   if (r.pooled_until > 0.0 && r.window_detected)
     fmt::print("  plateau window     {:.4g} s to each run's end ({})\n", r.window_start, how);
   else
@@ -349,9 +351,9 @@ int run_compare(const CompareCliOptions& o) {
   // written, and the exit status says the run was asked to stop (docs/output-safety.md).
   const io::StopSignals stop;
   compare::CompareOptions options;
-  if (o.window && *o.window == "settled")
-    options.settled_window = true;
-  else if (o.window)
+  if (o.window && *o.window == "detected")
+    options.settled_window = false;
+  else if (o.window && *o.window != "settled")
     options.window = parse_window(*o.window, "--window");
   if (o.diffusion_window) set_diffusion_window(options, *o.diffusion_window);
   std::vector<compare::DemRecord> runs;
@@ -427,10 +429,11 @@ void register_compare(CLI::App& app, int& exit_status) {
                   "exported deck, or other seeds; read as --dem reads; repeat for another run)")
       ->type_name("RUN.h5|DUMP");
   sub->add_option("--window", opts->window,
-                  "Plateau window in sheared time (default: from 4 relaxation times to the end), "
-                  "or \"settled\": from 4 relaxation times, its start moved on half-way to the "
-                  "end while yR drifts over it by more than twice its error")
-      ->type_name("T0:T1|settled");
+                  "Plateau window in sheared time; \"settled\" (the default): from 4 "
+                  "relaxation times to the end, its start moved on half-way to the end while yR "
+                  "drifts over it by more than twice the drift's error; \"detected\": from 4 "
+                  "relaxation times to the end, never moved")
+      ->type_name("T0:T1|settled|detected");
   sub->add_option("--diffusion-window", opts->diffusion_window,
                   "Sheared time over which D_z and D_y are fitted (default: each run's "
                   "[dem.fit_start, dem.fit_end]), or \"plateau\": the plateau window, where "

@@ -162,12 +162,18 @@ config::Case stored_case(const DemRecord& r) { return run_case(r).c; }
 namespace {
 
 // The settled plateau window: while yR(t) over [start, end] drifts (its least-squares slope
-// times the window's length) by more than twice the window's blocked standard error of yR,
-// the start moves half-way to the end, as long as the window stays at least four relaxation
-// times long (and 16 samples); a window that still drifts then is reported as not settled. A
-// one-stage relaxation fit takes the fast first stage of a bed whose yR then creeps on for
-// tens of seconds (the density beds at X <= 1, docs/validation.md); its 4 tau start averages
-// over the creep.
+// times the window's length L) by more than twice that drift's own standard error, the start
+// moves half-way to the end, as long as the window stays at least four relaxation times long
+// (and 16 samples); a window that still drifts then is reported as not settled. A one-stage
+// relaxation fit takes the fast first stage of a bed whose yR then creeps on for tens of
+// seconds (the density beds at X <= 1, docs/validation.md); its 4 tau start averages over the
+// creep.
+//
+// The drift's error: for n_eff independent samples spread evenly over L, the slope's variance
+// is sigma^2 / sum (t - t_mean)^2 = 12 sigma^2 / (n_eff L^2), so the drift's standard error is
+// sqrt(12) times the mean's, sigma / sqrt(n_eff), which block averaging gives for the
+// correlated series. (Against the mean's error alone, a stationary plateau would "drift" in
+// more than half of its windows.)
 void settle_window(Comparison& out) {
   constexpr std::size_t kMinSamples = 16;
   const double min_length = 4.0 * out.relaxation.tau;
@@ -179,7 +185,8 @@ void settle_window(Comparison& out) {
     out.window_settled = false;
     if (t.size() < kMinSamples) return;
     out.window_drift = windowed_slope(t, y, t.front(), t.back()) * (t.back() - t.front());
-    out.window_settled = std::fabs(out.window_drift) <= 2.0 * block_average(y).error;
+    out.window_drift_error = std::sqrt(12.0) * block_average(y).error;
+    out.window_settled = std::fabs(out.window_drift) <= 2.0 * out.window_drift_error;
     const double moved = 0.5 * (out.window_start + out.window_end);
     if (out.window_settled || out.window_end - moved < min_length ||
         static_cast<double>(t.size()) / 2.0 < kMinSamples)

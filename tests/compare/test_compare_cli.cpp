@@ -12,7 +12,8 @@
 //    run too short to give D_z an uncertainty: exit 2, one line, nothing written.
 // 2a. A bed that segregates 10^4 times slower: no relaxation to fit, so compare asks for
 //    --window, and with one compares the DEM's yR_f over it with the continuum's steady one.
-// 2d. --window settled moves the plateau's start on while yR drifts (a slow second stage).
+// 2d. The settled window (the default) moves the plateau's start on while yR drifts (a slow
+//     second stage), and leaves a stationary plateau where 4 tau put it.
 // 2c. Seeds of different lengths are pooled over the time all of them hold; runs sampled at
 //    other times are refused.
 // 2b. --versus (DEM against DEM): a run against itself agrees in every figure with z = 0; two
@@ -152,9 +153,10 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
 // 2.6 s) plus a slow stage 0.05 (1 - exp(-t / 30 s)), 120 s, noise of sd 0.02. From 4 tau the
 // window averages over the slow stage and drifts; the settled window starts late (past 40 s),
 // and its yR_f exceeds that of the same noise without the slow stage over the same window by
-// the slow stage's mean there (analytic), within three errors. The detected window's yR_f sits
-// lower. A 30 s run of the same bed cannot settle: window_settled is false, and the summary
-// says so.
+// the slow stage's mean there (analytic), within three errors. The detected window's yR_f
+// (--window detected) sits lower. The same noise without the slow stage is not moved: the
+// drift is held to its own error, sqrt(12) times the mean's. A 30 s run of a two-stage bed
+// (slow stage 0.1) cannot settle: window_settled is false, and the summary says so. Settled is the default.
 TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   const auto dir = scratch_dir();
   std::string long_case = kCase;
@@ -172,14 +174,22 @@ TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   write_continuum_as_dem(dir / "one.h5", DressedRun{long_case, 0.02, 0.0, 3});
   DressedRun short_run = two_stage;
   short_run.case_toml = short_case;
+  short_run.slow_amplitude = 0.1;  // (0.05 over 12.7-30 s drifts by less than twice its error)
   write_continuum_as_dem(dir / "short.h5", short_run);
   auto dem_of = [&](const std::string& args) {
     const auto r = run_segmix("compare case.toml --json " + args, dir);
     EXPECT_EQ(r.status, 0) << r.err;
     return nlohmann::json::parse(r.out)["dem"];
   };
-  const auto settled = dem_of("--dem two.h5 --window settled");
-  const auto detected = dem_of("--dem two.h5");
+  const auto settled = dem_of("--dem two.h5");
+  EXPECT_EQ(settled, dem_of("--dem two.h5 --window settled"));
+  const auto detected = dem_of("--dem two.h5 --window detected");
+  EXPECT_EQ(detected["window_moves"].get<int>(), 0);
+  const auto stationary = dem_of("--dem one.h5");
+  EXPECT_EQ(stationary["window_moves"].get<int>(), 0);
+  EXPECT_TRUE(stationary["window_settled"].get<bool>());
+  EXPECT_LE(std::fabs(stationary["window_drift"].get<double>()),
+            2.0 * stationary["window_drift_error"].get<double>());
   EXPECT_TRUE(settled["window_settled"].get<bool>());
   EXPECT_GT(settled["window_moves"].get<int>(), 0);
   const double t0 = settled["window"][0].get<double>(), t1 = settled["window"][1].get<double>();
@@ -192,9 +202,9 @@ TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   const double gap = settled["yR_final"].get<double>() - base["yR_final"].get<double>();
   EXPECT_NEAR(gap, slow, 3.0 * settled["yR_final_error"].get<double>()) << gap << " vs " << slow;
   EXPECT_LT(detected["yR_final"].get<double>(), settled["yR_final"].get<double>() - 0.004);
-  const auto cut = dem_of("--dem short.h5 --window settled");
+  const auto cut = dem_of("--dem short.h5");
   EXPECT_FALSE(cut["window_settled"].get<bool>());
-  const auto text = run_segmix("compare case.toml --dem short.h5 --window settled", dir);
+  const auto text = run_segmix("compare case.toml --dem short.h5", dir);
   EXPECT_NE(text.out.find("NOT settled: yR drifts by +"), std::string::npos) << text.out;
 }
 

@@ -45,10 +45,11 @@ namespace segmix::compare {
 
 struct CompareOptions {
   std::optional<std::pair<double, double>> window;  // s of sheared time; default: detected
-  // detected, then settled: the start moves on (half-way to the end each time) while the
-  // window's yR drifts by more than twice its plateau error, for a run whose relaxation has a
-  // slow second stage that the one-stage fit misses (docs/validation.md section 1)
-  bool settled_window = false;
+  // detected, then settled (unless false: the detected window as it is): the start moves on
+  // (half-way to the end each time) while the window's yR drifts by more than twice the
+  // drift's error, for a run whose relaxation has a slow second stage that the one-stage fit
+  // misses (docs/validation.md section 1)
+  bool settled_window = true;
   // s of sheared time over which D_z and D_y are fitted; default: each run's
   // [dem.fit_start, dem.fit_end]
   std::optional<std::pair<double, double>> diffusion_window;
@@ -92,10 +93,10 @@ struct Comparison {
   double window_start = 0.0, window_end = 0.0;  // s
   bool window_detected = true;
   // settled_window: the times its start moved on, whether the last window's drift (yR over
-  // it, least squares) is within twice its error, and that drift
+  // it, least squares) is within twice its error, that drift and its error
   int window_moves = 0;
   bool window_settled = true;
-  double window_drift = 0.0;
+  double window_drift = 0.0, window_drift_error = 0.0;
   Estimate yR_f;                      // DEM plateau value
   Relaxation relaxation;              // DEM
   double relaxation_times_run = 0.0;  // t_end / tau_DEM
