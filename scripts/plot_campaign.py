@@ -2,7 +2,10 @@
 """The reference campaign against the continuum (docs/validation.md), two panels:
 
   yR_f against P / (rho_B g h): the DEM's plateau yR_f of every finished run
-  (dem_reference/campaign/NAME.json, with 2 standard errors), the continuum's steady yR_f on
+  (dem_reference/campaign/NAME.json, with 2 standard errors; the fills of one condition, runs
+  that differ only in dem.seed, as small dots, with their pooled plateau from `segmix compare
+  --dem FILL.h5 ...`: its error the larger of the fills' scatter and their own), the
+  continuum's steady yR_f on
   each run's bed (the comparison recorded with it), and continuum curves over the overburden
   range (`segmix sweep` of each mixture's case): the manuscript's closures with the mean
   pressure, with the local pressure, and with its cut-off P_crit = 20 rho_B g h (mean
@@ -47,6 +50,16 @@ def setting(record, key, default=None):
     return default
 
 
+def condition_of(record):
+    """The condition a run samples: its case and overrides but the fill's seed."""
+    return " ".join([record["case"], *sorted(s for s in record["set"]
+                                             if not s.startswith("dem.seed="))])
+
+
+# Fills kept outside the campaign folder (dem_reference/seeds/README.md), by the campaign run
+# whose condition they share.
+EXTRA_FILLS = {"size_X1_g25": ["dem_reference/seeds/size_X1_g25_seed2.h5"]}
+
 points = []
 for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
     record = json.loads(path.read_text())
@@ -59,13 +72,42 @@ for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
         "X": setting(record, "flow.overburden_lithostatic"),
         "gdot": setting(record, "flow.shear_rate"),
         "variant": any(s.startswith(("flow.height", "flow.length", "dem.", "initial."))
-                       and not s.startswith(("dem.checkpoint", "dem.max_overlap"))
+                       and not s.startswith(("dem.checkpoint", "dem.max_overlap", "dem.seed"))
                        for s in record["set"]),
+        "condition": condition_of(record),
+        "h5": str(path.with_suffix(".h5").relative_to(ROOT)), "case": record["case"],
+        "set": record["set"],
         "dem_yR_f": c["dem"]["yR_final"], "dem_yR_f_error": c["dem"]["yR_final_error"],
         "continuum_yR_f": c["continuum_case_C_D"]["yR_final"],
         "C_D": c["dem"]["C_D"], "C_D_error": c["dem"]["C_D_error"],
         "C_D_y": c["dem"].get("C_D_y"), "C_D_y_error": c["dem"].get("C_D_y_error"),
     })
+
+
+# The conditions with several fills: their pooled plateau (segmix compare, seeds pooled).
+conditions = []
+for key in sorted({p["condition"] for p in points}):
+    fills = [p for p in points if p["condition"] == key]
+    files = [p["h5"] for p in fills]
+    for p in fills:
+        files += EXTRA_FILLS.get(p["run"], [])
+    if len(files) < 2:
+        continue
+    first = fills[0]
+    args = [segmix, "compare", first["case"]]
+    for item in first["set"]:
+        args += ["--set", item]
+
+    def plateau(*dem):
+        return json.loads(subprocess.run(args + ["--dem", *dem, "--json"], cwd=ROOT,
+                                         capture_output=True, text=True, check=True).stdout)["dem"]
+    j = plateau(*files)
+    each = [p["dem_yR_f"] for p in fills] + [plateau(f)["yR_final"] for f in files[len(fills):]]
+    conditions.append({"condition": key, "mixture": first["mixture"], "X": first["X"],
+                       "gdot": first["gdot"], "fills": files, "fill_yR_f": each,
+                       "dem_yR_f": j["yR_final"], "dem_yR_f_error": j["yR_final_error"]})
+    for p in fills:
+        p["pooled"] = True
 
 
 def sweep(case, *sets):
@@ -101,13 +143,23 @@ for label, mixture, _, _, style in CURVES:
     ax.plot(curve["X"], curve["yR_f"], color=COLOURS[mixture], linestyle=style, linewidth=1.2,
             label=f"{mixture}: {label}")
 for p in points:
-    ax.errorbar(p["X"], p["dem_yR_f"], yerr=2 * p["dem_yR_f_error"],
-                fmt="s" if p["variant"] else "o", mfc="none" if p["variant"] else None,
-                color=COLOURS[p["mixture"]], capsize=3)
+    if p.get("pooled"):  # one fill of several: a dot; the condition is drawn below
+        ax.plot(p["X"], p["dem_yR_f"], ".", color=COLOURS[p["mixture"]], markersize=4)
+    else:
+        ax.errorbar(p["X"], p["dem_yR_f"], yerr=2 * p["dem_yR_f_error"],
+                    fmt="s" if p["variant"] else "o", mfc="none" if p["variant"] else None,
+                    color=COLOURS[p["mixture"]], capsize=3)
+        ax.annotate(f"gdot {p['gdot']:g}", (p["X"], p["dem_yR_f"]), textcoords="offset points",
+                    xytext=(6, -4), fontsize=8)
     ax.plot(p["X"], p["continuum_yR_f"], "x", color=COLOURS[p["mixture"]])
-    ax.annotate(f"gdot {p['gdot']:g}", (p["X"], p["dem_yR_f"]), textcoords="offset points",
-                xytext=(6, -4), fontsize=8)
+for q in conditions:
+    ax.errorbar(q["X"], q["dem_yR_f"], yerr=2 * q["dem_yR_f_error"], fmt="D",
+                color=COLOURS[q["mixture"]], capsize=3, markersize=5)
+    ax.annotate(f"gdot {q['gdot']:g}, {len(q['fills'])} fills", (q["X"], q["dem_yR_f"]),
+                textcoords="offset points", xytext=(6, -4), fontsize=8)
 ax.plot([], [], "ko", label="DEM plateau (2 sigma)")
+ax.plot([], [], "kD", label="DEM, fills of one condition pooled (2 sigma)")
+ax.plot([], [], "k.", label="DEM, one of those fills")
 ax.plot([], [], "ks", mfc="none", label="DEM, a control (other bed, walls or gain)")
 ax.plot([], [], "kx", label="manuscript's continuum on the DEM's bed")
 ax.set_xscale("log")
@@ -137,6 +189,6 @@ ax2.set_ylim(0, 0.1)
 ax2.legend(fontsize=6.5, loc="upper left")
 fig.tight_layout()
 fig.savefig(out / "campaign_yR_f.png", dpi=130)
-(out / "campaign_yR_f.json").write_text(json.dumps({"points": points, "curves": curves},
-                                                   indent=1) + "\n")
+(out / "campaign_yR_f.json").write_text(json.dumps({"points": points, "conditions": conditions,
+                                                    "curves": curves}, indent=1) + "\n")
 print(f"wrote {out / 'campaign_yR_f.png'} ({len(points)} runs)")

@@ -5,7 +5,8 @@
     comparison) has its compare_NAME.png, which matplotlib reads back as an image of at least
     400 x 300 pixels, and its compare_NAME.json, whose DEM yR_f is the recorded one (1e-9);
   - campaign_yR_f.png reads back likewise, and campaign_yR_f.json holds one point per campaign
-    run with a comparison, each with the recorded DEM yR_f, and every curve the figure draws;
+    run with a comparison, each with the recorded DEM yR_f, the pooled plateau of every
+    condition with several fills (within its fills' range), and every curve the figure draws;
     the manuscript's size curve (mean pressure) equals `segmix steady` of the size case at three
     of its overburdens (1e-9), and the power law's curve (size) and the smooth cut-off's
     (density) at gdot 25 equal `segmix steady` of the calibrated cases there;
@@ -82,6 +83,25 @@ with tempfile.TemporaryDirectory() as tmp:
     for p in drawn["points"]:
         want = records[p["run"]]["compare"]["dem"]["yR_final"]
         check(p["dem_yR_f"] == want, f"point {p['run']}: {p['dem_yR_f']} against {want}")
+    # the fills of one condition (runs differing only in dem.seed) are pooled: every such group
+    # of campaign runs is drawn, and its pooled plateau lies within its fills' range
+    groups = {}
+    for p in drawn["points"]:
+        groups.setdefault(p["condition"], []).append(p["dem_yR_f"])
+    pooled = {q["condition"]: q for q in drawn["conditions"]}
+    for key, fills in groups.items():
+        if len(fills) < 2:
+            continue
+        q = pooled.get(key)
+        check(q is not None, f"the {len(fills)} fills of {key} are not pooled")
+        if q is not None:
+            every = q["fill_yR_f"]  # (with the fills kept outside the campaign folder)
+            check(all(f in every for f in fills) and len(every) == len(q["fills"]),
+                  f"{key}: fills {every} do not hold the campaign's {fills}")
+            check(min(every) - 1e-12 <= q["dem_yR_f"] <= max(every) + 1e-12 and
+                  q["dem_yR_f_error"] > 0.0,
+                  f"{key}: pooled {q['dem_yR_f']} +- {q['dem_yR_f_error']} outside its fills "
+                  f"{every}")
     curves = drawn["curves"]
     for key in ("size: manuscript, mean P", "size: manuscript, local P",
                 "size: manuscript, P_crit = 20", "density: manuscript, mean P",
