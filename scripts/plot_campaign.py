@@ -4,7 +4,8 @@
   yR_f against P / (rho_B g h): the DEM's plateau yR_f of every finished run
   (dem_reference/campaign/NAME.json, with 2 standard errors; the fills of one condition, runs
   that differ only in dem.seed, as small dots, with their pooled plateau from `segmix compare
-  --dem FILL.h5 ...`: its error the larger of the fills' scatter and their own), the
+  --dem FILL.h5 ...`: its error the larger of the fills' scatter and their own; a fill run
+  twice, the longer run), the
   continuum's steady yR_f on
   each run's bed (the comparison recorded with it), and continuum curves over the overburden
   range (`segmix sweep` of each mixture's case): the manuscript's closures with the mean
@@ -17,8 +18,9 @@
 
     scripts/plot_campaign.py OUTDIR [SEGMIX]
 
-Writes OUTDIR/campaign_yR_f.png and OUTDIR/campaign_yR_f.json (the numbers drawn). Needs
-Debian's python3-matplotlib.
+Writes OUTDIR/campaign_yR_f.png, OUTDIR/campaign_yR_f.json (the numbers drawn) and
+OUTDIR/campaign_yR_f.md (the summary table of docs/validation.md: the manuscript's model against
+the DEM at gdot = 25). Needs Debian's python3-matplotlib.
 """
 import json
 import subprocess
@@ -74,11 +76,14 @@ for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
         "variant": any(s.startswith(("flow.height", "flow.length", "dem.", "initial."))
                        and not s.startswith(("dem.checkpoint", "dem.max_overlap", "dem.seed"))
                        for s in record["set"]),
-        "condition": condition_of(record),
+        "condition": condition_of(record), "seed": record.get("seed") or 1,
+        "t_end": record.get("t_end") or record["summary"].get("t_end", 0.0),
         "h5": str(path.with_suffix(".h5").relative_to(ROOT)), "case": record["case"],
         "set": record["set"],
         "dem_yR_f": c["dem"]["yR_final"], "dem_yR_f_error": c["dem"]["yR_final_error"],
         "continuum_yR_f": c["continuum_case_C_D"]["yR_final"],
+        "relative_error": c["continuum_case_C_D"]["yR_final_relative_error"],
+        "tau_ratio": c["continuum_case_C_D"]["tau_ratio_dem_over_continuum"],
         "C_D": c["dem"]["C_D"], "C_D_error": c["dem"]["C_D_error"],
         "C_D_y": c["dem"].get("C_D_y"), "C_D_y_error": c["dem"].get("C_D_y_error"),
     })
@@ -87,7 +92,11 @@ for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
 # The conditions with several fills: their pooled plateau (segmix compare, seeds pooled).
 conditions = []
 for key in sorted({p["condition"] for p in points}):
-    fills = [p for p in points if p["condition"] == key]
+    # one fill run twice (seed 1 of X = 1, rerun longer): the longer run stands for it
+    fills = {}
+    for p in sorted((p for p in points if p["condition"] == key), key=lambda p: p["t_end"]):
+        fills[p["seed"]] = p
+    fills = sorted(fills.values(), key=lambda p: p["seed"])
     files = [p["h5"] for p in fills]
     for p in fills:
         files += EXTRA_FILLS.get(p["run"], [])
@@ -101,13 +110,18 @@ for key in sorted({p["condition"] for p in points}):
     def plateau(*dem):
         return json.loads(subprocess.run(args + ["--dem", *dem, "--json"], cwd=ROOT,
                                          capture_output=True, text=True, check=True).stdout)["dem"]
-    j = plateau(*files)
+    whole = json.loads(subprocess.run(args + ["--dem", *files, "--json"], cwd=ROOT,
+                                      capture_output=True, text=True, check=True).stdout)
+    j = whole["dem"]
     each = [p["dem_yR_f"] for p in fills] + [plateau(f)["yR_final"] for f in files[len(fills):]]
     conditions.append({"condition": key, "mixture": first["mixture"], "X": first["X"],
                        "gdot": first["gdot"], "fills": files, "fill_yR_f": each,
-                       "dem_yR_f": j["yR_final"], "dem_yR_f_error": j["yR_final_error"]})
-    for p in fills:
-        p["pooled"] = True
+                       "dem_yR_f": j["yR_final"], "dem_yR_f_error": j["yR_final_error"],
+                       "continuum_yR_f": whole["continuum_case_C_D"]["yR_final"],
+                       "relative_error": whole["continuum_case_C_D"]["yR_final_relative_error"],
+                       "tau_ratio": whole["continuum_case_C_D"]["tau_ratio_dem_over_continuum"]})
+    for p in points:
+        p["pooled"] = p.get("pooled", False) or p["condition"] == key
 
 
 def sweep(case, *sets):
@@ -191,4 +205,39 @@ fig.tight_layout()
 fig.savefig(out / "campaign_yR_f.png", dpi=130)
 (out / "campaign_yR_f.json").write_text(json.dumps({"points": points, "conditions": conditions,
                                                     "curves": curves}, indent=1) + "\n")
+
+
+def summary_table():
+    """The manuscript's model against the DEM at gdot = 25 on the standard bed (no control),
+    a column per overburden: a condition with several fills by its pooled plateau."""
+    rows = {}
+    for p in points:
+        if p["gdot"] == 25.0 and not p["variant"] and not p.get("pooled"):
+            rows[(p["mixture"], p["X"])] = (p, 1)
+    for q in conditions:
+        if q["gdot"] == 25.0:
+            rows[(q["mixture"], q["X"])] = (q, len(q["fills"]))
+    xs = sorted({x for (_, x) in rows})
+    lines = ["| `P / (rho_B g h)` | " + " | ".join(f"{x:g}" for x in xs) + " |",
+             "|---|" + "---|" * len(xs)]
+    for mixture in ("size", "density"):
+        def cell(x, f):
+            if (mixture, x) not in rows:
+                return ""
+            r, n = rows[(mixture, x)]
+            return f(r, n)
+        lines.append(f"| {mixture}: DEM `yR_f` | " + " | ".join(cell(x, lambda r, n: (
+            f"{r['dem_yR_f']:.3f} +- {r['dem_yR_f_error']:.3f}" + (f" ({n} fills)" if n > 1 else "")))
+            for x in xs) + " |")
+        lines.append(f"| {mixture}: manuscript's model | " + " | ".join(cell(x, lambda r, n: (
+            f"{100 * r['relative_error']:+.1f} %")) for x in xs) + " |")
+        lines.append(f"| {mixture}: `tau_DEM / tau_continuum` | " + " | ".join(cell(x, lambda r, n: (
+            f"{r['tau_ratio']:.2f}")) for x in xs) + " |")
+    return "\n".join(lines) + "\n"
+
+
+(out / "campaign_yR_f.md").write_text(
+    "The manuscript's model (the case's closures, mean pressure, on each DEM bed) against the\n"
+    "DEM at gdot = 25 1/s, written by scripts/plot_campaign.py from the recorded comparisons\n"
+    "(a condition with several fills: `segmix compare --dem` over them).\n\n" + summary_table())
 print(f"wrote {out / 'campaign_yR_f.png'} ({len(points)} runs)")

@@ -84,7 +84,8 @@ with tempfile.TemporaryDirectory() as tmp:
         want = records[p["run"]]["compare"]["dem"]["yR_final"]
         check(p["dem_yR_f"] == want, f"point {p['run']}: {p['dem_yR_f']} against {want}")
     # the fills of one condition (runs differing only in dem.seed) are pooled: every such group
-    # of campaign runs is drawn, and its pooled plateau lies within its fills' range
+    # of campaign runs is drawn, each fill at its recorded plateau, and the pooled plateau lies
+    # within its fills' range
     groups = {}
     for p in drawn["points"]:
         groups.setdefault(p["condition"], []).append(p["dem_yR_f"])
@@ -96,8 +97,11 @@ with tempfile.TemporaryDirectory() as tmp:
         check(q is not None, f"the {len(fills)} fills of {key} are not pooled")
         if q is not None:
             every = q["fill_yR_f"]  # (with the fills kept outside the campaign folder)
-            check(all(f in every for f in fills) and len(every) == len(q["fills"]),
-                  f"{key}: fills {every} do not hold the campaign's {fills}")
+            for h5, value in zip(q["fills"], every):
+                run = Path(h5).stem
+                if h5.startswith("dem_reference/campaign/"):
+                    want = records[run]["compare"]["dem"]["yR_final"]
+                    check(value == want, f"{key}: fill {run} drawn at {value}, recorded {want}")
             check(min(every) - 1e-12 <= q["dem_yR_f"] <= max(every) + 1e-12 and
                   q["dem_yR_f_error"] > 0.0,
                   f"{key}: pooled {q['dem_yR_f']} +- {q['dem_yR_f_error']} outside its fills "
