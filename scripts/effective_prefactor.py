@@ -109,6 +109,8 @@ def main():
     for x, rs in sorted(by_x.items()):
         rs.sort(key=lambda r: r["gdot"])
         for a, b in zip(rs, rs[1:]):
+            if a["gdot"] == b["gdot"]:  # two fills of one condition
+                continue
             alpha = -math.log(b["A_eff"] / a["A_eff"]) / math.log(b["gdot"] / a["gdot"])
             print(f"  X {x:g}, gdot {a['gdot']:g} -> {b['gdot']:g}: alpha_eff = {alpha:.2f}")
     if args.json:

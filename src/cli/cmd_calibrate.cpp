@@ -420,10 +420,10 @@ void print_summary(const compare::CalibrationProblem& pb, const Outcome& r) {
                  run.dem.window_start, run.dem.window_end);
     else if (run.dem.window_moves > 0 || !run.dem.window_settled)
       fmt::print(
-          "  {:<28} plateau window {:.4g}-{:.4g} s of sheared time (settled: moved on {} "
-          "time{} while yR drifted{})\n",
-          "", run.dem.window_start, run.dem.window_end, run.dem.window_moves,
-          run.dem.window_moves == 1 ? "" : "s", run.dem.window_settled ? "" : "; NOT settled");
+          "  {:<28} plateau window {:.4g}-{:.4g} s of sheared time ({}, moved on {} time{})\n", "",
+          run.dem.window_start, run.dem.window_end,
+          run.dem.window_settled ? "settled" : "NOT settled: yR still drifts", run.dem.window_moves,
+          run.dem.window_moves == 1 ? "" : "s");
   }
   if (r.holdout) {
     const auto& h = *r.holdout;

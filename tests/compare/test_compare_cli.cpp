@@ -156,7 +156,8 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
 // the slow stage's mean there (analytic), within three errors. The detected window's yR_f
 // (--window detected) sits lower. The same noise without the slow stage is not moved: the
 // drift is held to its own error, sqrt(12) times the mean's. A 30 s run of a two-stage bed
-// (slow stage 0.1) cannot settle: window_settled is false, and the summary says so. Settled is the default.
+// (slow stage 0.1) cannot settle: window_settled is false, and the summary says so. Settled is the
+// default.
 TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   const auto dir = scratch_dir();
   std::string long_case = kCase;
@@ -202,6 +203,25 @@ TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   const double gap = settled["yR_final"].get<double>() - base["yR_final"].get<double>();
   EXPECT_NEAR(gap, slow, 3.0 * settled["yR_final_error"].get<double>()) << gap << " vs " << slow;
   EXPECT_LT(detected["yR_final"].get<double>(), settled["yR_final"].get<double>() - 0.004);
+  // calibrate measures each run by the same rule, and takes --window detected alike
+  for (const auto& [rule, want] :
+       {std::pair{"", settled}, std::pair{" --window detected", detected}}) {
+    const auto fit = run_segmix(
+        std::string("calibrate case.toml --dem two.h5 --fit S_prefactor --residuals yR_f --json") +
+            rule,
+        dir);
+    ASSERT_EQ(fit.status, 0) << fit.err;
+    const auto run = nlohmann::json::parse(fit.out)["runs"][0]["dem"];
+    EXPECT_EQ(run["window"], want["window"]) << rule;
+    EXPECT_EQ(run["yR_final"], want["yR_final"]) << rule;
+  }
+  const auto twice = run_segmix(
+      "calibrate case.toml --dem two.h5 --fit S_prefactor --residuals yR_f --window settled "
+      "--window detected -o fit.toml",
+      dir);
+  EXPECT_EQ(twice.status, 2);
+  EXPECT_EQ(twice.err, "segmix: error: --window: detected: the plateau rule is given twice\n");
+  EXPECT_FALSE(std::filesystem::exists(dir / "fit.toml"));
   const auto cut = dem_of("--dem short.h5");
   EXPECT_FALSE(cut["window_settled"].get<bool>());
   const auto text = run_segmix("compare case.toml --dem short.h5", dir);
