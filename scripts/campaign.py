@@ -14,8 +14,9 @@ it, every run in the manifest's order. For each run not yet complete:
   2. `segmix compare CASE --set ... --dem WIP/NAME.h5 --window T/2:T --json` gives the DEM's
      fitted relaxation time tau of yR(t) = a + (b - a) exp(-t/tau);
   3. while T < 5 tau, or yR(t) still drifts over the second half of the run (its least-squares
-     slope times T/2 above twice compare's standard error of yR_f: the shipped runs showed a
-     slow second stage after the fitted tau) and the run has not yet covered 15 tau,
+     slope times T/2 above twice the drift's standard error, sqrt(12) times compare's standard
+     error of yR_f over that half: the shipped runs showed a slow second stage after the
+     fitted tau) and the run has not yet covered 15 tau,
      T = min(max(1.25 T, 6 tau), 2 T, t_max) rounded up to the output interval, and the run
      continues from its checkpoint; at most doubled per segment, since a yR(t) that rises
      almost linearly fits a tau far beyond the run (density_X20_g25: tau = 2.9e4 s at 21 s);
@@ -214,7 +215,10 @@ def campaign_run(name, spec, defaults, args, out_dir, wip_root):
         # A plateau that wanders (size_X4_g25: +0.005, then -0.012 over the second halves of
         # 18 and 23 s) never meets the drift rule: past 15 tau the run stops, with its drift
         # recorded, and the wandering is part of yR_f's uncertainty (docs/validation.md).
-        settled = abs(drift) <= 2.0 * dem["yR_final_error"] or covered >= 15.0
+        # The drift is held to its own standard error, sqrt(12) times the window mean's (the
+        # rule of segmix compare's settled window, docs/validation.md section 1); runs before
+        # 2026-12-24 were extended while it exceeded twice the mean's error alone.
+        settled = abs(drift) <= 2.0 * math.sqrt(12.0) * dem["yR_final_error"] or covered >= 15.0
         if covered >= 5.0 and settled and t_end >= float(spec.get("t_min", 0.0)):
             break
         if t_end >= t_max:
