@@ -59,7 +59,10 @@ physics::SegregationFieldParams Case::segregation_field_params() const {
   // K' = K (rho_bar g d_bar)^(n - 1/2) (gdot sqrt(d_bar/g))^(-alpha); at the defaults K' = K.
   if (model.S_shear_exponent != 0.0) p.K *= std::pow(reduced_shear_rate(), -model.S_shear_exponent);
   const double n = pressure_exponent();
-  if (n != 0.5) {
+  if (p.P_crit && model.cutoff == CutoffShape::Knee) {
+    // the knee's exponent applies above P_crit, whose scale replaces rho_bar g d_bar's
+    p.knee_exponent = n;
+  } else if (n != 0.5) {
     p.K *= std::pow(mixture.rho_bar() * flow.gravity * mixture.d_bar(), n - 0.5);
     p.pressure_exponent = n;
   }
@@ -218,7 +221,9 @@ const KeySpec kSharedKeys[] = {
      .text_default = kCutoffShapeNames[static_cast<int>(kModel.cutoff)],
      .choices = kCutoffShapeNames,
      .when = "with a critical pressure",
-     .help = "`step`: `S = 0` above `P_crit`; `smooth`: `S` times `exp(-P/P_crit)` (fittable)"},
+     .help = "`step`: `S = 0` above `P_crit`; `smooth`: `S` times `exp(-P/P_crit)` (fittable); "
+             "`knee`: `S` times `(1 + (P/P_crit)^4)^(-(m - 1/2)/4)`, `m` = "
+             "`model.S_pressure_exponent`, mean pressure only (docs/model.md section 7.4)"},
     {.name = "model.I_c",
      .presence = Optional,
      .bounds = kPositive,
@@ -231,7 +236,8 @@ const KeySpec kSharedKeys[] = {
      .real_default = kModel.S_pressure_exponent,
      .bounds = interval(0.0, true, 2.0, false),
      .rule = "other than 0.5: not with `model.cutoff = \"smooth\"` or `model.I_c`; 1 or more: "
-             "not in local mode without overburden",
+             "not in local mode without overburden; with `model.cutoff = \"knee\"`: the "
+             "exponent above `P_crit`",
      .help = "`n` of the power law `S = K P^(-1/2) (P / (rho_bar g d_bar))^(1/2 - n) (gdot "
              "sqrt(d_bar/g))^(-alpha)` (docs/model.md section 7.2); 0.5: the manuscript's"},
     {.name = "model.S_shear_exponent",
@@ -404,13 +410,19 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
     r.fail("model.cutoff", "needs a critical pressure: model.p_crit or model.p_crit_lithostatic");
   m.I_c = r.optional_double("model.I_c");
   const bool smooth = (m.p_crit || m.p_crit_lithostatic) && m.cutoff == CutoffShape::Smooth;
+  const bool knee = (m.p_crit || m.p_crit_lithostatic) && m.cutoff == CutoffShape::Knee;
   if (m.I_c) {
     check_bounds(r, t["model.I_c"], *m.I_c);
-    if (smooth)
-      r.fail("model.I_c",
-             "cannot be combined with model.cutoff = \"smooth\" (the product has no closed-form "
-             "integral over a cell); use the step cutoff or leave the cutoff out");
+    if (smooth || knee)
+      r.fail("model.I_c", std::string("cannot be combined with model.cutoff = \"") +
+                              (smooth ? "smooth" : "knee") +
+                              "\" (the product has no closed-form integral over a cell); use "
+                              "the step cutoff or leave the cutoff out");
   }
+  if (knee && m.pressure == PressureMode::Local)
+    r.fail("model.cutoff",
+           "= \"knee\" is for the mean pressure (no closed-form integral over a cell with the "
+           "local one); set model.pressure = \"mean\" or use another cutoff");
   m.S_pressure_exponent = read_real(r, t["model.S_pressure_exponent"]);
   m.S_shear_exponent = read_real(r, t["model.S_shear_exponent"]);
   m.S_pressure_exponent_slope = read_real(r, t["model.S_pressure_exponent_slope"]);
@@ -424,6 +436,7 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
                       " (no closed-form integral over a cell); keep " + keep +
                       " or leave the other out");
   };
+  // (with the knee, the exponent is the knee's own, above P_crit)
   if (m.S_pressure_exponent != 0.5)
     refuse_beside_smooth_or_I_c("model.S_pressure_exponent", m.S_pressure_exponent, "0.5");
   if (m.S_pressure_exponent_slope != 0.0)

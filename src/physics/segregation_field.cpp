@@ -13,10 +13,15 @@ namespace segmix::physics {
 SegregationField::SegregationField(const SegregationFieldParams& p) : p_(p) {
   if (!(p_.pressure_exponent >= 0.0 && p_.pressure_exponent < 2.0))
     throw std::invalid_argument("SegregationField: the pressure exponent must be in [0, 2)");
-  if (power_law() && (smooth() || p_.inertial_scale > 0.0))
+  if (power_law() && (smooth() || knee() || p_.inertial_scale > 0.0))
     throw std::invalid_argument(
         "SegregationField: a pressure exponent other than 1/2 has no closed-form integral with "
-        "the smooth cutoff or the inertial weakening");
+        "the smooth cutoff, the knee or the inertial weakening");
+  if (knee() && (p_.mode != PressureMode::Mean || p_.inertial_scale > 0.0))
+    throw std::invalid_argument(
+        "SegregationField: the knee is for the mean pressure, without the inertial weakening");
+  if (!(p_.knee_exponent >= 0.0 && p_.knee_exponent < 2.0))
+    throw std::invalid_argument("SegregationField: the knee's exponent must be in [0, 2)");
 }
 
 bool SegregationField::power_law() const { return p_.pressure_exponent != 0.5; }
@@ -30,8 +35,12 @@ bool SegregationField::smooth() const {
   return p_.P_crit.has_value() && p_.cutoff == CutoffShape::Smooth;
 }
 
+bool SegregationField::knee() const {
+  return p_.P_crit.has_value() && p_.cutoff == CutoffShape::Knee;
+}
+
 double SegregationField::cutoff_height() const {
-  if (!p_.P_crit || smooth()) return 0.0;
+  if (!p_.P_crit || smooth() || knee()) return 0.0;
   if (p_.mode == PressureMode::Mean) return pressure_used(0.0) > *p_.P_crit ? p_.h : 0.0;
   // P(y) = P_crit  <=>  y_c = h - (P_crit - P_top) / (rho_B g); S = 0 below y_c.
   const double y_c = p_.h - (*p_.P_crit - p_.P_top) / (p_.rho_B * p_.g);
@@ -61,6 +70,11 @@ double SegregationField::S(double y) const {
     return p_.inertial_scale > 0.0 ? p_.K / p_.inertial_scale
                                    : std::numeric_limits<double>::infinity();
   if (smooth()) return p_.K / std::sqrt(P) * std::exp(-P / *p_.P_crit);
+  if (knee()) {
+    const double k = kKneeSharpness;
+    return p_.K / std::sqrt(P) *
+           std::pow(1.0 + std::pow(P / *p_.P_crit, k), -(p_.knee_exponent - 0.5) / k);
+  }
   if (power_law()) return p_.K * std::pow(P, -p_.pressure_exponent);
   return p_.K / (std::sqrt(P) + p_.inertial_scale);
 }

@@ -105,6 +105,22 @@ TEST(CaseReader, SegregationPrefactorsAndCutoffShape) {
             "model.p_crit or model.p_crit_lithostatic");
   const auto s = test_support::make_case({"model.p_crit_lithostatic=2", "model.cutoff=smooth"});
   EXPECT_EQ(s.segregation_field_params().cutoff, physics::CutoffShape::Smooth);
+  // the knee: S_pressure_exponent is its exponent above P_crit, and K is not rescaled by the
+  // power law's reference pressure (P_crit is the knee's scale); mean pressure only
+  const auto k = test_support::make_case(
+      {"model.p_crit_lithostatic=2", "model.cutoff=knee", "model.S_pressure_exponent=0.8"});
+  EXPECT_EQ(k.segregation_field_params().cutoff, physics::CutoffShape::Knee);
+  EXPECT_EQ(k.segregation_field_params().knee_exponent, 0.8);
+  EXPECT_EQ(k.segregation_field_params().pressure_exponent, 0.5);
+  EXPECT_EQ(k.segregation_field_params().K, s.segregation_field_params().K);
+  EXPECT_EQ(message_of({"model.p_crit_lithostatic=2", "model.cutoff=knee", "model.pressure=local"}),
+            "<built-in default case>: model.cutoff (from --set): = \"knee\" is for the mean "
+            "pressure (no closed-form integral over a cell with the local one); set "
+            "model.pressure = \"mean\" or use another cutoff");
+  EXPECT_EQ(message_of({"model.I_c=0.1", "model.p_crit_lithostatic=2", "model.cutoff=knee"}),
+            "<built-in default case>: model.I_c (from --set): cannot be combined with "
+            "model.cutoff = \"knee\" (the product has no closed-form integral over a cell); "
+            "use the step cutoff or leave the cutoff out");
   // the inertial weakening: a = gdot d_bar sqrt(rho_bar) / I_c, recorded in the resolved case
   const auto w = test_support::make_case({"model.I_c=0.2"});
   EXPECT_NEAR(w.segregation_field_params().inertial_scale,

@@ -229,3 +229,38 @@ TEST(SegregationField, SmoothCutoffIntegralMatchesQuadrature) {
       1.0e-3, 367.5, 1500.0, 9.8, 0.025, PressureMode::Mean, 735.0, CutoffShape::Smooth};
   EXPECT_NEAR(SegregationField(mean).integral(0.0, 0.025), 5.029732010600707e-07, 1e-20);
 }
+
+// The knee S = K P^(-1/2) [1 + (P/P_crit)^k]^(-(m - 1/2)/k), k = 4 (docs/model.md section 7.4):
+// the manuscript's law far below P_crit, K P_crit^(m - 1/2) P^(-m) far above, 2^(-(m - 1/2)/k)
+// of the manuscript's at P_crit; in mean mode the hand value 0.025 K / sqrt(551.25)
+// (1 + (551.25/735)^4)^(-0.33/4) = 1.0409e-6 m^2 (python3, math module); local mode and the
+// inertial weakening refused.
+TEST(SegregationField, KneeTurnsTheManuscriptsLawIntoAPowerAbovePCrit) {
+  const double K = 1.0e-3, m = 0.83, h = 0.025;
+  auto field = [&](double P_top, double P_crit) {
+    SegregationFieldParams p{
+        K, P_top, 1500.0, 9.8, h, PressureMode::Mean, P_crit, CutoffShape::Knee};
+    p.knee_exponent = m;
+    return SegregationField(p);
+  };
+  const double P_half = 0.5 * 1500.0 * 9.8 * h;  // the bed's own half weight
+  const auto at_crit = field(1000.0, 1000.0 + P_half);
+  EXPECT_NEAR(at_crit.S(0.01),
+              K / std::sqrt(1000.0 + P_half) * std::pow(2.0, -(m - 0.5) / kKneeSharpness),
+              1e-15 * at_crit.S(0.01));
+  const auto below = field(100.0, 1e6);  // P_bar / P_crit = 2.8e-4
+  EXPECT_NEAR(below.S(0.0), K / std::sqrt(100.0 + P_half), 1e-12 * below.S(0.0));
+  const auto above = field(1e6, 100.0);  // P_bar / P_crit = 1e4
+  const double P_bar = 1e6 + P_half;
+  EXPECT_NEAR(above.S(0.0), K * std::pow(100.0, m - 0.5) * std::pow(P_bar, -m),
+              1e-12 * above.S(0.0));
+  EXPECT_EQ(above.cutoff_height(), 0.0);
+  EXPECT_NEAR(field(367.5, 735.0).integral(0.0, h), 1.0409168474816052e-06, 1e-19);
+  SegregationFieldParams local{
+      K, 200.0, 1500.0, 9.8, h, PressureMode::Local, 500.0, CutoffShape::Knee};
+  EXPECT_THROW(SegregationField{local}, std::invalid_argument);
+  SegregationFieldParams inertial{
+      K, 200.0, 1500.0, 9.8, h, PressureMode::Mean, 500.0, CutoffShape::Knee};
+  inertial.inertial_scale = 10.0;
+  EXPECT_THROW(SegregationField{inertial}, std::invalid_argument);
+}

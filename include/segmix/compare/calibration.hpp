@@ -4,7 +4,8 @@
 //
 // Constants theta (any subset): A_s = model.S_size_prefactor, A_d = model.S_density_prefactor,
 // C_D = model.C_D, P_c = model.p_crit_lithostatic (the cutoff in multiples of each run's
-// rho_B g h; fittable with model.cutoff = "smooth", docs/model.md section 2), I_c = model.I_c
+// rho_B g h; fittable with model.cutoff = "smooth" or "knee", docs/model.md sections 2 and 7.4;
+// with the knee, n is its exponent above P_c), I_c = model.I_c
 // (the inertial weakening S = K P^(-1/2) / (1 + I/I_c), docs/model.md section 7), n and alpha of
 // the power law (section 7.2), r = model.D_wall_ratio (the walls' damping of D, section 7.3,
 // its length model.D_wall_length fixed at the case's). They are fitted

@@ -28,7 +28,7 @@ using physics::PressureMode;
 enum class InitialKind { Mixed, RisingTop, RisingBottom, Profile, Patch, LateralHalf };
 inline constexpr std::string_view kMixtureKindNames[] = {"size", "density"};
 inline constexpr std::string_view kPressureModeNames[] = {"mean", "local"};
-inline constexpr std::string_view kCutoffShapeNames[] = {"step", "smooth"};
+inline constexpr std::string_view kCutoffShapeNames[] = {"step", "smooth", "knee"};
 inline constexpr std::string_view kInitialKindNames[] = {"mixed",   "rising_top", "rising_bottom",
                                                          "profile", "patch",      "lateral_half"};
 
@@ -91,7 +91,7 @@ struct ModelParams {
   PressureMode pressure = PressureMode::Mean;        // "mean" | "local"; default "mean"
   std::optional<double> p_crit;                      // Pa; absent = no cutoff
   std::optional<double> p_crit_lithostatic;          // multiples of rho_B g h; absent = no cutoff
-  CutoffShape cutoff = CutoffShape::Step;            // "step" | "smooth"; default "step"
+  CutoffShape cutoff = CutoffShape::Step;            // "step" | "smooth" | "knee"; default "step"
   std::optional<double> I_c;  // -, S = K P^(-1/2) / (1 + I/I_c); absent = the manuscript's S(P)
   // S = K P^(-1/2) (P / (rho_bar g d_bar))^(1/2 - n) (gdot sqrt(d_bar / g))^(-alpha)
   // (docs/model.md section 7.2); the defaults are the manuscript's S(P)

@@ -8,6 +8,10 @@
 //               mode, the deep layer y < y_c with P(y_c) = P_crit in local mode).
 //   cutoff, smooth: S = K P^(-1/2) exp(-P / P_crit) with P the pressure used: differentiable in
 //               P_crit, so that `segmix calibrate` can fit it (docs/model.md section 2).
+//   cutoff, knee (docs/model.md section 7.4): S = K P^(-1/2) [1 + (P/P_crit)^k]^(-(m - 1/2)/k),
+//               k = kKneeSharpness: the manuscript's law below P_crit, S ~ P^(-m) above it
+//               (the density beds, docs/validation.md). Mean mode only (no closed-form
+//               integral over a cell in local mode; the case refuses it).
 //   inertial weakening (docs/model.md section 7): S = K / (sqrt(P) + a) = K P^(-1/2) / (1 + I/I_c)
 //               with a = gdot d_bar sqrt(rho_bar) / I_c; a = 0 is the manuscript's law. Not
 //               combined with the smooth cutoff (no closed-form integral; the case refuses it).
@@ -31,7 +35,13 @@
 namespace segmix::physics {
 
 enum class PressureMode { Mean, Local };
-enum class CutoffShape { Step, Smooth };
+enum class CutoffShape { Step, Smooth, Knee };
+
+/// k of the knee: how sharply S turns from P^(-1/2) to P^(-m) around P_crit (at P = P_crit it
+/// is 2^(-(m - 1/2)/k) below the manuscript's law). Fixed, not fitted: the density runs' local
+/// exponents step from 0.5 to 0.8 between X = 1-2 and 2-4 (docs/validation.md), sharper than
+/// k = 1 allows; between k = 2 and 8 their fit changes by less than the spread between fills.
+inline constexpr double kKneeSharpness = 4.0;
 
 struct SegregationFieldParams {
   double K = 0.0;      // m Pa^n, prefactor of S = K P^(-n) (size/density correlation)
@@ -44,6 +54,7 @@ struct SegregationFieldParams {
   CutoffShape cutoff = CutoffShape::Step;
   double inertial_scale = 0.0;     // Pa^(1/2), a of the inertial weakening; 0 = none
   double pressure_exponent = 0.5;  // -, n of S = K P^(-n), 0 <= n < 2; 0.5 = the manuscript's
+  double knee_exponent = 0.5;      // -, m of the knee's S ~ P^(-m) above P_crit, 0 <= m < 2
 };
 
 class SegregationField {
@@ -63,6 +74,7 @@ class SegregationField {
 
  private:
   bool smooth() const;     // a smooth cutoff is in effect
+  bool knee() const;       // the knee is in effect
   bool power_law() const;  // S = K P^(-n) with n != 1/2
   SegregationFieldParams p_;
 };
