@@ -98,8 +98,9 @@ for key in sorted({p["condition"] for p in points}):
         fills[p["seed"]] = p
     fills = sorted(fills.values(), key=lambda p: p["seed"])
     files = [p["h5"] for p in fills]
-    for p in fills:
-        files += EXTRA_FILLS.get(p["run"], [])
+    for p in points:
+        if p["condition"] == key:
+            files += EXTRA_FILLS.get(p["run"], [])
     if len(files) < 2:
         continue
     first = fills[0]
