@@ -31,6 +31,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from calibrated_closures import CLOSURES  # noqa: E402  (scripts/, this script's folder)
 
 ROOT = Path(__file__).resolve().parent.parent
 out = Path(sys.argv[1])
@@ -39,8 +40,8 @@ out.mkdir(parents=True, exist_ok=True)
 
 MIXTURES = {"size": "cases/dem/standard_size_P1.toml", "density": "cases/dem/density_P1.toml"}
 # the calibrated closures drawn (dem_reference/calibrated/README.md)
-SIZE_CLOSURE = "dem_reference/calibrated/size_power_law_10runs.toml"
-DENSITY_CLOSURE = "dem_reference/calibrated/density_smooth_cutoff_8runs.toml"
+SIZE_CLOSURE, SIZE_LABEL = CLOSURES["size"]
+DENSITY_CLOSURE, DENSITY_LABEL = CLOSURES["density"]
 COLOURS = {"size": "tab:blue", "density": "tab:red"}
 
 
@@ -143,10 +144,9 @@ CURVES = [
     ("manuscript, local P", "density", MIXTURES["density"], ["model.pressure=local"], "--"),
     ("manuscript, P_crit = 20", "density", MIXTURES["density"],
      ["model.p_crit_lithostatic=20"], ":"),
-    ("power law (10 runs), gdot 25", "size", SIZE_CLOSURE, ["flow.shear_rate=25"], "-."),
-    ("power law (10 runs), gdot 10", "size", SIZE_CLOSURE, ["flow.shear_rate=10"], (0, (1, 3))),
-    ("smooth cut-off (8 runs), gdot 25", "density", DENSITY_CLOSURE, ["flow.shear_rate=25"],
-     "-."),
+    ("calibrated, gdot 25", "size", SIZE_CLOSURE, ["flow.shear_rate=25"], "-."),
+    ("calibrated, gdot 10", "size", SIZE_CLOSURE, ["flow.shear_rate=10"], (0, (1, 3))),
+    ("calibrated, gdot 25", "density", DENSITY_CLOSURE, ["flow.shear_rate=25"], "-."),
 ]
 curves = {}
 for label, mixture, case, sets, _ in CURVES:
@@ -155,8 +155,9 @@ for label, mixture, case, sets, _ in CURVES:
 fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.6))
 for label, mixture, _, _, style in CURVES:
     curve = curves[f"{mixture}: {label}"]
+    name = {"size": SIZE_LABEL, "density": DENSITY_LABEL}[mixture] if "calibrated" in label else ""
     ax.plot(curve["X"], curve["yR_f"], color=COLOURS[mixture], linestyle=style, linewidth=1.2,
-            label=f"{mixture}: {label}")
+            label=f"{mixture}: {label}" + (f" ({name})" if name else ""))
 for p in points:
     if p.get("pooled"):  # one fill of several: a dot; the condition is drawn below
         ax.plot(p["X"], p["dem_yR_f"], ".", color=COLOURS[p["mixture"]], markersize=4)
@@ -194,7 +195,7 @@ fitted = [line for line in (ROOT / SIZE_CLOSURE).read_text().splitlines()
           if line.startswith("C_D = ")]
 if fitted:
     ax2.axhline(float(fitted[0].split("=")[1]), color=COLOURS["size"], linestyle="-.",
-                linewidth=1, label="power law's fitted C_D (size, yR_f and tau)")
+                linewidth=1, label="the calibrated size closure's C_D")
 ax2.plot([], [], "ko", label="C_D = D_z / (gdot d_bar^2), spanwise (2 sigma)")
 ax2.plot([], [], "k^", label="C_D_y = D_y / (gdot d_bar^2), across the flow")
 ax2.set_xscale("log")
@@ -204,8 +205,9 @@ ax2.set_ylim(0, 0.1)
 ax2.legend(fontsize=6.5, loc="upper left")
 fig.tight_layout()
 fig.savefig(out / "campaign_yR_f.png", dpi=130)
-(out / "campaign_yR_f.json").write_text(json.dumps({"points": points, "conditions": conditions,
-                                                    "curves": curves}, indent=1) + "\n")
+(out / "campaign_yR_f.json").write_text(json.dumps(
+    {"points": points, "conditions": conditions, "curves": curves,
+     "closures": {"size": SIZE_CLOSURE, "density": DENSITY_CLOSURE}}, indent=1) + "\n")
 
 
 def summary_table():

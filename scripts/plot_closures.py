@@ -34,9 +34,11 @@ import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from calibrated_closures import CLOSURES  # noqa: E402  (scripts/, this script's folder)
 
 ROOT = Path(__file__).resolve().parent.parent
-PROFILE_RUNS = ["size_X1_g25", "density_X1_g25", "size_X4_g25", "density_X4_g25"]
+# (at X = 1 the first fills rerun at full length: the first runs stopped while still rising)
+PROFILE_RUNS = ["size_X1_g25_seed1", "density_X1_g25_seed1", "size_X4_g25", "density_X4_g25"]
 FIG4_RUNS = ["standard_size_P1_60s", "density_X1_g5"]
 # The runs outside the campaign (no NAME.json): their comparison command, as
 # scripts/validation_figures.sh runs it.
@@ -44,8 +46,7 @@ COMMANDS = {"standard_size_P1_60s": "segmix compare cases/dem/standard_size_P1.t
                                     "dem_reference/standard_size_P1_60s_2691dd9.h5"}
 SEGREGATED_RUNS = ["size_X20_g25_rising_top", "size_X20_g25_rising_bottom",
                    "density_X20_g25_rising_top", "density_X20_g25_rising_bottom"]
-CALIBRATED = {"size": "dem_reference/calibrated/size_power_law_10runs.toml",
-              "density": "dem_reference/calibrated/density_smooth_cutoff_8runs.toml"}
+CALIBRATED = {mixture: path for mixture, (path, _) in CLOSURES.items()}
 out = Path(sys.argv[1])
 segmix = sys.argv[2] if len(sys.argv) > 2 else str(ROOT / "build/bin/segmix")
 

@@ -110,22 +110,20 @@ with tempfile.TemporaryDirectory() as tmp:
     for key in ("size: manuscript, mean P", "size: manuscript, local P",
                 "size: manuscript, P_crit = 20", "density: manuscript, mean P",
                 "density: manuscript, local P", "density: manuscript, P_crit = 20",
-                "size: power law (10 runs), gdot 25", "size: power law (10 runs), gdot 10",
-                "density: smooth cut-off (8 runs), gdot 25"):
+                "size: calibrated, gdot 25", "size: calibrated, gdot 10",
+                "density: calibrated, gdot 25"):
         check(key in curves and len(curves[key]["X"]) == 25, f"curve {key!r} missing or short")
     for k in (0, 12, 24):
         X = curves["size: manuscript, mean P"]["X"][k]
         got = curves["size: manuscript, mean P"]["yR_f"][k]
         want = steady_yR("cases/dem/standard_size_P1.toml", f"flow.overburden_lithostatic={X!r}")
         check(abs(got - want) <= 1e-9, f"manuscript curve at X = {X}: {got} against {want}")
-        got = curves["size: power law (10 runs), gdot 25"]["yR_f"][k]
-        want = steady_yR("dem_reference/calibrated/size_power_law_10runs.toml",
-                         "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
-        check(abs(got - want) <= 1e-9, f"power-law curve at X = {X}: {got} against {want}")
-        got = curves["density: smooth cut-off (8 runs), gdot 25"]["yR_f"][k]
-        want = steady_yR("dem_reference/calibrated/density_smooth_cutoff_8runs.toml",
-                         "flow.shear_rate=25", f"flow.overburden_lithostatic={X!r}")
-        check(abs(got - want) <= 1e-9, f"smooth cut-off curve at X = {X}: {got} against {want}")
+        for mixture in ("size", "density"):  # the calibrated closures the figure names
+            got = curves[f"{mixture}: calibrated, gdot 25"]["yR_f"][k]
+            want = steady_yR(drawn["closures"][mixture], "flow.shear_rate=25",
+                             f"flow.overburden_lithostatic={X!r}")
+            check(abs(got - want) <= 1e-9,
+                  f"calibrated {mixture} curve at X = {X}: {got} against {want}")
     # D_z of the Table I runs: one point per finished run, its C_D the DEM's own summary
     # figure, and the fitted C_D the weighted mean of the points (weights 1 / sigma_i^2)
     table = sorted((source / "dem_reference/campaign").glob("tableI_*.h5"))

@@ -1,0 +1,16 @@
+"""The calibrated closures the validation figures draw (docs/validation.md, "The calibrated
+closures"; each file a `segmix calibrate -o` case, its command and fit in its header and in
+the .txt beside it, dem_reference/calibrated/README.md). One place, read by
+scripts/plot_campaign.py and scripts/plot_closures.py; the CTest of the figures reads the
+paths back from the figures' JSON.
+"""
+CLOSURES = {
+    # the power law in P and gdot (docs/model.md section 7.2), ten size conditions, the fills
+    # of X = 1 and 4 at gdot = 25 pooled, settled plateaus, C_D = 0.040, yR_f
+    "size": ("dem_reference/calibrated/size_power_law_10conditions_settled_CD040_spread0.toml",
+             "power law (10 conditions)"),
+    # the density power law, nine density conditions, fills pooled, settled plateaus,
+    # C_D = 0.040, yR_f weighted with a 4 % spread between fills
+    "density": ("dem_reference/calibrated/density_power_law_9conditions_settled_CD040_spread0.04.toml",
+                "power law (9 conditions)"),
+}
