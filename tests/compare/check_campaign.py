@@ -16,9 +16,9 @@ those of its recorded summary, to 1e-9 relative.
 The calibrated closures' predictions the report quotes (dem_reference/calibrated/
 predictions.json: each a `segmix compare` of a calibrated case against a campaign run) are
 run again too: their continuum yR_f and tau to 1e-5 relative, the relative yR_f error to 1e-5
-absolute. And the table of the prefactor each size run asks for
-(dem_reference/calibrated/size_effective_prefactors.json, scripts/effective_prefactor.py) is
-recomputed from the stored runs: each A_eff to 1e-6 relative.
+absolute. And the tables of the prefactor each run asks for
+(dem_reference/calibrated/{size,density}_effective_prefactors.json, scripts/effective_prefactor.py)
+are recomputed from the stored runs: each A_eff to 1e-6 relative.
 
     check_campaign.py SEGMIX_EXE SOURCE_DIR
 """
@@ -116,8 +116,7 @@ for pred in json.loads(predictions_file.read_text()) if predictions_file.exists(
 
 # The prefactor each size run asks for (scripts/effective_prefactor.py), as the report's table
 # quotes it: recomputed from the stored runs, each A_eff to 1e-6 relative.
-recorded_aeff = source / "dem_reference/calibrated/size_effective_prefactors.json"
-if recorded_aeff.exists():
+for recorded_aeff in sorted((source / "dem_reference/calibrated").glob("*_effective_prefactors.json")):
     want = json.loads(recorded_aeff.read_text())
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "aeff.json"
@@ -133,7 +132,8 @@ if recorded_aeff.exists():
         for r in want["runs"]:
             close(f"{r['run']}: A_eff", got[r["run"]]["A_eff"], r["A_eff"], rel=1e-6)
         checked += 1
-        print(f"effective prefactors: {len(want['runs'])} runs as recorded")
+        print(f"effective prefactors ({recorded_aeff.name}): {len(want['runs'])} runs as "
+              f"recorded")
 
 for f in failures:
     print("FAIL:", f)
