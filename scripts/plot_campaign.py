@@ -109,13 +109,13 @@ for key in sorted({p["condition"] for p in points}):
     for item in first["set"]:
         args += ["--set", item]
 
-    def plateau(*dem):
+    def compared(*dem):
         return json.loads(subprocess.run(args + ["--dem", *dem, "--json"], cwd=ROOT,
-                                         capture_output=True, text=True, check=True).stdout)["dem"]
-    whole = json.loads(subprocess.run(args + ["--dem", *files, "--json"], cwd=ROOT,
-                                      capture_output=True, text=True, check=True).stdout)
+                                         capture_output=True, text=True, check=True).stdout)
+    whole = compared(*files)
     j = whole["dem"]
-    each = [p["dem_yR_f"] for p in fills] + [plateau(f)["yR_final"] for f in files[len(fills):]]
+    each = ([p["dem_yR_f"] for p in fills] +
+            [compared(f)["dem"]["yR_final"] for f in files[len(fills):]])
     conditions.append({"condition": key, "mixture": first["mixture"], "X": first["X"],
                        "gdot": first["gdot"], "fills": files, "fill_yR_f": each,
                        "dem_yR_f": j["yR_final"], "dem_yR_f_error": j["yR_final_error"],
@@ -123,7 +123,8 @@ for key in sorted({p["condition"] for p in points}):
                        "relative_error": whole["continuum_case_C_D"]["yR_final_relative_error"],
                        "tau_ratio": whole["continuum_case_C_D"]["tau_ratio_dem_over_continuum"]})
     for p in points:
-        p["pooled"] = p.get("pooled", False) or p["condition"] == key
+        if p["condition"] == key:
+            p["pooled"] = True
 
 
 def sweep(case, *sets):
