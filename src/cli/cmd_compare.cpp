@@ -18,10 +18,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
+#include <string>
 
 #include "segmix/cli/common.hpp"
 #include "segmix/compare/comparison.hpp"
@@ -245,10 +247,13 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
              r.sources.size() > 1 ? "s" : "");
   if (r.pooled_until > 0.0) {
     const auto [lo, hi] = std::minmax_element(r.window_ends.begin(), r.window_ends.end());
+    // The plateaus' ends as a range, or one time when they all end together (a given window).
+    const std::string ends =
+        *lo == *hi ? fmt::format("{:.4g} s", *lo) : fmt::format("{:.4g} to {:.4g} s", *lo, *hi);
     fmt::print(
         "  runs of different lengths: yR(t), the relaxation and D_z over 0 to {:.4g} s, "
-        "the time every run holds; each run's plateau to {} ({:.4g} to {:.4g} s)\n",
-        r.pooled_until, r.window_detected ? "its own end" : "the window's end", *lo, *hi);
+        "the time every run holds; each run's plateau to {} ({})\n",
+        r.pooled_until, r.window_detected ? "its own end" : "the window's end", ends);
   }
   fmt::print(
       "  DEM bed            h = {:.5g} m, phi = {:.4f}, rho_B = {:.5g} kg/m^3, P = {:.5g} Pa\n",

@@ -140,6 +140,12 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
                           "to 30 s)\n"),
             std::string::npos)
       << text.out;
+  // A given window ends every run's plateau at one time, printed once.
+  const auto given = run_segmix("compare case.toml --dem a.h5 b30.h5 --window 20:25", dir);
+  EXPECT_NE(given.out.find("the time every run holds; each run's plateau to the window's end "
+                           "(25 s)\n"),
+            std::string::npos)
+      << given.out;
   const auto bad = run_segmix("compare case.toml --dem a.h5 coarse.h5 -o out.h5", dir);
   EXPECT_EQ(bad.status, 2);
   EXPECT_EQ(bad.err,
