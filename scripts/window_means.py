@@ -11,6 +11,7 @@ is what shows whether the plateau has settled (segmix compare gives the errors).
 """
 import argparse
 import sys
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -43,6 +44,9 @@ def main():
         print("window_means.py: --width: must be positive", file=sys.stderr)
         return 2
     for path in args.runs:
+        if not Path(path).is_file():
+            print(f"window_means.py: {path}: no such file", file=sys.stderr)
+            return 2
         try:
             t_end, means = window_means(path, args.start, args.width)
         except OSError as e:
