@@ -10,7 +10,7 @@ finds the A whose steady profile on the run's own bed gives the run's plateau yR
 manuscript's closure held, every run would ask for the same A (its A_s = 0.26 for size, A_d =
 0.081 for density, within the fit's error). How A_eff moves with the overburden X = P_top /
 (rho_B g h) at one shear rate, and with gdot at one X, is what a closure has to reproduce; the
-local exponents between neighbouring runs,
+local exponents between neighbouring conditions (the fills of one condition pooled),
 
     n_eff = 1/2 - d ln A_eff / d ln P_mean   (at one gdot),
     alpha_eff = -d ln A_eff / d ln gdot      (at one X),
@@ -98,19 +98,25 @@ def main():
     for r in rows:
         print(f"| `{r['run']}` | {r['X']:g} | {r['gdot']:g} | {r['I']:.3f} | "
               f"{r['yR_f']:.3f} +- {r['yR_f_error']:.3f} | {r['A_eff']:.4f} +- {r['A_eff_error']:.4f} |")
-    print("local exponents between neighbouring runs:")
-    for a, b in zip(rows, rows[1:]):
-        if a["gdot"] == b["gdot"] and a["X"] != b["X"]:
+    # the fills of one condition (same X and gdot) enter the exponents as one: the geometric
+    # mean of their A_eff, so that the result does not depend on which fill is listed first
+    conditions = {}
+    for r in rows:
+        conditions.setdefault((r["gdot"], r["X"]), []).append(r)
+    cond = [{"gdot": g, "X": x, "fills": len(rs),
+             "A_eff": math.exp(sum(math.log(r["A_eff"]) for r in rs) / len(rs)),
+             "P_mean": sum(r["P_mean"] for r in rs) / len(rs)}
+            for (g, x), rs in sorted(conditions.items())]
+    print("local exponents between neighbouring conditions (fills pooled: geometric mean of A_eff):")
+    for a, b in zip(cond, cond[1:]):
+        if a["gdot"] == b["gdot"]:
             n = 0.5 - math.log(b["A_eff"] / a["A_eff"]) / math.log(b["P_mean"] / a["P_mean"])
             print(f"  gdot {a['gdot']:g}, X {a['X']:g} -> {b['X']:g}: n_eff = {n:.2f}")
     by_x = {}
-    for r in rows:
-        by_x.setdefault(r["X"], []).append(r)
-    for x, rs in sorted(by_x.items()):
-        rs.sort(key=lambda r: r["gdot"])
-        for a, b in zip(rs, rs[1:]):
-            if a["gdot"] == b["gdot"]:  # two fills of one condition
-                continue
+    for c in cond:
+        by_x.setdefault(c["X"], []).append(c)
+    for x, cs in sorted(by_x.items()):
+        for a, b in zip(cs, cs[1:]):  # sorted by gdot above
             alpha = -math.log(b["A_eff"] / a["A_eff"]) / math.log(b["gdot"] / a["gdot"])
             print(f"  X {x:g}, gdot {a['gdot']:g} -> {b['gdot']:g}: alpha_eff = {alpha:.2f}")
     if args.json:
