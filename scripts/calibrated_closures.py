@@ -9,8 +9,8 @@ CLOSURES = {
     # of X = 1 and 4 at gdot = 25 pooled, settled plateaus, C_D = 0.040, yR_f
     "size": ("dem_reference/calibrated/size_power_law_10conditions_settled_CD040_spread0.toml",
              "power law (10 conditions)"),
-    # the density power law, nine density conditions, fills pooled, settled plateaus,
-    # C_D = 0.040, yR_f weighted with a 4 % spread between fills
-    "density": ("dem_reference/calibrated/density_power_law_9conditions_settled_CD040_spread0.04.toml",
+    # the density power law, nine density conditions, fills pooled (the three of X = 4 run to
+    # 100-125 s), settled plateaus, C_D = 0.040, yR_f weighted with a 4 % spread between fills
+    "density": ("dem_reference/calibrated/density_power_law_9conditions_3fillsX4_100s_CD040_spread0.04.toml",
                 "power law (9 conditions)"),
 }
