@@ -45,8 +45,27 @@ double model_value(const Prediction& p, Figure f) {
   return f == Figure::YRFinal ? p.yR_f : f == Figure::Tau ? p.tau : p.D;
 }
 
-Eigen::VectorXd theta_of(const Eigen::VectorXd& q) { return q.array().exp(); }
-Eigen::VectorXd q_of(const Eigen::VectorXd& theta) { return theta.array().log(); }
+// The fit's variables q and the constants theta: q = ln theta for the positive constants, q =
+// theta for the one of either sign (fitted_in_log_space).
+Eigen::VectorXd theta_of(const Eigen::VectorXd& q, std::span<const Constant> constants) {
+  Eigen::VectorXd theta = q;
+  for (Eigen::Index j = 0; j < q.size(); ++j)
+    if (fitted_in_log_space(constants[static_cast<std::size_t>(j)])) theta[j] = std::exp(q[j]);
+  return theta;
+}
+Eigen::VectorXd q_of(const Eigen::VectorXd& theta, std::span<const Constant> constants) {
+  Eigen::VectorXd q = theta;
+  for (Eigen::Index j = 0; j < q.size(); ++j)
+    if (fitted_in_log_space(constants[static_cast<std::size_t>(j)])) q[j] = std::log(theta[j]);
+  return q;
+}
+// d theta / d q, for the covariance of theta from that of q.
+Eigen::VectorXd dtheta_dq(const Eigen::VectorXd& theta, std::span<const Constant> constants) {
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(theta.size());
+  for (Eigen::Index j = 0; j < theta.size(); ++j)
+    if (fitted_in_log_space(constants[static_cast<std::size_t>(j)])) d[j] = theta[j];
+  return d;
+}
 
 // The residuals of `runs` at q, and the predictions behind them.
 Eigen::VectorXd residuals(const CalibrationProblem& pb, std::span<const std::size_t> runs,
@@ -56,7 +75,8 @@ Eigen::VectorXd residuals(const CalibrationProblem& pb, std::span<const std::siz
     r.setConstant(std::numeric_limits<double>::quiet_NaN());
     return r;
   }
-  const config::ModelParams model = with_constants(pb.model, pb.constants, theta_of(q));
+  const config::ModelParams model =
+      with_constants(pb.model, pb.constants, theta_of(q, pb.constants));
   Eigen::Index k = 0;
   if (predictions) predictions->clear();
   for (const std::size_t i : runs) {
@@ -131,7 +151,7 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
 }
 
 double starting_value(const config::ModelParams& m, Constant k) {
-  if (k == Constant::SShearExponent && !(m.S_shear_exponent > 0.0)) return kShearExponentStart;
+  if (k == Constant::SShearExponent && m.S_shear_exponent == 0.0) return kShearExponentStart;
   if (k == Constant::DWallRatio && m.D_wall_ratio == 1.0) return kWallRatioStart;
   if (k == Constant::SPressureExponentSlope && !(m.S_pressure_exponent_slope > 0.0))
     return kExponentSlopeStart;
@@ -272,12 +292,12 @@ CalibrationFit fit_constants(const CalibrationProblem& pb, std::span<const std::
                              const Eigen::VectorXd& theta0) {
   CalibrationFit out;
   out.runs.assign(runs.begin(), runs.end());
-  const Eigen::VectorXd q0 = q_of(theta0);
+  const Eigen::VectorXd q0 = q_of(theta0, pb.constants);
   if (!residuals(pb, runs, q0, nullptr).allFinite())
     throw std::runtime_error("the continuum fails at the starting constants");
   const Residuals r = [&](const Eigen::VectorXd& q) { return residuals(pb, runs, q, nullptr); };
   const LeastSquaresFit f = levenberg_marquardt(r, q0, fit_options());
-  out.theta = theta_of(f.p);
+  out.theta = theta_of(f.p, pb.constants);
   out.chi2 = f.rss;
   out.dof =
       static_cast<long>(runs.size() * pb.figures.size()) - static_cast<long>(pb.constants.size());
@@ -286,7 +306,7 @@ CalibrationFit fit_constants(const CalibrationProblem& pb, std::span<const std::
   const Eigen::Index n = out.theta.size();
   out.error = Eigen::VectorXd::Constant(n, kNaN);
   if (f.covariance.size() > 0) {
-    const Eigen::MatrixXd D = out.theta.asDiagonal();
+    const Eigen::MatrixXd D = dtheta_dq(out.theta, pb.constants).asDiagonal();
     out.covariance = D * f.covariance * D;
     out.error = out.covariance.diagonal().cwiseSqrt();
   }
@@ -371,9 +391,14 @@ HoldoutSummary holdout(const CalibrationProblem& pb,
       if (f.covariance.size() > 0) {
         Eigen::VectorXd g(n);
         for (Eigen::Index j = 0; j < n; ++j) {
+          // relative steps; a signed constant's at least 1e-4 (it may sit at or near 0)
+          const double size = std::fabs(f.theta[j]);
+          const bool signed_constant =
+              !fitted_in_log_space(pb.constants[static_cast<std::size_t>(j)]);
+          const double step = 1e-4 * (signed_constant ? std::max(size, 1.0) : size);
           Eigen::VectorXd up = f.theta, down = f.theta;
-          up[j] *= 1.0 + 1e-4;
-          down[j] *= 1.0 - 1e-4;
+          up[j] += step;
+          down[j] -= step;
           g[j] = (yR_at(up) - yR_at(down)) / (up[j] - down[j]);
         }
         var = g.dot(f.covariance * g);

@@ -123,7 +123,7 @@ void expect_recovered(const nlohmann::json& j, std::span<const double> truth, co
     std::printf("%s = %.5f +- %.5f, truth %.3f\n", c["name"].get<std::string>().c_str(), value, err,
                 truth[k]);
     EXPECT_LT(std::fabs(value - truth[k]), 2.0 * err) << c;
-    EXPECT_LT(err, max_relative * truth[k]) << c;
+    EXPECT_LT(err, max_relative * std::fabs(truth[k])) << c;
   }
 }
 
@@ -484,6 +484,21 @@ TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
     EXPECT_EQ(bad.status, 2) << args;
     EXPECT_NE(bad.err.find(message), std::string::npos) << bad.err;
   }
+}
+
+// The power law with S growing with the shear rate, alpha = -0.2: the sign the density runs ask
+// for (docs/validation.md), which the fit reaches from its start at +0.25 because the shear
+// exponent, alone of the constants, is fitted as it is rather than in log space.
+std::string growing_with_shear_case(double P_lithostatic, double gdot) {
+  const std::string c = inertial_case(P_lithostatic, gdot);
+  return std::regex_replace(c, std::regex("I_c = 0.15"),
+                            "S_pressure_exponent = 0.8\nS_shear_exponent = -0.2");
+}
+
+TEST(CalibrateCli, RecoversANegativeShearExponent) {
+  const double truth[4] = {0.30, 0.050, 0.8, -0.2};
+  expect_closure_recovered(scratch_dir(), "g", growing_with_shear_case, 41,
+                           {"S_pressure_exponent", "S_shear_exponent"}, truth, 0.2);
 }
 
 // The power law with its pressure exponent growing with the shear rate (docs/model.md section

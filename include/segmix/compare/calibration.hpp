@@ -92,9 +92,14 @@ inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
                                                      "model.S_shear_exponent",
                                                      "model.D_wall_ratio",
                                                      "model.S_pressure_exponent_slope"};
-/// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0: the
-/// constants are fitted in log space (positive), so a fitted alpha is > 0 (S falling with gdot).
+/// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0. The
+/// constants are fitted in log space (each keeps its sign: positive), all but this one, which is
+/// fitted as it is: alpha > 0 is S falling with gdot (the size runs), alpha < 0 S growing with
+/// it (the density runs; docs/validation.md).
 inline constexpr double kShearExponentStart = 0.25;
+/// Whether calibrate fits a constant in log space (a positive constant) or as it is (the
+/// shear-rate exponent, of either sign).
+constexpr bool fitted_in_log_space(Constant k) { return k != Constant::SShearExponent; }
 /// Where a fit of the pressure exponent's slope with ln(gdot) starts when the case has none: 0.1
 /// (log space: a fitted slope is > 0, the exponent growing with the shear rate).
 inline constexpr double kExponentSlopeStart = 0.1;
