@@ -92,10 +92,10 @@ inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
                                                      "model.S_shear_exponent",
                                                      "model.D_wall_ratio",
                                                      "model.S_pressure_exponent_slope"};
-/// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0. The
-/// constants are fitted in log space (each keeps its sign: positive), all but this one, which is
-/// fitted as it is: alpha > 0 is S falling with gdot (the size runs), alpha < 0 S growing with
-/// it (the density runs; docs/validation.md).
+/// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0. Every
+/// other constant is fitted in log space, so stays positive; this one is fitted as it is, of
+/// either sign: alpha > 0 is S falling with gdot (the size runs), alpha < 0 S growing with it
+/// (the density runs; docs/validation.md).
 inline constexpr double kShearExponentStart = 0.25;
 /// Whether calibrate fits a constant in log space (a positive constant) or as it is (the
 /// shear-rate exponent, of either sign).
