@@ -103,7 +103,7 @@ def main():
     conditions = {}
     for r in rows:
         conditions.setdefault((r["gdot"], r["X"]), []).append(r)
-    cond = [{"gdot": g, "X": x, "fills": len(rs),
+    cond = [{"gdot": g, "X": x,
              "A_eff": math.exp(sum(math.log(r["A_eff"]) for r in rs) / len(rs)),
              "P_mean": sum(r["P_mean"] for r in rs) / len(rs)}
             for (g, x), rs in sorted(conditions.items())]
