@@ -77,11 +77,13 @@ Eigen::VectorXd residuals(const CalibrationProblem& pb, std::span<const std::siz
   }
   const config::ModelParams model =
       with_constants(pb.model, pb.constants, theta_of(q, pb.constants));
+  const bool needs_relaxation =
+      std::find(pb.figures.begin(), pb.figures.end(), Figure::Tau) != pb.figures.end();
   Eigen::Index k = 0;
   if (predictions) predictions->clear();
   for (const std::size_t i : runs) {
     const CalibrationRun& run = pb.runs[i];
-    const Prediction p = predict(run, model);
+    const Prediction p = predict(run, model, needs_relaxation);
     if (predictions) predictions->push_back(p);
     for (const Figure f : pb.figures) {
       const Estimate d = dem_figure(run, f);
@@ -253,7 +255,8 @@ void add_fill_spread(CalibrationRun& run, double relative_sd) {
     if (std::isfinite(e->value)) e->error = std::hypot(e->error, per_fill * e->value);
 }
 
-Prediction predict(const CalibrationRun& run, const config::ModelParams& model) {
+Prediction predict(const CalibrationRun& run, const config::ModelParams& model,
+                   bool with_relaxation) {
   Prediction p{kNaN, kNaN, model.C_D * run.D_scale, kNaN};
   // A step of the fit outside the closure's domain (the pressure exponent, fitted in log space,
   // has no upper bound there; docs/model.md section 7.2) is a failed trial, which the
@@ -263,19 +266,18 @@ Prediction predict(const CalibrationRun& run, const config::ModelParams& model) 
   c.model = model;
   const double exponent = c.pressure_exponent();  // at this run's shear rate
   if (!(exponent >= 0.0 && exponent < 2.0)) return p;
+  try {
+    const auto steady = numerics::solve_steady_case(c);
+    p.yR_f = steady.yR;
+    if (std::isfinite(run.dem.yR_f_interior.value))
+      p.yR_interior = continuum_interior_index(run.dem, steady.grid, steady.c);
+  } catch (const std::runtime_error&) {
+    return p;  // Newton failed at these constants: a failed trial, as above
+  }
+  if (!with_relaxation) return p;
   const auto transient = numerics::run_transient_case(c, run.bed.initial);
   const auto& t = run.dem.t;
   if (transient.failure || transient.yR.size() < t.size()) return p;
-  double sum = 0.0, sum_interior = 0.0;
-  std::size_t n = 0;
-  const bool interior = std::isfinite(run.dem.yR_f_interior.value) && !transient.c.empty();
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] < run.dem.window_start || t[i] > run.dem.window_end) continue;
-    sum += transient.yR[i], ++n;
-    if (interior) sum_interior += continuum_interior_index(run.dem, transient.grid, transient.c[i]);
-  }
-  p.yR_f = n > 0 ? sum / static_cast<double>(n) : kNaN;
-  if (interior && n > 0) p.yR_interior = sum_interior / static_cast<double>(n);
   const std::vector<double> yR(transient.yR.begin(),
                                transient.yR.begin() + static_cast<std::ptrdiff_t>(t.size()));
   const Relaxation rel = fit_relaxation(t, yR);
@@ -378,7 +380,9 @@ HoldoutSummary holdout(const CalibrationProblem& pb,
     for (const std::size_t k : fold) {
       const CalibrationRun& run = pb.runs[k];
       auto yR_at = [&](const Eigen::VectorXd& theta) {
-        return model_value(predict(run, with_constants(pb.model, pb.constants, theta)), figure);
+        return model_value(
+            predict(run, with_constants(pb.model, pb.constants, theta), /*with_relaxation=*/false),
+            figure);
       };
       HeldOutRun h;
       h.run = k;

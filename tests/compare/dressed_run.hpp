@@ -5,7 +5,8 @@
 //
 //   yR(t)     the transient's, plus seeded Gaussian noise of sd `yR_noise`, plus (when
 //             slow_amplitude > 0) a slow second stage A (1 - exp(-t / T))
-//   profiles  1.5 mm bins, windows of 0.1 s (two output intervals), the first ending at 0.1 s
+//   profiles  1.5 mm bins, windows of 0.1 s (two output intervals), the first ending at 0.1 s;
+//             plus seeded Gaussian noise of sd `profile_noise` on each bin's c when it is not 0
 //   MSD_z     2 D t, plus seeded Gaussian noise of sd `msd_noise` (m^2) when it is not 0; the
 //             stored D_z is then the least-squares slope / 2 over the case's dem.fit window
 //             (default 0.1-3 s), as the DEM fits it
@@ -41,6 +42,9 @@ struct DressedRun {
   double ux_noise = 0.0;    // m/s, sd; 0: no u_x profiles (a file of the first DEM output)
   // a slow second stage added to yR(t): slow_amplitude (1 - exp(-t / slow_time)); 0: none
   double slow_amplitude = 0.0, slow_time = 1.0;  // -, s
+  // -, sd of seeded Gaussian noise on c in each profile bin and window; 0: the transient's c
+  // exactly (a noise-free plateau profile has an interior index without uncertainty)
+  double profile_noise = 0.0;
 };
 
 inline void write_continuum_as_dem(const std::filesystem::path& path, const DressedRun& run) {
@@ -82,7 +86,8 @@ inline void write_continuum_as_dem(const std::filesystem::path& path, const Dres
         sum += w * transient.c[k][i];
         len += w;
       }
-      prof.push_back(len > 0.0 ? sum / len : std::nan(""));
+      const double c_bin = len > 0.0 ? sum / len : std::nan("");
+      prof.push_back(run.profile_noise > 0.0 ? c_bin + run.profile_noise * noise(rng) : c_bin);
     }
   }
   io::H5Writer h5(path);

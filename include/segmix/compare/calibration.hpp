@@ -16,9 +16,13 @@
 // DEM's initial profile with theta. Residuals, each weighted by the DEM figure's own standard
 // error (the figures chosen, default all three):
 //   r_i,yR  = (yR_f,i(theta) - yR_f,i^DEM) / sigma(yR_f,i^DEM)
-//             yR_f,i(theta): the continuum's yR(t) averaged over the DEM's plateau window at the
-//             DEM's sample times: the same estimator as the DEM's, so the finite window biases
-//             both alike (the steady value differs from it by at most e^-4 of the initial gap)
+//             yR_f,i(theta): the continuum's steady yR on the DEM's bed. The DEM's plateau (its
+//             window settled, comparison.hpp) stands for its steady state, and the model's
+//             prediction of that is its own steady state. (Until 2026-12-24 the continuum's
+//             yR(t) was averaged over the DEM's window instead; that carries the model's own
+//             relaxation into the figure: where the model relaxes three times slower than
+//             the DEM, the window starts at 1.3 of the model's tau, not 4, and the mean fell
+//             7 % short of the model's steady value, docs/validation.md section 4.)
 //   r_i,tau = (tau_i(theta) - tau_i^DEM) / sigma(tau_i^DEM)       (relaxation fit of yR(t));
 //             sigma(tau) is the fit's error times sqrt(n / n_eff) >= 1, the ratio of the blocked
 //             to the naive standard error of the fit's residuals (the fit assumes independent
@@ -27,8 +31,8 @@
 //   r_i,Dy  = (C_D gdot_i d_bar_i^2 - D_y,i^DEM) / sigma(D_y,i^DEM)   (the model's one, isotropic
 //             diffusivity against the DEM's across the flow, where the model's diffusion acts)
 //   r_i,int = (yR_int,i(theta) - yR_int,i^DEM) / sigma(yR_int,i^DEM)  (the interior index,
-//             comparison.hpp: the bulk without the wall layers); yR_int,i(theta) from the
-//             transient's profiles at the DEM's sample times in the plateau window, averaged
+//             comparison.hpp: the bulk without the wall layers); yR_int,i(theta) that of the
+//             steady profile on the DEM's bins
 //   D_z and D_y over each run's [dem.fit_start, dem.fit_end], or over its plateau window
 //   (CompareOptions::diffusion_on_plateau: the segregation drift biases D_y before it)
 //   chi^2(q) = sum r^2, minimised by Levenberg-Marquardt (least_squares.hpp, known errors).
@@ -137,10 +141,10 @@ struct CalibrationRun {
 
 /// Continuum figures of one run for the constants in `model`; NaN where the solve failed.
 struct Prediction {
-  double yR_f = 0.0;         // -, mean of yR(t) over the DEM's plateau window
-  double tau = 0.0;          // s, relaxation time of yR(t)
+  double yR_f = 0.0;         // -, of the steady profile on the DEM's bed
+  double tau = 0.0;          // s, relaxation time of yR(t) (NaN when not asked for)
   double D = 0.0;            // m^2/s, C_D gdot d_bar^2: the model's diffusivity, the same every way
-  double yR_interior = 0.0;  // -, mean interior index over the DEM's plateau window
+  double yR_interior = 0.0;  // -, interior index of the steady profile on the DEM's bins
 };
 
 struct CalibrationProblem {
@@ -173,7 +177,10 @@ CalibrationRun prepare_run(std::span<const DemRecord> fills, const config::Model
 /// scatter twice: conservative).
 void add_fill_spread(CalibrationRun& run, double relative_sd);
 
-Prediction predict(const CalibrationRun& run, const config::ModelParams& model);
+/// The continuum's figures of `run` with `model`: the steady state (yR_f, the interior index);
+/// with `with_relaxation`, also the transient from the DEM's first profile, for tau.
+Prediction predict(const CalibrationRun& run, const config::ModelParams& model,
+                   bool with_relaxation = true);
 
 struct CalibrationFit {
   std::vector<std::size_t> runs;  // indices into the problem's runs
