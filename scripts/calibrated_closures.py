@@ -5,12 +5,14 @@ scripts/plot_campaign.py and scripts/plot_closures.py; the CTest of the figures 
 paths back from the figures' JSON.
 """
 CLOSURES = {
-    # the power law in P and gdot (docs/model.md section 7.2), ten size conditions, the fills
-    # of X = 1 and 4 at gdot = 25 pooled, settled plateaus, C_D = 0.040, yR_f
-    "size": ("dem_reference/calibrated/size_power_law_10conditions_settled_CD040_spread0.toml",
-             "power law (10 conditions)"),
-    # the density power law, nine density conditions, fills pooled (the three of X = 4 run to
+    # the power law in P and gdot (docs/model.md section 7.2) with the walls' damping of D
+    # (section 7.3: r = 0.1, l = 4 mm), eleven size conditions (the deep bed included), the
+    # fills of X = 1 and 4 at gdot = 25 pooled, settled plateaus, C_D = 0.040, yR_f against
+    # the continuum's steady state: the size closure that holds the conditions out best
+    "size": ("dem_reference/calibrated/size_power_law_wall0.1_11conditions_deep_steady_CD040_spread0.toml",
+             "power law, walls' damping of D (11 conditions)"),
+    # the density power law, ten density conditions, fills pooled (the three of X = 4 run to
     # 100-125 s), settled plateaus, C_D = 0.040, yR_f weighted with a 4 % spread between fills
-    "density": ("dem_reference/calibrated/density_power_law_9conditions_3fillsX4_100s_CD040_spread0.04.toml",
-                "power law (9 conditions)"),
+    "density": ("dem_reference/calibrated/density_power_law_10conditions_steady_CD040_spread0.04.toml",
+                "power law (10 conditions)"),
 }
