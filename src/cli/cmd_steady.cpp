@@ -76,8 +76,10 @@ void print_summary(const config::Case& c, const numerics::SteadyOutcome& s, doub
     fmt::print("  lambda             {:.4g}  (C_D d_bar^2 / (S h) at P_bar)\n",
                physics::segregation_lambda(c.model.C_D, c.mixture.d_bar(), S_mid, c.flow.height));
   }
-  fmt::print("  yR_f               {:.6f}   (E1 at P_bar: {:.6f}; 0 = mixed, 1 = segregated)\n",
-             s.yR, yR_analytic);
+  // E1 is the exact profile of a uniform D; with the walls' damping of D (docs/model.md 7.3)
+  // the solution differs from it by design, so the reference says which D it has.
+  fmt::print("  yR_f               {:.6f}   (E1 at P_bar{}: {:.6f}; 0 = mixed, 1 = segregated)\n",
+             s.yR, c.model.D_wall_ratio != 1.0 ? " with a uniform D" : "", yR_analytic);
   fmt::print("  profile            y/h      c\n");
   const std::size_t rows = 11;
   for (std::size_t k = 0; k < rows; ++k) {

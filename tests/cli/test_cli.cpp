@@ -189,6 +189,27 @@ TEST(CliOutputs, SteadyJsonFields) {
   EXPECT_NEAR(j["yR_final"].get<double>(), j["yR_final_analytic"].get<double>(), 2e-4);
 }
 
+// The summary's exact reference: E1 at the mid-height pressure, which is the uniform-D
+// profile; with the walls' damping of D (docs/model.md 7.3) the line says so, and the solution
+// moves off it (r = 0.1, l = 4 mm steepens the profile at the walls: yR_f rises).
+TEST(CliOutputs, SteadySummaryNamesTheUniformDOfItsExactReference) {
+  const auto dir = scratch_dir();
+  const std::regex line(R"(yR_f +([0-9.]+) +\(E1 at P_bar( with a uniform D)?: ([0-9.]+);)");
+  std::smatch plain, damped;
+  const auto a = run_segmix("steady", dir);
+  const auto b =
+      run_segmix("steady --set model.D_wall_ratio=0.1 --set model.D_wall_length=0.004", dir);
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(b.status, 0) << b.err;
+  ASSERT_TRUE(std::regex_search(a.out, plain, line)) << a.out;
+  ASSERT_TRUE(std::regex_search(b.out, damped, line)) << b.out;
+  EXPECT_FALSE(plain[2].matched);
+  EXPECT_TRUE(damped[2].matched);
+  EXPECT_EQ(plain[3].str(), damped[3].str());  // the same E1: the closures of S are unchanged
+  EXPECT_NEAR(std::stod(plain[1].str()), std::stod(plain[3].str()), 2e-4);
+  EXPECT_GT(std::stod(damped[1].str()), std::stod(plain[1].str()) + 0.01);
+}
+
 TEST(CliOutputs, SteadyHdf5AndCsv) {
   const auto dir = scratch_dir();
   const auto r = run_segmix("steady -o s.h5 --csv s.csv --set model.pressure=local", dir);
