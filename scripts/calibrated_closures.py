@@ -12,8 +12,9 @@ CLOSURES = {
     # conditions out best
     "size": ("dem_reference/calibrated/size_power_law_wall0.1_13conditions_depths_steady_CD040_spread0.toml",
              "power law, walls' damping of D (13 conditions)"),
-    # the density power law, ten density conditions, fills pooled (the three of X = 4 run to
-    # 100-125 s), settled plateaus, C_D = 0.040, yR_f weighted with a 4 % spread between fills
-    "density": ("dem_reference/calibrated/density_power_law_10conditions_steady_CD040_spread0.04.toml",
-                "power law (10 conditions)"),
+    # the density power law with the walls' damping of D (r = 0.1, l = 3 mm), eleven density
+    # conditions (the shallow bed included), fills pooled (the three of X = 4 run to 100-125 s),
+    # settled plateaus, C_D = 0.040, yR_f weighted with a 4 % spread between fills
+    "density": ("dem_reference/calibrated/density_power_law_wall0.1_11conditions_shallow_steady_CD040_spread0.04.toml",
+                "power law, walls' damping of D (11 conditions)"),
 }
