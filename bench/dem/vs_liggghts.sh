@@ -18,7 +18,9 @@
 # cell (19,440 grains) on 1 and 2 threads and the 100k cell (102,060 grains) on 2 threads, each
 # in its own process: its summary lines give the manuscript cell's efficiency, and the 100k
 # cell's per-thread rate against the standard cell's 1-thread rate with its peak RSS per
-# particle (the goals: E >= 0.9, per-thread rate within 15 %, at most 1 kB per particle).
+# particle (the goals: E >= 0.9, per-thread rate within 15 %, at most 1 kB per particle). The
+# 100k cell's per-thread rate is given against the small cell's on 1 thread (the goal's reading:
+# the size and the second thread together) and on 2 threads (the size alone).
 # Run it on a quiet machine (stop background campaigns first).
 set -euo pipefail
 peer=${1:?usage: vs_liggghts.sh PEER_BENCH [build-dir]}
@@ -86,11 +88,14 @@ import json, statistics, sys
 small = [json.loads(l) for l in open(sys.argv[1]) if l.startswith('{"summary"')]
 small_1 = next(d["median_particle_steps_per_s"] for d in small
                if d["cell"] == "small" and d["threads"] == 1)
+small_2 = next(d["median_particle_steps_per_s"] for d in small
+               if d["cell"] == "small" and d["threads"] == 2)
 huge = [json.loads(l) for l in open(sys.argv[2])]
 rate = statistics.median(d["particle_steps_per_s"] for d in huge)
 print(f'{{"summary": true, "cell": "huge", "processes": {len(huge)}, '
       f'"median_particle_steps_per_s": {rate:.4g}, "per_thread": {rate / 2:.4g}, '
       f'"per_thread_over_small_1_thread": {rate / 2 / small_1:.3f}, '
+      f'"per_thread_over_small_2_threads": {rate / small_2:.3f}, '
       f'"peak_rss_bytes_per_particle_max": {max(d["peak_rss_bytes_per_particle"] for d in huge):.0f}}}')
 PY
 fi
