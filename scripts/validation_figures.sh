@@ -6,7 +6,8 @@
 # then yR_f against the overburden, DEM points and continuum curves (scripts/plot_campaign.py),
 # D_z of the Table I conditions against gdot d_bar^2 (scripts/plot_diffusion.py), and the DEM's
 # plateau profiles and segregated starts against the manuscript's and the calibrated closures
-# (scripts/plot_closures.py).
+# (scripts/plot_closures.py), and the calibrated closures' held-out errors, condition by
+# condition, their fits run again from the recorded commands (scripts/plot_holdout.py).
 #   scripts/validation_figures.sh OUTDIR [build-dir]
 # Needs Debian's python3-matplotlib and python3-h5py (installed by scripts/bootstrap.sh).
 set -euo pipefail
@@ -39,3 +40,4 @@ done
 /usr/bin/python3 "$here/scripts/plot_campaign.py" "$out" "$segmix"
 /usr/bin/python3 "$here/scripts/plot_diffusion.py" "$out" "$segmix"
 /usr/bin/python3 "$here/scripts/plot_closures.py" "$out" "$segmix"
+/usr/bin/python3 "$here/scripts/plot_holdout.py" "$out" "$segmix"

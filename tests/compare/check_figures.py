@@ -15,14 +15,19 @@
     (1e-9), and the fitted C_D is the weighted mean of the points (1e-7);
   - closures_profiles.png, fig4_profiles.png and segregated_dem.png (when their runs are
     finished) read back, and
-    the RMS difference each draws for the manuscript's closures is the run's recorded one.
+    the RMS difference each draws for the manuscript's closures is the run's recorded one;
+  - holdout_errors.png reads back, and each calibrated closure of the figures, its fit run
+    again from the command its case file records, gives that file's constants (1e-9), one
+    held-out run per run of the fit, and the held-out mean |error| its .txt states.
 
     check_figures.py SEGMIX_EXE SOURCE_DIR
 """
 import json
+import re
 import subprocess
 import sys
 import tempfile
+import tomllib
 from pathlib import Path
 
 import matplotlib
@@ -160,8 +165,31 @@ with tempfile.TemporaryDirectory() as tmp:
             want = compared["continuum_case_C_D"][record_key]
             check(abs(d[rms_key] - want) <= 1e-9 * abs(want),
                   f"{figure} {name}: RMS {d[rms_key]} against the recorded {want}")
+    # The calibrated closures held out: each fit, run again from the command its case file
+    # records, gives the constants of that file (1e-9) and the held-out mean |error| its .txt
+    # states (to the 0.01 % printed), with one held-out run per '# run:' of its header.
+    err = image_ok(out / "holdout_errors.png")
+    check(err is None, err)
+    for mixture, d in json.loads((out / "holdout_errors.json").read_text()).items():
+        case_file = source / d["file"]
+        model = tomllib.loads(case_file.read_text())["model"]
+        for c in d["constants"]:
+            want = model[c["key"].split(".", 1)[1]]
+            check(abs(c["value"] - want) <= 1e-9 * abs(want),
+                  f"{mixture}: {c['key']} {c['value']} refitted, {want} in {d['file']}")
+        header = case_file.read_text().splitlines()
+        runs = sum(1 for line in header if line.startswith("#   run: "))
+        check(len(d["holdout"]["runs"]) == runs,
+              f"{mixture}: {len(d['holdout']['runs'])} held out of {runs} runs")
+        stated = re.search(r"mean \|error\| ([0-9.]+) \+- ([0-9.]+) %",
+                           case_file.with_suffix(".txt").read_text())
+        check(stated is not None, f"{mixture}: no held-out mean |error| in its .txt")
+        if stated:
+            got = 100.0 * d["holdout"]["mean_absolute_relative_error"]
+            check(abs(got - float(stated.group(1))) <= 0.005 + 1e-9,
+                  f"{mixture}: held out {got:.4f} %, its .txt states {stated.group(1)} %")
     print(f"{len(records) + 1} comparison figures, the campaign figure, {len(table)} D_z "
-          "points and the closures' figures checked")
+          "points, the closures' figures and their held-out errors checked")
 
 for f in failures:
     print("FAIL:", f)
