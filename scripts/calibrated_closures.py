@@ -6,12 +6,12 @@ paths back from the figures' JSON.
 """
 CLOSURES = {
     # the power law in P and gdot (docs/model.md section 7.2) with the walls' damping of D
-    # (section 7.3: r = 0.1, l = 4 mm), thirteen size conditions (the deep and both shallow
-    # beds included), the fills of X = 1 and 4 at gdot = 25 pooled, settled plateaus,
+    # (section 7.3: r = 0.1, l = 4 mm), all fifteen size conditions (three depths; five shear
+    # rates at X = 4), the fills of X = 1, 4, 10 and 20 at gdot = 25 pooled, settled plateaus,
     # C_D = 0.040, yR_f against the continuum's steady state: the size closure that holds the
-    # conditions out best
-    "size": ("dem_reference/calibrated/size_power_law_wall0.1_13conditions_depths_steady_CD040_spread0.toml",
-             "power law, walls' damping of D (13 conditions)"),
+    # conditions out best, fitted on all the size evidence
+    "size": ("dem_reference/calibrated/size_power_law_wall0.1_15conditions_fills_steady_CD040_spread0.toml",
+             "power law, walls' damping of D (15 conditions)"),
     # the density power law with the walls' damping of D (r = 0.1, l = 3 mm), eleven density
     # conditions (the shallow bed included), fills pooled (the three of X = 4 run to 100-125 s),
     # settled plateaus, C_D = 0.040, yR_f weighted with a 4 % spread between fills

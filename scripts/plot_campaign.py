@@ -119,6 +119,7 @@ for key in sorted({p["condition"] for p in points}):
     conditions.append({"condition": key, "mixture": first["mixture"], "X": first["X"],
                        "gdot": first["gdot"], "fills": files, "fill_yR_f": each,
                        "dem_yR_f": j["yR_final"], "dem_yR_f_error": j["yR_final_error"],
+                       "window_start": j["window"][0], "window_ends": whole["window_ends"],
                        "continuum_yR_f": whole["continuum_case_C_D"]["yR_final"],
                        "relative_error": whole["continuum_case_C_D"]["yR_final_relative_error"],
                        "tau_ratio": whole["continuum_case_C_D"]["tau_ratio_dem_over_continuum"]})

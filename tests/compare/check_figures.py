@@ -6,7 +6,8 @@
     400 x 300 pixels, and its compare_NAME.json, whose DEM yR_f is the recorded one (1e-9);
   - campaign_yR_f.png reads back likewise, and campaign_yR_f.json holds one point per campaign
     run with a comparison, each with the recorded DEM yR_f, the pooled plateau of every
-    condition with several fills (within its fills' range), and every curve the figure draws;
+    condition with several fills (the mean of its fills' yR(t) means over the pooled window,
+    1e-9), and every curve the figure draws;
     the manuscript's size curve (mean pressure) equals `segmix steady` of the size case at three
     of its overburdens (1e-9), and the power law's curve (size) and the smooth cut-off's
     (density) at gdot 25 equal `segmix steady` of the calibrated cases there;
@@ -30,6 +31,7 @@ import tempfile
 import tomllib
 from pathlib import Path
 
+import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -89,8 +91,9 @@ with tempfile.TemporaryDirectory() as tmp:
         want = records[p["run"]]["compare"]["dem"]["yR_final"]
         check(p["dem_yR_f"] == want, f"point {p['run']}: {p['dem_yR_f']} against {want}")
     # the fills of one condition (runs differing only in dem.seed) are pooled: every such group
-    # of campaign runs is drawn, each fill at its recorded plateau, and the pooled plateau lies
-    # within its fills' range
+    # of campaign runs is drawn, each fill at its recorded plateau, and the pooled plateau is the
+    # mean of the fills' yR(t) means over the pooled window (its start to each fill's end; a
+    # fill's own recorded plateau may start later, where its own yR(t) has settled)
     groups = {}
     for p in drawn["points"]:
         groups.setdefault(p["condition"], []).append(p["dem_yR_f"])
@@ -107,10 +110,17 @@ with tempfile.TemporaryDirectory() as tmp:
                 if h5.startswith("dem_reference/campaign/"):
                     want = records[run]["compare"]["dem"]["yR_final"]
                     check(value == want, f"{key}: fill {run} drawn at {value}, recorded {want}")
-            check(min(every) - 1e-12 <= q["dem_yR_f"] <= max(every) + 1e-12 and
+            means = []
+            for h5, end in zip(q["fills"], q["window_ends"]):
+                with h5py.File(source / h5, "r") as f:
+                    t, yR = f["series/t"][:], f["series/yR"][:]
+                inside = (t >= q["window_start"]) & (t <= end)
+                means.append(float(yR[inside].mean()))
+            pooled_mean = sum(means) / len(means)
+            check(abs(q["dem_yR_f"] - pooled_mean) <= 1e-9 * pooled_mean and
                   q["dem_yR_f_error"] > 0.0,
-                  f"{key}: pooled {q['dem_yR_f']} +- {q['dem_yR_f_error']} outside its fills "
-                  f"{every}")
+                  f"{key}: pooled {q['dem_yR_f']} +- {q['dem_yR_f_error']}, the mean of its "
+                  f"fills over the pooled window {pooled_mean} ({means})")
     curves = drawn["curves"]
     for key in ("size: manuscript, mean P", "size: manuscript, local P",
                 "size: manuscript, P_crit = 20", "density: manuscript, mean P",
