@@ -100,7 +100,7 @@ def main():
         ax.set_title(f"{mixture}: {title}\nmean |error| held out {m:.2f} +- {me:.2f} %",
                      fontsize=9)
         ax.set_xlabel("yR_f, calibrated model / DEM - 1 (%)")
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper left")  # (the conditions listed last sit low right)
     fig.tight_layout()
     fig.savefig(out / "holdout_errors.png", dpi=120)
     (out / "holdout_errors.json").write_text(json.dumps(drawn, indent=1) + "\n")
