@@ -44,17 +44,11 @@ def recorded_command(case_file):
     if words[:1] != ["calibrate"] or "--holdout" not in words:
         sys.exit(f"plot_holdout.py: {case_file}: the recorded command is no calibrate with "
                  "--holdout")
-    out = []
-    skip = False
-    for w in words:
-        if skip:
-            skip = False
-            continue
-        if w in ("-o", "--output"):
-            skip = True
-            continue
-        out.append(w)
-    return out
+    for flag in ("-o", "--output"):  # the fit's own output file, which exists: not rewritten
+        if flag in words:
+            k = words.index(flag)
+            del words[k:k + 2]
+    return words
 
 
 def label(source):

@@ -104,14 +104,13 @@ with tempfile.TemporaryDirectory() as tmp:
         q = pooled.get(key)
         check(q is not None, f"the {len(fills)} fills of {key} are not pooled")
         if q is not None:
-            every = q["fill_yR_f"]  # (with the fills kept outside the campaign folder)
-            for h5, value in zip(q["fills"], every):
+            means = []  # each fill's yR(t) over the pooled window
+            # (fill_yR_f also holds the fills kept outside the campaign folder)
+            for h5, value, end in zip(q["fills"], q["fill_yR_f"], q["window_ends"]):
                 run = Path(h5).stem
                 if h5.startswith("dem_reference/campaign/"):
                     want = records[run]["compare"]["dem"]["yR_final"]
                     check(value == want, f"{key}: fill {run} drawn at {value}, recorded {want}")
-            means = []
-            for h5, end in zip(q["fills"], q["window_ends"]):
                 with h5py.File(source / h5, "r") as f:
                     t, yR = f["series/t"][:], f["series/yR"][:]
                 inside = (t >= q["window_start"]) & (t <= end)
@@ -182,13 +181,13 @@ with tempfile.TemporaryDirectory() as tmp:
     check(err is None, err)
     for mixture, d in json.loads((out / "holdout_errors.json").read_text()).items():
         case_file = source / d["file"]
-        model = tomllib.loads(case_file.read_text())["model"]
+        text = case_file.read_text()
+        model = tomllib.loads(text)["model"]
         for c in d["constants"]:
             want = model[c["key"].split(".", 1)[1]]
             check(abs(c["value"] - want) <= 1e-9 * abs(want),
                   f"{mixture}: {c['key']} {c['value']} refitted, {want} in {d['file']}")
-        header = case_file.read_text().splitlines()
-        runs = sum(1 for line in header if line.startswith("#   run: "))
+        runs = sum(1 for line in text.splitlines() if line.startswith("#   run: "))
         check(len(d["holdout"]["runs"]) == runs,
               f"{mixture}: {len(d['holdout']['runs'])} held out of {runs} runs")
         stated = re.search(r"mean \|error\| ([0-9.]+) \+- ([0-9.]+) %",
