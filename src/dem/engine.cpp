@@ -225,6 +225,8 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
   double* __restrict WY = p_.wy.data();
   double* __restrict WZ = p_.wz.data();
   const StepConstants* __restrict SC = step_constants_.data();
+  const double* __restrict RAD = p_.radius.data();
+  const double* __restrict MASS = p_.mass.data();
   std::int32_t* __restrict IX = p_.image_x.data();
   std::int32_t* __restrict IZ = p_.image_z.data();
   double* __restrict TOPF = p_.top_force.data();
@@ -253,7 +255,7 @@ SEGMIX_CLONES void Engine::gather_and_integrate(std::int64_t begin, std::int64_t
     for (std::int64_t i = block; i < block_end; ++i) {
       const std::int64_t slot = i - block;
       const StepConstants& ci = SC[i];
-      const double ri = ci.radius, mi = ci.mass;
+      const double ri = RAD[i], mi = MASS[i];
       const double yi = Y[i];
       Vec3 f, arm;
       take_sums(i, SUMS, CROSS, CROSSED, any_cross, zero_cross, f, arm);
@@ -418,14 +420,11 @@ void Engine::rebuild_derived_arrays() {
   wall_springs_.resize(n);
   step_constants_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    step_constants_[i] = {p_.radius[i],
-                          p_.mass[i],
-                          inverse_mass(p_.mass[i]),
+    step_constants_[i] = {inverse_mass(p_.mass[i]),
                           inverse_inertia(p_.mass[i], p_.radius[i]),
                           p_.x_ref[i],
                           p_.y_ref[i],
-                          p_.z_ref[i],
-                          0.0};
+                          p_.z_ref[i]};
     // flagged where the spring or the wall-load entry may be non-zero (pass B writes neither
     // for a particle that is not flagged and does not touch the wall)
     const bool bottom =

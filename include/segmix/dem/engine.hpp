@@ -181,16 +181,16 @@ class Engine : private StepPasses {
   // arrays after a rebuild or restore; spares the gather reading six spring arrays and writing
   // the two wall-load arrays for the particles away from the walls.
   std::vector<std::uint8_t> wall_springs_;
-  // Per particle, the values pass B reads and no step writes (radius, mass, their inverses,
-  // and the position at the last build), one record each, copied from the particle arrays
-  // with the reverse index after a rebuild or a restore. One stream instead of seven: past
-  // about ten arrays the memory system delivers a third of the bandwidth (docs/dem.md
-  // section 8, bench/dem/streams.c), which is what bounds cells far beyond the cache. The
-  // particle arrays stay the state; the copy is never written back.
-  struct alignas(64) StepConstants {
-    double radius, mass, inv_mass, inv_inertia;  // m, kg, 1/kg, 1/(kg m^2)
-    double x_ref, y_ref, z_ref;                  // m
-    double unused;                               // (a record is one cache line)
+  // Per particle, the values pass B reads that no step writes and the particle arrays do not
+  // hold as such (the inverse mass and moment of inertia, and the position at the last
+  // build), one 40 B record each, derived from the particle arrays after a rebuild or a
+  // restore: one stream instead of five. Radius and mass are read from the particle arrays,
+  // whose lines pass A has just read (until 2026-12-24 the record copied them too: 24 B per
+  // particle more, 25 B of peak RSS on the 100k cell; docs/dem.md section 8). The particle
+  // arrays stay the state; the record is never written back.
+  struct StepConstants {
+    double inv_mass, inv_inertia;  // 1/kg, 1/(kg m^2)
+    double x_ref, y_ref, z_ref;    // m
   };
   std::vector<StepConstants> step_constants_;
   double time_ = 0.0;
