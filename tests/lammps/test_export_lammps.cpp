@@ -357,8 +357,15 @@ TEST(LammpsExport, ShearCellRunAgreesWithSegmixInWallPressureAndVelocityProfile)
   EXPECT_NEAR(lp / P, 1.0, 0.003 + 4.0 * lp_err / P);
   EXPECT_NEAR(sp / P, 1.0, 0.003 + 4.0 * sp_err / P);
   EXPECT_NEAR(lp, sp, 4.0 * std::hypot(lp_err, sp_err) + 0.006 * P);
-  // the bed's height at shear start agrees to a tenth of a small grain
-  EXPECT_NEAR(wall_y->front(), sm.wall_y.front(), 0.1 * c.mixture.d_S);
+  // The bed's height at shear start: the two engines settle the same fill into different
+  // packings (other integrator, other sliding rule: the deck's notes), and a bed of about a
+  // hundred grains settles a few tenths of a millimetre higher or lower from one realisation to
+  // the next. Measured on this cell (docs/scale.md, "Checks"): segmix minus LAMMPS
+  // over the fills of seeds 1-5 is -0.01, -0.06, +0.15, -0.25, +0.21 mm (mean +0.01, standard
+  // deviation 0.18 mm); segmix's scalar kernel on seed 3 is 0.08 mm above its AVX-512 kernel.
+  // Bound: three of those standard deviations, 0.55 mm (0.27 d_S); a systematic offset of the
+  // settled packing beyond it (a 4 % denser or looser bed) fails.
+  EXPECT_NEAR(wall_y->front(), sm.wall_y.front(), 0.55e-3);
 
   // Velocity profiles: the average over the run's intervals in each interior bin (at least
   // d_bar from either wall). Each engine's interval means scatter by the flow's fluctuations;
