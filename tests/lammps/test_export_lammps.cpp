@@ -358,9 +358,9 @@ TEST(LammpsExport, ShearCellRunAgreesWithSegmixInWallPressureAndVelocityProfile)
   EXPECT_NEAR(sp / P, 1.0, 0.003 + 4.0 * sp_err / P);
   EXPECT_NEAR(lp, sp, 4.0 * std::hypot(lp_err, sp_err) + 0.006 * P);
   // The bed's height at shear start: the two engines settle the same fill into different
-  // packings (other integrator, other sliding rule: the deck's notes), and a bed of about a
-  // hundred grains settles a few tenths of a millimetre higher or lower from one realisation to
-  // the next. Measured on this cell (docs/scale.md, "Checks"): segmix minus LAMMPS
+  // packings (other integrator, other sliding rule: the deck's notes), and a bed of 219 grains
+  // settles a few tenths of a millimetre higher or lower from one realisation to the next.
+  // Measured on this cell (docs/scale.md, "Settled height of the test cell"): segmix minus LAMMPS
   // over the fills of seeds 1-5 is -0.01, -0.06, +0.15, -0.25, +0.21 mm (mean +0.01, standard
   // deviation 0.18 mm); segmix's scalar kernel on seed 3 is 0.08 mm above its AVX-512 kernel.
   // Bound: three of those standard deviations, 0.55 mm (0.27 d_S); a systematic offset of the

@@ -184,10 +184,10 @@ class Engine : private StepPasses {
   // Per particle, the values pass B reads that no step writes and the particle arrays do not
   // hold as such (the inverse mass and moment of inertia, and the position at the last
   // build), one 40 B record each, derived from the particle arrays after a rebuild or a
-  // restore: one stream instead of five. Radius and mass are read from the particle arrays,
-  // whose lines pass A has just read (until 2026-12-24 the record copied them too: 24 B per
-  // particle more, 25 B of peak RSS on the 100k cell; docs/dem.md section 8). The particle
-  // arrays stay the state; the record is never written back.
+  // restore and read in sequence. Radius and mass come from the particle arrays, whose lines
+  // pass A has just read: copying them too cost 24 B per particle and bought nothing
+  // (docs/dem.md section 8). The particle arrays stay the state; the record is never written
+  // back.
   struct StepConstants {
     double inv_mass, inv_inertia;  // 1/kg, 1/(kg m^2)
     double x_ref, y_ref, z_ref;    // m
