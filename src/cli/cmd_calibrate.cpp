@@ -501,6 +501,8 @@ void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
     os << "S_pressure_exponent = " << config::format_value(m.S_pressure_exponent) << "\n";
   if (m.S_shear_exponent != 0.0)
     os << "S_shear_exponent = " << config::format_value(m.S_shear_exponent) << "\n";
+  if (m.S_shear_exponent_growth != 0.0)
+    os << "S_shear_exponent_growth = " << config::format_value(m.S_shear_exponent_growth) << "\n";
   if (m.S_pressure_exponent_slope != 0.0)
     os << "S_pressure_exponent_slope = " << config::format_value(m.S_pressure_exponent_slope)
        << "\n";
@@ -705,7 +707,7 @@ void register_calibrate(CLI::App& app, int& exit_status) {
          "--fit", opts->fit,
          "Constants to fit: S_prefactor (of the runs' mixture kind), S_size_prefactor, "
          "S_density_prefactor, C_D, p_crit (model.p_crit_lithostatic), I_c, S_pressure_exponent, "
-         "S_shear_exponent, S_pressure_exponent_slope, D_wall_ratio")
+         "S_shear_exponent, S_shear_exponent_growth, S_pressure_exponent_slope, D_wall_ratio")
       ->delimiter(',')
       ->capture_default_str()
       ->type_name("NAME,...");

@@ -148,6 +148,8 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
       return m.D_wall_ratio;
     case Constant::SPressureExponentSlope:
       return m.S_pressure_exponent_slope;
+    case Constant::SShearExponentGrowth:
+      return m.S_shear_exponent_growth;
   }
   return std::nullopt;
 }
@@ -155,6 +157,8 @@ std::optional<double> value_of(const config::ModelParams& m, Constant k) {
 double starting_value(const config::ModelParams& m, Constant k) {
   if (k == Constant::SShearExponent && m.S_shear_exponent == 0.0) return kShearExponentStart;
   if (k == Constant::DWallRatio && m.D_wall_ratio == 1.0) return kWallRatioStart;
+  if (k == Constant::SShearExponentGrowth && m.S_shear_exponent_growth == 0.0)
+    return kShearExponentGrowthStart;
   if (k == Constant::SPressureExponentSlope && !(m.S_pressure_exponent_slope > 0.0))
     return kExponentSlopeStart;
   return value_of(m, k).value_or(k == Constant::InertialCritical
@@ -194,6 +198,9 @@ config::ModelParams with_constants(config::ModelParams m, std::span<const Consta
         break;
       case Constant::SPressureExponentSlope:
         m.S_pressure_exponent_slope = v;
+        break;
+      case Constant::SShearExponentGrowth:
+        m.S_shear_exponent_growth = v;
         break;
     }
   }

@@ -58,6 +58,9 @@ physics::SegregationFieldParams Case::segregation_field_params() const {
   // The power law (docs/model.md section 7.2): S = K' P^(-n) with
   // K' = K (rho_bar g d_bar)^(n - 1/2) (gdot sqrt(d_bar/g))^(-alpha); at the defaults K' = K.
   if (model.S_shear_exponent != 0.0) p.K *= std::pow(reduced_shear_rate(), -model.S_shear_exponent);
+  // and exp(-beta gdot*): the exponent alpha + beta gdot* growing with the shear rate
+  if (model.S_shear_exponent_growth != 0.0)
+    p.K *= std::exp(-model.S_shear_exponent_growth * reduced_shear_rate());
   const double n = pressure_exponent();
   if (p.P_crit && model.cutoff == CutoffShape::Knee) {
     // the knee's exponent applies above P_crit, whose scale replaces rho_bar g d_bar's
@@ -244,6 +247,12 @@ const KeySpec kSharedKeys[] = {
      .real_default = kModel.S_shear_exponent,
      .bounds = interval(-2.0, true, 2.0, true),
      .help = "`alpha` of the same power law: `S` falls as `gdot^(-alpha)`; 0: the manuscript's"},
+    {.name = "model.S_shear_exponent_growth",
+     .real_default = kModel.S_shear_exponent_growth,
+     .bounds = interval(-20.0, true, 20.0, true),
+     .help = "`beta`: the power law's shear-rate factor becomes `gdot*^(-alpha) exp(-beta gdot*)`, "
+             "`gdot* = gdot sqrt(d_bar/g)`, an exponent `alpha + beta gdot*` growing with the "
+             "shear rate (docs/model.md section 7.2); 0: one `alpha` for every shear rate"},
     {.name = "model.S_pressure_exponent_slope",
      .real_default = kModel.S_pressure_exponent_slope,
      .bounds = interval(-2.0, true, 2.0, true),
@@ -425,6 +434,7 @@ ModelParams parse_model(CaseReader& r, MixtureKind kind) {
            "local one); set model.pressure = \"mean\" or use another cutoff");
   m.S_pressure_exponent = read_real(r, t["model.S_pressure_exponent"]);
   m.S_shear_exponent = read_real(r, t["model.S_shear_exponent"]);
+  m.S_shear_exponent_growth = read_real(r, t["model.S_shear_exponent_growth"]);
   m.S_pressure_exponent_slope = read_real(r, t["model.S_pressure_exponent_slope"]);
   m.D_wall_ratio = read_real(r, t["model.D_wall_ratio"]);
   m.D_wall_length = read_real(r, t["model.D_wall_length"]);

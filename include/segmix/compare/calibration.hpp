@@ -75,7 +75,8 @@ enum class Constant {
   SPressureExponent,
   SShearExponent,
   DWallRatio,
-  SPressureExponentSlope
+  SPressureExponentSlope,
+  SShearExponentGrowth
 };
 /// Names on the command line (--fit) and the case keys they set, in enum order.
 inline constexpr std::string_view kConstantNames[] = {"S_size_prefactor",
@@ -86,7 +87,8 @@ inline constexpr std::string_view kConstantNames[] = {"S_size_prefactor",
                                                       "S_pressure_exponent",
                                                       "S_shear_exponent",
                                                       "D_wall_ratio",
-                                                      "S_pressure_exponent_slope"};
+                                                      "S_pressure_exponent_slope",
+                                                      "S_shear_exponent_growth"};
 inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
                                                      "model.S_density_prefactor",
                                                      "model.C_D",
@@ -95,15 +97,21 @@ inline constexpr std::string_view kConstantKeys[] = {"model.S_size_prefactor",
                                                      "model.S_pressure_exponent",
                                                      "model.S_shear_exponent",
                                                      "model.D_wall_ratio",
-                                                     "model.S_pressure_exponent_slope"};
+                                                     "model.S_pressure_exponent_slope",
+                                                     "model.S_shear_exponent_growth"};
 /// Where a fit of the shear-rate exponent starts when the case has the manuscript's 0. Every
 /// other constant is fitted in log space, so stays positive; this one is fitted as it is, of
 /// either sign: alpha > 0 is S falling with gdot (the size runs), alpha < 0 S growing with it
 /// (the density runs; docs/validation.md).
 inline constexpr double kShearExponentStart = 0.25;
+/// Where a fit of the shear exponent's growth with the shear rate starts when the case has
+/// none: beta = 0.25 (fitted as it is, of either sign, like alpha).
+inline constexpr double kShearExponentGrowthStart = 0.25;
 /// Whether calibrate fits a constant in log space (a positive constant) or as it is (the
-/// shear-rate exponent, of either sign).
-constexpr bool fitted_in_log_space(Constant k) { return k != Constant::SShearExponent; }
+/// shear-rate exponent and its growth, of either sign).
+constexpr bool fitted_in_log_space(Constant k) {
+  return k != Constant::SShearExponent && k != Constant::SShearExponentGrowth;
+}
 /// Where a fit of the pressure exponent's slope with ln(gdot) starts when the case has none: 0.1
 /// (log space: a fitted slope is > 0, the exponent growing with the shear rate).
 inline constexpr double kExponentSlopeStart = 0.1;

@@ -97,6 +97,10 @@ struct ModelParams {
   // (docs/model.md section 7.2); the defaults are the manuscript's S(P)
   double S_pressure_exponent = 0.5;  // -, n, 0 <= n < 2; default 0.5
   double S_shear_exponent = 0.0;     // -, alpha; default 0
+  // the shear exponent growing with the shear rate (docs/model.md section 7.2): the factor
+  // gdot*^(-alpha) exp(-beta gdot*), gdot* = gdot sqrt(d_bar / g), whose local exponent
+  // -d ln S / d ln gdot is alpha + beta gdot*; 0 = the pure power law
+  double S_shear_exponent_growth = 0.0;  // -, beta; default 0
   // the pressure exponent growing with the shear rate (docs/model.md section 7.2):
   // n(gdot) = n + c ln(gdot sqrt(d_bar / g)); 0 = one n for every shear rate
   double S_pressure_exponent_slope = 0.0;  // -, c; default 0
