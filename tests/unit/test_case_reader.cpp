@@ -147,9 +147,9 @@ TEST(CaseReader, SegregationPrefactorsAndCutoffShape) {
   EXPECT_NE(q.resolved_toml.find("S_shear_exponent = 0.5"), std::string::npos);
   // the exponent's growth: gdot*^(-alpha) exp(-beta gdot*), gdot* = 0.0875 at this case's
   // 5 1/s; beta = 0.5 adds exp(-0.0437) = 0.9572 to the power law's K'
-  const auto x = test_support::make_case({"model.S_pressure_exponent=0.75",
-                                          "model.S_shear_exponent=0.5",
-                                          "model.S_shear_exponent_growth=0.5"});
+  const auto x =
+      test_support::make_case({"model.S_pressure_exponent=0.75", "model.S_shear_exponent=0.5",
+                               "model.S_shear_exponent_growth=0.5"});
   EXPECT_NEAR(x.segregation_field_params().K / q.segregation_field_params().K,
               std::exp(-0.5 * rate), 1e-12);
   EXPECT_NEAR(std::exp(-0.5 * rate), 0.95720, 1e-5);
