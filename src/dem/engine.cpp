@@ -420,11 +420,8 @@ void Engine::rebuild_derived_arrays() {
   wall_springs_.resize(n);
   step_constants_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    step_constants_[i] = {inverse_mass(p_.mass[i]),
-                          inverse_inertia(p_.mass[i], p_.radius[i]),
-                          p_.x_ref[i],
-                          p_.y_ref[i],
-                          p_.z_ref[i]};
+    step_constants_[i] = {inverse_mass(p_.mass[i]), inverse_inertia(p_.mass[i], p_.radius[i]),
+                          p_.x_ref[i], p_.y_ref[i], p_.z_ref[i]};
     // flagged where the spring or the wall-load entry may be non-zero (pass B writes neither
     // for a particle that is not flagged and does not touch the wall)
     const bool bottom =
