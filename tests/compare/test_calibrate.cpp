@@ -144,12 +144,16 @@ std::string inertial_case(double P_lithostatic, double gdot) {
   return std::regex_replace(c, std::regex("C_D = 0.05"), "C_D = 0.05\nI_c = 0.15");
 }
 
+// The run of inertial_case with its [model] line `I_c = 0.15` replaced by `lines` (another
+// closure of S at the same pressure and shear rate).
+std::string with_model_lines(double P_lithostatic, double gdot, const char* lines) {
+  return std::regex_replace(inertial_case(P_lithostatic, gdot), std::regex("I_c = 0.15"), lines);
+}
+
 // The same size cell under the power law S = K P^(-1/2) (P/(rho_bar g d_bar))^(1/2 - n)
 // (gdot sqrt(d_bar/g))^(-alpha) with n = 0.8, alpha = 0.4 (docs/model.md section 7.2).
 std::string power_law_case(double P_lithostatic, double gdot) {
-  const std::string c = inertial_case(P_lithostatic, gdot);
-  return std::regex_replace(c, std::regex("I_c = 0.15"),
-                            "S_pressure_exponent = 0.8\nS_shear_exponent = 0.4");
+  return with_model_lines(P_lithostatic, gdot, "S_pressure_exponent = 0.8\nS_shear_exponent = 0.4");
 }
 
 // Four synthetic runs of a truth `case_at(P / (rho_B g h), gdot)` at two pressures and three
@@ -498,9 +502,8 @@ TEST(CalibrateCli, RecoversThePowerLawFromRunsAtSeveralPressuresAndShearRates) {
 // for (docs/validation.md), which the fit reaches from its start at +0.25 because the shear
 // exponent, alone of the constants, is fitted as it is rather than in log space.
 std::string growing_with_shear_case(double P_lithostatic, double gdot) {
-  const std::string c = inertial_case(P_lithostatic, gdot);
-  return std::regex_replace(c, std::regex("I_c = 0.15"),
-                            "S_pressure_exponent = 0.8\nS_shear_exponent = -0.2");
+  return with_model_lines(P_lithostatic, gdot,
+                          "S_pressure_exponent = 0.8\nS_shear_exponent = -0.2");
 }
 
 TEST(CalibrateCli, RecoversANegativeShearExponent) {
@@ -514,9 +517,8 @@ TEST(CalibrateCli, RecoversANegativeShearExponent) {
 // beta = 0.8, so the local exponent -d ln S / d ln gdot = alpha + beta gdot* is 0.27, 0.34 and
 // 0.55 at the runs' 5, 10 and 25 1/s (d_bar = 3 mm).
 std::string growing_exponent_case(double P_lithostatic, double gdot) {
-  const std::string c = inertial_case(P_lithostatic, gdot);
-  return std::regex_replace(
-      c, std::regex("I_c = 0.15"),
+  return with_model_lines(
+      P_lithostatic, gdot,
       "S_pressure_exponent = 0.8\nS_shear_exponent = 0.2\nS_shear_exponent_growth = 0.8");
 }
 
@@ -537,9 +539,8 @@ TEST(CalibrateCli, RecoversTheShearExponentsGrowthWithTheShearRate) {
 // 7.2): n(gdot) = n + c ln(gdot sqrt(d_bar/g)), n = 0.95, c = 0.2, alpha = 0.4, so n(gdot) is
 // 0.79 at 25 1/s and 0.63 at 5 1/s.
 std::string sloped_power_law_case(double P_lithostatic, double gdot) {
-  const std::string c = inertial_case(P_lithostatic, gdot);
-  return std::regex_replace(
-      c, std::regex("I_c = 0.15"),
+  return with_model_lines(
+      P_lithostatic, gdot,
       "S_pressure_exponent = 0.95\nS_shear_exponent = 0.4\nS_pressure_exponent_slope = 0.2");
 }
 
