@@ -17,7 +17,13 @@ local exponents between neighbouring conditions (the fills of one condition pool
 
 are printed under the table (P_mean = P_top + rho_B g h / 2, the model's mean pressure).
 
-    effective_prefactor.py [--segmix EXE] [--C_D 0.040] [--json OUT.json] CASE RUN.h5 [RUN.h5 ...]
+    effective_prefactor.py [--segmix EXE] [--C_D 0.040] [--set KEY=VALUE ...] [--json OUT.json]
+                           CASE RUN.h5 [RUN.h5 ...]
+
+`--set` passes a case key to every fit, e.g. the walls' damping of D that the calibrated size
+closures carry (`--set model.D_wall_ratio=0.1 --set model.D_wall_length=0.004`), so that A_eff
+is the prefactor in the same frame as those closures; the JSON records the keys, and the CTest
+that recomputes a recorded table passes them again.
 
 Each RUN.h5 is a `segmix dem` output; a run whose plateau is not detected takes its window
 from dem_reference/campaign/NAME.json when that records one (`--window` of its compare command).
@@ -69,6 +75,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--segmix", default=str(ROOT / "build/bin/segmix"))
     ap.add_argument("--C_D", type=float, default=0.040)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a case key for every fit (repeatable)")
     ap.add_argument("--json")
     ap.add_argument("case")
     ap.add_argument("runs", nargs="+")
@@ -76,7 +84,8 @@ def main():
     rows = []
     for run in args.runs:
         cond = run_conditions(run)
-        cmd = [args.segmix, "calibrate", args.case, "--set", f"model.C_D={args.C_D}", "--dem", run,
+        cmd = [args.segmix, "calibrate", args.case, "--set", f"model.C_D={args.C_D}",
+               *[x for kv in args.set for x in ("--set", kv)], "--dem", run,
                "--fit", "S_prefactor", "--residuals", "yR_f", "--json"]
         window = recorded_window(run)
         if window:
@@ -92,7 +101,8 @@ def main():
                      "yR_f_error": dem["yR_final_error"], "A_eff": const["value"],
                      "A_eff_error": const["error"], "key": const["key"]})
     rows.sort(key=lambda r: (r["gdot"], r["X"]))
-    print(f"A_eff: the prefactor of S = A P^(-1/2) that gives each run's yR_f with C_D = {args.C_D}")
+    print(f"A_eff: the prefactor of S = A P^(-1/2) that gives each run's yR_f with C_D = {args.C_D}"
+          + "".join(f", {kv}" for kv in args.set))
     print("| run | X | gdot (1/s) | I | DEM yR_f | A_eff |")
     print("|---|---|---|---|---|---|")
     for r in rows:
@@ -120,7 +130,8 @@ def main():
             alpha = -math.log(b["A_eff"] / a["A_eff"]) / math.log(b["gdot"] / a["gdot"])
             print(f"  X {x:g}, gdot {a['gdot']:g} -> {b['gdot']:g}: alpha_eff = {alpha:.2f}")
     if args.json:
-        Path(args.json).write_text(json.dumps({"C_D": args.C_D, "case": args.case, "runs": rows},
+        Path(args.json).write_text(json.dumps({"C_D": args.C_D, "case": args.case, "set": args.set,
+                                               "runs": rows},
                                               indent=1) + "\n")
     return 0
 

@@ -121,7 +121,9 @@ for recorded_aeff in sorted((source / "dem_reference/calibrated").glob("*_effect
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "aeff.json"
         proc = subprocess.run([sys.executable, str(source / "scripts/effective_prefactor.py"),
-                               "--segmix", exe, "--C_D", str(want["C_D"]), "--json", str(out),
+                               "--segmix", exe, "--C_D", str(want["C_D"]),
+                               *[x for kv in want.get("set", []) for x in ("--set", kv)],
+                               "--json", str(out),
                                want["case"], *[r["source"] for r in want["runs"]]],
                               cwd=source, capture_output=True, text=True)
         fresh = json.loads(out.read_text()) if proc.returncode == 0 else None
