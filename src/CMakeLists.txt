@@ -9,6 +9,7 @@ add_library(segmix_core
   config/case_reader.cpp
   config/key_table.cpp
   config/case.cpp
+  config/calibration_envelope.cpp
   config/resources.cpp
   io/atomic_output.cpp
   io/output_guard.cpp

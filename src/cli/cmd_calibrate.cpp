@@ -9,12 +9,15 @@
 //
 // Each run is measured on its own stored case; CASE (default: the built-in case) gives the
 // [model] (starting values and the settings not fitted, --set applies) and, when given, the
-// mixture every run must have. -o writes a case file: the calibrated [model] first, then the
-// other sections of CASE (or of the first run's stored case), so that `segmix steady` and
-// `segmix run` accept it as it is; its header gives the runs, the command, the commit and the
-// same constants as --set arguments for merging into another case. Exit statuses: 2 for bad
-// input (nothing written), 3 when the fit does not converge or a constant is not constrained
-// by the data (the summary and the file are written, the message names the constants).
+// mixture every run must have. -o writes a case file: the calibrated [model] first, then
+// [calibration] (the ranges of shear rate, overburden and height of the runs fitted, and the
+// held-out error of yR_f: config/case.hpp), then the other sections of CASE (or of the first
+// run's stored case; an earlier calibration's section left out), so that `segmix steady` and
+// `segmix run` accept it as it is and note a case outside those ranges; its header gives the runs,
+// the command, the commit and the same constants as --set arguments for merging into another case.
+// Exit statuses: 2 for bad input (nothing written), 3 when the fit does not converge or a constant
+// is not constrained by the data (the summary and the file are written, the message names the
+// constants).
 
 #include <fmt/format.h>
 
@@ -23,6 +26,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 
@@ -458,9 +462,44 @@ std::string command_line(const CalibrateCliOptions& o) {
   return s;
 }
 
+// The [calibration] section of the calibrated case (config/case.hpp): the conditions of the
+// runs in the fit, each from its stored case (a pooled run's is its first fill's: the fills
+// share the condition), and the held-out mean |relative error| of yR_f when the hold-out
+// predicted yR_f (not its interior index) and gave a number.
+std::string calibration_section(std::span<const compare::CalibrationRun> runs, const Outcome& r) {
+  struct Extent {
+    double lo = std::numeric_limits<double>::infinity();
+    double hi = -std::numeric_limits<double>::infinity();
+    void add(double v) { lo = std::min(lo, v), hi = std::max(hi, v); }
+  };
+  Extent shear_rate, overburden, height;
+  for (const std::size_t i : r.fit.runs) {
+    const config::Case& c = runs[i].stored;
+    shear_rate.add(c.flow.shear_rate);
+    overburden.add(c.overburden_lithostatic());
+    height.add(c.flow.height);
+  }
+  std::ostringstream os;
+  os << "[calibration]\n";
+  os << "runs = " << r.fit.runs.size() << "\n";
+  auto range = [&](const char* quantity, const Extent& e) {
+    os << quantity << "_min = " << config::format_value(e.lo) << "\n";
+    os << quantity << "_max = " << config::format_value(e.hi) << "\n";
+  };
+  range("shear_rate", shear_rate);
+  range("overburden_lithostatic", overburden);
+  range("height", height);
+  if (r.holdout && r.holdout->figure == Figure::YRFinal &&
+      std::isfinite(r.holdout->mean_absolute_relative_error.value))
+    os << "held_out_yR_f_error = "
+       << config::format_value(r.holdout->mean_absolute_relative_error.value) << "\n";
+  return os.str();
+}
+
 // The calibrated case file (see the top of this file).
 void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
-                const config::Case& base, const config::ModelParams& m, const Outcome& r) {
+                const config::Case& base, const config::ModelParams& m,
+                std::span<const compare::CalibrationRun> runs, const Outcome& r) {
   const auto& f = r.fit;
   std::ostringstream os;
   os << "# segmix calibrate: closure constants fitted to " << f.runs.size() << " DEM run"
@@ -510,8 +549,11 @@ void write_case(const std::filesystem::path& path, const CalibrateCliOptions& o,
     os << "D_wall_ratio = " << config::format_value(m.D_wall_ratio) << "\n";
   if (m.D_wall_length != 0.0)
     os << "D_wall_length = " << config::format_value(m.D_wall_length) << "\n";
+  os << "\n" << calibration_section(runs, r);
+  // (the base's own [calibration], when it is a calibrated case, is of other runs)
   toml::table rest = toml::parse(base.resolved_toml);
   rest.erase("model");
+  rest.erase("calibration");
   os << "\n" << rest << "\n";
   io::AtomicOutput out(path);
   {
@@ -666,7 +708,7 @@ int run_calibrate(const CalibrateCliOptions& o) {
     std::cout << to_json(c, pb, r).dump() << '\n';
   else
     print_summary(pb, r);
-  if (o.output) write_case(*o.output, o, o.case_path ? c : stored.front(), fitted, r);
+  if (o.output) write_case(*o.output, o, o.case_path ? c : stored.front(), fitted, pb.runs, r);
   if (!r.fit.unconstrained.empty()) {
     std::vector<std::string> names;
     for (const Constant k : r.fit.unconstrained) names.emplace_back(compare::name_of(k));
@@ -752,8 +794,9 @@ void register_calibrate(CLI::App& app, int& exit_status) {
       ->type_name("S");
   sub->add_flag("--json", opts->json, "Print one JSON object with the results on stdout");
   sub->add_option("-o,--output", opts->output,
-                  "Write the calibrated case ([model] fitted, the rest of CASE) to this TOML "
-                  "file")
+                  "Write the calibrated case ([model] fitted, [calibration]: the ranges of "
+                  "flow.shear_rate, overburden and flow.height of the runs fitted, their number "
+                  "and the held-out error of yR_f; the rest of CASE) to this TOML file")
       ->type_name("FILE.toml");
   sub->callback(
       [opts, &exit_status] { exit_status = guarded([&] { return run_calibrate(*opts); }); });

@@ -43,6 +43,7 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& pet
   if (opts.h5_output) h5_path = guard.result_output(*opts.h5_output, "-o");
   // Only the first rank of an MPI run writes (and so locks) the files.
   guard.check_and_lock(is_first_rank());
+  std::visit([](const config::Case& c) { note_calibration_envelope("run", c); }, loaded);
   const io::StopSignals stop;
   if (const auto* c2 = std::get_if<numerics2d::Case2D>(&loaded)) {
     // The solver's switches were -segmix_* PETSc options; PETSc would ignore them silently.
@@ -166,7 +167,10 @@ void register_run(CLI::App& app, int& exit_status, const std::vector<std::string
   sub->footer(
       "PETSc options (2D cases only): after CASE, e.g. -ksp_type gmres -pc_type jacobi "
       "-log_view -options_left -options_file FILE -help; PETSc prints to stderr. The 2D "
-      "solver's own settings are case keys ([solver], `segmix keys 2d`).");
+      "solver's own settings are case keys ([solver], `segmix keys 2d`).\n" +
+      std::string(kCalibrationEnvelopeHelp) +
+      "; --json then has \"calibration\" as segmix steady's, and the outputs store the "
+      "section with the resolved case.");
   sub->callback([opts, &petsc_options, &exit_status] {
     exit_status = guarded([&] { return run_transient(*opts, petsc_options); });
   });

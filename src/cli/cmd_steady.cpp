@@ -101,6 +101,7 @@ int run_steady(const SteadyOptions& opts) {
   if (opts.common.h5_output) h5_path = guard.result_output(*opts.common.h5_output, "-o");
   if (opts.csv) guard.output(*opts.csv, "--csv");
   guard.check_and_lock(is_first_rank());
+  note_calibration_envelope("steady", c);
   // One computation without a safe point inside: a signal waits for it, the outputs are
   // written, and the exit status says the run was asked to stop (docs/output-safety.md).
   const io::StopSignals stop;
@@ -140,6 +141,9 @@ void register_steady(CLI::App& app, int& exit_status) {
                                  "solve of the finite-volume system)");
   add_common_options(*sub, opts->common);
   sub->add_option("--csv", opts->csv, "Also write the profile as CSV (y,c)")->type_name("FILE.csv");
+  sub->footer(std::string(kCalibrationEnvelopeHelp) +
+              "; --json then has \"calibration\": {\"runs\", \"within\", \"outside\" (the "
+              "quantities outside their ranges), \"held_out_yR_f_error\"}.");
   sub->callback([opts, &exit_status] { exit_status = guarded([&] { return run_steady(*opts); }); });
 }
 

@@ -4,13 +4,16 @@
 // For every value v of KEY: the case with KEY = v, the steady problem
 //   0 = d/dy[S(y) gdot c (1 - c) - D dc/dy],  zero flux at the walls,  mean c = c0,
 // solved by Newton (as `segmix steady`), and E1 at the mid-height pressure for comparison.
-// A value whose solve fails stops the sweep: the rows before it are written with status
-// "failed: <key> = <value>: <why>" and the exit status is 3. SIGINT/SIGTERM stop the sweep after
-// the value being solved: the rows so far are written (status "interrupted by signal N") and the
-// exit status is 128 + the signal.
+// With a [calibration] in the case, each value is checked against its ranges (as `segmix
+// steady` checks one case): --json has "within" per value, and one note on stderr lists the
+// values outside. A value whose solve fails stops the sweep: the rows before it are written
+// with status "failed: <key> = <value>: <why>" and the exit status is 3. SIGINT/SIGTERM stop
+// the sweep after the value being solved: the rows so far are written (status "interrupted by
+// signal N") and the exit status is 128 + the signal.
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -82,7 +85,30 @@ std::vector<double> parse_values(const SweepOptions& o) {
 
 struct Row {
   double value, yR_final, yR_final_analytic, overburden_lithostatic;
+  bool within;  // inside the case's calibration envelope (true without a [calibration])
 };
+
+// One line on stderr for the values outside the calibration envelope: which values, and the
+// ranges they leave (the envelope's own notes, note_calibration_envelope, would be one a value).
+// At most kListedValues values are listed (a sweep may have millions), then how many more.
+constexpr std::size_t kListedValues = 10;
+void note_outside_values(const std::string& key, const config::Case& first, std::size_t count,
+                         std::size_t outside, std::span<const std::string> listed,
+                         std::span<const config::RangeExcursion> excursions) {
+  std::string values, ranges;
+  for (const auto& v : listed) values += (values.empty() ? "" : ", ") + v;
+  if (outside > listed.size()) values += fmt::format(" and {} more", outside - listed.size());
+  for (const auto& e : excursions)
+    ranges +=
+        fmt::format("{}{} {}-{} {}", ranges.empty() ? "" : ", ", e.quantity,
+                    config::format_value(e.range.min), config::format_value(e.range.max), e.unit);
+  if (!is_first_rank()) return;
+  std::cerr << one_line(
+                   fmt::format("segmix sweep: note: {}: {} of {} values of {} ({}) are outside the "
+                               "calibration's DEM runs ({}): the closure is extrapolated there",
+                               first.source, outside, count, key, values, ranges))
+            << '\n';
+}
 
 int run_sweep(const SweepOptions& o) {
   if (o.key.find('.') == std::string::npos) {
@@ -99,13 +125,30 @@ int run_sweep(const SweepOptions& o) {
   // resolved case label the outputs); the others are read again when solved: a long sweep
   // holds one case at a time.
   const config::Case first = case_for(values.front());
-  for (std::size_t i = 0; i < values.size(); ++i)
-    numerics::check_steady_case(i == 0 ? first : case_for(values[i]));
+  // Each value's place in the calibration envelope (config/calibration_envelope.hpp): the swept
+  // key may carry the case out of the ranges its [calibration] records.
+  std::vector<bool> within(values.size(), true);
+  std::vector<config::RangeExcursion> excursions;  // the ranges left, each once
+  std::size_t outside = 0;
+  std::vector<std::string> listed;  // the first kListedValues of them, for the note
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const config::Case c = i == 0 ? first : case_for(values[i]);
+    numerics::check_steady_case(c);
+    const auto envelope = config::calibration_envelope(c);
+    if (!envelope || envelope->within()) continue;
+    within[i] = false;
+    if (++outside <= kListedValues) listed.push_back(config::format_value(values[i]));
+    for (const auto& e : envelope->outside)
+      if (std::none_of(excursions.begin(), excursions.end(),
+                       [&](const auto& x) { return x.quantity == e.quantity; }))
+        excursions.push_back(e);
+  }
   io::OutputGuard guard;
   declare_inputs(guard, o.common.case_path, first);  // the swept key is a number
   if (o.common.h5_output) guard.data_output(*o.common.h5_output, "-o");
   if (o.csv) guard.output(*o.csv, "--csv");
   guard.check_and_lock(is_first_rank());
+  if (outside > 0) note_outside_values(o.key, first, values.size(), outside, listed, excursions);
   const io::StopSignals stop;
   std::vector<Row> rows;
   rows.reserve(values.size());
@@ -117,7 +160,7 @@ int run_sweep(const SweepOptions& o) {
     try {
       const numerics::SteadyOutcome s = numerics::solve_steady_case(c);
       rows.push_back({values[i], s.yR, numerics::analytic_mean_pressure_yR(c),
-                      c.overburden() / c.lithostatic()});
+                      c.overburden() / c.lithostatic(), within[i]});
     } catch (const config::InputError&) {
       throw;  // checked for every value above
     } catch (const std::runtime_error& e) {
@@ -173,6 +216,12 @@ int run_sweep(const SweepOptions& o) {
     j["yR_final"] = column(&Row::yR_final);
     j["yR_final_analytic"] = column(&Row::yR_final_analytic);
     j["overburden_lithostatic"] = column(&Row::overburden_lithostatic);
+    if (first.calibration) {
+      std::vector<bool> inside;
+      inside.reserve(rows.size());
+      for (const auto& r : rows) inside.push_back(r.within);
+      j["within"] = inside;  // each value's place in the calibration envelope
+    }
     j["case"] = nlohmann::json::parse(first.resolved_json);
     j["software"] = io::provenance_json();
     j["status"] = failure ? std::string("failed") : status;
@@ -216,6 +265,9 @@ void register_sweep(CLI::App& app, int& exit_status) {
       ->type_name("START:STOP:COUNT");
   sub->add_flag("--log", opts->log, "Space the --range values geometrically");
   sub->add_option("--csv", opts->csv, "Also write the table as CSV")->type_name("FILE.csv");
+  sub->footer(std::string(kCalibrationEnvelopeHelp) +
+              "; for a sweep, one note lists the values outside, and --json has \"within\", "
+              "true or false for each value.");
   sub->callback([opts, &exit_status] { exit_status = guarded([&] { return run_sweep(*opts); }); });
 }
 

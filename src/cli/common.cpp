@@ -111,6 +111,13 @@ std::ostream& report() {
 }
 }  // namespace
 
+void note_calibration_envelope(std::string_view command, const config::Case& c) {
+  const auto envelope = config::calibration_envelope(c);
+  if (!envelope) return;
+  for (const auto& e : envelope->outside)
+    report() << "segmix " << command << ": note: " << one_line(config::describe(c, e)) << '\n';
+}
+
 std::string one_line(std::string_view message) {
   // A message is one line of stderr (a library's text may hold newlines), and bounded: the
   // user's values in it are already cut (config::echo), this is the last guard.

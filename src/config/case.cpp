@@ -25,6 +25,11 @@ double Case::lithostatic() const {
 double Case::overburden() const {
   return flow.overburden ? *flow.overburden : *flow.overburden_lithostatic * lithostatic();
 }
+double Case::overburden_lithostatic() const {
+  // (the multiple as given when it is, so a calibrated range holds it exactly)
+  return flow.overburden_lithostatic ? *flow.overburden_lithostatic
+                                     : *flow.overburden / lithostatic();
+}
 std::optional<double> Case::p_crit() const {
   if (model.p_crit) return model.p_crit;
   if (model.p_crit_lithostatic) return *model.p_crit_lithostatic * lithostatic();
@@ -323,12 +328,66 @@ const KeySpec kSharedKeys[] = {
      .bounds = kPositive,
      .rule = "<= `run.t_end`",
      .help = "interval between outputs"},
+    {.name = "calibration.runs",
+     .type = Integer,
+     .presence = Optional,
+     .bounds = at_least(1),
+     .default_note = "absent",
+     .help = "DEM runs (conditions; pooled seeds count once) the calibrated `[model]` was fitted "
+             "to (`segmix calibrate -o` writes the section)"},
+    {.name = "calibration.shear_rate_min",
+     .unit = "1/s",
+     .presence = Optional,
+     .bounds = kPositive,
+     .rule = "<= `calibration.shear_rate_max`; both or neither",
+     .default_note = "absent",
+     .help = "the smallest `flow.shear_rate` of those runs; `steady`, `run` and `sweep` note a "
+             "case outside the range"},
+    {.name = "calibration.shear_rate_max",
+     .unit = "1/s",
+     .presence = Optional,
+     .bounds = kPositive,
+     .default_note = "absent",
+     .help = "the largest"},
+    {.name = "calibration.overburden_lithostatic_min",
+     .unit = "rho_B g h",
+     .presence = Optional,
+     .bounds = kNonNegative,
+     .rule = "<= `calibration.overburden_lithostatic_max`; both or neither",
+     .default_note = "absent",
+     .help = "the smallest overburden of those runs, in multiples of each run's `rho_B g h`"},
+    {.name = "calibration.overburden_lithostatic_max",
+     .unit = "rho_B g h",
+     .presence = Optional,
+     .bounds = kNonNegative,
+     .default_note = "absent",
+     .help = "the largest"},
+    {.name = "calibration.height_min",
+     .unit = "m",
+     .presence = Optional,
+     .bounds = kPositive,
+     .rule = "<= `calibration.height_max`; both or neither",
+     .default_note = "absent",
+     .help = "the smallest `flow.height` of those runs"},
+    {.name = "calibration.height_max",
+     .unit = "m",
+     .presence = Optional,
+     .bounds = kPositive,
+     .default_note = "absent",
+     .help = "the largest"},
+    {.name = "calibration.held_out_yR_f_error",
+     .presence = Optional,
+     .bounds = kNonNegative,
+     .default_note = "absent",
+     .help = "mean abs(relative error) of `yR_f` of the runs held out of the fit "
+             "(`segmix calibrate --holdout`, `--holdout-runs`)"},
 };
 
 const KeyTable kShared{
     "shared", "Shared keys",
     "Read by every component (`segmix steady`, `run`, `sweep` in 1D and 2D, `segmix dem`); the "
-    "1D continuum solver reads nothing else.",
+    "1D continuum solver reads nothing else. `[calibration]` is what `segmix calibrate -o` "
+    "records of its DEM runs; `segmix dem` and `compare` accept it and do not use it.",
     kSharedKeys};
 
 MixtureParams parse_mixture(CaseReader& r) {
@@ -495,6 +554,37 @@ RunParams parse_run(CaseReader& r) {
   return p;
 }
 
+// One range of [calibration]: both ends or neither, min <= max.
+std::optional<CalibrationRange> parse_calibration_range(CaseReader& r, std::string_view quantity) {
+  const auto& t = kShared;
+  const std::string min_key = fmt::format("calibration.{}_min", quantity);
+  const std::string max_key = fmt::format("calibration.{}_max", quantity);
+  const auto lo = read_optional_real(r, t[min_key]);
+  const auto hi = read_optional_real(r, t[max_key]);
+  if (!lo && !hi) return std::nullopt;
+  if (!lo || !hi)
+    r.fail(lo ? min_key : max_key,
+           fmt::format("is given without {}: a range needs both ends", lo ? max_key : min_key));
+  if (*lo > *hi)
+    r.fail(min_key,
+           fmt::format("= {} exceeds {} = {}", format_value(*lo), max_key, format_value(*hi)));
+  return CalibrationRange{*lo, *hi};
+}
+
+// The section is there when any of its keys is (an empty [calibration] says nothing).
+std::optional<CalibrationParams> parse_calibration(CaseReader& r) {
+  const auto& t = kShared;
+  CalibrationParams p;
+  p.runs = read_optional_int(r, t["calibration.runs"]);
+  p.shear_rate = parse_calibration_range(r, "shear_rate");
+  p.overburden_lithostatic = parse_calibration_range(r, "overburden_lithostatic");
+  p.height = parse_calibration_range(r, "height");
+  p.held_out_yR_f_error = read_optional_real(r, t["calibration.held_out_yR_f_error"]);
+  if (!p.runs && !p.shear_rate && !p.overburden_lithostatic && !p.height && !p.held_out_yR_f_error)
+    return std::nullopt;
+  return p;
+}
+
 }  // namespace
 
 const KeyTable& shared_keys() { return kShared; }
@@ -536,6 +626,7 @@ Case read_case(CaseReader& reader) {
                             format_value(atol), c0 < 0.5 ? "0" : "1"));
   }
   c.run = parse_run(reader);
+  c.calibration = parse_calibration(reader);
   return c;
 }
 

@@ -1,8 +1,19 @@
 #include "segmix/io/json_summary.hpp"
 
+#include "segmix/config/calibration_envelope.hpp"
 #include "segmix/io/schema.hpp"
 
 namespace segmix::io {
+
+nlohmann::json calibration_json(const config::CalibrationEnvelope& e) {
+  nlohmann::json outside = nlohmann::json::array();
+  for (const auto& x : e.outside) outside.push_back(std::string(x.quantity));
+  return {{"runs", e.runs ? nlohmann::json(*e.runs) : nlohmann::json(nullptr)},
+          {"within", e.within()},
+          {"outside", outside},
+          {"held_out_yR_f_error", e.held_out_yR_f_error ? nlohmann::json(*e.held_out_yR_f_error)
+                                                        : nlohmann::json(nullptr)}};
+}
 
 nlohmann::json case_summary(const config::Case& c) {
   nlohmann::json j;
@@ -19,6 +30,7 @@ nlohmann::json case_summary(const config::Case& c) {
   j["D"] = c.diffusivity();
   j["case"] = nlohmann::json::parse(c.resolved_json);
   j["software"] = provenance_json();
+  if (const auto e = config::calibration_envelope(c)) j["calibration"] = calibration_json(*e);
   return j;
 }
 

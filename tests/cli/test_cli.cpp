@@ -120,6 +120,18 @@ std::vector<BadInput> bad_inputs() {
        "initial.kind: \"stirred\" is not one of \"mixed\", \"rising_top\", \"rising_bottom\""},
       {"malformed file", replace_line(kValidSize, "cells = 50", "cells = = 50"),
        "malformed TOML at line 13, column 9"},
+      // [calibration] (segmix calibrate -o): each range min <= max, both ends or neither
+      {"calibration range reversed",
+       kValidSize + "[calibration]\nshear_rate_min = 50\nshear_rate_max = 40\n",
+       "calibration.shear_rate_min: = 50 exceeds calibration.shear_rate_max = 40"},
+      {"calibration range without its minimum", kValidSize + "[calibration]\nheight_max = 0.03\n",
+       "calibration.height_max: is given without calibration.height_min: a range needs both ends"},
+      {"calibration negative overburden",
+       kValidSize +
+           "[calibration]\noverburden_lithostatic_min = -1\noverburden_lithostatic_max = 2\n",
+       "calibration.overburden_lithostatic_min: must be >= 0, got -1"},
+      {"calibration unknown key", kValidSize + "[calibration]\nruns = 3\nshear_rate = 5\n",
+       "calibration.shear_rate: unknown key"},
   };
 }
 
@@ -187,6 +199,59 @@ TEST(CliOutputs, SteadyJsonFields) {
   EXPECT_EQ(j["c"].size(), 100u);
   // mean mode, c0 = 1/2: the discrete steady state is E1 at the centres (test_convergence).
   EXPECT_NEAR(j["yR_final"].get<double>(), j["yR_final_analytic"].get<double>(), 2e-4);
+}
+
+// A calibrated case's [calibration] (segmix calibrate -o) against the case: inside its ranges,
+// "within": true and no note; at 60 1/s, outside 5-40 1/s, "within": false, the note on
+// stderr, exit 0 and the same yR_f as without the section (the note changes nothing); an
+// overburden given in Pa is checked in multiples of rho_B g h; without the section, no
+// "calibration" field.
+TEST(CliOutputs, SteadyNotesACaseOutsideItsCalibration) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kValidSize + R"([calibration]
+runs = 3
+shear_rate_min = 5
+shear_rate_max = 40
+overburden_lithostatic_min = 1
+overburden_lithostatic_max = 8
+height_min = 0.02
+height_max = 0.03
+held_out_yR_f_error = 0.015
+)");
+  auto r = run_segmix("steady case.toml --json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["calibration"]["runs"], 3);
+  EXPECT_EQ(j["calibration"]["within"], true);
+  EXPECT_EQ(j["calibration"]["outside"], nlohmann::json::array());
+  EXPECT_EQ(j["calibration"]["held_out_yR_f_error"].get<double>(), 0.015);
+  EXPECT_EQ(j["case"]["calibration"]["shear_rate_max"].get<double>(), 40.0);  // resolved case
+
+  r = run_segmix("steady case.toml --json --set flow.shear_rate=60", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err,
+            "segmix steady: note: case.toml: flow.shear_rate = 60 1/s is outside the "
+            "calibration's DEM runs (5-40 1/s): the closure is extrapolated\n");
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["calibration"]["within"], false);
+  EXPECT_EQ(j["calibration"]["outside"], nlohmann::json::array({"flow.shear_rate"}));
+  write_file(dir / "plain.toml", kValidSize);
+  const auto plain = run_segmix("steady plain.toml --json --set flow.shear_rate=60", dir);
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  const auto k = nlohmann::json::parse(plain.out);
+  EXPECT_FALSE(k.contains("calibration"));
+  EXPECT_EQ(j["yR_final"], k["yR_final"]);
+
+  // at h = 0.05 m, rho_B g h = 735 Pa: 7350 Pa is 10 of them, above 8; the text summary notes
+  // it too, one line for each range left
+  r = run_segmix("steady case.toml --set flow.overburden=7350 --set flow.height=0.05", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err,
+            "segmix steady: note: case.toml: flow.overburden = 7350 Pa = 10 rho_B g h is outside "
+            "the calibration's DEM runs (1-8 rho_B g h): the closure is extrapolated\n"
+            "segmix steady: note: case.toml: flow.height = 0.05 m is outside the calibration's "
+            "DEM runs (0.02-0.03 m): the closure is extrapolated\n");
 }
 
 // The summary's exact reference: E1 at the mid-height pressure, which is the uniform-D
@@ -338,6 +403,27 @@ TEST(CliSweep, OverburdenSweepIsMonotoneAndMatchesSteady) {
   EXPECT_DOUBLE_EQ(p["yR_final"][0].get<double>(), s["yR_final"].get<double>());
   EXPECT_TRUE(std::filesystem::exists(dir / "s.csv"));
   EXPECT_TRUE(std::filesystem::exists(dir / "s.h5"));
+}
+
+// A sweep of a calibrated case (5-40 1/s): "within" for each value, one note for the values
+// outside, exit 0.
+TEST(CliSweep, ValuesOutsideTheCalibrationAreMarkedAndNotedOnce) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml",
+             kValidSize + "[calibration]\nruns = 2\nshear_rate_min = 5\nshear_rate_max = 40\n");
+  const auto r = run_segmix("sweep case.toml --key flow.shear_rate --values 2,5,40,60 --json", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err,
+            "segmix sweep: note: case.toml: 2 of 4 values of flow.shear_rate (2, 60) are outside "
+            "the calibration's DEM runs (flow.shear_rate 5-40 1/s): the closure is extrapolated "
+            "there\n");
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["within"], nlohmann::json::array({false, true, true, false}));
+  write_file(dir / "plain.toml", kValidSize);
+  const auto plain = run_segmix("sweep plain.toml --key flow.shear_rate --values 2,60 --json", dir);
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_EQ(plain.err, "");
+  EXPECT_FALSE(nlohmann::json::parse(plain.out).contains("within"));
 }
 
 TEST(CliSweep, BadRangeAndBadValueAreInputErrors) {

@@ -29,6 +29,10 @@
 // 3e. Plateau windows given with --window (every run's T0:T1, one run's NAME=T0:T1): each
 //    run's yR_f is the mean over its window, the same figure compare --window gives, and the
 //    fit over those windows still recovers A_s.
+// 3f. The calibrated case's [calibration]: the number of runs fitted (pooled fills once, held-out
+//    runs not), the ranges of their shear rates, overburdens and heights, and the hold-out's
+//    mean |error| of yR_f as --json prints it; a calibration from a calibrated case replaces
+//    the old section.
 // 4. Bad input: exit 2, one line, nothing written; an unconstrained constant: exit 3.
 // 5. The shipped 60 s standard-cell run: C_D fitted from it agrees with compare's measured
 //    0.0444 +- 0.0018 within the stated uncertainties.
@@ -394,11 +398,9 @@ TEST(CalibrateCli, SeedsJoinedByPlusArePooledAsOneRun) {
   const auto pooled = run_segmix("compare case.toml --json --dem p1.h5 p1b.h5", dir);
   ASSERT_EQ(pooled.status, 0) << pooled.err;
   const auto pc = nlohmann::json::parse(pooled.out)["dem"];
-  const std::string args =
-      "calibrate case.toml --dem p1.h5+p1b.h5 p3.h5 p8.h5 --json "
-      "--holdout-runs p1";
-  const auto r = run_segmix(args + " --fill-spread 0.03", dir);
-  const auto plain = run_segmix(args, dir);
+  const std::string args = "calibrate case.toml --dem p1.h5+p1b.h5 p3.h5 p8.h5 --json";
+  const auto r = run_segmix(args + " --holdout-runs p1 --fill-spread 0.03 -o held.toml", dir);
+  const auto plain = run_segmix(args + " -o pooled.toml", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   ASSERT_EQ(plain.status, 0) << plain.err;
   const auto j = nlohmann::json::parse(r.out), jp = nlohmann::json::parse(plain.out);
@@ -420,12 +422,88 @@ TEST(CalibrateCli, SeedsJoinedByPlusArePooledAsOneRun) {
   const double own = number_of(jp["runs"][1]["dem"]["yR_final_error"]);
   const double yR = number_of(j["runs"][1]["dem"]["yR_final"]);
   EXPECT_NEAR(number_of(j["runs"][1]["dem"]["yR_final_error"]), std::hypot(own, 0.03 * yR), 1e-12);
+  // The calibrated cases' [calibration]: the pooled fills are one run (P = 1 rho_B g h), and
+  // held out of the fit it is no run of the range; its held-out error is the JSON's.
+  const auto pooled_case = config::load_case(dir / "pooled.toml", {});
+  ASSERT_TRUE(pooled_case.calibration.has_value());
+  EXPECT_EQ(pooled_case.calibration->runs, 3);
+  EXPECT_EQ(pooled_case.calibration->overburden_lithostatic->min, 1.0);
+  EXPECT_EQ(pooled_case.calibration->overburden_lithostatic->max, 8.0);
+  EXPECT_FALSE(pooled_case.calibration->held_out_yR_f_error.has_value());  // no hold-out
+  const auto held_case = config::load_case(dir / "held.toml", {});
+  ASSERT_TRUE(held_case.calibration.has_value());
+  EXPECT_EQ(held_case.calibration->runs, 2);
+  EXPECT_EQ(held_case.calibration->overburden_lithostatic->min, 3.0);
+  EXPECT_EQ(held_case.calibration->overburden_lithostatic->max, 8.0);
+  EXPECT_EQ(held_case.calibration->held_out_yR_f_error,
+            number_of(j["holdout"]["mean_absolute_relative_error"]));
   const auto bad = run_segmix("calibrate case.toml --dem p1.h5++p3.h5 p8.h5 -o out.toml", dir);
   EXPECT_EQ(bad.status, 2);
   EXPECT_EQ(bad.err,
             "segmix: error: --dem: p1.h5++p3.h5: an empty name between '+' (seeds are "
             "A.h5+B.h5)\n");
   EXPECT_FALSE(std::filesystem::exists(dir / "out.toml"));
+}
+
+namespace {
+// The truth of write_truth_runs at shear rate gdot (the times scaled as 1/gdot, like
+// inertial_case's) with the manuscript's S(P).
+std::string shear_rate_case(double P_lithostatic, double gdot) {
+  return with_model_lines(P_lithostatic, gdot, "");
+}
+}  // namespace
+
+// The calibrated case's [calibration] is where its runs were: the four synthetic runs of
+// write_runs_across_conditions span gdot = 5-25 1/s and P = 1-8 rho_B g h at h = 25 mm; the
+// leave-one-out's mean |error| of yR_f is the one --json prints. A calibration that starts
+// from that case writes its own runs' section, not the old one beside it; and `steady` notes
+// the calibrated case at 60 1/s, outside 5-25.
+TEST(CalibrateCli, CalibratedCaseRecordsWhereItsRunsWere) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  const std::string files = write_runs_across_conditions(dir, "e", shear_rate_case, 41);
+  const auto r = run_segmix(
+      "calibrate case.toml --dem" + files + " --residuals yR_f,D_z --holdout 1 --json -o cal.toml",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["holdout"]["figure"], "yR_f");
+  const auto c = config::load_case(dir / "cal.toml", {});
+  ASSERT_TRUE(c.calibration.has_value());
+  const auto& cal = *c.calibration;
+  EXPECT_EQ(cal.runs, 4);
+  EXPECT_EQ(cal.shear_rate->min, 5.0);
+  EXPECT_EQ(cal.shear_rate->max, 25.0);
+  EXPECT_EQ(cal.overburden_lithostatic->min, 1.0);
+  EXPECT_EQ(cal.overburden_lithostatic->max, 8.0);
+  EXPECT_EQ(cal.height->min, 0.025);
+  EXPECT_EQ(cal.height->max, 0.025);
+  EXPECT_EQ(cal.held_out_yR_f_error, number_of(j["holdout"]["mean_absolute_relative_error"]));
+  const std::string text = slurp(dir / "cal.toml");
+  EXPECT_LT(text.find("[model]"), text.find("[calibration]")) << text;  // after the model
+
+  // the calibrated case as the start of another calibration, on two of the runs (both at
+  // 25 1/s, P = 1 and 8): one section, theirs, without a held-out error
+  const auto again = run_segmix(
+      "calibrate cal.toml --dem e1_25.h5 e8_25.h5 --fit C_D --residuals D_z -o cal2.toml", dir);
+  ASSERT_EQ(again.status, 0) << again.err;
+  const std::string text2 = slurp(dir / "cal2.toml");
+  EXPECT_EQ(text2.find("[calibration]"), text2.rfind("[calibration]")) << text2;
+  const auto c2 = config::load_case(dir / "cal2.toml", {});
+  ASSERT_TRUE(c2.calibration.has_value());
+  EXPECT_EQ(c2.calibration->runs, 2);
+  EXPECT_EQ(c2.calibration->shear_rate->min, 25.0);
+  EXPECT_EQ(c2.calibration->shear_rate->max, 25.0);
+  EXPECT_EQ(c2.calibration->overburden_lithostatic->min, 1.0);
+  EXPECT_EQ(c2.calibration->overburden_lithostatic->max, 8.0);
+  EXPECT_FALSE(c2.calibration->held_out_yR_f_error.has_value());
+
+  const auto outside = run_segmix("steady cal.toml --json --set flow.shear_rate=60", dir);
+  ASSERT_EQ(outside.status, 0) << outside.err;
+  EXPECT_EQ(outside.err,
+            "segmix steady: note: cal.toml: flow.shear_rate = 60 1/s is outside the calibration's "
+            "DEM runs (5-25 1/s): the closure is extrapolated\n");
+  EXPECT_EQ(nlohmann::json::parse(outside.out)["calibration"]["runs"], 4);
 }
 
 // One run has three figures: its yR_f fixes S / C_D, its D_z fixes C_D, and its tau the two

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "segmix/config/calibration_envelope.hpp"
 #include "segmix/config/case.hpp"
 #include "support.hpp"
 
@@ -73,6 +74,102 @@ TEST(CaseReader, RejectsWithKeyAndReason) {
             "flow.overburden (Pa) and flow.overburden_lithostatic (multiples of rho_B g h), not "
             "both");
   EXPECT_EQ(message_of({"bogus"}), "--set: bogus: expected SECTION.KEY=VALUE");
+}
+
+// [calibration] (written by segmix calibrate -o): every key read into the case, an empty or
+// absent section is no calibration, and each rule's refusal names its key.
+TEST(CaseReader, CalibrationSectionIsParsedAndItsRulesNameTheKey) {
+  const auto c = test_support::make_case(
+      {"calibration.runs=4", "calibration.shear_rate_min=5", "calibration.shear_rate_max=40",
+       "calibration.overburden_lithostatic_min=0", "calibration.overburden_lithostatic_max=8",
+       "calibration.height_min=0.02", "calibration.height_max=0.03",
+       "calibration.held_out_yR_f_error=0.012"});
+  ASSERT_TRUE(c.calibration.has_value());
+  const auto& cal = *c.calibration;
+  EXPECT_EQ(cal.runs, 4);
+  EXPECT_EQ(cal.shear_rate->min, 5.0);
+  EXPECT_EQ(cal.shear_rate->max, 40.0);
+  EXPECT_EQ(cal.overburden_lithostatic->min, 0.0);
+  EXPECT_EQ(cal.overburden_lithostatic->max, 8.0);
+  EXPECT_EQ(cal.height->min, 0.02);
+  EXPECT_EQ(cal.height->max, 0.03);
+  EXPECT_EQ(cal.held_out_yR_f_error, 0.012);
+  EXPECT_NE(c.resolved_toml.find("[calibration]"), std::string::npos) << c.resolved_toml;
+  EXPECT_FALSE(test_support::make_case({}).calibration.has_value());
+  // a range alone is a section; the others stay unset
+  const auto one =
+      test_support::make_case({"calibration.height_min=0.02", "calibration.height_max=0.02"});
+  ASSERT_TRUE(one.calibration.has_value());
+  EXPECT_FALSE(one.calibration->runs.has_value());
+  EXPECT_FALSE(one.calibration->shear_rate.has_value());
+
+  EXPECT_EQ(message_of({"calibration.shear_rate_min=50", "calibration.shear_rate_max=40"}),
+            "<built-in default case>: calibration.shear_rate_min (from --set): = 50 exceeds "
+            "calibration.shear_rate_max = 40");
+  EXPECT_EQ(message_of({"calibration.height_min=0.02"}),
+            "<built-in default case>: calibration.height_min (from --set): is given without "
+            "calibration.height_max: a range needs both ends");
+  EXPECT_EQ(message_of({"calibration.overburden_lithostatic_max=8"}),
+            "<built-in default case>: calibration.overburden_lithostatic_max (from --set): is "
+            "given without calibration.overburden_lithostatic_min: a range needs both ends");
+  EXPECT_EQ(message_of({"calibration.shear_rate_min=-5", "calibration.shear_rate_max=40"}),
+            "<built-in default case>: calibration.shear_rate_min (from --set): must be positive, "
+            "got -5");
+  EXPECT_EQ(message_of({"calibration.held_out_yR_f_error=-0.1"}),
+            "<built-in default case>: calibration.held_out_yR_f_error (from --set): must be >= 0, "
+            "got -0.1");
+  EXPECT_EQ(message_of({"calibration.runs=0"}),
+            "<built-in default case>: calibration.runs (from --set): must be at least 1, got 0");
+  EXPECT_EQ(message_of({"calibration.shear_rate=5"}),
+            "<built-in default case>: calibration.shear_rate (from --set): unknown key");
+  // from a file: the file named, no "(from --set)"
+  auto reader =
+      config::CaseReader::from_string(std::string(config::default_case_toml()) +
+                                          "[calibration]\nheight_min = 0.03\nheight_max = 0.02\n",
+                                      "cal.toml");
+  try {
+    config::parse_case(reader);
+    ADD_FAILURE() << "a reversed range was accepted";
+  } catch (const config::InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "cal.toml: calibration.height_min: = 0.03 exceeds calibration.height_max = 0.02");
+  }
+}
+
+// The envelope (config/calibration_envelope.hpp): each range the case leaves, in the order
+// shear rate, overburden, height, with the value as the note quotes it; the ends themselves are
+// inside, and an overburden in Pa is compared in multiples of rho_B g h (367.5 Pa here).
+TEST(CaseReader, CalibrationEnvelopeListsTheRangesTheCaseLeaves) {
+  const std::vector<std::string> section{
+      "calibration.runs=2", "calibration.shear_rate_min=5", "calibration.shear_rate_max=40",
+      "calibration.overburden_lithostatic_min=1", "calibration.overburden_lithostatic_max=8"};
+  auto with = [&](std::vector<std::string> more) {
+    more.insert(more.begin(), section.begin(), section.end());
+    return test_support::make_case(more);
+  };
+  const auto at_the_ends = config::calibration_envelope(with({"flow.shear_rate=40"}));
+  ASSERT_TRUE(at_the_ends.has_value());
+  EXPECT_TRUE(at_the_ends->within());
+  EXPECT_EQ(at_the_ends->runs, 2);
+  EXPECT_FALSE(at_the_ends->held_out_yR_f_error.has_value());
+  EXPECT_TRUE(config::calibration_envelope(with({"flow.overburden=2940"}))->within());  // 8 exactly
+
+  const auto c = with({"flow.shear_rate=2.5", "flow.overburden=3675", "flow.height=1"});
+  const auto e = config::calibration_envelope(c);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_FALSE(e->within());
+  ASSERT_EQ(e->outside.size(), 2u);  // no height range given: height is not checked
+  EXPECT_EQ(e->outside[0].quantity, "flow.shear_rate");
+  EXPECT_EQ(e->outside[0].value, 2.5);
+  EXPECT_EQ(e->outside[1].quantity, "flow.overburden_lithostatic");
+  EXPECT_NEAR(e->outside[1].value, 3675.0 / (1500.0 * 9.8 * 1.0), 1e-12);
+  EXPECT_EQ(config::describe(c, e->outside[0]),
+            "<built-in default case>: flow.shear_rate = 2.5 1/s is outside the calibration's DEM "
+            "runs (5-40 1/s): the closure is extrapolated");
+  EXPECT_EQ(config::describe(c, e->outside[1]),
+            "<built-in default case>: flow.overburden = 3675 Pa = 0.25 rho_B g h is outside the "
+            "calibration's DEM runs (1-8 rho_B g h): the closure is extrapolated");
+  EXPECT_FALSE(config::calibration_envelope(test_support::make_case({})).has_value());
 }
 
 TEST(CaseReader, MalformedTomlNamesLine) {

@@ -18,6 +18,7 @@
 #include <variant>
 #include <vector>
 
+#include "segmix/config/calibration_envelope.hpp"
 #include "segmix/config/case.hpp"
 #include "segmix/io/output_guard.hpp"
 #include "segmix/numerics2d/case_2d.hpp"
@@ -87,6 +88,19 @@ std::string subcommand_of(const CommandLine& line);
 
 /// `message` as one bounded line: newlines become "; ", beyond 2000 characters it is cut.
 std::string one_line(std::string_view message);
+
+/// A case outside its calibration (config/calibration_envelope.hpp): one line on stderr per range
+/// it leaves, "segmix COMMAND: note: FILE: flow.shear_rate = 60 1/s is outside the
+/// calibration's DEM runs (5-40 1/s): the closure is extrapolated" (first rank only); nothing
+/// inside the ranges or without a [calibration] section. The exit status is not changed.
+void note_calibration_envelope(std::string_view command, const config::Case& c);
+/// What the --help of steady, run and sweep says of it (docs/cli.md is generated from it).
+inline constexpr const char* kCalibrationEnvelopeHelp =
+    "A calibrated case (segmix calibrate -o) records in [calibration] the ranges of shear rate, "
+    "overburden (in rho_B g h) and height of the DEM runs it was fitted to: a case outside "
+    "them is solved as usual (exit 0) with a note on stderr for each range it leaves, e.g. "
+    "\"segmix steady: note: FILE: flow.shear_rate = 60 1/s is outside the calibration's DEM "
+    "runs (5-40 1/s): the closure is extrapolated\"";
 
 /// Run `body`, mapping exceptions to the exit statuses above with one message on stderr.
 int guarded(const std::function<int()>& body);

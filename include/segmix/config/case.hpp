@@ -1,6 +1,7 @@
 #pragma once
 // The case: the shared sections every component reads ([mixture], [flow], [model], [numerics],
-// [initial], [run]; the 1D continuum solver reads nothing else), one parameter struct each.
+// [initial], [run], and the optional [calibration] of a calibrated case; the 1D continuum solver
+// reads nothing else), one parameter struct each.
 // The member initialisers are the defaults; the key table (shared_keys(), key_table.hpp) takes
 // them from there and adds unit, constraint and help, so docs/cases.md and the resolved case
 // are generated, never written by hand. The 2D solver (numerics2d/case_2d.hpp) and the DEM
@@ -132,6 +133,21 @@ struct RunParams {
   double output_interval = 0.5;  // s, in (0, t_end]; default 0.5
 };
 
+/// [calibration]: where a calibrated case's [model] was fitted, written by `segmix calibrate -o`
+/// from the DEM runs it fitted; the continuum commands note a case outside these ranges
+/// (config/calibration_envelope.hpp). Every key is optional; a range has both ends or neither.
+struct CalibrationRange {
+  double min = 0.0;  // the smallest of the runs' values, <= max
+  double max = 0.0;  // the largest
+};
+struct CalibrationParams {
+  std::optional<long> runs;                                // -, DEM runs (conditions) fitted, >= 1
+  std::optional<CalibrationRange> shear_rate;              // 1/s, the runs' flow.shear_rate
+  std::optional<CalibrationRange> overburden_lithostatic;  // multiples of rho_B g h
+  std::optional<CalibrationRange> height;                  // m, the runs' flow.height
+  std::optional<double> held_out_yR_f_error;  // -, mean |relative error| of yR_f, held out
+};
+
 /// A validated case. `source` names where it came from (for messages and output attributes).
 struct Case {
   std::string source;
@@ -141,12 +157,14 @@ struct Case {
   NumericsParams numerics;
   InitialParams initial;
   RunParams run;
+  std::optional<CalibrationParams> calibration;  // absent: the case has no [calibration] keys
   std::string resolved_toml;  // the fully resolved case (every component's keys, defaults
   std::string resolved_json;  // included), stored with every output; set by finish_case()
 
   double rho_B() const { return mixture.rho_B(); }
   double lithostatic() const;                 // Pa, rho_B g h
   double overburden() const;                  // Pa, P at the top wall
+  double overburden_lithostatic() const;      // -, P / (rho_B g h), as given or converted
   std::optional<double> p_crit() const;       // Pa, or nullopt when no cutoff
   double diffusivity() const;                 // m^2/s, D = C_D gdot d_bar^2 (the bulk's)
   physics::WallDamping wall_damping() const;  // D(y) / D of the bed (model.D_wall_*)
