@@ -290,7 +290,8 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
   if (!r.window_settled)
     how += fmt::format(
         "; NOT settled: yR drifts by {:+.4f} +- {:.4f} over it, more than twice its error, "
-        "and a later start would leave less than 4 tau",
+        "and a later start would leave less than 4 tau or a quarter of the window it "
+        "started from",
         r.window_drift, r.window_drift_error);
   if (r.pooled_until > 0.0 && r.window_detected)
     fmt::print("  plateau window     {:.4g} s to each run's end ({})\n", r.window_start, how);
@@ -373,6 +374,14 @@ int run_compare(const CompareCliOptions& o) {
   } catch (const std::runtime_error& e) {
     throw NumericalFailure(e.what());
   }
+  // A plateau of one profile window has no error for its bins or its interior index (they
+  // would be NaN): refused, as a D_z window too short for its error is.
+  for (std::size_t b = 0; b < r.profile_c_error.size(); ++b)
+    if (r.inside[b] != 0 && !std::isfinite(r.profile_c_error[b]))
+      throw config::InputError(
+          "--window", fmt::format("{:g}:{:g}", r.window_start, r.window_end),
+          "holds one whole profile window of the DEM run, and the plateau profile's error needs "
+          "two: widen the window or run longer");
   // the --versus side over the --dem side's plateau and diffusion windows
   std::optional<compare::Comparison> other;
   std::optional<compare::DemVersus> versus;
@@ -435,8 +444,9 @@ void register_compare(CLI::App& app, int& exit_status) {
       ->type_name("RUN.h5|DUMP");
   sub->add_option("--window", opts->window,
                   "Plateau window in sheared time; \"settled\" (the default): from 4 "
-                  "relaxation times to the end, its start moved on half-way to the end while yR "
-                  "drifts over it by more than twice the drift's error; \"detected\": from 4 "
+                  "relaxation times to the end, its start moved on half-way to the end (at most "
+                  "twice) while yR drifts over it by more than twice the drift's error; "
+                  "\"detected\": from 4 "
                   "relaxation times to the end, never moved")
       ->type_name("T0:T1|settled|detected");
   sub->add_option("--diffusion-window", opts->diffusion_window,

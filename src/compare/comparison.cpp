@@ -163,8 +163,13 @@ namespace {
 
 // The settled plateau window: while yR(t) over [start, end] drifts (its least-squares slope
 // times the window's length L) by more than twice that drift's own standard error, the start
-// moves half-way to the end, as long as the window stays at least four relaxation times long
-// (and 16 samples); a window that still drifts then is reported as not settled. A one-stage
+// moves half-way to the end, as long as the window stays at least four relaxation times long,
+// 16 samples, and a quarter of the window it started from (two moves at most); a window that
+// still drifts then is reported as not settled. The quarter: a drift that outlasts two halvings
+// is a wander or a creep slower than the run, and a shorter window sees none of it in its
+// error (a bed whose yR(t) rises within one sample has a 4 tau of milliseconds, and the
+// window chased the last second's dip of a plateau wandering by +-0.02 over seconds, its
+// error a tenth of that wander's, docs/validation.md). A one-stage
 // relaxation fit takes the fast first stage of a bed whose yR then creeps on for tens of
 // seconds (the density beds at X <= 1, docs/validation.md); its 4 tau start averages over the
 // creep.
@@ -176,7 +181,8 @@ namespace {
 // more than half of its windows.)
 void settle_window(Comparison& out) {
   constexpr std::size_t kMinSamples = 16;
-  const double min_length = 4.0 * out.relaxation.tau;
+  const double min_length =
+      std::max(4.0 * out.relaxation.tau, 0.25 * (1.0 - 1e-9) * (out.window_end - out.window_start));
   for (;;) {
     std::vector<double> t, y;
     for (std::size_t i = 0; i < out.t.size(); ++i)

@@ -162,8 +162,10 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
 // the slow stage's mean there (analytic), within three errors. The detected window's yR_f
 // (--window detected) sits lower. The same noise without the slow stage is not moved: the
 // drift is held to its own error, sqrt(12) times the mean's. A 30 s run of a two-stage bed
-// (slow stage 0.1) cannot settle: window_settled is false, and the summary says so. Settled is the
-// default.
+// (slow stage 0.1) cannot settle: window_settled is false, and the summary says so. A 120 s
+// run that creeps to the end (a slow stage of 1000 s, nearly linear, +0.36 over the run)
+// moves its start twice and no more: the window keeps a quarter of the one it started from,
+// [4 tau + 3/4 (120 - 4 tau), 120] s, and is reported not settled. Settled is the default.
 TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   const auto dir = scratch_dir();
   std::string long_case = kCase;
@@ -183,6 +185,10 @@ TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   short_run.case_toml = short_case;
   short_run.slow_amplitude = 0.1;  // (0.05 over 12.7-30 s drifts by less than twice its error)
   write_continuum_as_dem(dir / "short.h5", short_run);
+  DressedRun creeping = two_stage;
+  creeping.slow_amplitude = 1.2;
+  creeping.slow_time = 1000.0;
+  write_continuum_as_dem(dir / "creep.h5", creeping);
   auto dem_of = [&](const std::string& args) {
     const auto r = run_segmix("compare case.toml --json " + args, dir);
     EXPECT_EQ(r.status, 0) << r.err;
@@ -232,6 +238,12 @@ TEST(CompareCli, SettledWindowFollowsASlowSecondStage) {
   EXPECT_FALSE(cut["window_settled"].get<bool>());
   const auto text = run_segmix("compare case.toml --dem short.h5", dir);
   EXPECT_NE(text.out.find("NOT settled: yR drifts by +"), std::string::npos) << text.out;
+  const auto creep = dem_of("--dem creep.h5");
+  EXPECT_EQ(creep["window_moves"].get<int>(), 2);
+  EXPECT_FALSE(creep["window_settled"].get<bool>());
+  const double start = 4.0 * creep["tau"].get<double>();
+  EXPECT_NEAR(creep["window"][0].get<double>(), start + 0.75 * (120.0 - start), 1e-9);
+  EXPECT_EQ(creep["window"][1].get<double>(), 120.0);
 }
 
 TEST(CompareCli, ContinuumDressedAsDemIsFoundEqualToTheContinuum) {
@@ -287,6 +299,9 @@ TEST(CompareCli, BadInputIsExitTwoWithOneLineAndNoOutput) {
       {"compare case.toml --dem run.h5 --window 100:200 -o out.h5",
        "segmix: error: --window: 100:200: holds 0 samples of yR and 0 whole profile windows "
        "(0.1 s each) of the DEM run (sheared time 0 to 25 s): need at least 2 and 1\n"},
+      {"compare case.toml --dem run.h5 --window 24.85:25 -o out.h5",
+       "segmix: error: --window: 24.85:25: holds one whole profile window of the DEM run, and the "
+       "plateau profile's error needs two: widen the window or run longer\n"},
       {"compare case.toml --dem run.h5 --window 3:1 -o out.h5",
        "segmix: error: --window: 3:1: needs 0 <= T0 < T1\n"},
       {"compare case.toml --dem short.h5 --window 0.2:0.5 -o out.h5",
