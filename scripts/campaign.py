@@ -26,6 +26,9 @@ it, every run in the manifest's order. For each run not yet complete:
   3b. a run that reaches t_max (manifest, default 150 s of shear) without meeting the rule
      stops there, recorded with "capped": true, and its comparison takes the second half of
      the run as the window (`--window T/2:T`): yR_f is then the level reached, not a plateau;
+     so does a run whose yR(t) rises within one sample (its fitted tau shorter than the
+     series' spacing: 4 tau means nothing there, and the settled window would chase the
+     level's wander), recorded with its "window_rule";
   4. the finished HDF5 moves to dem_reference/campaign/NAME.h5, its last checkpoint to
      NAME.ckpt (so that a run found too short later can be extended), with NAME.json beside it: the
      case, the overrides, every command run, the commit, the seed, the wall time, the
@@ -57,6 +60,8 @@ import sys
 import time
 import tomllib
 from pathlib import Path
+
+import h5py
 
 ROOT = Path(__file__).resolve().parent.parent
 stop_requested = False
@@ -138,6 +143,18 @@ def add_comparison(name, spec, defaults, args, out_dir):
         record["window_rule"] = "second half (the relaxation fit did not converge)"
         ccmd[-1:-1] = ["--window", f"{t_end / 2:g}:{t_end:g}"]
         proc = subprocess.run([str(args.segmix)] + ccmd[1:], capture_output=True, text=True)
+    if proc.returncode == 0 and "--window" not in ccmd and t_end:
+        # a yR(t) that rises within one sample (size_X20_g40: tau 5.5 ms, samples 10 ms apart)
+        # leaves 4 tau no meaning, and its settled window chases the wander of the level:
+        # the second half of the run is the window, as for a capped run
+        tau = json.loads(proc.stdout)["dem"]["tau"]
+        with h5py.File(out_dir / f"{name}.h5", "r") as f:
+            spacing = float(f["series/t"][1] - f["series/t"][0])
+        if tau < spacing:
+            record["window_rule"] = (f"second half (yR rises within one sample: tau {tau:.2g} s, "
+                                     f"the series {spacing:g} s apart)")
+            ccmd[-1:-1] = ["--window", f"{t_end / 2:g}:{t_end:g}"]
+            proc = subprocess.run([str(args.segmix)] + ccmd[1:], capture_output=True, text=True)
     if proc.returncode != 0:
         print(f"{name}: segmix compare exit {proc.returncode}: {proc.stderr.strip()}", flush=True)
         return

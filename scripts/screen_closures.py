@@ -19,6 +19,8 @@ the forms are (the first is segmix's four-constant closure of docs/model.md sect
     inertial:          ln A = a + (1/2 - n - c ln I) p - beta gs
     inertial, bent:    ln A = a + (1/2 - n - c ln I - q ln^2 I) p - beta gs
     sloped, bent:      ln A = a + (1/2 - n - c ln gs - q ln^2 gs) p - beta gs
+    sloped, exponential in gdot p:  ln A = a + (1/2 - n - c ln gs) p - beta gs - gamma gs p
+    power, exponential in gdot p:   ln A = a + (1/2 - n) p - alpha ln gs - gamma gs p
 
 The fills of one condition (same X, gdot and mean pressure: a deeper bed at the same X is
 another condition) are one point: the mean of their ln A_eff, its
@@ -69,6 +71,11 @@ def forms(p, gs, ln_i):
         "inertial, bent":
             (lambda k: k[0] + (0.5 - k[1] - k[2] * ln_i - k[4] * ln_i**2) * p - k[3] * gs,
              [0, 0.9, 0.1, 0.8, 0]),
+        "sloped, exponential in gdot p":
+            (lambda k: k[0] + (0.5 - k[1] - k[2] * ln_gs) * p - k[3] * gs - k[4] * gs * p,
+             [0, 0.9, 0.1, 0.8, 0]),
+        "power, exponential in gdot p":
+            (lambda k: k[0] + (0.5 - k[1]) * p - k[2] * ln_gs - k[3] * gs * p, [0, 0.9, 0.3, 0]),
         "sloped, bent":
             (lambda k: k[0] + (0.5 - k[1] - k[2] * ln_gs - k[4] * ln_gs**2) * p - k[3] * gs,
              [0, 0.9, 0.1, 0.8, 0]),
