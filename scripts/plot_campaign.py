@@ -154,7 +154,11 @@ curves = {}
 for label, mixture, case, sets, _ in CURVES:
     curves[f"{mixture}: {label}"] = sweep(case, *sets)
 
-fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11.5, 4.6))
+# (the yR_f legend in a row of its own below the axes: inside, it hid the high-pressure points)
+fig = plt.figure(figsize=(11.5, 6.4))
+grid = fig.add_gridspec(2, 2, height_ratios=[4.6, 1.4])
+ax, ax2 = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
+legend_ax = fig.add_subplot(grid[1, :])
 for label, mixture, _, _, style in CURVES:
     curve = curves[f"{mixture}: {label}"]
     name = {"size": SIZE_LABEL, "density": DENSITY_LABEL}[mixture] if "calibrated" in label else ""
@@ -184,7 +188,8 @@ ax.set_xscale("log")
 ax.set_xlabel("P / (rho_B g h)")
 ax.set_ylabel("yR_f")
 ax.set_ylim(0, 1)
-ax.legend(fontsize=6.5, loc="lower left")
+legend_ax.axis("off")
+legend_ax.legend(*ax.get_legend_handles_labels(), fontsize=6.5, loc="upper center", ncol=2)
 # C_D from D_z and D_y
 for p in points:
     colour = COLOURS[p["mixture"]]
