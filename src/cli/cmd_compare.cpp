@@ -283,6 +283,14 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
   }
   fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
              r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
+  // A rise within one sample leaves "4 tau" no meaning as the plateau's start, and the
+  // settled window then follows the level's wander (docs/validation.md section 1).
+  if (r.window_detected && r.t.size() >= 2 && r.relaxation.tau < r.t[1] - r.t[0])
+    fmt::print(
+        "  (yR rises within one sample: tau is shorter than the series' {:.3g} s spacing, so 4 "
+        "tau does not mark where the plateau starts; give --window T0:T1, e.g. the run's "
+        "second half)\n",
+        r.t[1] - r.t[0]);
   std::string how = !r.window_detected ? "given" : "from 4 tau";
   if (r.window_moves > 0)
     how = fmt::format("settled: from 4 tau, moved on {} time{} while yR drifted", r.window_moves,

@@ -155,6 +155,35 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
   EXPECT_FALSE(std::filesystem::exists(dir / "out.h5"));
 }
 
+// A bed that relaxes within one sample (C_D = 40: D = 9e-3 m^2/s, tau ~ h^2 / (pi^2 D) = 7 ms
+// against samples 50 ms apart): compare says that 4 tau does not mark the plateau's start,
+// and says nothing of it for the default bed (tau of seconds).
+TEST(CompareCli, ARiseWithinOneSampleIsNamed) {
+  const auto dir = scratch_dir();
+  std::string fast = kCase;
+  fast += "[model]\nC_D = 40.0\n";
+  write_file(dir / "case.toml", fast);
+  write_continuum_as_dem(dir / "fast.h5", DressedRun{fast, 0.0005});
+  const auto r = run_segmix("compare case.toml --dem fast.h5", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("  (yR rises within one sample: tau is shorter than the series' 0.05 s "
+                       "spacing, so 4 tau does not mark where the plateau starts; give --window "
+                       "T0:T1, e.g. the run's second half)\n"),
+            std::string::npos)
+      << r.out;
+  const auto tau_of = [&](const std::string& args) {
+    return nlohmann::json::parse(run_segmix("compare --json " + args, dir).out)["dem"]["tau"]
+        .get<double>();
+  };
+  EXPECT_LT(tau_of("case.toml --dem fast.h5"), 0.05);
+  write_file(dir / "slow.toml", kCase);
+  write_continuum_as_dem(dir / "slow.h5", DressedRun{kCase});
+  const auto slow = run_segmix("compare slow.toml --dem slow.h5", dir);
+  ASSERT_EQ(slow.status, 0) << slow.err;
+  EXPECT_EQ(slow.out.find("rises within one sample"), std::string::npos) << slow.out;
+  EXPECT_GT(tau_of("slow.toml --dem slow.h5"), 1.0);
+}
+
 // --window settled, on a bed that relaxes in two stages: the continuum's yR(t) (tau about
 // 2.6 s) plus a slow stage 0.05 (1 - exp(-t / 30 s)), 120 s, noise of sd 0.02. From 4 tau the
 // window averages over the slow stage and drifts; the settled window starts late (past 40 s),
