@@ -143,6 +143,8 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& pet
                r.t_steady ? fmt::format("{:.4g} s", *r.t_steady) : "n/a", r.mass_drift);
     fmt::print("  CVODE: {} steps, {} RHS evaluations, {} Jacobian evaluations\n", r.stats.steps,
                r.stats.rhs_evals, r.stats.jac_evals);
+    if (const auto calibration = calibration_summary(c); !calibration.empty())
+      fmt::print("  calibration: {}\n", calibration);
   }
   if (r.failure) {
     throw NumericalFailure(fmt::format("{}; {} output rows up to t = {:.6g} s are kept{}",

@@ -80,6 +80,8 @@ void print_summary(const config::Case& c, const numerics::SteadyOutcome& s, doub
   // the solution differs from it by design, so the reference says which D it has.
   fmt::print("  yR_f               {:.6f}   (E1 at P_bar{}: {:.6f}; 0 = mixed, 1 = segregated)\n",
              s.yR, c.model.D_wall_ratio != 1.0 ? " with a uniform D" : "", yR_analytic);
+  if (const auto calibration = calibration_summary(c); !calibration.empty())
+    fmt::print("  calibration        {}\n", calibration);
   fmt::print("  profile            y/h      c\n");
   const std::size_t rows = 11;
   for (std::size_t k = 0; k < rows; ++k) {

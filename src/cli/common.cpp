@@ -118,6 +118,35 @@ void note_calibration_envelope(std::string_view command, const config::Case& c) 
     report() << "segmix " << command << ": note: " << one_line(config::describe(c, e)) << '\n';
 }
 
+std::string calibration_summary(const config::Case& c) {
+  const auto envelope = config::calibration_envelope(c);
+  if (!envelope || !c.calibration) return "";
+  const auto& k = *c.calibration;
+  std::vector<std::string> ranges;
+  const auto range = [&](const char* name, const std::optional<config::CalibrationRange>& r,
+                         const char* unit) {
+    if (r) ranges.push_back(fmt::format("{} {:g}-{:g} {}", name, r->min, r->max, unit));
+  };
+  range("gdot", k.shear_rate, "1/s");
+  range("P", k.overburden_lithostatic, "rho_B g h");
+  range("h", k.height, "m");
+  std::string out = k.runs ? fmt::format("{} DEM run{}", *k.runs, *k.runs == 1 ? "" : "s")
+                           : std::string("DEM runs");
+  if (!ranges.empty()) {
+    out += " (";
+    for (std::size_t i = 0; i < ranges.size(); ++i) out += (i ? ", " : "") + ranges[i];
+    out += ")";
+  }
+  if (k.held_out_yR_f_error)
+    out += fmt::format(", held out within {:.2g} % of yR_f on average",
+                       100.0 * *k.held_out_yR_f_error);
+  if (envelope->within()) return out + "; this case is within them";
+  out += "; this case is outside them in ";
+  for (std::size_t i = 0; i < envelope->outside.size(); ++i)
+    out += (i ? ", " : "") + std::string(envelope->outside[i].quantity);
+  return out + " (extrapolated)";
+}
+
 std::string one_line(std::string_view message) {
   // A message is one line of stderr (a library's text may hold newlines), and bounded: the
   // user's values in it are already cut (config::echo), this is the last guard.

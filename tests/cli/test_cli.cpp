@@ -252,6 +252,16 @@ held_out_yR_f_error = 0.015
             "the calibration's DEM runs (1-8 rho_B g h): the closure is extrapolated\n"
             "segmix steady: note: case.toml: flow.height = 0.05 m is outside the calibration's "
             "DEM runs (0.02-0.03 m): the closure is extrapolated\n");
+  // the text summary says where the closure was fitted and how well it held out, under yR_f
+  EXPECT_NE(r.out.find("\n  calibration        3 DEM runs (gdot 5-40 1/s, P 1-8 rho_B g h, h "
+                       "0.02-0.03 m), held out within 1.5 % of yR_f on average; this case is "
+                       "outside them in flow.overburden_lithostatic, flow.height "
+                       "(extrapolated)\n"),
+            std::string::npos)
+      << r.out;
+  r = run_segmix("steady case.toml", dir);
+  EXPECT_NE(r.out.find("; this case is within them\n"), std::string::npos) << r.out;
+  EXPECT_EQ(run_segmix("steady plain.toml", dir).out.find("calibration"), std::string::npos);
 }
 
 // The summary's exact reference: E1 at the mid-height pressure, which is the uniform-D

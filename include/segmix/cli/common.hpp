@@ -94,13 +94,21 @@ std::string one_line(std::string_view message);
 /// calibration's DEM runs (5-40 1/s): the closure is extrapolated" (first rank only); nothing
 /// inside the ranges or without a [calibration] section. The exit status is not changed.
 void note_calibration_envelope(std::string_view command, const config::Case& c);
+/// The calibration of a calibrated case as one line of a text summary, without its label: "22
+/// DEM runs (gdot 5-40 1/s, P 0.5-20 rho_B g h, h 0.0175-0.05 m), held out within 5.7 % of
+/// yR_f on average; this case is within them" ("outside them in flow.shear_rate" otherwise);
+/// empty without a [calibration] section. How far a calibrated answer can be trusted, where
+/// the user reads the answer.
+std::string calibration_summary(const config::Case& c);
 /// What the --help of steady, run and sweep says of it (docs/cli.md is generated from it).
 inline constexpr const char* kCalibrationEnvelopeHelp =
     "A calibrated case (segmix calibrate -o) records in [calibration] the ranges of shear rate, "
     "overburden (in rho_B g h) and height of the DEM runs it was fitted to: a case outside "
     "them is solved as usual (exit 0) with a note on stderr for each range it leaves, e.g. "
     "\"segmix steady: note: FILE: flow.shear_rate = 60 1/s is outside the calibration's DEM "
-    "runs (5-40 1/s): the closure is extrapolated\"";
+    "runs (5-40 1/s): the closure is extrapolated\"; the text summary has a line "
+    "\"calibration\" with the runs' ranges, the calibration's held-out yR_f error and whether "
+    "the case is within them";
 
 /// Run `body`, mapping exceptions to the exit statuses above with one message on stderr.
 int guarded(const std::function<int()>& body);
