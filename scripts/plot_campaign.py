@@ -23,6 +23,7 @@ OUTDIR/campaign_yR_f.md (the summary table of docs/validation.md: the manuscript
 the DEM at gdot = 25). Needs Debian's python3-matplotlib.
 """
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -81,6 +82,10 @@ for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
         "t_end": record.get("t_end") or record["summary"].get("t_end", 0.0),
         "h5": str(path.with_suffix(".h5").relative_to(ROOT)), "case": record["case"],
         "set": record["set"],
+        # a window the campaign recorded for the run (a capped run's second half, or one
+        # whose yR rises within one sample): its pooled condition takes it too
+        "window": next(iter(re.findall(r"--window (\S+)", record.get("compare_command", ""))),
+                       None),
         "dem_yR_f": c["dem"]["yR_final"], "dem_yR_f_error": c["dem"]["yR_final_error"],
         "continuum_yR_f": c["continuum_case_C_D"]["yR_final"],
         "relative_error": c["continuum_case_C_D"]["yR_final_relative_error"],
@@ -108,6 +113,9 @@ for key in sorted({p["condition"] for p in points}):
     args = [segmix, "compare", first["case"]]
     for item in first["set"]:
         args += ["--set", item]
+    windows = {p["window"] for p in fills if p["window"]}
+    if windows:
+        args += ["--window", windows.pop()]
 
     def compared(*dem):
         return json.loads(subprocess.run(args + ["--dem", *dem, "--json"], cwd=ROOT,
@@ -119,7 +127,9 @@ for key in sorted({p["condition"] for p in points}):
     conditions.append({"condition": key, "mixture": first["mixture"], "X": first["X"],
                        "gdot": first["gdot"], "fills": files, "fill_yR_f": each,
                        "dem_yR_f": j["yR_final"], "dem_yR_f_error": j["yR_final_error"],
-                       "window_start": j["window"][0], "window_ends": whole["window_ends"],
+                       "window_start": j["window"][0],
+                       # (compare gives the ends for fills of unequal length only)
+                       "window_ends": whole.get("window_ends", [j["window"][1]] * len(files)),
                        "continuum_yR_f": whole["continuum_case_C_D"]["yR_final"],
                        "relative_error": whole["continuum_case_C_D"]["yR_final_relative_error"],
                        "tau_ratio": whole["continuum_case_C_D"]["tau_ratio_dem_over_continuum"]})
