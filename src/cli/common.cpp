@@ -132,19 +132,15 @@ std::string calibration_summary(const config::Case& c) {
   range("h", k.height, "m");
   std::string out = k.runs ? fmt::format("{} DEM run{}", *k.runs, *k.runs == 1 ? "" : "s")
                            : std::string("DEM runs");
-  if (!ranges.empty()) {
-    out += " (";
-    for (std::size_t i = 0; i < ranges.size(); ++i) out += (i ? ", " : "") + ranges[i];
-    out += ")";
-  }
+  if (!ranges.empty()) out += fmt::format(" ({})", fmt::join(ranges, ", "));
   if (k.held_out_yR_f_error)
     out += fmt::format(", held out within {:.2g} % of yR_f on average",
                        100.0 * *k.held_out_yR_f_error);
   if (envelope->within()) return out + "; this case is within them";
-  out += "; this case is outside them in ";
-  for (std::size_t i = 0; i < envelope->outside.size(); ++i)
-    out += (i ? ", " : "") + std::string(envelope->outside[i].quantity);
-  return out + " (extrapolated)";
+  std::vector<std::string_view> left;
+  for (const auto& e : envelope->outside) left.push_back(e.quantity);
+  return out +
+         fmt::format("; this case is outside them in {} (extrapolated)", fmt::join(left, ", "));
 }
 
 std::string one_line(std::string_view message) {
