@@ -33,6 +33,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from calibrated_closures import CLOSURES  # noqa: E402  (scripts/, this script's folder)
+from campaign_records import compared_records, condition_of, setting  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 out = Path(sys.argv[1])
@@ -46,29 +47,12 @@ DENSITY_CLOSURE, DENSITY_LABEL = CLOSURES["density"]
 COLOURS = {"size": "tab:blue", "density": "tab:red"}
 
 
-def setting(record, key, default=None):
-    for s in record["set"]:
-        k, _, v = s.partition("=")
-        if k == key:
-            return float(v)
-    return default
-
-
-def condition_of(record):
-    """The condition a run samples: its case and overrides but the fill's seed."""
-    return " ".join([record["case"], *sorted(s for s in record["set"]
-                                             if not s.startswith("dem.seed="))])
-
-
 # Fills kept outside the campaign folder (dem_reference/seeds/README.md), by the campaign run
 # whose condition they share.
 EXTRA_FILLS = {"size_X1_g25": ["dem_reference/seeds/size_X1_g25_seed2.h5"]}
 
 points = []
-for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
-    record = json.loads(path.read_text())
-    if "compare" not in record:
-        continue
+for record in compared_records().values():
     c = record["compare"]
     points.append({
         "run": record["name"],
@@ -80,7 +64,7 @@ for path in sorted((ROOT / "dem_reference/campaign").glob("*.json")):
                        for s in record["set"]),
         "condition": condition_of(record), "seed": record.get("seed") or 1,
         "t_end": record.get("t_end") or record["summary"].get("t_end", 0.0),
-        "h5": str(path.with_suffix(".h5").relative_to(ROOT)), "case": record["case"],
+        "h5": f"dem_reference/campaign/{record['name']}.h5", "case": record["case"],
         "set": record["set"],
         # a window the campaign recorded for the run (a capped run's second half, or one
         # whose yR rises within one sample): its pooled condition takes it too

@@ -4,6 +4,7 @@
 # JSON summary and its plot (profiles and yR(t), DEM against continuum) into OUTDIR; every
 # finished run of the reference campaign likewise, with the command recorded in its NAME.json;
 # then yR_f against the overburden, DEM points and continuum curves (scripts/plot_campaign.py),
+# the plateau against the contact stiffness where a condition ran at several (plot_stiffness.py),
 # D_z of the Table I conditions against gdot d_bar^2 (scripts/plot_diffusion.py), and the DEM's
 # plateau profiles and segregated starts against the manuscript's and the calibrated closures
 # (scripts/plot_closures.py), and the calibrated closures' held-out errors, condition by
@@ -38,6 +39,7 @@ for record in "$here"/dem_reference/campaign/*.json; do
   echo "wrote $out/compare_$name.{h5,json,png}"
 done
 /usr/bin/python3 "$here/scripts/plot_campaign.py" "$out" "$segmix"
+/usr/bin/python3 "$here/scripts/plot_stiffness.py" "$out"
 /usr/bin/python3 "$here/scripts/plot_diffusion.py" "$out" "$segmix"
 /usr/bin/python3 "$here/scripts/plot_closures.py" "$out" "$segmix"
 /usr/bin/python3 "$here/scripts/plot_holdout.py" "$out" "$segmix"

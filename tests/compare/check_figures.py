@@ -11,6 +11,10 @@
     the manuscript's size curve (mean pressure) equals `segmix steady` of the size case at three
     of its overburdens (1e-9), and the power law's curve (size) and the smooth cut-off's
     (density) at gdot 25 equal `segmix steady` of the calibrated cases there;
+  - stiffness_yR_f.png reads back, and stiffness_yR_f.json holds every condition run at more
+    than one dem.collision_time, each point at its run's recorded yR_f or, for several fills,
+    the pooled plateau campaign_yR_f.json draws, and the rigid-grain limit is the intercept of
+    the weighted straight line through the points (numpy.polyfit, 1e-9);
   - diffusion_tableI.png reads back likewise (when Table I runs are finished), and
     diffusion_tableI.json holds one point per run, whose C_D is the run's own summary figure
     (1e-9), and the fitted C_D is the weighted mean of the points (1e-7);
@@ -33,11 +37,14 @@ from pathlib import Path
 
 import h5py
 import matplotlib
+import numpy
 
 matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 
 exe, source = Path(sys.argv[1]), Path(sys.argv[2])
+sys.path.insert(0, str(source / "scripts"))
+from campaign_records import condition_of  # noqa: E402  (the figure scripts' pooling key)
 failures = []
 
 
@@ -120,6 +127,30 @@ with tempfile.TemporaryDirectory() as tmp:
                   q["dem_yR_f_error"] > 0.0,
                   f"{key}: pooled {q['dem_yR_f']} +- {q['dem_yR_f_error']}, the mean of its "
                   f"fills over the pooled window {pooled_mean} ({means})")
+    # the plateau against the contact stiffness: every condition with runs at more than one
+    # collision time, its points the recorded plateaus, its rigid limit the fit's intercept
+    stiffness_levels = {}
+    for r in records.values():
+        rest = condition_of(r, also_ignore=("dem.collision_time",))
+        stiffness_levels.setdefault(rest, set()).add(
+            next((s for s in r["set"] if s.startswith("dem.collision_time=")), "default"))
+    varied = sum(1 for levels in stiffness_levels.values() if len(levels) > 1)
+    err = image_ok(out / "stiffness_yR_f.png")
+    check(err is None, err)
+    stiff = json.loads((out / "stiffness_yR_f.json").read_text())
+    check(len(stiff) == varied, f"{len(stiff)} stiffness conditions for {varied} in the campaign")
+    for label, d in stiff.items():
+        for p in d["points"]:
+            want = (records[p["runs"][0]]["compare"]["dem"]["yR_final"] if len(p["runs"]) == 1
+                    else pooled[condition_of(records[p["runs"][0]])]["dem_yR_f"])
+            check(p["yR_f"] == want, f"stiffness {label}: {p['runs']} at {p['yR_f']}, {want}")
+        xs = [p["mean_relative_overlap"] for p in d["points"]]
+        ys = [p["yR_f"] for p in d["points"]]
+        ws = [1.0 / p["yR_f_error"] for p in d["points"]]
+        intercept = float(numpy.polyfit(xs, ys, 1, w=ws)[1])
+        got = d["fit"]["rigid_yR_f"]
+        check(abs(got - intercept) <= 1e-9 * abs(intercept),
+              f"stiffness {label}: rigid limit {got} against the weighted line's {intercept}")
     curves = drawn["curves"]
     for key in ("size: manuscript, mean P", "size: manuscript, local P",
                 "size: manuscript, P_crit = 20", "density: manuscript, mean P",
