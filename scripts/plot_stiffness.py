@@ -15,7 +15,9 @@ whose intercept a (at delta -> 0) is the rigid-grain plateau, with its standard 
 fit's covariance; with three or more stiffnesses the fit's chi^2 says whether the trend is
 linear in the overlap. A condition with several fills at one stiffness enters at its pooled
 plateau (campaign_yR_f.json, written by scripts/plot_campaign.py, which must run first) and at
-the mean overlap of its fills.
+the mean overlap of its fills; a stiffness run with one fill enters with the larger of its own
+error and the standard deviation between the fills of a level that has several (a fill's own
+block error leaves out where another fill's plateau would lie).
 
     scripts/plot_stiffness.py OUTDIR
 
@@ -66,26 +68,32 @@ def main(out):
         first = records[next(iter(levels.values()))[0]]
         label = (f"X = {setting(first, 'flow.overburden_lithostatic'):g}, "
                  f"gdot = {setting(first, 'flow.shear_rate', 25.0):g} 1/s")
+        # the scatter between fills of one stiffness, where a level has several: one fill's
+        # own block error (a few 0.001) leaves out how far another fill's plateau would lie
+        fill_sd = max((float(np.std(pooled[condition_of(records[n[0]])]["fill_yR_f"], ddof=1))
+                       for n in levels.values() if len(n) > 1), default=0.0)
         points = []
         for t_c, names in sorted(levels.items(), reverse=True):
-            overlaps = [float(relative_overlaps(CAMPAIGN / f"{n}.ckpt").mean())
-                        for n in names]
+            overlaps = [float(relative_overlaps(CAMPAIGN / f"{n}.ckpt").mean()) for n in names]
             if len(names) == 1:
                 c = records[names[0]]["compare"]["dem"]
-                yR, err = c["yR_final"], c["yR_final_error"]
+                yR, own = c["yR_final"], c["yR_final_error"]
+                err = max(own, fill_sd)
             else:  # several fills: their pooled plateau (plot_campaign.py)
                 q = pooled[condition_of(records[names[0]])]
-                yR, err = q["dem_yR_f"], q["dem_yR_f_error"]
+                yR, own = q["dem_yR_f"], q["dem_yR_f_error"]
+                err = own
             points.append({"collision_time": t_c,
-                           "stiffness_ratio": (DEFAULT_COLLISION_TIME / t_c) ** 2, "runs": names, "mean_relative_overlap": float(np.mean(overlaps)),
-                           "yR_f": yR, "yR_f_error": err})
+                           "stiffness_ratio": (DEFAULT_COLLISION_TIME / t_c) ** 2, "runs": names,
+                           "mean_relative_overlap": float(np.mean(overlaps)), "yR_f": yR,
+                           "yR_f_error_own": own, "yR_f_error": err})
         x = np.array([p["mean_relative_overlap"] for p in points])
         y = np.array([p["yR_f"] for p in points])
         s = np.array([p["yR_f_error"] for p in points])
         a, b, cov, chi2 = fit_line(x, y, s)
         nominal = next((p for p in points if p["collision_time"] == DEFAULT_COLLISION_TIME), None)
         result[label] = {
-            "condition": key, "points": points,
+            "condition": key, "points": points, "fill_scatter": fill_sd,
             "fit": {"rigid_yR_f": a, "rigid_yR_f_error": float(np.sqrt(cov[0, 0])),
                     "slope": b, "slope_error": float(np.sqrt(cov[1, 1])), "chi2": chi2,
                     "dof": len(points) - 2,
