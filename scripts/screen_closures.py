@@ -19,6 +19,8 @@ the forms are (the first is segmix's four-constant closure of docs/model.md sect
     inertial:          ln A = a + (1/2 - n - c ln I) p - beta gs
     inertial, bent:    ln A = a + (1/2 - n - c ln I - q ln^2 I) p - beta gs
     sloped, bent:      ln A = a + (1/2 - n - c ln gs - q ln^2 gs) p - beta gs
+    sloped, curved in p:  ln A = a + (1/2 - n - c ln gs) p - (q + s ln gs) p^2 - beta gs
+    n saturating in I:    ln A = a + (1/2 - n + dn / (1 + exp(2 (ln I - ln I_0)))) p - beta gs
     sloped, exponential in gdot p:  ln A = a + (1/2 - n - c ln gs) p - beta gs - gamma gs p
     power, exponential in gdot p:   ln A = a + (1/2 - n) p - alpha ln gs - gamma gs p
 
@@ -79,6 +81,12 @@ def forms(p, gs, ln_i):
         "sloped, bent":
             (lambda k: k[0] + (0.5 - k[1] - k[2] * ln_gs - k[4] * ln_gs**2) * p - k[3] * gs,
              [0, 0.9, 0.1, 0.8, 0]),
+        "sloped, curved in p":
+            (lambda k: k[0] + (0.5 - k[1] - k[2] * ln_gs) * p - (k[4] + k[5] * ln_gs) * p**2
+             - k[3] * gs, [0, 0.9, 0.1, 0.8, 0, 0]),
+        "n saturating in I":
+            (lambda k: k[0] + (0.5 - k[1] + k[2] / (1 + np.exp((ln_i - k[4]) / 0.5))) * p
+             - k[3] * gs, [0, 0.9, 0.3, 0.8, -3.5]),
     }
 
 
