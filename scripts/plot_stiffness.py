@@ -71,14 +71,14 @@ def main(out):
         # the scatter between fills of one stiffness, where a level has several: one fill's
         # own block error (a few 0.001) leaves out how far another fill's plateau would lie
         fill_sd = max((float(np.std(pooled[condition_of(records[n[0]])]["fill_yR_f"], ddof=1))
-                       for n in levels.values() if len(n) > 1), default=0.0)
+                       for n in levels.values() if len(n) > 1), default=None)  # None: no level has several
         points = []
         for t_c, names in sorted(levels.items(), reverse=True):
             overlaps = [float(relative_overlaps(CAMPAIGN / f"{n}.ckpt").mean()) for n in names]
             if len(names) == 1:
                 c = records[names[0]]["compare"]["dem"]
                 yR, own = c["yR_final"], c["yR_final_error"]
-                err = max(own, fill_sd)
+                err = own if fill_sd is None else max(own, fill_sd)
             else:  # several fills: their pooled plateau (plot_campaign.py)
                 q = pooled[condition_of(records[names[0]])]
                 yR, own = q["dem_yR_f"], q["dem_yR_f_error"]
