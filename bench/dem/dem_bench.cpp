@@ -258,7 +258,11 @@ int main(int argc, char** argv) {
       dem::Engine e = tiles == 1 ? cell.engine() : tiled(cell.engine(), tiles_x, tiles_z);
       e.set_threads(nt);
       e.run(200);
-      const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : (tiles == 8 ? 600 : 150));
+      // The timed window spans several neighbour-list rebuilds (one every ~300 steps of the
+      // sheared cells), so that its rebuild rate, and the first rebuild after the copy (which
+      // grows the list's buffers), weigh as in a long run: timed over 150 steps, one rebuild
+      // among them, the 100k cell read 8 % below its rate over 1,500 (docs/dem.md section 8).
+      const long n_steps = steps > 0 ? steps : (tiles == 1 ? 4000 : (tiles == 8 ? 1200 : 1500));
       const auto r0 = e.rebuilds();
       const auto t0 = std::chrono::steady_clock::now();
       e.run(n_steps);
