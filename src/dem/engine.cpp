@@ -522,9 +522,21 @@ void Engine::read_checkpoint(const io::H5Group& root) {
 
 // ---- diagnostics -----------------------------------------------------------------------------
 
+template <class F>
+void Engine::for_each_contact(F&& f) const {
+  const NeighbourList& nl = neighbours_.list();
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    for (std::int64_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
+      ContactGeometry g;
+      if (sphere_contact(box_.branch(p_.x[i], p_.y[i], p_.z[i], p_.x[j], p_.y[j], p_.z[j]),
+                         p_.radius[i] + p_.radius[j], g))
+        f(i, j, g, std::min(p_.radius[i], p_.radius[j]));
+    }
+}
+
 void Engine::check_stability() const {
   const std::size_t n = p_.size();
-  const NeighbourList& nl = neighbours_.list();
   for (std::size_t i = 0; i < n; ++i) {
     const bool finite = std::isfinite(p_.x[i]) && std::isfinite(p_.y[i]) &&
                         std::isfinite(p_.z[i]) && std::isfinite(p_.vx[i]) &&
@@ -542,22 +554,29 @@ void Engine::check_stability() const {
         << " m, top wall at " << wall_.y << " m) at t = " << time_ << " s";
       throw InstabilityError(m.str());
     }
-    for (std::int64_t k = nl.offset[i]; k < nl.offset[i + 1]; ++k) {
-      const std::size_t j = static_cast<std::size_t>(nl.neighbour[k]);
-      ContactGeometry g;
-      if (!sphere_contact(box_.branch(p_.x[i], p_.y[i], p_.z[i], p_.x[j], p_.y[j], p_.z[j]),
-                          p_.radius[i] + p_.radius[j], g))
-        continue;
-      const double delta = g.overlap;
-      const double rmin = std::min(p_.radius[i], p_.radius[j]);
-      if (delta > params_.max_overlap * rmin) {
-        m << "dem: overlap of particles " << p_.id[i] << " and " << p_.id[j] << " is "
-          << delta / rmin << " of the smaller radius (limit " << params_.max_overlap
-          << ") at t = " << time_ << " s";
-        throw InstabilityError(m.str());
-      }
-    }
   }
+  for_each_contact([&](std::size_t i, std::size_t j, const ContactGeometry& g, double rmin) {
+    if (g.overlap > params_.max_overlap * rmin) {
+      std::ostringstream m;
+      m << "dem: overlap of particles " << p_.id[i] << " and " << p_.id[j] << " is "
+        << g.overlap / rmin << " of the smaller radius (limit " << params_.max_overlap
+        << ") at t = " << time_ << " s";
+      throw InstabilityError(m.str());
+    }
+  });
+}
+
+ContactOverlaps Engine::contact_overlaps() const {
+  ContactOverlaps o;
+  double sum = 0.0;
+  for_each_contact([&](std::size_t, std::size_t, const ContactGeometry& g, double rmin) {
+    const double relative = g.overlap / rmin;
+    ++o.contacts;
+    sum += relative;
+    o.max = std::max(o.max, relative);
+  });
+  if (o.contacts > 0) o.mean = sum / static_cast<double>(o.contacts);
+  return o;
 }
 
 double Engine::kinetic_energy() const {

@@ -41,6 +41,11 @@ io::Numbers summary_numbers(const Summary& s, const RunInfo& info) {
                       {"wall_s", info.wall_s},
                       {"particle_steps_per_s", info.particle_steps_per_s},
                       {"threads", static_cast<double>(info.threads)}};
+  if (s.contacts > 0) {  // (a bed without contacts has no overlap to report)
+    numbers.emplace_back("contacts", static_cast<double>(s.contacts));
+    numbers.emplace_back("contact_overlap_mean", s.contact_overlap_mean);
+    numbers.emplace_back("contact_overlap_max", s.contact_overlap_max);
+  }
   if (s.wall_grains.any()) {  // rough walls only: a flat-walled run's output is unchanged
     numbers.emplace_back("wall_grains_bottom", static_cast<double>(s.wall_grains.bottom));
     numbers.emplace_back("wall_grains_top", static_cast<double>(s.wall_grains.top));

@@ -529,6 +529,10 @@ Summary ShearCell::summary() const {
                                                         meas_.dev_mass_y, gdot, h_shear_, dbar);
   s.velocity_profile_max_dev = d.of_top_speed;
   s.velocity_profile_max_dev_local = d.local;
+  const ContactOverlaps overlaps = engine_.contact_overlaps();
+  s.contacts = overlaps.contacts;
+  s.contact_overlap_mean = overlaps.mean;
+  s.contact_overlap_max = overlaps.max;
   return s;
 }
 

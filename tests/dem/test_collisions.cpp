@@ -6,6 +6,7 @@
 //  - oblique impact in the sliding regime: tangential impulse = mu x normal impulse;
 //  - sphere sliding on the wall: rolls at 5/7 of its initial speed (solid sphere, I = 2/5 m r^2);
 //  - a contact across the periodic x or z boundary equals the same contact inside the box;
+//  - the contacts' relative overlaps delta / min(r_i, r_j), as reported and as checked;
 //  - linear momentum is conserved to round-off in a wall-free periodic box;
 //  - the trajectory is bitwise independent of the thread count;
 //  - the neighbour list is rebuilt one step after the trigger distance (0.4 skin), and a
@@ -177,6 +178,36 @@ TEST(DemCollision, ContactAcrossPeriodicBoundaryEqualsContactInside) {
     EXPECT_NEAR(across_x[k], inside[k], 1e-9 * scale) << k;
     EXPECT_NEAR(across_z[k], inside[k], 1e-9 * scale) << k;
   }
+}
+
+TEST(DemCollision, ContactOverlapsAreTheTouchingPairsRelativeOverlaps) {
+  // Three pairs placed along x: one overlapping by 0.03 of its smaller radius (1 mm), one by
+  // 0.01 across the periodic boundary in x (1.2 mm), one 0.1 mm apart (no contact, but within
+  // the skin, so in the list): 2 contacts, mean 0.02, max 0.03.
+  EngineParams prm = free_space(0.03);
+  Particles p;
+  p.add(0.005, 0.01, 0.005, 1.0e-3, 2500.0, 0, 0);
+  p.add(0.005 + 3.0e-3 - 0.03e-3, 0.01, 0.005, 2.0e-3, 2500.0, 1, 1);
+  p.add(0.0005, 0.01, 0.02, 1.2e-3, 2500.0, 0, 2);
+  p.add(0.03 - (2.4e-3 - 0.012e-3 - 0.0005), 0.01, 0.02, 1.2e-3, 2500.0, 1, 3);
+  p.add(0.015, 0.01, 0.012, 1.0e-3, 2500.0, 0, 4);
+  p.add(0.015 + 2.1e-3, 0.01, 0.012, 1.0e-3, 2500.0, 1, 5);
+  Engine e(prm, std::move(p));
+  e.rebuild();
+  ASSERT_EQ(e.neighbours().neighbour.size(), 3u);  // the separated pair is listed too
+  const ContactOverlaps o = e.contact_overlaps();
+  EXPECT_EQ(o.contacts, 2u);
+  EXPECT_NEAR(o.mean, 0.02, 1e-12);
+  EXPECT_NEAR(o.max, 0.03, 1e-12);
+  // and the instability check reads the same overlaps: a limit just below the largest trips it
+  prm.max_overlap = 0.029;
+  Engine strict(prm, e.particles());
+  strict.rebuild();
+  EXPECT_THROW(strict.check_stability(), InstabilityError);
+  prm.max_overlap = 0.031;
+  Engine loose(prm, e.particles());
+  loose.rebuild();
+  EXPECT_NO_THROW(loose.check_stability());
 }
 
 namespace {

@@ -133,10 +133,17 @@ TEST(DemCli, RunWritesResultsAndJsonSummary) {
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key :
        {"particles", "steps", "wall_s", "particle_steps_per_s", "threads", "D_z", "C_D", "yR_final",
-        "phi", "velocity_profile_max_dev", "top_wall_pressure_mean"})
+        "phi", "velocity_profile_max_dev", "top_wall_pressure_mean", "contacts",
+        "contact_overlap_mean", "contact_overlap_max"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_GT(j["particles"].get<double>(), 50);
   EXPECT_GT(j["phi"].get<double>(), 0.4);
+  // a settled, sheared bed: about one contact per particle or more, each overlap below the
+  // instability limit (dem.max_overlap, 0.2) and the mean below the largest
+  EXPECT_GE(j["contacts"].get<double>(), j["particles"].get<double>());
+  EXPECT_GT(j["contact_overlap_mean"].get<double>(), 0.0);
+  EXPECT_LT(j["contact_overlap_mean"].get<double>(), j["contact_overlap_max"].get<double>());
+  EXPECT_LT(j["contact_overlap_max"].get<double>(), 0.2);
   EXPECT_TRUE(fs::exists(h5));
   EXPECT_TRUE(fs::exists(h5.string() + ".ckpt"));
   // The HDF5 layout of docs/output.md.

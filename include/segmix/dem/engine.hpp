@@ -67,6 +67,15 @@ class InstabilityError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// How soft the contacts are: delta / min(r_i, r_j) over the touching pairs of the list at the
+/// present positions. The DEM's plateau at high pressure and low shear rate moves with it
+/// (docs/validation.md, "The contact stiffness at 10 1/s").
+struct ContactOverlaps {
+  std::size_t contacts = 0;  // touching pairs
+  double mean = 0.0;         // -, mean relative overlap (0 without contacts)
+  double max = 0.0;          // -, the largest
+};
+
 struct EngineParams {
   ContactLaw law;             // contact law (manuscript defaults)
   double dt = 1.25e-4 / 40;   // s, time step; default t_c/40
@@ -139,10 +148,16 @@ class Engine : private StepPasses {
 
   /// Total translational kinetic energy (J) of the free particles, summed in index order.
   double kinetic_energy() const;
+  /// The relative overlaps of the contacts now (the list's touching pairs, wall grains too).
+  ContactOverlaps contact_overlaps() const;
   /// Bytes held by the particle arrays and the neighbour list (capacity).
   std::size_t memory_bytes() const;
 
  private:
+  /// Visit every touching pair (i, j) of the list at the present positions with its geometry
+  /// and smaller radius: f(i, j, g, r_min). The one loop of the diagnostics over contacts.
+  template <class F>
+  void for_each_contact(F&& f) const;
   std::int64_t run_region(std::int64_t max_steps);
   // The two passes of a step, as the scheduler runs them on thread t.
   void pass_a(int t, std::int64_t begin, std::int64_t end) override;

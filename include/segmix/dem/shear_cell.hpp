@@ -119,8 +119,13 @@ struct Summary {
   // Deviation of the time-averaged profile from the imposed one over the interior (bins at
   // least d_bar from either wall), bin by bin at the mean height y_p of the particles in the
   // bin: max |u - gdot y_p| / (gdot h), and max |u - gdot y_p| / (gdot y_p).
-  double velocity_profile_max_dev = 0.0;          // -
-  double velocity_profile_max_dev_local = 0.0;    // -
+  double velocity_profile_max_dev = 0.0;        // -
+  double velocity_profile_max_dev_local = 0.0;  // -
+  // the contacts at the end of the run: how many, and their overlap delta / min(r_i, r_j),
+  // mean and largest (how soft the grains are at this pressure; Engine::contact_overlaps)
+  std::size_t contacts = 0;
+  double contact_overlap_mean = 0.0;              // -
+  double contact_overlap_max = 0.0;               // -
   double top_wall_pressure_mean = 0.0;            // Pa
   double bottom_pressure_mean = 0.0;              // Pa
   double settle_time = 0.0;                       // s
