@@ -49,6 +49,10 @@ for name, args in RUNS.items():
             check(not non_finite(value), f"{name}: root attribute {key} is not finite")
         f.visititems(visit)
         check(datasets > 0, f"{name}: no floating-point dataset read")
+        if name == "dem.h5":  # the contacts' overlaps at the end of the run, read back
+            mean, top = f.attrs["contact_overlap_mean"], f.attrs["contact_overlap_max"]
+            check(f.attrs["contacts"] > 0 and 0.0 < mean < top < 0.2,
+                  f"dem.h5: contact overlaps mean {mean}, max {top}")
         if name == "compare.h5":
             inside = f["/compare/inside_bed"][()]
             check(np.any(inside == 0), "compare.h5: the shipped run has bins above its bed")
