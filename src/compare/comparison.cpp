@@ -20,6 +20,16 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// The piecewise-linear curve through (x_k, y_k) (x rising) at x, constant beyond its ends.
+double piecewise_linear(const std::vector<double>& x, const std::vector<double>& y, double at) {
+  const auto hi = std::upper_bound(x.begin(), x.end(), at);
+  if (hi == x.begin()) return y.front();
+  if (hi == x.end()) return y.back();
+  const std::size_t k = static_cast<std::size_t>(hi - x.begin());
+  const double w = (at - x[k - 1]) / (x[k] - x[k - 1]);
+  return (1.0 - w) * y[k - 1] + w * y[k];
+}
+
 bool same(double a, double b) {
   return std::fabs(a - b) <= 1e-9 * std::max(std::fabs(a), std::fabs(b));
 }
@@ -202,20 +212,54 @@ void settle_window(Comparison& out) {
   }
 }
 
+// The times of a that b holds too (both rising). A run extended by a restart (the campaign's,
+// to a later t_end) holds one extra sample and profile row at the end of each stage, between
+// two of the regular output times, which another fill extended at other times does not hold.
+std::vector<double> shared_times(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> kept;
+  std::size_t j = 0;
+  for (double x : a) {
+    while (j < b.size() && b[j] < x && !same(b[j], x)) ++j;
+    if (j < b.size() && same(b[j], x)) kept.push_back(x);
+  }
+  return kept;
+}
+
+// The indices into `t` of the `shared` times (a subset of t, both rising), and how many of t's
+// entries before the last shared time are not shared.
+std::vector<std::size_t> shared_indices(const std::vector<double>& t,
+                                        const std::vector<double>& shared, std::size_t& off_grid) {
+  std::vector<std::size_t> index;
+  off_grid = 0;
+  std::size_t j = 0;
+  for (double x : shared) {
+    while (!same(t[j], x)) ++j, ++off_grid;
+    index.push_back(j++);
+  }
+  return index;
+}
+
 std::vector<DemRecord> common_part(std::span<const DemRecord> runs, double& pooled_until) {
   // Seeds of one case sample at the same times; the campaign extends each run until its own
-  // yR(t) has relaxed, so they may end at different times. Pooled, each is cut to the samples
-  // and profile windows all of them hold.
-  std::size_t samples = runs[0].t.size(), rows = runs[0].rows();
-  for (const auto& r : runs)
-    samples = std::min(samples, r.t.size()), rows = std::min(rows, r.rows());
+  // yR(t) has relaxed, so they may end at different times, and each extension adds a sample at
+  // its start. Pooled, each is cut to the samples and profile windows all of them hold. Runs
+  // whose regular output times differ (another output interval) share only a fraction of
+  // them: refused, as are runs with other profile bins. (An extension's extra sample is one in
+  // thousands: at most 1 % of a run's samples may be its own.)
   const DemRecord& first = runs[0];
-  for (const auto& r : runs) {
-    bool same_times = r.bins() == first.bins() && same(r.bin_width, first.bin_width);
-    for (std::size_t i = 0; same_times && i < samples; ++i) same_times = same(r.t[i], first.t[i]);
-    for (std::size_t k = 0; same_times && k < rows; ++k)
-      same_times = same(r.profile_t[k], first.profile_t[k]);
-    if (!same_times || samples < 2 || rows < 1)
+  // each run against the first, so that a refusal names the run that differs
+  for (const auto& r : runs.subspan(1)) {
+    const std::vector<double> samples = shared_times(first.t, r.t);
+    const std::vector<double> rows = shared_times(first.profile_t, r.profile_t);
+    bool same_grid = r.bins() == first.bins() && same(r.bin_width, first.bin_width) &&
+                     samples.size() >= 2 && !rows.empty();
+    for (const DemRecord* q : {&first, &r}) {
+      std::size_t samples_off = 0, rows_off = 0;
+      shared_indices(q->t, samples, samples_off);
+      shared_indices(q->profile_t, rows, rows_off);
+      same_grid = same_grid && 100 * samples_off <= q->t.size() && 100 * rows_off <= q->rows();
+    }
+    if (!same_grid)
       throw config::InputError(
           r.source, "--dem",
           fmt::format("has {} samples, {} profile rows of {} bins; {} has {}, {} and {}, and the "
@@ -224,15 +268,42 @@ std::vector<DemRecord> common_part(std::span<const DemRecord> runs, double& pool
                       r.t.size(), r.rows(), r.bins(), first.source, first.t.size(), first.rows(),
                       first.bins()));
   }
+  std::vector<double> t = first.t, rows = first.profile_t;
+  for (const auto& r : runs.subspan(1))
+    t = shared_times(t, r.t), rows = shared_times(rows, r.profile_t);
+  std::vector<std::vector<std::size_t>> sample_index, row_index;
+  for (const auto& r : runs) {
+    std::size_t off = 0;
+    sample_index.push_back(shared_indices(r.t, t, off));
+    row_index.push_back(shared_indices(r.profile_t, rows, off));
+  }
+  if (t.size() < 2 || rows.empty())
+    throw config::InputError(first.source, "--dem",
+                             fmt::format("the {} runs share {} sample times and {} profile rows: "
+                                         "too few to pool",
+                                         runs.size(), t.size(), rows.size()));
   pooled_until = 0.0;
   for (const auto& r : runs)
-    if (r.t.size() != samples || r.rows() != rows) pooled_until = first.t[samples - 1];
+    if (r.t.back() > t.back() && !same(r.t.back(), t.back())) pooled_until = t.back();
   std::vector<DemRecord> out(runs.begin(), runs.end());
-  for (auto& r : out) {
-    for (auto* v : {&r.t, &r.yR, &r.wall_y, &r.msd_z}) v->resize(std::min(v->size(), samples));
-    r.profile_t.resize(rows);
-    for (auto* v : {&r.c, &r.ux, &r.phi_y})
-      if (!v->empty()) v->resize(rows * r.bins());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    DemRecord& r = out[k];
+    for (auto* v : {&r.t, &r.yR, &r.wall_y, &r.msd_z}) {
+      if (v->empty()) continue;
+      std::vector<double> kept;
+      for (std::size_t i : sample_index[k]) kept.push_back((*v)[i]);
+      *v = std::move(kept);
+    }
+    const std::size_t bins = r.bins();
+    for (auto* v : {&r.c, &r.ux, &r.phi_y}) {
+      if (v->empty()) continue;
+      std::vector<double> kept;
+      for (std::size_t row : row_index[k])
+        kept.insert(kept.end(), v->begin() + static_cast<std::ptrdiff_t>(row * bins),
+                    v->begin() + static_cast<std::ptrdiff_t>((row + 1) * bins));
+      *v = std::move(kept);
+    }
+    r.profile_t = rows;
   }
   return out;
 }
@@ -493,19 +564,8 @@ BedSetup continuum_on_bed(const config::Case& c, const Comparison& out) {
                              "fewer than two profile bins lie inside the bed: no initial profile");
   }
   std::vector<double> initial(grid.cells);
-  for (std::size_t i = 0; i < grid.cells; ++i) {
-    const double y = grid.center(i);
-    const auto hi = std::upper_bound(yb.begin(), yb.end(), y);
-    if (hi == yb.begin())
-      initial[i] = cb.front();
-    else if (hi == yb.end())
-      initial[i] = cb.back();
-    else {
-      const std::size_t k = static_cast<std::size_t>(hi - yb.begin());
-      const double w = (y - yb[k - 1]) / (yb[k] - yb[k - 1]);
-      initial[i] = (1.0 - w) * cb[k - 1] + w * cb[k];
-    }
-  }
+  for (std::size_t i = 0; i < grid.cells; ++i)
+    initial[i] = piecewise_linear(yb, cb, grid.center(i));
   double mean = 0.0;
   for (const double v : initial) mean += v / static_cast<double>(grid.cells);
   for (double& v : initial) v = std::clamp(v * bed.initial.c0 / mean, 0.0, 1.0);
@@ -534,10 +594,12 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     curve.C_D = C_Ds[k];
     const auto transient = numerics::run_transient_case(run, initial);
     if (transient.failure) throw std::runtime_error("continuum transient: " + *transient.failure);
-    // The transient's output times are k * interval: the DEM's sample times.
-    curve.yR.resize(out.t.size(), kNaN);
-    for (std::size_t i = 0; i < out.t.size() && i < transient.yR.size(); ++i)
-      curve.yR[i] = transient.yR[i];
+    // The transient's output times are k * interval, the DEM's regular sample times; a run
+    // extended by a restart also sampled at the end of each stage, between two of them, where
+    // the transient is interpolated (linearly over one interval).
+    curve.yR.resize(out.t.size());
+    for (std::size_t i = 0; i < out.t.size(); ++i)
+      curve.yR[i] = piecewise_linear(transient.times, transient.yR, out.t[i]);
     const auto steady = numerics::solve_steady_case(run);
     curve.yR_f = steady.yR;
     curve.c_steady.resize(bins);

@@ -16,10 +16,15 @@
 //             relative sd D_y_noise on each lag's value
 //   u_x(y)    when ux_noise > 0: gdot y at the bin centres plus seeded Gaussian noise of sd
 //             ux_noise (m/s), in every profile window
+//   stages    when stage_ends is not empty: a run stopped and extended at those times (the
+//             campaign's restarts), which holds one extra sample and profile row at each, between
+//             two regular ones: the sample the mean of its neighbours, the row a copy of the one
+//             before; no noise is drawn for them, so every other sample is the unextended run's
 //   stored    the resolved case (with its [dem] section), the bed as the case has it
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -45,7 +50,30 @@ struct DressedRun {
   // -, sd of seeded Gaussian noise on c in each profile bin and window; 0: the transient's c
   // exactly (a noise-free plateau profile has an interior index without uncertainty)
   double profile_noise = 0.0;
+  std::vector<double> stage_ends;  // s, off the output times; empty: one uninterrupted run
 };
+
+/// The extra sample (the mean of its neighbours) and profile row (a copy of the one before) an
+/// extended run holds at each of `stage_ends` (DressedRun).
+inline void insert_stage_ends(const std::vector<double>& stage_ends, std::vector<double>& t,
+                              std::vector<std::vector<double>*> series, std::vector<double>& pt,
+                              std::size_t bins, std::vector<std::vector<double>*> profiles) {
+  for (const double end : stage_ends) {
+    const auto k = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), end) - t.begin());
+    ASSERT_TRUE(k > 0 && k < t.size()) << end;
+    for (auto* v : series) v->insert(v->begin() + k, 0.5 * ((*v)[k - 1] + (*v)[k]));
+    t.insert(t.begin() + k, end);
+    const auto r =
+        static_cast<std::size_t>(std::upper_bound(pt.begin(), pt.end(), end) - pt.begin());
+    ASSERT_TRUE(r > 0) << end;
+    for (auto* v : profiles) {
+      if (v->empty()) continue;
+      const std::vector<double> before(v->begin() + (r - 1) * bins, v->begin() + r * bins);
+      v->insert(v->begin() + r * bins, before.begin(), before.end());
+    }
+    pt.insert(pt.begin() + r, end);
+  }
+}
 
 inline void write_continuum_as_dem(const std::filesystem::path& path, const DressedRun& run) {
   auto reader = config::CaseReader::from_string(run.case_toml + "\n[dem]\nseed = 1\n", "synthetic");
@@ -90,14 +118,10 @@ inline void write_continuum_as_dem(const std::filesystem::path& path, const Dres
       prof.push_back(run.profile_noise > 0.0 ? c_bin + run.profile_noise * noise(rng) : c_bin);
     }
   }
-  io::H5Writer h5(path);
-  h5.write("/series/t", transient.times);
-  h5.write("/series/yR", yR);
-  h5.write("/series/wall_y", std::vector<double>(transient.times.size(), c.flow.height));
-  h5.write("/series/msd_z", msd);
+  // (the noise drawn in the order yR, MSD_z, profiles, MSD_y, u_x: one seed, one realisation)
+  std::vector<double> t0, t1, t2, m1, m2;
   if (run.D_y_factor > 0.0) {
     const double D_y = run.D_y_factor * D;
-    std::vector<double> t0, t1, t2, m1, m2;
     for (std::size_t k = 0; k + 2 < transient.times.size(); k += 2) {
       t0.push_back(transient.times[k]);
       t1.push_back(transient.times[k + 1]);
@@ -107,6 +131,20 @@ inline void write_continuum_as_dem(const std::filesystem::path& path, const Dres
         m->push_back(exact * (1.0 + run.D_y_noise * noise(rng)));
       }
     }
+  }
+  std::vector<double> ux;
+  if (run.ux_noise > 0.0)
+    for (std::size_t k = 0; k < pt.size(); ++k)
+      for (const double yc : y) ux.push_back(c.flow.shear_rate * yc + run.ux_noise * noise(rng));
+  std::vector<double> t = transient.times;
+  std::vector<double> wall_y(t.size(), c.flow.height);
+  insert_stage_ends(run.stage_ends, t, {&yR, &msd, &wall_y}, pt, y.size(), {&prof, &ux});
+  io::H5Writer h5(path);
+  h5.write("/series/t", t);
+  h5.write("/series/yR", yR);
+  h5.write("/series/wall_y", wall_y);
+  h5.write("/series/msd_z", msd);
+  if (run.D_y_factor > 0.0) {
     h5.write("/msd_y/t_origin", t0);
     h5.write("/msd_y/t_lag", t1);
     h5.write("/msd_y/t_end", t2);
@@ -116,12 +154,7 @@ inline void write_continuum_as_dem(const std::filesystem::path& path, const Dres
   h5.write("/profiles/t", pt);
   h5.write("/profiles/y", y);
   h5.write("/profiles/c", prof, {pt.size(), y.size()});
-  if (run.ux_noise > 0.0) {
-    std::vector<double> ux;
-    for (std::size_t k = 0; k < pt.size(); ++k)
-      for (const double yc : y) ux.push_back(c.flow.shear_rate * yc + run.ux_noise * noise(rng));
-    h5.write("/profiles/u_x", ux, {pt.size(), y.size()});
-  }
+  if (run.ux_noise > 0.0) h5.write("/profiles/u_x", ux, {pt.size(), y.size()});
   h5.attribute("/", "case", c.resolved_toml);  // holds the [dem] section read above
   h5.attribute("/", "height", c.flow.height);
   h5.attribute("/", "phi", c.mixture.phi);

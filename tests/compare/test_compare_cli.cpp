@@ -15,7 +15,8 @@
 // 2d. The settled window (the default) moves the plateau's start on while yR drifts (a slow
 //     second stage), and leaves a stationary plateau where 4 tau put it.
 // 2c. Seeds of different lengths are pooled over the time all of them hold; runs sampled at
-//    other times are refused.
+//    other times are refused. A run extended in stages (an extra sample at each stage's end):
+//    alone, the continuum is interpolated there; pooled, those samples are left out.
 // 2b. --versus (DEM against DEM): a run against itself agrees in every figure with z = 0; two
 //    seeds of the noise of one truth agree (every z <= 2, u_x(y) chi^2/n <= 2); a run of
 //    C_D = 0.063 against one of 0.042 differs in D_z and C_D by 50 % (z far above 2) and in tau.
@@ -153,6 +154,50 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
             "has 501, 250 and 18, and the two do not sample at the same times: several runs must "
             "be seeds of one case, with the same output interval\n");
   EXPECT_FALSE(std::filesystem::exists(dir / "out.h5"));
+}
+
+// A run stopped and extended (the campaign's restarts to a later t_end) holds an extra sample
+// and profile row at the end of each stage, between two regular output times. Alone, the
+// continuum's yR(t) is taken at those times too (interpolated over one interval): its RMS
+// difference from the DEM's is a number, and its tau and that RMS within 1e-3 and 1 % of the
+// unextended run's. (Read by index, as before, the transient fell one interval behind at each
+// stage end and ran out before the series did: the RMS was NaN and tau the fit's fallback,
+// t_end / 3.) Pooled with a fill extended at other times, the samples only one holds are left
+// out: the mean series, its relaxation and window start, and the continuum's curves are the
+// two unextended runs', to the bit.
+TEST(CompareCli, ExtendedRunsStageEndsAreInterpolatedAloneAndLeftOutPooled) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kCase);
+  DressedRun a{kCase, 0.003, 0.0, 3}, b{kCase, 0.003, 0.0, 4};
+  write_continuum_as_dem(dir / "a.h5", a);
+  write_continuum_as_dem(dir / "b.h5", b);
+  a.stage_ends = {7.3125, 13.7071};  // off the 0.05 s output times
+  b.stage_ends = {10.0172};
+  write_continuum_as_dem(dir / "a_ext.h5", a);
+  write_continuum_as_dem(dir / "b_ext.h5", b);
+  auto compared = [&](const char* runs) {
+    const auto r = run_segmix(fmt::format("compare case.toml --json --dem {}", runs), dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto plain = compared("a.h5"), extended = compared("a_ext.h5");
+  for (const char* curve : {"continuum_case_C_D", "continuum_measured_C_D"}) {
+    const auto &p = plain[curve], &e = extended[curve];
+    ASSERT_TRUE(e["yR_t_rms"].is_number()) << e;
+    EXPECT_NEAR(e["yR_t_rms"].get<double>(), p["yR_t_rms"].get<double>(),
+                0.01 * p["yR_t_rms"].get<double>());
+    EXPECT_NEAR(e["tau"].get<double>(), p["tau"].get<double>(), 1e-3 * p["tau"].get<double>());
+  }
+  const auto pooled = compared("a.h5 b.h5"), pooled_ext = compared("a_ext.h5 b_ext.h5");
+  EXPECT_FALSE(pooled_ext.contains("pooled_until"));
+  EXPECT_EQ(pooled_ext["dem"]["tau"], pooled["dem"]["tau"]);
+  EXPECT_EQ(pooled_ext["dem"]["window"][0], pooled["dem"]["window"][0]);
+  for (const char* curve : {"continuum_case_C_D", "continuum_measured_C_D"})
+    for (const char* figure : {"tau", "yR_t_rms", "yR_final"})
+      EXPECT_EQ(pooled_ext[curve][figure], pooled[curve][figure]) << curve << " " << figure;
+  // (each run's plateau is its whole record: the three stage-end samples are three of ~700)
+  EXPECT_NEAR(pooled_ext["dem"]["yR_final"].get<double>(), pooled["dem"]["yR_final"].get<double>(),
+              1e-4);
 }
 
 // A bed that relaxes within one sample (C_D = 40: D = 9e-3 m^2/s, tau ~ h^2 / (pi^2 D) = 7 ms
