@@ -231,6 +231,9 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
         {"profile_max", curve.profile_max},
         {"yR_t_rms", curve.yR_t_rms},
         {"tau", curve.relaxation.tau},
+        // false: the exponential did not fit the continuum's yR(t) (a bed that barely moves
+        // over the run), and tau and its ratio are the fit's last iterate, not a relaxation time
+        {"tau_converged", curve.relaxation.converged},
         {"tau_ratio_dem_over_continuum", curve.tau_ratio}};
     if (std::isfinite(r.yR_f_interior.value)) {
       auto& jc = j[std::string("continuum_") + kCurveNames[k]];
@@ -328,8 +331,15 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
           curve.yR_f_interior_significant ? "larger than 2 sigma of the DEM" : "within 2 sigma");
     fmt::print("    profile          RMS {:.4f}, max {:.4f} (c, over the bins inside the bed)\n",
                curve.profile_rms, curve.profile_max);
-    fmt::print("    yR(t)            RMS difference {:.4f}; tau = {:.4g} s, tau_DEM/tau = {:.3f}\n",
-               curve.yR_t_rms, curve.relaxation.tau, curve.tau_ratio);
+    if (curve.relaxation.converged)
+      fmt::print(
+          "    yR(t)            RMS difference {:.4f}; tau = {:.4g} s, tau_DEM/tau = {:.3f}\n",
+          curve.yR_t_rms, curve.relaxation.tau, curve.tau_ratio);
+    else
+      fmt::print(
+          "    yR(t)            RMS difference {:.4f}; no relaxation time: the exponential "
+          "does not fit the continuum's yR(t)\n",
+          curve.yR_t_rms);
   }
 }
 

@@ -184,6 +184,7 @@ TEST(CompareCli, ExtendedRunsStageEndsAreInterpolatedAloneAndLeftOutPooled) {
   for (const char* curve : {"continuum_case_C_D", "continuum_measured_C_D"}) {
     const auto &p = plain[curve], &e = extended[curve];
     ASSERT_TRUE(e["yR_t_rms"].is_number()) << e;
+    EXPECT_TRUE(e["tau_converged"].get<bool>());
     EXPECT_NEAR(e["yR_t_rms"].get<double>(), p["yR_t_rms"].get<double>(),
                 0.01 * p["yR_t_rms"].get<double>());
     EXPECT_NEAR(e["tau"].get<double>(), p["tau"].get<double>(), 1e-3 * p["tau"].get<double>());
@@ -430,6 +431,14 @@ TEST(CompareCli, RunWithoutARelaxationNeedsAWindow) {
   EXPECT_NEAR(cont["yR_final_relative_error"].get<double>(),
               cont["yR_final"].get<double>() / dem - 1.0,
               1e-9 * cont["yR_final"].get<double>() / dem);
+  // nor does the continuum relax within the run (tau ~ h^2 / (pi^2 D) = 4e4 s): no tau is
+  // reported as if fitted
+  EXPECT_FALSE(cont["tau_converged"].get<bool>());
+  const auto text = run_segmix("compare case.toml --dem flat.h5 --window 5:25", dir);
+  EXPECT_NE(text.out.find("no relaxation time: the exponential does not fit the continuum's "
+                          "yR(t)\n"),
+            std::string::npos)
+      << text.out;
 }
 
 // The shipped 60 s run of the standard cell (size 2/4 mm, h = 25 mm, P = rho_B g h,
