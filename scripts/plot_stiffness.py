@@ -16,8 +16,9 @@ fit's covariance; with three or more stiffnesses the fit's chi^2 says whether th
 linear in the overlap. A condition with several fills at one stiffness enters at its pooled
 plateau (campaign_yR_f.json, written by scripts/plot_campaign.py, which must run first) and at
 the mean overlap of its fills; a stiffness run with one fill enters with the larger of its own
-error and the standard deviation between the fills of a level that has several (a fill's own
-block error leaves out where another fill's plateau would lie).
+error and the standard deviation s between the fills of a level that has several (the largest
+such, if several levels have several; a fill's own block error leaves out where another fill's
+plateau would lie), a level of n fills with the larger of its pooled error and s / sqrt(n).
 
     scripts/plot_stiffness.py OUTDIR
 
@@ -79,10 +80,12 @@ def main(out):
                 c = records[names[0]]["compare"]["dem"]
                 yR, own = c["yR_final"], c["yR_final_error"]
                 err = own if fill_sd is None else max(own, fill_sd)
-            else:  # several fills: their pooled plateau (plot_campaign.py)
+            else:  # several fills: their pooled plateau (plot_campaign.py), whose error is at
+                # least the fill scatter over sqrt(fills): two fills that happen to agree (X =
+                # 20, twice the stiffness: 0.243, 0.245) say little of where a third would lie
                 q = pooled[condition_of(records[names[0]])]
                 yR, own = q["dem_yR_f"], q["dem_yR_f_error"]
-                err = own
+                err = max(own, fill_sd / np.sqrt(len(names)))
             points.append({"collision_time": t_c,
                            "stiffness_ratio": (DEFAULT_COLLISION_TIME / t_c) ** 2, "runs": names,
                            "mean_relative_overlap": float(np.mean(overlaps)), "yR_f": yR,
