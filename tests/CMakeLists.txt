@@ -10,6 +10,7 @@ add_executable(segmix_unit_tests
   unit/test_convergence.cpp
   unit/test_transient.cpp
   unit/test_segregation_index.cpp
+  unit/test_json_result.cpp
 )
 target_link_libraries(segmix_unit_tests PRIVATE segmix_core GTest::gtest_main segmix_warnings)
 gtest_discover_tests(segmix_unit_tests PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)

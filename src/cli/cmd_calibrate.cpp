@@ -705,7 +705,7 @@ int run_calibrate(const CalibrateCliOptions& o) {
   }
 
   if (o.json)
-    std::cout << to_json(c, pb, r).dump() << '\n';
+    print_json(to_json(c, pb, r));
   else
     print_summary(pb, r);
   if (o.output) write_case(*o.output, o, o.case_path ? c : stored.front(), fitted, pb.runs, r);

@@ -191,7 +191,6 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"yR_final", r.yR_f.value},
               {"yR_final_error", r.yR_f.error},
               {"tau", r.relaxation.tau},
-              {"tau_error", r.relaxation.tau_error},
               {"relaxation_times_run", r.relaxation_times_run},
               {"window", {r.window_start, r.window_end}},
               {"window_detected", r.window_detected},
@@ -200,6 +199,8 @@ nlohmann::json to_json(const config::Case& c, const compare::Comparison& r) {
               {"window_drift", r.window_drift},
               {"window_drift_error", r.window_drift_error},
               {"diffusion_window", {r.diffusion_start, r.diffusion_end}}};
+  // (a rise within one sample leaves the fit no handle on tau: its error is then undefined)
+  if (std::isfinite(r.relaxation.tau_error)) j["dem"]["tau_error"] = r.relaxation.tau_error;
   if (std::isfinite(r.yR_f_interior.value)) {
     j["dem"]["yR_final_interior"] = r.yR_f_interior.value;
     j["dem"]["yR_final_interior_error"] = r.yR_f_interior.error;
@@ -284,8 +285,14 @@ void print_summary(const config::Case& c, const compare::Comparison& r) {
                  1e3 * r.D_y_band_y[b], r.D_y_band[b].value, r.D_y_band[b].error,
                  r.D_y_band[b].value / scale);
   }
-  fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
-             r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
+  if (std::isfinite(r.relaxation.tau_error))
+    fmt::print("  relaxation         tau = {:.4g} +- {:.2g} s; the run covers {:.1f} tau\n",
+               r.relaxation.tau, r.relaxation.tau_error, r.relaxation_times_run);
+  else
+    fmt::print(
+        "  relaxation         tau = {:.4g} s (its error undefined: the fit does not "
+        "constrain it); the run covers {:.1f} tau\n",
+        r.relaxation.tau, r.relaxation_times_run);
   // A rise within one sample leaves "4 tau" no meaning as the plateau's start, and the
   // settled window then follows the level's wander (docs/validation.md section 1).
   if (r.window_detected && r.t.size() >= 2 && r.relaxation.tau < r.t[1] - r.t[0])
@@ -428,7 +435,7 @@ int run_compare(const CompareCliOptions& o) {
   if (o.common.json) {
     auto j = to_json(c, r);
     if (versus) j["versus"] = to_json(*versus, *other);
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     print_summary(c, r);
     if (versus) print_versus(*versus, *other);

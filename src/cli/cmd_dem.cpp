@@ -153,7 +153,7 @@ int run_dem(const DemOptions& o) {
     j["width"] = ep.width;
     j["top_wall_mass"] = c.overburden() * ep.length * ep.width / c.flow.gravity;
     j["overburden"] = c.overburden();
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
     return 0;
   }
 
@@ -190,7 +190,7 @@ int run_dem(const DemOptions& o) {
                           {"D_y", s.D_y_band},
                           {"D_y_error", s.D_y_band_error},
                           {"windows", s.D_y_band_windows}};
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
   }
   return out.signal ? 128 + out.signal : 0;
 }

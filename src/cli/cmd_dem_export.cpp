@@ -76,7 +76,7 @@ int run_export(const ExportOptions& o) {
     j["restitution_error"] = deck.types.restitution_error;
     j["wall_collision_time_error"] = deck.types.wall_collision_time_error;
     j["wall_restitution_error"] = deck.types.wall_restitution_error;
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
   } else {
     std::cout << fmt::format(
         "wrote {} ({} particles, {} atom types; t_c within {:.3g} %, e within {:.3g} %); run: "

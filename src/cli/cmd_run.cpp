@@ -130,7 +130,7 @@ int run_transient(const CommonOptions& opts, const std::vector<std::string>& pet
                   {"nonlin_iters", r.stats.nonlin_iters},
                   {"nonlin_conv_fails", r.stats.nonlin_conv_fails},
                   {"err_test_fails", r.stats.err_test_fails}};
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     fmt::print("segmix run: {} ({} start, {} cells)\n", c.source, config::to_string(c.initial.kind),
                grid.cells);

@@ -126,7 +126,7 @@ int run_steady(const SteadyOptions& opts) {
     j["residual"] = s.residual;
     j["y"] = io::to_json_array(s.grid.centers());
     j["c"] = io::to_json_array(s.c);
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     print_summary(c, s, yR_analytic);
   }

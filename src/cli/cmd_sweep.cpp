@@ -225,7 +225,7 @@ int run_sweep(const SweepOptions& o) {
     j["case"] = nlohmann::json::parse(first.resolved_json);
     j["software"] = io::provenance_json();
     j["status"] = failure ? std::string("failed") : status;
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     fmt::print("segmix sweep: {} over {} values of {}\n", first.source, rows.size(), o.key);
     fmt::print("  {:>14}  {:>10}  {:>10}  {:>14}\n", o.key, "yR_f", "E1(P_bar)", "P/(rho_B g h)");

@@ -13,6 +13,7 @@
 #include "segmix/compare/comparison.hpp"
 #include "segmix/config/input_error.hpp"
 #include "segmix/io/atomic_output.hpp"
+#include "segmix/io/json_summary.hpp"
 
 namespace segmix::cli {
 
@@ -158,6 +159,13 @@ std::string one_line(std::string_view message) {
   while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
   if (message.size() > kMaxMessage) out += fmt::format("... ({} characters)", message.size());
   return out;
+}
+
+void print_json(const nlohmann::json& result, int indent) {
+  if (const auto at = io::first_non_finite(result))
+    throw NumericalFailure(fmt::format(
+        "the result's {} is not a finite number; nothing printed (a bug: please report it)", *at));
+  std::cout << result.dump(indent) << '\n';
 }
 
 int guarded(const std::function<int()>& body) {

@@ -1,5 +1,7 @@
 #include "segmix/io/json_summary.hpp"
 
+#include <cmath>
+
 #include "segmix/config/calibration_envelope.hpp"
 #include "segmix/io/schema.hpp"
 
@@ -32,6 +34,28 @@ nlohmann::json case_summary(const config::Case& c) {
   j["software"] = provenance_json();
   if (const auto e = config::calibration_envelope(c)) j["calibration"] = calibration_json(*e);
   return j;
+}
+
+std::optional<std::string> first_non_finite(const nlohmann::json& j) {
+  if (j.is_number_float()) {
+    if (std::isfinite(j.get<double>())) return std::nullopt;
+    return std::string();
+  }
+  // (a key's '~' and '/' escaped as a JSON pointer has them, RFC 6901)
+  auto below = [](const std::string& key, const std::optional<std::string>& rest) {
+    if (!rest) return std::optional<std::string>();
+    std::string token;
+    for (const char ch : key) token += ch == '~' ? "~0" : ch == '/' ? "~1" : std::string(1, ch);
+    return std::optional<std::string>("/" + token + *rest);
+  };
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it)
+      if (auto at = below(it.key(), first_non_finite(it.value()))) return at;
+  } else if (j.is_array()) {
+    for (std::size_t k = 0; k < j.size(); ++k)
+      if (auto at = below(std::to_string(k), first_non_finite(j[k]))) return at;
+  }
+  return std::nullopt;
 }
 
 }  // namespace segmix::io

@@ -222,6 +222,14 @@ TEST(CompareCli, ARiseWithinOneSampleIsNamed) {
         .get<double>();
   };
   EXPECT_LT(tau_of("case.toml --dem fast.h5"), 0.05);
+  // the fit has no handle on a tau below the spacing: its error is not given (it was NaN,
+  // printed as null), and the text says so
+  const auto fast_json =
+      nlohmann::json::parse(run_segmix("compare --json case.toml --dem fast.h5", dir).out);
+  EXPECT_FALSE(fast_json["dem"].contains("tau_error"));
+  EXPECT_NE(r.out.find(" s (its error undefined: the fit does not constrain it); the run covers "),
+            std::string::npos)
+      << r.out;
   write_file(dir / "slow.toml", kCase);
   write_continuum_as_dem(dir / "slow.h5", DressedRun{kCase});
   const auto slow = run_segmix("compare slow.toml --dem slow.h5", dir);

@@ -8,6 +8,7 @@
 //   (SIGINT 130, SIGTERM 143) after publishing what it computed. docs/output-safety.md.
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include <filesystem>
 #include <functional>
@@ -37,6 +38,11 @@ class NumericalFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// Print a command's --json result on stdout (one line, or indented by `indent`). A number in
+/// it that is not finite is a numerical failure naming its key, and nothing is printed: JSON
+/// has no NaN, and a null where a figure belongs would pass for "not measured".
+void print_json(const nlohmann::json& result, int indent = -1);
 
 struct CommonOptions {
   std::optional<std::filesystem::path> case_path;  // positional CASE.toml; empty = built-in case

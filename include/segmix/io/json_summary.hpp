@@ -3,7 +3,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <span>
+#include <string>
 
 #include "segmix/config/calibration_envelope.hpp"
 #include "segmix/config/case.hpp"
@@ -23,5 +25,11 @@ nlohmann::json calibration_json(const config::CalibrationEnvelope& e);
 inline nlohmann::json to_json_array(std::span<const double> v) {
   return nlohmann::json(std::vector<double>(v.begin(), v.end()));
 }
+
+/// Where `j` holds a number that is not finite (NaN or infinite, which JSON cannot hold and
+/// nlohmann::json would print as null): the JSON pointer of the first, in document order
+/// ("/continuum_case_C_D/yR_t_rms"); nullopt when every number is finite. An explicit null (a
+/// figure a command reports as unknown) is not a number and passes.
+std::optional<std::string> first_non_finite(const nlohmann::json& j);
 
 }  // namespace segmix::io
