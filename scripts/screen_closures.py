@@ -21,6 +21,10 @@ the forms are (the first is segmix's four-constant closure of docs/model.md sect
     sloped, bent:      ln A = a + (1/2 - n - c ln gs - q ln^2 gs) p - beta gs
     sloped, curved in p:  ln A = a + (1/2 - n - c ln gs) p - (q + s ln gs) p^2 - beta gs
     n saturating in I:    ln A = a + (1/2 - n + dn / (1 + exp(2 (ln I - ln I_0)))) p - beta gs
+    two regimes added:    A = e^a1 gs^-alpha1 + e^a2 e^((1/2 - n) p) gs^-alpha2 e^(-beta gs)
+        (a slow-shear regime of the manuscript's P^(-1/2), whose S ~ 1/gdot is a segregation
+        velocity S gdot independent of gdot, beside a fast one; also without e^(-beta gs), and
+        with the slow regime's pressure exponent n1 free)
     sloped, exponential in gdot p:  ln A = a + (1/2 - n - c ln gs) p - beta gs - gamma gs p
     power, exponential in gdot p:   ln A = a + (1/2 - n) p - alpha ln gs - gamma gs p
 
@@ -84,6 +88,18 @@ def forms(p, gs, ln_i):
         "sloped, curved in p":
             (lambda k: k[0] + (0.5 - k[1] - k[2] * ln_gs) * p - (k[4] + k[5] * ln_gs) * p**2
              - k[3] * gs, [0, 0.9, 0.1, 0.8, 0, 0]),
+        "two regimes added":
+            (lambda k: np.log(np.exp(k[0] - k[1] * ln_gs)
+                              + np.exp(k[2] + (0.5 - k[3]) * p - k[4] * ln_gs - k[5] * gs)),
+             [-2.5, 1.0, 0.0, 0.9, 0.3, 0.5]),
+        "two regimes added, power laws":
+            (lambda k: np.log(np.exp(k[0] - k[1] * ln_gs)
+                              + np.exp(k[2] + (0.5 - k[3]) * p - k[4] * ln_gs)),
+             [-2.5, 1.0, 0.0, 0.9, 0.3]),
+        "two regimes added, n1 free":
+            (lambda k: np.log(np.exp(k[0] + (0.5 - k[6]) * p - k[1] * ln_gs)
+                              + np.exp(k[2] + (0.5 - k[3]) * p - k[4] * ln_gs - k[5] * gs)),
+             [-2.5, 1.0, 0.0, 0.9, 0.3, 0.5, 0.5]),
         "n saturating in I":
             (lambda k: k[0] + (0.5 - k[1] + k[2] / (1 + np.exp((ln_i - k[4]) / 0.5))) * p
              - k[3] * gs, [0, 0.9, 0.3, 0.8, -3.5]),
