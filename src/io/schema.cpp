@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <stdexcept>
 
 #include "segmix/version.hpp"
@@ -209,6 +210,12 @@ void describe(H5Writer& h5, const Field& f) {
 void write_field(H5Writer& h5, std::string_view path, std::span<const double> data,
                  const std::vector<hsize_t>& shape) {
   const Field& f = field(path);
+  // No dataset holds a NaN (docs/output.md): a non-finite value here is a bug upstream, and the
+  // file is not published with it (its temporary is discarded; exit 4, internal error).
+  for (std::size_t k = 0; k < data.size(); ++k)
+    if (!std::isfinite(data[k]))
+      throw std::logic_error(
+          fmt::format("{}: element {} is not finite ({}); not written", path, k, data[k]));
   h5.write(std::string(path), data, shape);
   describe(h5, f);
 }
