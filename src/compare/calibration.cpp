@@ -284,10 +284,10 @@ Prediction predict(const CalibrationRun& run, const config::ModelParams& model,
   if (!with_relaxation) return p;
   const auto transient = numerics::run_transient_case(c, run.bed.initial);
   const auto& t = run.dem.t;
-  if (transient.failure || transient.yR.size() < t.size()) return p;
-  const std::vector<double> yR(transient.yR.begin(),
-                               transient.yR.begin() + static_cast<std::ptrdiff_t>(t.size()));
-  const Relaxation rel = fit_relaxation(t, yR);
+  if (transient.failure || transient.times.size() < 2 ||
+      transient.times.back() < t.back() - 1e-9 * t.back())
+    return p;
+  const Relaxation rel = fit_relaxation(t, continuum_yR_at(transient.times, transient.yR, t));
   if (rel.converged) p.tau = rel.tau;
   return p;
 }

@@ -21,7 +21,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The piecewise-linear curve through (x_k, y_k) (x rising) at x, constant beyond its ends.
-double piecewise_linear(const std::vector<double>& x, const std::vector<double>& y, double at) {
+double piecewise_linear(std::span<const double> x, std::span<const double> y, double at) {
   const auto hi = std::upper_bound(x.begin(), x.end(), at);
   if (hi == x.begin()) return y.front();
   if (hi == x.end()) return y.back();
@@ -580,6 +580,13 @@ double continuum_interior_index(const Comparison& dem, const numerics::Grid1D& g
   });
 }
 
+std::vector<double> continuum_yR_at(std::span<const double> times, std::span<const double> yR,
+                                    std::span<const double> t) {
+  std::vector<double> out(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) out[i] = piecewise_linear(times, yR, t[i]);
+  return out;
+}
+
 Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
                         const CompareOptions& options) {
   Comparison out = measure_runs(c, runs, options);
@@ -594,12 +601,7 @@ Comparison compare_runs(const config::Case& c, std::span<const DemRecord> runs,
     curve.C_D = C_Ds[k];
     const auto transient = numerics::run_transient_case(run, initial);
     if (transient.failure) throw std::runtime_error("continuum transient: " + *transient.failure);
-    // The transient's output times are k * interval, the DEM's regular sample times; a run
-    // extended by a restart also sampled at the end of each stage, between two of them, where
-    // the transient is interpolated (linearly over one interval).
-    curve.yR.resize(out.t.size());
-    for (std::size_t i = 0; i < out.t.size(); ++i)
-      curve.yR[i] = piecewise_linear(transient.times, transient.yR, out.t[i]);
+    curve.yR = continuum_yR_at(transient.times, transient.yR, out.t);
     const auto steady = numerics::solve_steady_case(run);
     curve.yR_f = steady.yR;
     curve.c_steady.resize(bins);

@@ -342,6 +342,34 @@ TEST(CalibrateCli, InteriorIndexAndTauRecoverTheConstantsAndHoldOutInThatFigure)
     EXPECT_LT(std::fabs(number_of(held["relative_error"])), 0.02) << held;
 }
 
+// A run extended in stages (an extra sample at each stage's end, between two output times,
+// the campaign's restarts): the continuum's tau is fitted to its yR at the run's own samples,
+// interpolated at the extra ones, so the fit with tau residuals gives the constants of the
+// unextended run to 1e-3 (before, the transient was cut by index and the extended run's tau
+// residual was never defined).
+TEST(CalibrateCli, TauResidualOfARunExtendedInStagesIsTheContinuumsAtItsSamples) {
+  const auto dir = scratch_dir();
+  write_file(dir / "case.toml", kStartCase);
+  write_truth_runs(dir, 0.02);
+  DressedRun extended{size_case(3.0, 0.30, 0.050), 0.003, 2e-7, 12};
+  extended.profile_noise = 0.02;
+  extended.stage_ends = {20.0123, 50.0371};
+  write_continuum_as_dem(dir / "p3_ext.h5", extended);
+  auto fitted = [&](const char* runs) {
+    const auto r = run_segmix(
+        fmt::format("calibrate case.toml --dem {} --residuals yR_f_interior,tau --json", runs),
+        dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto plain = fitted("p1.h5 p3.h5 p8.h5"), ext = fitted("p1.h5 p3_ext.h5 p8.h5");
+  for (int k = 0; k < 2; ++k) {
+    const double a = number_of(plain["constants"][k]["value"]);
+    EXPECT_NEAR(number_of(ext["constants"][k]["value"]), a, 1e-3 * a) << ext["constants"][k];
+  }
+  EXPECT_EQ(ext["dof"], 4);
+}
+
 // --fill-spread S: the spread between fills of one condition (relative sd) is added in
 // quadrature to each run's yR_f and yR_f_interior errors, sigma^2 + (S yR_f)^2, so the
 // weights (and chi^2) fall and nothing else of the DEM side changes; a value outside

@@ -147,6 +147,13 @@ struct BedSetup {
 };
 BedSetup continuum_on_bed(const config::Case& c, const Comparison& dem);
 
+/// The continuum's yR (a transient's, at `times`) at the DEM's sample times t. The transient of
+/// continuum_on_bed's case samples at the DEM's regular output times; a run extended in stages
+/// also sampled at each stage's end, between two of them, where yR is interpolated linearly
+/// over the one interval (constant beyond the ends).
+std::vector<double> continuum_yR_at(std::span<const double> times, std::span<const double> yR,
+                                    std::span<const double> t);
+
 /// The run's stored case (its continuum sections), as compare reads it.
 config::Case stored_case(const DemRecord& r);
 
