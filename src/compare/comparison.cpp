@@ -239,6 +239,13 @@ std::vector<std::size_t> shared_indices(const std::vector<double>& t,
   return index;
 }
 
+// Whether profile row k of r averages a whole output window: not the row an extended run
+// wrote at a stage's end, a fraction of a millisecond after the row before (its weight among
+// the plateau's rows would be a whole window's; the row after it covers the window).
+bool whole_window(const DemRecord& r, std::size_t k, double interval) {
+  return k == 0 || r.profile_t[k] - r.profile_t[k - 1] >= 0.5 * interval;
+}
+
 std::vector<DemRecord> common_part(std::span<const DemRecord> runs, double& pooled_until) {
   // Seeds of one case sample at the same times; the campaign extends each run until its own
   // yR(t) has relaxed, so they may end at different times, and each extension adds a sample at
@@ -368,7 +375,8 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> whole_
   std::vector<std::size_t> rows;  // output windows entirely inside the plateau window
   for (std::size_t k = 0; k < first.rows(); ++k) {
     const double end = first.profile_t[k];
-    if (end - profile_interval >= out.window_start - 1e-9 && end <= out.window_end + 1e-9)
+    if (end - profile_interval >= out.window_start - 1e-9 && end <= out.window_end + 1e-9 &&
+        whole_window(first, k, profile_interval))
       rows.push_back(k);
   }
   std::size_t samples = 0;
@@ -462,7 +470,7 @@ Comparison measure_runs(const config::Case& c, std::span<const DemRecord> whole_
     run_rows.emplace_back();
     for (std::size_t k = 0; k < r.rows(); ++k)
       if (r.profile_t[k] - profile_interval >= out.window_start - 1e-9 &&
-          r.profile_t[k] <= end + 1e-9)
+          r.profile_t[k] <= end + 1e-9 && whole_window(r, k, profile_interval))
         run_rows.back().push_back(k);
     for (std::size_t b = 0; b < bins; ++b) {
       std::vector<double> values;

@@ -162,9 +162,11 @@ TEST(CompareCli, SeedsOfDifferentLengthsArePooledOverTheirCommonTime) {
 // difference from the DEM's is a number, and its tau and that RMS within 1e-3 and 1 % of the
 // unextended run's. (Read by index, as before, the transient fell one interval behind at each
 // stage end and ran out before the series did: the RMS was NaN and tau the fit's fallback,
-// t_end / 3.) Pooled with a fill extended at other times, the samples only one holds are left
-// out: the mean series, its relaxation and window start, and the continuum's curves are the
-// two unextended runs', to the bit.
+// t_end / 3.) The stage-end profile row, a window of no length, is not a plateau window: the
+// plateau profile and interior index are the unextended run's, to the bit. Pooled with a fill
+// extended at other times, the samples only one holds are left out: the mean series, its
+// relaxation and window start, and the continuum's curves are the two unextended runs', to the
+// bit.
 TEST(CompareCli, ExtendedRunsStageEndsAreInterpolatedAloneAndLeftOutPooled) {
   const auto dir = scratch_dir();
   write_file(dir / "case.toml", kCase);
@@ -189,6 +191,11 @@ TEST(CompareCli, ExtendedRunsStageEndsAreInterpolatedAloneAndLeftOutPooled) {
                 0.01 * p["yR_t_rms"].get<double>());
     EXPECT_NEAR(e["tau"].get<double>(), p["tau"].get<double>(), 1e-3 * p["tau"].get<double>());
   }
+  // the stage-end profile row (a copy of the row before, over a window of no length) is not
+  // one of the plateau's output windows: the plateau profile is the unextended run's, to the bit
+  ASSERT_TRUE(plain["dem"].contains("yR_final_interior"));
+  EXPECT_EQ(extended["dem"]["yR_final_interior"], plain["dem"]["yR_final_interior"]);
+  EXPECT_EQ(extended["dem"]["yR_final_interior_error"], plain["dem"]["yR_final_interior_error"]);
   const auto pooled = compared("a.h5 b.h5"), pooled_ext = compared("a_ext.h5 b_ext.h5");
   EXPECT_FALSE(pooled_ext.contains("pooled_until"));
   EXPECT_EQ(pooled_ext["dem"]["tau"], pooled["dem"]["tau"]);
