@@ -3,6 +3,9 @@
 # binaries alternate, ROUNDS rounds (default 5), on each cell of CELLS (default small,large)
 # with 1 thread pinned to CPU (default 1) and with 2 threads unpinned. Prints every run's JSON
 # line, then per cell and thread count the median particle-steps/s of A and of B and B/A.
+# Each round first prints the cache-line round trip between the two CPUs (CORE_TO_CORE, default
+# the segmix-core-to-core beside A, if built): the vCPUs' placement, which sets what the two
+# threads pay at their blocks' boundary (docs/dem.md section 8).
 # Stop other work on the machine first (a background campaign: SIGTERM, it checkpoints).
 #   bench/dem/ab.sh A/segmix-dem-bench B/segmix-dem-bench
 set -euo pipefail
@@ -18,7 +21,9 @@ echo "# $(date -u +%FT%TZ) $(uname -n) nproc=$(nproc) load: $(cut -d' ' -f1-3 /p
 echo "# A = $A"
 echo "# B = $B"
 [ -f "$STATE" ] || "$A" --state "$STATE" --cells small --threads 1 --steps 10 > /dev/null
+CORE_TO_CORE=${CORE_TO_CORE:-$(dirname "$A")/segmix-core-to-core}
 for r in $(seq "$ROUNDS"); do
+  if [ -x "$CORE_TO_CORE" ]; then echo "# round $r, $(date -u +%T): $("$CORE_TO_CORE")"; fi
   for cell in ${CELLS//,/ }; do
     for side in A B; do
       bin=$A
