@@ -107,8 +107,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "segmix-core-to-core: the two CPUs must differ\n");
     return 2;
   }
-  std::vector<double> ns;
-  for (int r = 0; r < reps; ++r) ns.push_back(round_trip_ns(a, b, n));
+  std::vector<double> ns(static_cast<std::size_t>(reps));
+  for (double& v : ns) v = round_trip_ns(a, b, n);
   std::vector<double> sorted = ns;
   std::sort(sorted.begin(), sorted.end());
   const std::size_t mid = sorted.size() / 2;
