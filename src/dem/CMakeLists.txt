@@ -43,6 +43,9 @@ target_compile_options(segmix_dem PRIVATE $<$<CONFIG:Release>:-O3>
 # baseline one, and a trajectory would depend on the CPU. Contraction off keeps the two clones
 # the same IEEE operations, so `dem.pair_kernel = scalar` is bitwise reproducible on any x86-64.
 set_source_files_properties(engine.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# The same for the neighbour search's test (neighbours.cpp, also cloned): contracted, the AVX-512
+# clone could list a pair at the skin's edge that the baseline one does not.
+set_source_files_properties(neighbours.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 # GCC 12's own AVX-512 intrinsics (_mm512_sqrt_pd and others start from _mm512_undefined_pd, a
 # self-initialised variable) trip -Wmaybe-uninitialized once inlined; nothing of ours, and a

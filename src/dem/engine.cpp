@@ -459,7 +459,7 @@ void Engine::rebuild() {
     return;
   }
   detail::Team& tm = scheduler_.team(static_cast<std::int64_t>(p_.size()));
-  neighbours_.rebuild(p_, box_, tm, scheduler_.split(), grains_);
+  neighbours_.rebuild(p_, box_, tm, scheduler_.split(), grains_, pair_kernel_);
   rebuild_derived_arrays();
 }
 

@@ -2,7 +2,8 @@
 // and the spring carry-over at each rebuild.
 //
 //   candidates of i: every j > i in the cells adjacent to i's cell with
-//                    |wrap(x_i - x_j)| < r_i + r_j + skin, in cell-visit order
+//                    |wrap(x_i - x_j)| < r_i + r_j + skin, in cell-visit order (tested 8 rows
+//                    at a time with AVX-512 where the pair kernel is avx512, the same rows)
 //   springs:         beta_new(i, j) = beta_old(o_i, o_j) if the old list stored the pair under
 //                    o_i, -beta_old(o_j, o_i) if under o_j, 0 otherwise (o = old index)
 //
@@ -12,6 +13,10 @@
 #include "segmix/dem/neighbours.hpp"
 
 #include <fmt/format.h>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +28,62 @@
 #include "segmix/io/hdf5_group.hpp"
 
 namespace segmix::dem {
+
+namespace {
+/// Append to `out`, in order, the rows j of [lo, hi) closer to particle i (xi, yi, zi, radius
+/// ri) than r_i + r_j + skin: |wrap(x_i - x_j)|^2 < (r_i + r_j + skin)^2, the test of
+/// spheres_touch on box.branch. The scalar form is that test row by row; the AVX-512 form
+/// tests 8 rows at once with the same IEEE operations in the same order (wrap_dx's subtraction
+/// or addition of l where |d| > l/2, the squares summed x, y, z; this file is compiled without
+/// contraction), so both give the same rows.
+struct RowRun {
+  std::int32_t lo, hi;  // rows [lo, hi)
+};
+
+void append_within_skin_scalar(const Particles& p, const RowRun* runs, int n_runs, double xi,
+                               double yi, double zi, double ri, double skin, const PeriodicBox& box,
+                               std::vector<std::int32_t>& out) {
+  for (int r = 0; r < n_runs; ++r)
+    for (std::int32_t j = runs[r].lo; j < runs[r].hi; ++j)
+      if (spheres_touch(box.branch(xi, yi, zi, p.x[j], p.y[j], p.z[j]), ri + p.radius[j] + skin))
+        out.push_back(j);
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx512f"))) void append_within_skin_avx512(
+    const Particles& p, const RowRun* runs, int n_runs, double xi, double yi, double zi, double ri,
+    double skin, const PeriodicBox& box, std::vector<std::int32_t>& out) {
+  const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
+  const __m512d vri = _mm512_set1_pd(ri), vskin = _mm512_set1_pd(skin);
+  const __m512d vl = _mm512_set1_pd(box.length), vhl = _mm512_set1_pd(box.half_l);
+  const __m512d vw = _mm512_set1_pd(box.width), vhw = _mm512_set1_pd(box.half_w);
+  const __m512d vnhl = _mm512_set1_pd(-box.half_l), vnhw = _mm512_set1_pd(-box.half_w);
+  for (int r = 0; r < n_runs; ++r) {
+    const std::int32_t hi = runs[r].hi;
+    for (std::int32_t q0 = runs[r].lo; q0 < hi; q0 += 8) {
+      const int m = std::min<std::int32_t>(8, hi - q0);
+      const auto live = static_cast<__mmask8>((1u << m) - 1u);  // the rows below hi
+      const __m512d xj = _mm512_maskz_loadu_pd(live, p.x.data() + q0);
+      const __m512d yj = _mm512_maskz_loadu_pd(live, p.y.data() + q0);
+      const __m512d zj = _mm512_maskz_loadu_pd(live, p.z.data() + q0);
+      const __m512d rj = _mm512_maskz_loadu_pd(live, p.radius.data() + q0);
+      __m512d dx = _mm512_sub_pd(vxi, xj);
+      dx = _mm512_mask_sub_pd(dx, _mm512_cmp_pd_mask(dx, vhl, _CMP_GT_OQ), dx, vl);
+      dx = _mm512_mask_add_pd(dx, _mm512_cmp_pd_mask(dx, vnhl, _CMP_LT_OQ), dx, vl);
+      const __m512d dy = _mm512_sub_pd(vyi, yj);
+      __m512d dz = _mm512_sub_pd(vzi, zj);
+      dz = _mm512_mask_sub_pd(dz, _mm512_cmp_pd_mask(dz, vhw, _CMP_GT_OQ), dz, vw);
+      dz = _mm512_mask_add_pd(dz, _mm512_cmp_pd_mask(dz, vnhw, _CMP_LT_OQ), dz, vw);
+      const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                       _mm512_mul_pd(dz, dz));
+      const __m512d rs = _mm512_add_pd(_mm512_add_pd(vri, rj), vskin);
+      unsigned near = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+      for (; near != 0; near &= near - 1u) out.push_back(q0 + __builtin_ctz(near));
+    }
+  }
+}
+#endif
+}  // namespace
 
 CellGrid::CellGrid(double l, double w, double y_lo, double y_hi, double min_side,
                    CellOrder cell_order)
@@ -74,7 +135,8 @@ void Neighbours::keep_touching_entries() {
 }
 
 void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
-                         std::span<const std::int64_t> split, WallGrains grains) {
+                         std::span<const std::int64_t> split, WallGrains grains,
+                         PairKernel kernel) {
   const std::size_t n = p.size();
   if (n == 0) {
     list_.offset.assign(1, 0);
@@ -152,9 +214,45 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   // member appending its rows' candidates, in row order, to its own buffer.
   candidates_.resize(static_cast<std::size_t>(tm.size()));
   tmp_count_.resize(n);
-  // (row_of: the q-th row of a cell's run; two instances, so that the flat walls' search
-  // has no indirection: one cost 20 % more instructions in this loop, callgrind)
-  auto search = [&](int t, auto row_of) {
+  // Without wall grains the rows are the cells' runs in cell order: a cell before i's then holds
+  // only rows below i, and i's own cell its rows after i from i + 1, so the search tests each
+  // cell's run after i whole, in the vectorised test; with them (each cell's rows in up to three
+  // runs) it tests row by row. The same entries in the same order either way. (The peer cell
+  // rebuilds about every 75 steps; its candidate search took 12.5 % of its one-thread time,
+  // docs/dem.md section 8.)
+  const bool wide = kernel == PairKernel::avx512;
+  auto search_in_cell_order = [&](int t) {
+    std::vector<std::int32_t>& mine = candidates_[static_cast<std::size_t>(t)];
+    mine.clear();
+    for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+      const std::size_t before = mine.size();
+      // the runs of rows to test, in visit order; neighbouring cells along the fastest axis
+      // are one run
+      const int own = cell_of_[i];
+      RowRun runs[27];
+      int n_runs = 0;
+      grid.for_each_adjacent(own, [&](int c2) {
+        if (c2 < own) return;
+        const std::int32_t lo = c2 == own ? static_cast<std::int32_t>(ii) + 1 : cell_start[c2];
+        const std::int32_t hi = cell_start[c2 + 1];
+        if (lo >= hi) return;
+        if (n_runs > 0 && runs[n_runs - 1].hi == lo)
+          runs[n_runs - 1].hi = hi;
+        else
+          runs[n_runs++] = {lo, hi};
+      });
+#if defined(__x86_64__)
+      if (wide)
+        append_within_skin_avx512(p, runs, n_runs, xi, yi, zi, ri, skin, box, mine);
+      else
+#endif
+        append_within_skin_scalar(p, runs, n_runs, xi, yi, zi, ri, skin, box, mine);
+      tmp_count_[i] = static_cast<std::int32_t>(mine.size() - before);
+    }
+  };
+  auto search_by_row = [&](int t) {
     std::vector<std::int32_t>& mine = candidates_[static_cast<std::size_t>(t)];
     mine.clear();
     for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
@@ -163,7 +261,7 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
       const std::size_t before = mine.size();
       grid.for_each_adjacent(cell_of_[i], [&](int c2) {
         for (std::int32_t q = cell_start[c2]; q < cell_start[c2 + 1]; ++q) {
-          const std::int32_t jj = row_of(q);
+          const std::int32_t jj = cell_row[q];
           const std::size_t j = static_cast<std::size_t>(jj);
           if (j <= i) continue;  // half list: each pair under its lower index
           // closer than the skin: a candidate contact
@@ -177,9 +275,9 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   };
   auto find_candidates = [&](int t) {
     if (cell_row)
-      search(t, [cell_row](std::int32_t q) { return cell_row[q]; });
+      search_by_row(t);
     else
-      search(t, [](std::int32_t q) { return q; });
+      search_in_cell_order(t);
   };
   tm.run(find_candidates);
   list_.offset.resize(n + 1);

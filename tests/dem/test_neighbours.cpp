@@ -5,7 +5,9 @@
 //   - an interior cell has 27 distinct neighbours, itself included;
 //   - compose and the visit agree with the documented index: y slowest,
 //     (i_y n_z + i_z) n_x + i_x; x slowest, (i_x n_y + i_y) n_z + i_z; the visit is in
-//     increasing index order away from the periodic wrap.
+//     increasing index order away from the periodic wrap;
+//   - the half Verlet list a rebuild makes is the brute-force one, in either order and with
+//     either kernel of the candidate test (below).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <set>
 #include <vector>
 
+#include "detail/team.hpp"
 #include "segmix/dem/neighbours.hpp"
 
 using namespace segmix::dem;
@@ -69,5 +72,80 @@ TEST(DemCellGrid, InteriorCellsHaveDistinctNeighboursInIndexOrder) {
     EXPECT_EQ(around.size(), 27u);
     EXPECT_EQ(std::set<int>(around.begin(), around.end()).size(), around.size());
     EXPECT_TRUE(std::is_sorted(around.begin(), around.end()));
+  }
+}
+
+// The half Verlet list against the brute-force one: for a random bed (radii 1-2.2 mm, the skin
+// 0.4 mm, positions up to the periodic faces in x and z), Neighbours::rebuild lists for each
+// row i exactly the j > i with |wrap(x_i - x_j)| < r_i + r_j + skin (minimum image, as
+// PeriodicBox::branch), in either cell order (y slowest in a 35 x 35 mm box, x slowest in a
+// 150 x 35 mm one) and with either kernel of the candidate test (scalar, and AVX-512 where the
+// CPU has it), and the two kernels give the same entries in the same order.
+namespace {
+
+Particles random_bed(double l, double w, double h, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(0.0, l), uy(0.0, h), uz(0.0, w), ur(1e-3, 2.2e-3);
+  Particles p;
+  for (int k = 0; k < n; ++k) p.add(ux(rng), uy(rng), uz(rng), ur(rng), 2500.0, k % 2, k);
+  return p;
+}
+
+// The list of p's rebuild, p re-sorted by cell into `sorted`, and the cell order it chose.
+NeighbourList built(Particles p, const PeriodicBox& box, PairKernel kernel, Particles& sorted,
+                    CellOrder& order) {
+  Neighbours nb(4e-4);
+  detail::Team team(1);
+  const std::int64_t split[2] = {0, static_cast<std::int64_t>(p.size())};
+  nb.rebuild(p, box, team, split, {}, kernel);
+  sorted = p;
+  order = nb.order();
+  return nb.list();
+}
+
+}  // namespace
+
+TEST(DemNeighbourList, IsTheBruteForceHalfListInEitherOrderWithEitherKernel) {
+  struct Bed {
+    double l, w;
+    CellOrder order;
+  };
+  for (const Bed bed :
+       {Bed{0.035, 0.035, CellOrder::y_slowest}, Bed{0.15, 0.035, CellOrder::x_slowest}}) {
+    const PeriodicBox box(bed.l, bed.w);
+    const double skin = 4e-4;
+    // 1,500 particles per 35 mm of length: as many spheres' volume as the box's, at random
+    const Particles p0 = random_bed(bed.l, bed.w, 0.02, static_cast<int>(1500 * bed.l / 0.035), 7);
+    std::vector<PairKernel> kernels = {PairKernel::scalar};
+    if (avx512_available()) kernels.push_back(PairKernel::avx512);
+    std::vector<NeighbourList> lists;
+    for (const PairKernel kernel : kernels) {
+      Particles p;
+      CellOrder order{};
+      const NeighbourList list = built(p0, box, kernel, p, order);
+      EXPECT_EQ(order, bed.order);
+      const std::size_t n = p.size();
+      ASSERT_EQ(list.offset.size(), n + 1);
+      std::size_t entries = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        std::set<std::int32_t> expected, got;
+        for (std::size_t j = i + 1; j < n; ++j)
+          if (spheres_touch(box.branch(p.x[i], p.y[i], p.z[i], p.x[j], p.y[j], p.z[j]),
+                            p.radius[i] + p.radius[j] + skin))
+            expected.insert(static_cast<std::int32_t>(j));
+        for (std::int64_t e = list.offset[i]; e < list.offset[i + 1]; ++e)
+          got.insert(list.neighbour[static_cast<std::size_t>(e)]);
+        ASSERT_EQ(got, expected) << "row " << i;
+        ASSERT_EQ(static_cast<std::int64_t>(got.size()), list.offset[i + 1] - list.offset[i])
+            << "row " << i << " lists a neighbour twice";
+        entries += expected.size();
+      }
+      EXPECT_GT(entries, n);  // dense enough to test: more than one candidate per particle
+      lists.push_back(list);
+    }
+    for (std::size_t k = 1; k < lists.size(); ++k) {
+      EXPECT_EQ(lists[k].offset, lists[0].offset);
+      EXPECT_EQ(lists[k].neighbour, lists[0].neighbour);
+    }
   }
 }

@@ -199,9 +199,11 @@ class Neighbours {
   /// reference positions (x_ref) become the current ones. The candidate search and the spring
   /// transfer run on `team`, member t over the particles [split[t], split[t+1]). The wall
   /// grains keep their rows (the first `grains.bottom`, the last `grains.top`), each group
-  /// sorted by cell among itself.
+  /// sorted by cell among itself. `kernel` (scalar or avx512, resolved) is the candidate test's
+  /// implementation where the rows are in cell order (no wall grains): the same list either way.
   void rebuild(Particles& p, const PeriodicBox& box, detail::Team& team,
-               std::span<const std::int64_t> split, WallGrains grains = {});
+               std::span<const std::int64_t> split, WallGrains grains = {},
+               PairKernel kernel = PairKernel::scalar);
   /// Size the derived arrays (the pair forces, the entries' rows, the zeroed contact sums) from
   /// offset/neighbour (after a rebuild or a restore).
   void size_derived_arrays(std::size_t particles);
