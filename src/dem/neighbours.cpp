@@ -221,63 +221,61 @@ void Neighbours::rebuild(Particles& p, const PeriodicBox& box, detail::Team& tm,
   // rebuilds about every 75 steps; its candidate search took 12.5 % of its one-thread time,
   // docs/dem.md section 8.)
   const bool wide = kernel == PairKernel::avx512;
-  auto search_in_cell_order = [&](int t) {
-    std::vector<std::int32_t>& mine = candidates_[static_cast<std::size_t>(t)];
-    mine.clear();
-    for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
-      const std::size_t before = mine.size();
-      // the runs of rows to test, in visit order; neighbouring cells along the fastest axis
-      // are one run
-      const int own = cell_of_[i];
-      RowRun runs[27];
-      int n_runs = 0;
-      grid.for_each_adjacent(own, [&](int c2) {
-        if (c2 < own) return;
-        const std::int32_t lo = c2 == own ? static_cast<std::int32_t>(ii) + 1 : cell_start[c2];
-        const std::int32_t hi = cell_start[c2 + 1];
-        if (lo >= hi) return;
-        if (n_runs > 0 && runs[n_runs - 1].hi == lo)
-          runs[n_runs - 1].hi = hi;
-        else
-          runs[n_runs++] = {lo, hi};
-      });
-#if defined(__x86_64__)
-      if (wide)
-        append_within_skin_avx512(p, runs, n_runs, xi, yi, zi, ri, skin, box, mine);
+  // One row's candidates, appended to `mine`: in cell order, or row by row.
+  auto row_in_cell_order = [&](std::int64_t ii, double xi, double yi, double zi, double ri,
+                               std::vector<std::int32_t>& mine) {
+    // the runs of rows to test, in visit order; neighbouring cells along the fastest axis are
+    // one run
+    const int own = cell_of_[static_cast<std::size_t>(ii)];
+    RowRun runs[27];
+    int n_runs = 0;
+    grid.for_each_adjacent(own, [&](int c2) {
+      if (c2 < own) return;
+      const std::int32_t lo = c2 == own ? static_cast<std::int32_t>(ii) + 1 : cell_start[c2];
+      const std::int32_t hi = cell_start[c2 + 1];
+      if (lo >= hi) return;
+      if (n_runs > 0 && runs[n_runs - 1].hi == lo)
+        runs[n_runs - 1].hi = hi;
       else
-#endif
-        append_within_skin_scalar(p, runs, n_runs, xi, yi, zi, ri, skin, box, mine);
-      tmp_count_[i] = static_cast<std::int32_t>(mine.size() - before);
+        runs[n_runs++] = {lo, hi};
+    });
+#if defined(__x86_64__)
+    if (wide) {
+      append_within_skin_avx512(p, runs, n_runs, xi, yi, zi, ri, skin, box, mine);
+      return;
     }
+#endif
+    append_within_skin_scalar(p, runs, n_runs, xi, yi, zi, ri, skin, box, mine);
   };
-  auto search_by_row = [&](int t) {
+  auto row_by_row = [&](std::int64_t ii, double xi, double yi, double zi, double ri,
+                        std::vector<std::int32_t>& mine) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    grid.for_each_adjacent(cell_of_[i], [&](int c2) {
+      for (std::int32_t q = cell_start[c2]; q < cell_start[c2 + 1]; ++q) {
+        const std::int32_t jj = cell_row[q];
+        const std::size_t j = static_cast<std::size_t>(jj);
+        if (j <= i) continue;  // half list: each pair under its lower index
+        // closer than the skin: a candidate contact
+        if (spheres_touch(box.branch(xi, yi, zi, p.x[j], p.y[j], p.z[j]), ri + p.radius[j] + skin))
+          mine.push_back(jj);
+      }
+    });
+  };
+  auto search = [&](int t, auto candidates_of_row) {
     std::vector<std::int32_t>& mine = candidates_[static_cast<std::size_t>(t)];
     mine.clear();
     for (std::int64_t ii = split[t]; ii < split[t + 1]; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
-      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
       const std::size_t before = mine.size();
-      grid.for_each_adjacent(cell_of_[i], [&](int c2) {
-        for (std::int32_t q = cell_start[c2]; q < cell_start[c2 + 1]; ++q) {
-          const std::int32_t jj = cell_row[q];
-          const std::size_t j = static_cast<std::size_t>(jj);
-          if (j <= i) continue;  // half list: each pair under its lower index
-          // closer than the skin: a candidate contact
-          if (spheres_touch(box.branch(xi, yi, zi, p.x[j], p.y[j], p.z[j]),
-                            ri + p.radius[j] + skin))
-            mine.push_back(jj);
-        }
-      });
+      candidates_of_row(ii, p.x[i], p.y[i], p.z[i], p.radius[i], mine);
       tmp_count_[i] = static_cast<std::int32_t>(mine.size() - before);
     }
   };
   auto find_candidates = [&](int t) {
     if (cell_row)
-      search_by_row(t);
+      search(t, row_by_row);
     else
-      search_in_cell_order(t);
+      search(t, row_in_cell_order);
   };
   tm.run(find_candidates);
   list_.offset.resize(n + 1);
