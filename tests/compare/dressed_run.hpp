@@ -50,7 +50,7 @@ struct DressedRun {
   // -, sd of seeded Gaussian noise on c in each profile bin and window; 0: the transient's c
   // exactly (a noise-free plateau profile has an interior index without uncertainty)
   double profile_noise = 0.0;
-  std::vector<double> stage_ends;  // s, off the output times; empty: one uninterrupted run
+  std::vector<double> stage_ends{};  // s, off the output times; empty: one uninterrupted run
 };
 
 /// The extra sample (the mean of its neighbours) and profile row (a copy of the one before) an
